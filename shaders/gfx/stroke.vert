@@ -1,0 +1,30 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Builds each subcurve quad from its two samples, their normals and the stroke width. Quads of one
+// stroke share the edge at each sample, so a curved stroke has no cracks.
+#include "stroke_interface.glsl"
+
+layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
+
+layout(location = 0) out vec2 outSV;          // arc length, across (0..1)
+layout(location = 1) flat out vec4 outColour;
+layout(location = 2) flat out vec4 outFrame;  // tangent.xy, stroke length, cap
+layout(location = 3) flat out uint outBrush;
+
+void main() {
+    Quad q = quads[gl_InstanceIndex];
+    // Triangle strip: 0 = (p0, left), 1 = (p0, right), 2 = (p1, left), 3 = (p1, right).
+    uint end = uint(gl_VertexIndex) >> 1;
+    float side = (gl_VertexIndex & 1) == 0 ? -1.0 : 1.0;
+    vec2 p = end == 0u ? q.ends.xy : q.ends.zw;
+    vec2 n = end == 0u ? q.normals.xy : q.normals.zw;
+    vec2 pos = p + n * side * q.arc.w;
+    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
+
+    vec2 chord = q.ends.zw - q.ends.xy;
+    vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);
+    outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
+    outColour = unpackUnorm4x8(q.colour);
+    outFrame = vec4(tangent, q.arc.z, q.cap);
+    outBrush = q.brush;
+}

@@ -1,0 +1,23 @@
+// What the stroke vertex and fragment shaders share: the subcurve quad instance and the push constants.
+#ifndef IMPASTO_STROKE_INTERFACE_GLSL
+#define IMPASTO_STROKE_INTERFACE_GLSL
+
+// One subcurve quad (Chen 2011 §3.3): a piece of a stroke between two curve samples. Matches
+// impasto::QuadInstance in src/paint/stroke_quads.hpp (std430, 64 bytes).
+struct Quad {
+    vec4 ends;     // p0.xy, p1.xy in pixels
+    vec4 normals;  // unit normals across the stroke at p0 and p1 (shared with the neighbouring quads)
+    vec4 arc;      // s0, s1: arc length from C0 in pixels (negative in the start cap); stroke length; half width
+    uint colour;   // packed RGBA8, alpha = opacity
+    uint brush;    // layer of the brush atlas
+    float cap;     // length of each end cap in pixels
+    float pad;
+};
+
+layout(push_constant) uniform Push {
+    vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
+    vec4 shading;   // diffuse, specular, shininess, unused
+    vec2 viewport;  // target size in pixels
+} pc;
+
+#endif

@@ -1,0 +1,24 @@
+#include "cli/config_command.hpp"
+
+#include <cstdio>
+
+#include "impasto/config.hpp"
+
+namespace impasto::cli {
+
+void addConfigCommand(CLI::App& app, ConfigOptions& o) {
+    std::string presets;
+    for (auto& n : presetNames()) presets += (presets.empty() ? "" : ", ") + n;
+    CLI::App* cmd = app.add_subcommand("config", "Print the parameters of a preset (and a config file) as JSON");
+    cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
+    cmd->add_option("--config", o.config, "JSON file whose keys override the preset");
+}
+
+int runConfig(const ConfigOptions& o) {
+    PaintParams p = presetParams(o.preset);
+    if (!o.config.empty()) p = loadConfigFile(o.config, p);
+    std::printf("%s\n", toJson(p).dump(2).c_str());
+    return 0;
+}
+
+}  // namespace impasto::cli

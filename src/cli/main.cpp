@@ -1,0 +1,41 @@
+// The impasto command: a thin shell over the library. Every failure becomes one line on stderr and
+// an exit code: 2 for a usage error, 1 for a runtime error.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/config_command.hpp"
+#include "cli/paint_command.hpp"
+#include "impasto/error.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"Impasto paints images with brush strokes that follow the forms "
+                 "(Chen, Turk, MacIntyre 2011; Litwinowicz 1997), on any Vulkan device."};
+    app.require_subcommand(1);
+    impasto::cli::PaintOptions paint;
+    impasto::cli::addPaintCommand(app, paint);
+    impasto::cli::ConfigOptions config;
+    impasto::cli::addConfigCommand(app, config);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "impasto: %s (see impasto --help)\n", e.what());
+        return 2;
+    }
+    try {
+        if (app.got_subcommand("paint")) return impasto::cli::runPaint(paint);
+        if (app.got_subcommand("config")) return impasto::cli::runConfig(config);
+    } catch (const impasto::Error& e) {
+        std::fprintf(stderr, "impasto: %s\n", e.what());
+        return e.exitCode();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "impasto: internal error: %s\n", e.what());
+        return 1;
+    }
+    return 2;
+}

@@ -1,0 +1,126 @@
+#include "eval/debug_views.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "impasto/error.hpp"
+#include "io/image_io.hpp"
+
+namespace impasto {
+
+namespace {
+
+void requireRgb8(const cv::Mat& m, const char* what) {
+    if (m.empty() || m.type() != CV_8UC3)
+        throw Error(std::string(what) + ": expected a non-empty 8-bit RGB image (CV_8UC3)");
+}
+
+// Fully saturated, fairly dark hues read well as thin lines on white.
+cv::Scalar colourForId(uint32_t id) {
+    uint32_t h = id * 2654435761u;
+    h ^= h >> 15;
+    const float hue = float(h % 360u) / 60.f;
+    const float x = 1.f - std::abs(std::fmod(hue, 2.f) - 1.f);
+    float r = 0, g = 0, b = 0;
+    switch (int(hue)) {
+        case 0: r = 1, g = x; break;
+        case 1: r = x, g = 1; break;
+        case 2: g = 1, b = x; break;
+        case 3: g = x, b = 1; break;
+        case 4: r = x, b = 1; break;
+        default: r = 1, b = x; break;
+    }
+    constexpr float value = 200.f;
+    return cv::Scalar(r * value, g * value, b * value);
+}
+
+cv::Vec3f tintFor(DetailClass c) {
+    switch (c) {
+        case DetailClass::Textureless: return {60.f, 120.f, 240.f};
+        case DetailClass::Middle: return {245.f, 205.f, 40.f};
+        case DetailClass::High: return {235.f, 40.f, 40.f};
+    }
+    return {128.f, 128.f, 128.f};
+}
+
+}  // namespace
+
+cv::Mat drawTensorField(const cv::Mat& rgb, const TensorPyramid& pyramid, int level, float spacingPx) {
+    requireRgb8(rgb, "drawTensorField");
+    if (level < 0 || level >= int(pyramid.levels.size()))
+        throw Error("drawTensorField: level " + std::to_string(level) + " is not in the pyramid (" +
+                    std::to_string(pyramid.levels.size()) + " levels)");
+    if (!(spacingPx >= 2.f)) throw Error("drawTensorField: spacing must be at least 2 pixels");
+
+    cv::Mat view;
+    // Faded so the black segments stand out on any photo, as in Chen 2011 Fig. 4.
+    cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.55, 0.0, view);
+    const float sx = pyramid.imageWidth > 0 ? float(pyramid.imageWidth) / float(rgb.cols) : 1.f;
+    const float sy = pyramid.imageHeight > 0 ? float(pyramid.imageHeight) / float(rgb.rows) : 1.f;
+    const float halfLength = 0.4f * spacingPx;
+    for (float y = spacingPx * 0.5f; y < float(rgb.rows); y += spacingPx) {
+        for (float x = spacingPx * 0.5f; x < float(rgb.cols); x += spacingPx) {
+            const glm::vec2 d = pyramid.strokeDirection(level, {x * sx, y * sy});
+            // The direction is in pyramid pixels; undo the scale so it stays right on a resized view.
+            cv::Point2f dir(d.x / sx, d.y / sy);
+            const float len = std::hypot(dir.x, dir.y);
+            if (len > 0.f) dir *= halfLength / len;
+            const cv::Point2f c(x, y);
+            cv::line(view, c - dir, c + dir, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+        }
+    }
+    return view;
+}
+
+cv::Mat drawStrokeSkeletons(cv::Size size, const std::vector<Stroke>& strokes, int layer) {
+    if (size.width <= 0 || size.height <= 0) throw Error("drawStrokeSkeletons: empty image size");
+    cv::Mat view(size, CV_8UC3, cv::Scalar::all(255));
+    // cv::polylines draws at integer positions; 4 bits of sub-pixel precision keep short strokes smooth.
+    constexpr int shift = 4;
+    constexpr float scale = float(1 << shift);
+    for (const Stroke& s : strokes) {
+        if ((layer >= 0 && s.layer != layer) || s.controlPoints.empty()) continue;
+        std::vector<cv::Point> points;
+        points.reserve(s.controlPoints.size());
+        for (const glm::vec2& p : s.controlPoints)
+            points.emplace_back(int(std::lround(p.x * scale)), int(std::lround(p.y * scale)));
+        const cv::Scalar colour = colourForId(s.id);
+        if (points.size() > 1) cv::polylines(view, points, false, colour, 1, cv::LINE_AA, shift);
+        cv::circle(view, points.front(), 2 << shift, colour, cv::FILLED, cv::LINE_AA, shift);
+    }
+    return view;
+}
+
+cv::Mat drawDetailClasses(const cv::Mat& rgb, const DetailMap& detail) {
+    requireRgb8(rgb, "drawDetailClasses");
+    if (detail.width <= 0 || detail.height <= 0 || detail.cls.size() != size_t(detail.width) * detail.height)
+        throw Error("drawDetailClasses: the detail map is empty or inconsistent");
+    cv::Mat view(rgb.size(), CV_8UC3);
+    constexpr float tint = 0.5f;
+    for (int y = 0; y < rgb.rows; ++y) {
+        const auto* src = rgb.ptr<cv::Vec3b>(y);
+        auto* dst = view.ptr<cv::Vec3b>(y);
+        for (int x = 0; x < rgb.cols; ++x) {
+            const cv::Vec3f t = tintFor(detail.atPixel({float(x) + 0.5f, float(y) + 0.5f}));
+            for (int c = 0; c < 3; ++c)
+                dst[x][c] = cv::saturate_cast<uint8_t>((1.f - tint) * float(src[x][c]) + tint * t[c]);
+        }
+    }
+    return view;
+}
+
+void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error("cannot create folder '" + dir + "': " + ec.message());
+    std::filesystem::path file = std::filesystem::path(dir) / name;
+    if (!file.has_extension()) file += ".png";
+    writeImageAtomic(file.string(), rgb);
+}
+
+}  // namespace impasto

@@ -1,0 +1,227 @@
+#include "field/gpu_tensor_field.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "gpu/barriers.hpp"
+#include "impasto/error.hpp"
+
+namespace impasto {
+namespace {
+
+constexpr VkBufferUsageFlags kStorage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
+
+struct SizePush { uint32_t width, height; };
+struct SobelPush { uint32_t width, height; float threshold; };
+struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
+struct BasePush { uint32_t regionsX, regionsY; };
+struct FillPush { uint32_t offset, w, h; float sigma; };
+struct LevelPairPush { uint32_t childOffset, childW, childH, parentOffset, parentW, parentH; };
+
+}  // namespace
+
+std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, uint32_t regionPx) {
+    std::vector<PyramidLevelLayout> levels;
+    uint32_t w = divUp(width, regionPx), h = divUp(height, regionPx), offset = 0;
+    for (;;) {
+        levels.push_back({offset, w, h});
+        offset += w * h;
+        if (w == 1 && h == 1) break;
+        w = divUp(w, 2);
+        h = divUp(h, 2);
+    }
+    return levels;
+}
+
+GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
+                               std::vector<uint32_t> layerCellPx)
+    : ctx_(ctx),
+      width_(width),
+      height_(height),
+      params_(params),
+      levels_(pyramidLayout(width, height, uint32_t(std::max(1, params.regionPx)))),
+      luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
+      sobel_(ctx, "sobel_tensor.comp", 2, sizeof(SobelPush)),
+      regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
+      base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
+      fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
+      pull_(ctx, "pyramid_pull.comp", 2, sizeof(LevelPairPush)),
+      push_(ctx, "pyramid_push.comp", 1, sizeof(LevelPairPush)),
+      pool_(ctx, 8, 16) {
+    for (uint32_t cell : layerCellPx) {
+        cell = std::max(1u, cell);
+        layers_.push_back({cell, divUp(width, cell), divUp(height, cell), layerEntries_});
+        layerEntries_ += layers_.back().regionsX * layers_.back().regionsY;
+    }
+    pyramidEntries_ = levels_.back().offset + 1;
+    const VkDeviceSize pixels = VkDeviceSize(width) * height;
+    const VkDeviceSize vec4 = 16;
+    using gpu::MemoryUse;
+    upload_ = gpu::Buffer(ctx, pixels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload, "frame upload");
+    frame_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "frame");
+    luma_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "luminance");
+    pixelTensor_ = gpu::Buffer(ctx, pixels * vec4, kStorage, MemoryUse::Device, "pixel tensors");
+    baseSums_ = gpu::Buffer(ctx, VkDeviceSize(levels_[0].width) * levels_[0].height * vec4, kStorage,
+                            MemoryUse::Device, "base region sums");
+    layerSums_ = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4, kStorage, MemoryUse::Device,
+                             "layer region sums");
+    raw_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (pulled)");
+    filled_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (filled)");
+    pyramidReadback_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   MemoryUse::Readback, "pyramid readback");
+    layerReadback_ = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4,
+                                 VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback, "layer sums readback");
+
+    auto set = [&](const gpu::ComputePipeline& p, std::initializer_list<const gpu::Buffer*> buffers) {
+        VkDescriptorSet s = pool_.allocate(p.setLayout());
+        gpu::writeBufferSet(ctx, s, buffers);
+        return s;
+    };
+    luminanceSet_ = set(luminance_, {&frame_, &luma_});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_});
+    baseSumSet_ = set(regionSum_, {&pixelTensor_, &baseSums_});
+    layerSumSet_ = set(regionSum_, {&pixelTensor_, &layerSums_});
+    baseSet_ = set(base_, {&baseSums_, &raw_});
+    fillSet_ = set(fill_, {&raw_, &filled_});
+    pullSet_ = set(pull_, {&filled_, &raw_});
+    pushSet_ = set(push_, {&filled_});
+}
+
+void GpuTensorField::upload(const cv::Mat& rgba8) {
+    if (rgba8.type() != CV_8UC4 || uint32_t(rgba8.cols) != width_ || uint32_t(rgba8.rows) != height_)
+        throw Error("internal error: tensor field expects a " + std::to_string(width_) + "x" +
+                    std::to_string(height_) + " RGBA8 frame");
+    const size_t row = size_t(width_) * 4;
+    for (uint32_t y = 0; y < height_; ++y) std::memcpy(upload_.as<uint8_t>() + y * row, rgba8.ptr(int(y)), row);
+}
+
+void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+    using namespace gpu;
+    {
+        TimedPass t(ctx_, timer, cmd, "upload");
+        VkBufferCopy copy{0, 0, upload_.size()};
+        vkCmdCopyBuffer(cmd, upload_.handle(), frame_.handle(), 1, &copy);
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT)});
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "luminance");
+        SizePush p{width_, height_};
+        luminance_.dispatch(cmd, luminanceSet_, &p, width_, height_);
+        computeToCompute(ctx_, cmd);
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "sobel_tensor");
+        SobelPush p{width_, height_, params_.edgeThreshold};
+        sobel_.dispatch(cmd, sobelSet_, &p, width_, height_);
+        computeToCompute(ctx_, cmd);
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "region_sum");
+        const PyramidLevelLayout& l0 = levels_[0];
+        RegionPush p{width_, height_, uint32_t(std::max(1, params_.regionPx)), l0.width, l0.height, 0};
+        regionSum_.dispatch(cmd, baseSumSet_, &p, l0.width, l0.height);
+        // Every layer's regions share one buffer, each dispatch writing its own range.
+        for (const LayerRegions& l : layers_) {
+            RegionPush lp{width_, height_, l.cellPx, l.regionsX, l.regionsY, l.offset};
+            regionSum_.dispatch(cmd, layerSumSet_, &lp, l.regionsX, l.regionsY);
+        }
+        computeToCompute(ctx_, cmd);
+        BasePush b{l0.width, l0.height};
+        base_.dispatch(cmd, baseSet_, &b, l0.width, l0.height);
+        computeToCompute(ctx_, cmd);
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "pyramid_pull");
+        for (size_t k = 0; k < levels_.size(); ++k) {
+            const PyramidLevelLayout& l = levels_[k];
+            FillPush f{l.offset, l.width, l.height, params_.fillSigma};
+            fill_.dispatch(cmd, fillSet_, &f, l.width, l.height);
+            computeToCompute(ctx_, cmd);
+            if (k + 1 == levels_.size()) break;
+            const PyramidLevelLayout& up = levels_[k + 1];
+            LevelPairPush p{l.offset, l.width, l.height, up.offset, up.width, up.height};
+            pull_.dispatch(cmd, pullSet_, &p, up.width, up.height);
+            computeToCompute(ctx_, cmd);
+        }
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "pyramid_push");
+        for (size_t k = levels_.size() - 1; k-- > 0;) {
+            const PyramidLevelLayout& l = levels_[k];
+            const PyramidLevelLayout& up = levels_[k + 1];
+            LevelPairPush p{l.offset, l.width, l.height, up.offset, up.width, up.height};
+            push_.dispatch(cmd, pushSet_, &p, l.width, l.height);
+            computeToCompute(ctx_, cmd);
+        }
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "readback_field");
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT)});
+        VkBufferCopy pyramidCopy{0, 0, pyramidReadback_.size()};
+        vkCmdCopyBuffer(cmd, filled_.handle(), pyramidReadback_.handle(), 1, &pyramidCopy);
+        VkBufferCopy layerCopy{0, 0, layerReadback_.size()};
+        vkCmdCopyBuffer(cmd, layerSums_.handle(), layerReadback_.handle(), 1, &layerCopy);
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
+    }
+}
+
+TensorPyramid GpuTensorField::pyramid() const {
+    TensorPyramid out;
+    out.imageWidth = int(width_);
+    out.imageHeight = int(height_);
+    const float* data = pyramidReadback_.as<float>();
+    float regionPx = float(std::max(1, params_.regionPx));
+    for (const PyramidLevelLayout& l : levels_) {
+        TensorLevel level;
+        level.width = int(l.width);
+        level.height = int(l.height);
+        level.regionPx = regionPx;
+        level.tensor.resize(size_t(l.width) * l.height);
+        for (size_t i = 0; i < level.tensor.size(); ++i) {
+            const float* e = data + 4 * (l.offset + i);
+            level.tensor[i] = {e[0], e[1]};
+        }
+        out.levels.push_back(std::move(level));
+        regionPx *= 2.f;
+    }
+    return out;
+}
+
+std::vector<DetailMap> GpuTensorField::detailMaps() const {
+    std::vector<DetailMap> maps;
+    const float* data = layerReadback_.as<float>();
+    for (const LayerRegions& l : layers_) {
+        DetailMap m;
+        m.width = int(l.regionsX);
+        m.height = int(l.regionsY);
+        m.cellPx = float(l.cellPx);
+        m.cls.resize(size_t(m.width) * m.height);
+        m.meanMagnitude.resize(m.cls.size());
+        for (int y = 0; y < m.height; ++y) {
+            for (int x = 0; x < m.width; ++x) {
+                size_t i = size_t(y) * m.width + x;
+                // Partial regions at the borders average over the pixels they really have.
+                uint32_t w = std::min(l.cellPx, width_ - uint32_t(x) * l.cellPx);
+                uint32_t h = std::min(l.cellPx, height_ - uint32_t(y) * l.cellPx);
+                float mean = data[4 * (l.offset + i) + 2] / float(w * h);
+                m.meanMagnitude[i] = mean;
+                m.cls[i] = mean >= params_.detailHigh     ? DetailClass::High
+                           : mean >= params_.detailMiddle ? DetailClass::Middle
+                                                          : DetailClass::Textureless;
+            }
+        }
+        maps.push_back(std::move(m));
+    }
+    return maps;
+}
+
+}  // namespace impasto

@@ -1,0 +1,65 @@
+// Chen 2011 §3.1 on the GPU: records the compute passes that turn a frame into the tensor field
+// pyramid and the per-layer region sums, and reads back what the CPU stroke tracer needs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <vulkan/vulkan.h>
+
+#include "field/tensor_pyramid.hpp"
+#include "gpu/compute_pipeline.hpp"
+#include "gpu/context.hpp"
+#include "gpu/resources.hpp"
+#include "gpu/timestamps.hpp"
+#include "impasto/params.hpp"
+
+namespace impasto {
+
+struct PyramidLevelLayout {
+    uint32_t offset, width, height;  // entries, in the one buffer that holds all levels
+};
+
+// Level sizes for an image: regions of regionPx at the base, halved (rounding up) to 1x1.
+std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, uint32_t regionPx);
+
+class GpuTensorField {
+public:
+    // layerCellPx: region side of every painting layer, for the detail classes.
+    GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
+                   std::vector<uint32_t> layerCellPx);
+
+    // Copies an RGBA8 frame (CV_8UC4, width x height) into the upload buffer.
+    void upload(const cv::Mat& rgba8);
+    // Records every pass, from the upload buffer to the readback buffers.
+    void record(VkCommandBuffer cmd, gpu::GpuTimer& timer);
+    // After the submission's fence.
+    TensorPyramid pyramid() const;
+    std::vector<DetailMap> detailMaps() const;
+
+    uint32_t width() const { return width_; }
+    uint32_t height() const { return height_; }
+    const std::vector<PyramidLevelLayout>& levels() const { return levels_; }
+
+private:
+    struct LayerRegions {
+        uint32_t cellPx, regionsX, regionsY, offset;
+    };
+
+    const gpu::Context& ctx_;
+    uint32_t width_, height_;
+    FieldParams params_;
+    std::vector<PyramidLevelLayout> levels_;
+    std::vector<LayerRegions> layers_;
+    uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
+
+    gpu::Buffer upload_, frame_, luma_, pixelTensor_, baseSums_, layerSums_, raw_, filled_;
+    gpu::Buffer pyramidReadback_, layerReadback_;
+    gpu::ComputePipeline luminance_, sobel_, regionSum_, base_, fill_, pull_, push_;
+    gpu::DescriptorPool pool_;
+    VkDescriptorSet luminanceSet_, sobelSet_, baseSumSet_, layerSumSet_, baseSet_, fillSet_, pullSet_, pushSet_;
+};
+
+}  // namespace impasto

@@ -1,0 +1,49 @@
+// The tensor field as the CPU sees it after readback: a dense pyramid of region tensors plus the
+// detail class of every layer region. Plain data and lookups, no Vulkan.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "impasto/params.hpp"
+
+namespace impasto {
+
+// One pyramid level: a tensor (a, b) = P (cos 2θ, sin 2θ) per region (Chen 2011 eq. 5; the matrix
+// [a b; b -a] is symmetric and traceless, so two numbers hold it). θ is the gradient angle.
+struct TensorLevel {
+    int width = 0, height = 0;  // in regions
+    float regionPx = 1.f;       // side of one region in image pixels
+    std::vector<glm::vec2> tensor;
+
+    glm::vec2 at(int x, int y) const { return tensor[size_t(y) * width + x]; }
+};
+
+struct TensorPyramid {
+    int imageWidth = 0, imageHeight = 0;
+    std::vector<TensorLevel> levels;  // 0 = finest (regions of FieldParams::regionPx), last = 1x1
+
+    // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
+    glm::vec2 tensorAt(int level, glm::vec2 px) const;
+    // Unit vector along the edges (normal to the gradient) at px; the sign is arbitrary.
+    glm::vec2 strokeDirection(int level, glm::vec2 px) const;
+};
+
+// Unit vector along the edges for a tensor (a, b): the major eigenvector is the gradient direction
+// θ = atan2(b, a) / 2; strokes run at θ + 90°. A zero tensor gives (1, 0).
+glm::vec2 strokeDirectionOf(glm::vec2 tensor);
+
+// Detail class of each region of one layer's grid (regions of LayerParams::cellPx).
+struct DetailMap {
+    int width = 0, height = 0;
+    float cellPx = 1.f;
+    std::vector<DetailClass> cls;
+    std::vector<float> meanMagnitude;  // mean Sobel magnitude P over the region's pixels
+
+    DetailClass at(int x, int y) const { return cls[size_t(y) * width + x]; }
+    DetailClass atPixel(glm::vec2 px) const;
+};
+
+}  // namespace impasto

@@ -1,0 +1,28 @@
+// What painting one frame produces, for files, dumps, timings and debug views.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "field/tensor_pyramid.hpp"
+#include "strokes/curly_planner.hpp"
+#include "strokes/stroke.hpp"
+
+namespace impasto {
+
+struct FrameResult {
+    cv::Mat painting;  // CV_8UC4 RGBA
+    std::vector<Stroke> strokes;
+    TensorPyramid field;
+    std::vector<DetailMap> detail;
+    PlanStats plan;
+    std::vector<uint32_t> quadsPerLayer;
+    std::map<std::string, double> stagesMs;  // DESIGN.md stage names: tensor_field, tracing, painting, ...
+    std::map<std::string, double> passesMs;  // every timed GPU pass by its debug-label name
+    double totalMs = 0;
+};
+
+}  // namespace impasto

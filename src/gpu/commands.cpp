@@ -1,0 +1,68 @@
+#include "gpu/commands.hpp"
+
+#include <cstdint>
+#include <string>
+
+#include "gpu/check.hpp"
+
+namespace impasto::gpu {
+
+CommandRecorder::CommandRecorder(const Context& ctx) : ctx_(ctx) {
+    VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    poolInfo.queueFamilyIndex = ctx.queueFamily();
+    check(vkCreateCommandPool(ctx.device(), &poolInfo, nullptr, &pool_), "creating a command pool");
+
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = pool_;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    check(vkAllocateCommandBuffers(ctx.device(), &alloc, &cmd_), "allocating a command buffer");
+
+    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    check(vkCreateFence(ctx.device(), &fenceInfo, nullptr, &fence_), "creating a fence");
+}
+
+CommandRecorder::~CommandRecorder() {
+    vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX);
+    vkDestroyFence(ctx_.device(), fence_, nullptr);
+    vkDestroyCommandPool(ctx_.device(), pool_, nullptr);
+}
+
+VkCommandBuffer CommandRecorder::begin() {
+    check(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "waiting for the GPU");
+    check(vkResetCommandBuffer(cmd_, 0), "resetting a command buffer");
+    VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    check(vkBeginCommandBuffer(cmd_, &info), "beginning a command buffer");
+    return cmd_;
+}
+
+void CommandRecorder::submitAndWait(const char* what) {
+    std::string stage = std::string(" (") + what + ")";
+    check(vkEndCommandBuffer(cmd_), ("recording commands" + stage).c_str());
+    check(vkResetFences(ctx_.device(), 1, &fence_), "resetting a fence");
+    VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &cmd_;
+    check(vkQueueSubmit(ctx_.queue(), 1, &submit, fence_), ("submitting to the GPU" + stage).c_str());
+    // A bounded wait: a hung device becomes an error naming the stage, not a hang.
+    constexpr uint64_t kTimeoutNs = 120ull * 1000 * 1000 * 1000;
+    VkResult r = vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, kTimeoutNs);
+    if (r == VK_TIMEOUT) throw VulkanError(r, "waiting for the GPU" + stage + " for 120 s");
+    check(r, ("waiting for the GPU" + stage).c_str());
+}
+
+DebugLabel::DebugLabel(const Context& ctx, VkCommandBuffer cmd, const char* name) : ctx_(ctx), cmd_(cmd) {
+    if (!ctx.fn().cmdBeginLabel) return;
+    VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+    label.pLabelName = name;
+    ctx.fn().cmdBeginLabel(cmd, &label);
+}
+
+DebugLabel::~DebugLabel() {
+    if (ctx_.fn().cmdEndLabel) ctx_.fn().cmdEndLabel(cmd_);
+}
+
+}  // namespace impasto::gpu

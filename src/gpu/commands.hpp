@@ -1,0 +1,41 @@
+// One command buffer, its pool and a fence: record, submit, wait. Enough for "own device" mode,
+// where Impasto drives the queue itself.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include "gpu/context.hpp"
+
+namespace impasto::gpu {
+
+class CommandRecorder {
+public:
+    explicit CommandRecorder(const Context& ctx);
+    ~CommandRecorder();
+    CommandRecorder(const CommandRecorder&) = delete;
+    CommandRecorder& operator=(const CommandRecorder&) = delete;
+
+    VkCommandBuffer begin();          // waits for the previous submission to finish first
+    void submitAndWait(const char* what);  // what = the stage named in errors, e.g. "tensor field"
+
+private:
+    const Context& ctx_;
+    VkCommandPool pool_ = VK_NULL_HANDLE;
+    VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+    VkFence fence_ = VK_NULL_HANDLE;
+};
+
+// Brackets a region of commands with a VK_EXT_debug_utils label (RenderDoc and validation messages name it).
+class DebugLabel {
+public:
+    DebugLabel(const Context& ctx, VkCommandBuffer cmd, const char* name);
+    ~DebugLabel();
+    DebugLabel(const DebugLabel&) = delete;
+    DebugLabel& operator=(const DebugLabel&) = delete;
+
+private:
+    const Context& ctx_;
+    VkCommandBuffer cmd_;
+};
+
+}  // namespace impasto::gpu

@@ -1,0 +1,108 @@
+#include "gpu/compute_pipeline.hpp"
+
+#include <string>
+
+#include "gpu/check.hpp"
+#include "gpu/shaders.hpp"
+
+namespace impasto::gpu {
+
+VkShaderModule createShaderModule(const Context& ctx, const char* name) {
+    auto code = shaderCode(name);
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = code.size() * sizeof(uint32_t);
+    info.pCode = code.data();
+    VkShaderModule module = VK_NULL_HANDLE;
+    check(vkCreateShaderModule(ctx.device(), &info, nullptr, &module),
+          (std::string("creating shader module ") + name).c_str());
+    return module;
+}
+
+DescriptorPool::DescriptorPool(const Context& ctx, uint32_t maxSets, uint32_t maxBuffers, uint32_t maxSamplers)
+    : ctx_(ctx) {
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, maxBuffers},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, maxSamplers}};
+    VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    info.maxSets = maxSets;
+    info.poolSizeCount = maxSamplers ? 2 : 1;
+    info.pPoolSizes = sizes;
+    check(vkCreateDescriptorPool(ctx.device(), &info, nullptr, &pool_), "creating a descriptor pool");
+}
+
+DescriptorPool::~DescriptorPool() { vkDestroyDescriptorPool(ctx_.device(), pool_, nullptr); }
+
+VkDescriptorSet DescriptorPool::allocate(VkDescriptorSetLayout layout) {
+    VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    info.descriptorPool = pool_;
+    info.descriptorSetCount = 1;
+    info.pSetLayouts = &layout;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    check(vkAllocateDescriptorSets(ctx_.device(), &info, &set), "allocating a descriptor set");
+    return set;
+}
+
+void writeBufferSet(const Context& ctx, VkDescriptorSet set, std::initializer_list<const Buffer*> buffers) {
+    std::vector<VkDescriptorBufferInfo> infos;
+    std::vector<VkWriteDescriptorSet> writes;
+    infos.reserve(buffers.size());
+    uint32_t binding = 0;
+    for (const Buffer* b : buffers) {
+        infos.push_back({b->handle(), 0, VK_WHOLE_SIZE});
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstSet = set;
+        w.dstBinding = binding++;
+        w.descriptorCount = 1;
+        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        w.pBufferInfo = &infos.back();
+        writes.push_back(w);
+    }
+    vkUpdateDescriptorSets(ctx.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount,
+                                 uint32_t pushConstantBytes)
+    : ctx_(ctx), pushBytes_(pushConstantBytes) {
+    std::vector<VkDescriptorSetLayoutBinding> bindings(bufferCount);
+    for (uint32_t i = 0; i < bufferCount; ++i)
+        bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = bufferCount;
+    setInfo.pBindings = bindings.data();
+    check(vkCreateDescriptorSetLayout(ctx.device(), &setInfo, nullptr, &setLayout_), "creating a descriptor layout");
+
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &setLayout_;
+    layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
+    layoutInfo.pPushConstantRanges = &range;
+    check(vkCreatePipelineLayout(ctx.device(), &layoutInfo, nullptr, &layout_), "creating a pipeline layout");
+
+    VkShaderModule module = createShaderModule(ctx, shader);
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = module;
+    info.stage.pName = "main";
+    info.layout = layout_;
+    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
+    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    check(r, (std::string("creating compute pipeline ") + shader).c_str());
+    ctx.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline_), shader);
+}
+
+ComputePipeline::~ComputePipeline() {
+    vkDestroyPipeline(ctx_.device(), pipeline_, nullptr);
+    vkDestroyPipelineLayout(ctx_.device(), layout_, nullptr);
+    vkDestroyDescriptorSetLayout(ctx_.device(), setLayout_, nullptr);
+}
+
+void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t x,
+                               uint32_t y) const {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+    if (pushBytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+    vkCmdDispatch(cmd, (x + kLocalSize - 1) / kLocalSize, (y + kLocalSize - 1) / kLocalSize, 1);
+}
+
+}  // namespace impasto::gpu

@@ -1,0 +1,56 @@
+// A compute pipeline whose bindings are all storage buffers (binding i = buffer i), with push
+// constants; descriptor sets are allocated once per buffer combination and reused every frame.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "gpu/context.hpp"
+#include "gpu/resources.hpp"
+
+namespace impasto::gpu {
+
+class DescriptorPool {
+public:
+    DescriptorPool(const Context& ctx, uint32_t maxSets, uint32_t maxBuffers, uint32_t maxSamplers = 0);
+    ~DescriptorPool();
+    DescriptorPool(const DescriptorPool&) = delete;
+    DescriptorPool& operator=(const DescriptorPool&) = delete;
+    VkDescriptorSet allocate(VkDescriptorSetLayout layout);
+
+private:
+    const Context& ctx_;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+};
+
+// Points binding i of a set at buffers[i] (whole buffer).
+void writeBufferSet(const Context& ctx, VkDescriptorSet set, std::initializer_list<const Buffer*> buffers);
+
+class ComputePipeline {
+public:
+    ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount, uint32_t pushConstantBytes);
+    ~ComputePipeline();
+    ComputePipeline(const ComputePipeline&) = delete;
+    ComputePipeline& operator=(const ComputePipeline&) = delete;
+
+    VkDescriptorSetLayout setLayout() const { return setLayout_; }
+    // Binds, pushes constants and dispatches enough groups of the shader's local size to cover x*y.
+    void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t x, uint32_t y) const;
+
+private:
+    const Context& ctx_;
+    uint32_t pushBytes_;
+    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
+};
+
+// Every compute shader in shaders/comp uses this local size (see shaders/comp/common.glsl).
+constexpr uint32_t kLocalSize = 16;
+
+VkShaderModule createShaderModule(const Context& ctx, const char* name);
+
+}  // namespace impasto::gpu

@@ -1,0 +1,283 @@
+#include "gpu/context.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "gpu/check.hpp"
+
+namespace impasto::gpu {
+namespace {
+
+std::atomic<uint64_t> gValidationMessages{0};
+
+VKAPI_ATTR VkBool32 VKAPI_CALL onDebugMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                              VkDebugUtilsMessageTypeFlagsEXT type,
+                                              const VkDebugUtilsMessengerCallbackDataEXT* data, void*) {
+    bool counts = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ||
+                  ((severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) &&
+                   (type & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT)));
+    if (counts) {
+        ++gValidationMessages;
+        std::fprintf(stderr, "impasto: vulkan validation: %s\n", data->pMessage);
+    }
+    return VK_FALSE;
+}
+
+bool envFlag(const char* name) {
+    const char* v = std::getenv(name);
+    return v && *v && std::strcmp(v, "0") != 0;
+}
+
+bool hasLayer(const char* name) {
+    uint32_t n = 0;
+    vkEnumerateInstanceLayerProperties(&n, nullptr);
+    std::vector<VkLayerProperties> layers(n);
+    vkEnumerateInstanceLayerProperties(&n, layers.data());
+    return std::any_of(layers.begin(), layers.end(),
+                       [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+bool hasInstanceExtension(const char* name) {
+    uint32_t n = 0;
+    vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
+    std::vector<VkExtensionProperties> exts(n);
+    vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data());
+    return std::any_of(exts.begin(), exts.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+std::vector<std::string> deviceExtensions(VkPhysicalDevice pd) {
+    uint32_t n = 0;
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr);
+    std::vector<VkExtensionProperties> exts(n);
+    vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, exts.data());
+    std::vector<std::string> names;
+    for (auto& e : exts) names.emplace_back(e.extensionName);
+    return names;
+}
+
+bool contains(const std::vector<std::string>& v, const char* s) {
+    return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// A device Impasto can use: Vulkan 1.2+, one queue with graphics + compute, synchronization2 and
+// dynamic rendering (core in 1.3, extensions on 1.2).
+bool usable(VkPhysicalDevice pd, uint32_t* family) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(pd, &p);
+    if (p.apiVersion < VK_API_VERSION_1_2) return false;
+    if (p.apiVersion < VK_API_VERSION_1_3) {
+        auto exts = deviceExtensions(pd);
+        if (!contains(exts, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME) ||
+            !contains(exts, VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME))
+            return false;
+    }
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
+    std::vector<VkQueueFamilyProperties> families(n);
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
+    for (uint32_t i = 0; i < n; ++i) {
+        VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+        if ((families[i].queueFlags & need) == need && families[i].timestampValidBits > 0) {
+            *family = i;
+            return true;
+        }
+    }
+    return false;
+}
+
+int typeScore(VkPhysicalDeviceType t) {
+    switch (t) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+        default: return 0;
+    }
+}
+
+}  // namespace
+
+uint64_t Context::validationMessageCount() { return gValidationMessages.load(); }
+
+Context::Context(const ContextOptions& options) {
+    validation_ = options.validation || envFlag("IMPASTO_VALIDATION");
+    createInstance();
+    std::string wanted = options.device;
+    if (wanted.empty())
+        if (const char* env = std::getenv("IMPASTO_DEVICE")) wanted = env;
+    pickPhysicalDevice(wanted);
+    createDevice();
+}
+
+Context::~Context() {
+    if (device_) {
+        vkDeviceWaitIdle(device_);
+        vkDestroyDevice(device_, nullptr);
+    }
+    if (messenger_) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy) destroy(instance_, messenger_, nullptr);
+    }
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+void Context::createInstance() {
+    const char* kValidation = "VK_LAYER_KHRONOS_validation";
+    if (validation_ && !hasLayer(kValidation))
+        throw Error("Vulkan validation was requested but VK_LAYER_KHRONOS_validation is not installed "
+                    "(apt-get install vulkan-validationlayers)");
+    debugUtils_ = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+    std::vector<const char*> layers;
+    std::vector<const char*> extensions;
+    if (validation_) layers.push_back(kValidation);
+    if (debugUtils_) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "impasto";
+    app.pEngineName = "impasto";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    // Synchronization validation is off by default in the layer because it is slow; tests want it.
+    VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = enables;
+
+    VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messengerInfo.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                                    VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messengerInfo.pfnUserCallback = onDebugMessage;
+    if (validation_) features.pNext = debugUtils_ ? &messengerInfo : nullptr;
+
+    VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    info.pNext = validation_ ? &features : nullptr;
+    info.pApplicationInfo = &app;
+    info.enabledLayerCount = uint32_t(layers.size());
+    info.ppEnabledLayerNames = layers.data();
+    info.enabledExtensionCount = uint32_t(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
+    check(vkCreateInstance(&info, nullptr, &instance_), "creating the Vulkan instance");
+
+    if (validation_ && debugUtils_) {
+        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+        check(create(instance_, &messengerInfo, nullptr, &messenger_), "creating the debug messenger");
+    }
+}
+
+void Context::pickPhysicalDevice(const std::string& wanted) {
+    uint32_t n = 0;
+    check(vkEnumeratePhysicalDevices(instance_, &n, nullptr), "listing Vulkan devices");
+    std::vector<VkPhysicalDevice> devices(n);
+    check(vkEnumeratePhysicalDevices(instance_, &n, devices.data()), "listing Vulkan devices");
+    if (devices.empty())
+        throw Error("no Vulkan device found (install mesa-vulkan-drivers for the CPU driver lavapipe)");
+
+    int best = -1, bestScore = -1;
+    std::string names;
+    for (uint32_t i = 0; i < n; ++i) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(devices[i], &p);
+        names += (names.empty() ? "" : ", ") + std::to_string(i) + ": " + p.deviceName;
+        uint32_t family;
+        if (!usable(devices[i], &family)) continue;
+        bool chosen = wanted.empty() || wanted == std::to_string(i) ||
+                      std::string(p.deviceName).find(wanted) != std::string::npos;
+        if (!chosen) continue;
+        int score = typeScore(p.deviceType);
+        if (score > bestScore) best = int(i), bestScore = score;
+    }
+    if (best < 0) {
+        if (!wanted.empty()) throw UsageError("no usable Vulkan device matches '" + wanted + "' (devices: " + names + ")");
+        throw Error("no Vulkan 1.2+ device with graphics, compute, synchronization2 and dynamic rendering (devices: " +
+                    names + ")");
+    }
+    physical_ = devices[size_t(best)];
+    usable(physical_, &queueFamily_);
+    vkGetPhysicalDeviceProperties(physical_, &properties_);
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    apiVersion_ = std::min(properties_.apiVersion, uint32_t(VK_API_VERSION_1_3));
+
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+    vkGetPhysicalDeviceProperties2(physical_, &props2);
+    driverInfo_ = std::string(driver.driverName) + " " + driver.driverInfo;
+}
+
+void Context::createDevice() {
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queueInfo.queueFamilyIndex = queueFamily_;
+    queueInfo.queueCount = 1;
+    queueInfo.pQueuePriorities = &priority;
+
+    bool core13 = apiVersion_ >= VK_API_VERSION_1_3;
+    std::vector<const char*> extensions;
+    if (!core13) {
+        extensions.push_back(VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME);
+        extensions.push_back(VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME);
+    }
+    VkPhysicalDeviceSynchronization2Features sync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES};
+    sync2.synchronization2 = VK_TRUE;
+    VkPhysicalDeviceDynamicRenderingFeatures dynamic{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES,
+                                                     &sync2};
+    dynamic.dynamicRendering = VK_TRUE;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &dynamic};
+
+    VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queueInfo;
+    info.enabledExtensionCount = uint32_t(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
+    check(vkCreateDevice(physical_, &info, nullptr, &device_), "creating the Vulkan device");
+    vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
+
+    auto load = [&](const char* core, const char* khr) {
+        PFN_vkVoidFunction f = core13 ? vkGetDeviceProcAddr(device_, core) : nullptr;
+        if (!f) f = vkGetDeviceProcAddr(device_, khr);
+        if (!f) throw Error(std::string("the Vulkan driver does not provide ") + core);
+        return f;
+    };
+    fn_.cmdPipelineBarrier2 =
+        reinterpret_cast<PFN_vkCmdPipelineBarrier2>(load("vkCmdPipelineBarrier2", "vkCmdPipelineBarrier2KHR"));
+    fn_.cmdWriteTimestamp2 =
+        reinterpret_cast<PFN_vkCmdWriteTimestamp2>(load("vkCmdWriteTimestamp2", "vkCmdWriteTimestamp2KHR"));
+    fn_.cmdBeginRendering =
+        reinterpret_cast<PFN_vkCmdBeginRendering>(load("vkCmdBeginRendering", "vkCmdBeginRenderingKHR"));
+    fn_.cmdEndRendering = reinterpret_cast<PFN_vkCmdEndRendering>(load("vkCmdEndRendering", "vkCmdEndRenderingKHR"));
+    if (debugUtils_) {
+        fn_.cmdBeginLabel = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
+            vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+        fn_.cmdEndLabel = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
+            vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+        fn_.setObjectName = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
+            vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+    }
+}
+
+uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const {
+    for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i)
+        if ((typeBits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & wanted) == wanted) return i;
+    throw Error("the Vulkan device has no memory type with the needed properties");
+}
+
+void Context::setName(VkObjectType type, uint64_t handle, const char* name) const {
+    if (!fn_.setObjectName || !name) return;
+    VkDebugUtilsObjectNameInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+    info.objectType = type;
+    info.objectHandle = handle;
+    info.pObjectName = name;
+    fn_.setObjectName(device_, &info);
+}
+
+}  // namespace impasto::gpu

@@ -1,0 +1,74 @@
+// The Vulkan instance, device and queue Impasto runs on (its own, in "own device" mode), the
+// validation canary, and the few device functions that are core in 1.3 but extensions in 1.2.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include <vulkan/vulkan.h>
+
+namespace impasto::gpu {
+
+struct ContextOptions {
+    bool validation = false;   // Khronos validation + synchronization validation; forced on by IMPASTO_VALIDATION=1
+    std::string device;        // "" = best device; else an index ("0") or a substring of the device name
+};
+
+// Device-level entry points resolved for either Vulkan 1.3 core or the KHR extensions on 1.2.
+struct DeviceFunctions {
+    PFN_vkCmdPipelineBarrier2 cmdPipelineBarrier2 = nullptr;
+    PFN_vkCmdWriteTimestamp2 cmdWriteTimestamp2 = nullptr;
+    PFN_vkCmdBeginRendering cmdBeginRendering = nullptr;
+    PFN_vkCmdEndRendering cmdEndRendering = nullptr;
+    PFN_vkCmdBeginDebugUtilsLabelEXT cmdBeginLabel = nullptr;  // null without VK_EXT_debug_utils
+    PFN_vkCmdEndDebugUtilsLabelEXT cmdEndLabel = nullptr;
+    PFN_vkSetDebugUtilsObjectNameEXT setObjectName = nullptr;
+};
+
+class Context {
+public:
+    explicit Context(const ContextOptions& options = {});
+    ~Context();
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+
+    VkInstance instance() const { return instance_; }
+    VkPhysicalDevice physicalDevice() const { return physical_; }
+    VkDevice device() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queueFamily() const { return queueFamily_; }
+    const VkPhysicalDeviceProperties& properties() const { return properties_; }
+    const DeviceFunctions& fn() const { return fn_; }
+    std::string deviceName() const { return properties_.deviceName; }
+    std::string driverDescription() const { return driverInfo_; }
+    bool validationEnabled() const { return validation_; }
+
+    uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const;
+    void setName(VkObjectType type, uint64_t handle, const char* name) const;
+
+    // Validation messages (warnings and errors) seen by the debug messenger of any Context so far.
+    // Tests assert this stays 0: the "validation canary".
+    static uint64_t validationMessageCount();
+
+private:
+    void createInstance();
+    void pickPhysicalDevice(const std::string& wanted);
+    void createDevice();
+
+    bool validation_ = false;
+    bool debugUtils_ = false;
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties_{};
+    VkPhysicalDeviceMemoryProperties memory_{};
+    std::string driverInfo_;
+    uint32_t apiVersion_ = 0;
+    VkDevice device_ = VK_NULL_HANDLE;
+    uint32_t queueFamily_ = 0;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    DeviceFunctions fn_;
+};
+
+}  // namespace impasto::gpu

@@ -1,0 +1,133 @@
+#include "gpu/resources.hpp"
+
+#include <string>
+
+#include "gpu/check.hpp"
+
+namespace impasto::gpu {
+namespace {
+
+VkDeviceMemory allocate(const Context& ctx, VkMemoryRequirements req, VkMemoryPropertyFlags flags,
+                        const char* name) {
+    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    info.allocationSize = req.size;
+    info.memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, flags);
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    check(vkAllocateMemory(ctx.device(), &info, nullptr, &memory),
+          ("allocating " + std::to_string(req.size >> 10) + " KiB for '" + name + "'").c_str());
+    return memory;
+}
+
+}  // namespace
+
+Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use, const char* name)
+    : device_(ctx.device()), size_(size) {
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    check(vkCreateBuffer(device_, &info, nullptr, &buffer_), (std::string("creating buffer '") + name + "'").c_str());
+    ctx.setName(VK_OBJECT_TYPE_BUFFER, uint64_t(buffer_), name);
+
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device_, buffer_, &req);
+    VkMemoryPropertyFlags flags = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    if (use == MemoryUse::Upload) flags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    if (use == MemoryUse::Readback) {
+        // Cached memory makes CPU reads fast; fall back to plain coherent memory where there is none.
+        VkMemoryPropertyFlags cached = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT |
+                                       VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+        try {
+            ctx.findMemoryType(req.memoryTypeBits, cached);
+            flags = cached;
+        } catch (const Error&) {
+            flags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+        }
+    }
+    if (!memory_) memory_ = allocate(ctx, req, flags, name);
+    check(vkBindBufferMemory(device_, buffer_, memory_, 0), "binding buffer memory");
+    if (use != MemoryUse::Device) check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "mapping a buffer");
+}
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+    if (this != &o) {
+        reset();
+        std::swap(device_, o.device_);
+        std::swap(buffer_, o.buffer_);
+        std::swap(memory_, o.memory_);
+        std::swap(size_, o.size_);
+        std::swap(mapped_, o.mapped_);
+    }
+    return *this;
+}
+
+void Buffer::reset() {
+    if (!device_) return;
+    if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
+    if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
+    buffer_ = VK_NULL_HANDLE;
+    memory_ = VK_NULL_HANDLE;
+    mapped_ = nullptr;
+    device_ = VK_NULL_HANDLE;
+}
+
+Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
+             VkImageUsageFlags usage, const char* name)
+    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers) {
+    uint32_t limit = ctx.properties().limits.maxImageDimension2D;
+    if (width > limit || height > limit)
+        throw Error(std::to_string(width) + "x" + std::to_string(height) + " exceeds the device's maxImageDimension2D (" +
+                    std::to_string(limit) + "): use a smaller --size");
+    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent = {width, height, 1};
+    info.mipLevels = 1;
+    info.arrayLayers = layers;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    check(vkCreateImage(device_, &info, nullptr, &image_), (std::string("creating image '") + name + "'").c_str());
+    ctx.setName(VK_OBJECT_TYPE_IMAGE, uint64_t(image_), name);
+
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(device_, image_, &req);
+    memory_ = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
+    check(vkBindImageMemory(device_, image_, memory_, 0), "binding image memory");
+
+    VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    view.image = image_;
+    view.viewType = layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format;
+    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, layers};
+    check(vkCreateImageView(device_, &view, nullptr, &view_), "creating an image view");
+}
+
+Image& Image::operator=(Image&& o) noexcept {
+    if (this != &o) {
+        reset();
+        std::swap(device_, o.device_);
+        std::swap(image_, o.image_);
+        std::swap(view_, o.view_);
+        std::swap(memory_, o.memory_);
+        std::swap(format_, o.format_);
+        std::swap(width_, o.width_);
+        std::swap(height_, o.height_);
+        std::swap(layers_, o.layers_);
+    }
+    return *this;
+}
+
+void Image::reset() {
+    if (!device_) return;
+    if (view_) vkDestroyImageView(device_, view_, nullptr);
+    if (image_) vkDestroyImage(device_, image_, nullptr);
+    if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    view_ = VK_NULL_HANDLE;
+    image_ = VK_NULL_HANDLE;
+    memory_ = VK_NULL_HANDLE;
+    device_ = VK_NULL_HANDLE;
+}
+
+}  // namespace impasto::gpu

@@ -1,0 +1,417 @@
+#include "impasto/config.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "impasto/error.hpp"
+
+namespace impasto {
+using nlohmann::json;
+
+namespace {
+
+template <class E>
+using EnumNames = std::vector<std::pair<E, const char*>>;
+
+const EnumNames<Style> kStyles{{Style::Curly, "curly"}, {Style::Impressionist, "impressionist"}};
+const EnumNames<ColourSpace> kColourSpaces{{ColourSpace::Rgb, "rgb"}, {ColourSpace::Hsv, "hsv"}};
+const EnumNames<Tessellation> kTessellations{{Tessellation::Fixed, "fixed"}, {Tessellation::Adaptive, "adaptive"}};
+const EnumNames<DetailClass> kDetailClasses{
+    {DetailClass::Textureless, "textureless"}, {DetailClass::Middle, "middle"}, {DetailClass::High, "high"}};
+
+template <class E>
+std::string nameOf(const EnumNames<E>& names, E value) {
+    for (const auto& [v, n] : names)
+        if (v == value) return n;
+    return "?";
+}
+
+std::string typeName(const json& v) { return v.type_name(); }
+
+// Walks one JSON object, remembers which keys were taken, and reports the leftovers as unknown, so a typo
+// in a config file is an error rather than a silently ignored setting.
+class ObjectReader {
+public:
+    ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
+        if (!object_.is_object()) throw UsageError("config: '" + where() + "' must be an object (got " +
+                                                   typeName(object_) + ")");
+    }
+
+    std::string keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+    const json* take(const std::string& key) {
+        taken_.insert(key);
+        const auto it = object_.find(key);
+        return it == object_.end() ? nullptr : &*it;
+    }
+
+    void read(const std::string& key, float& out) {
+        if (const json* v = take(key)) out = float(number(*v, key));
+    }
+
+    void read(const std::string& key, int& out) {
+        if (const json* v = take(key)) out = integer(*v, key);
+    }
+
+    void read(const std::string& key, uint64_t& out) {
+        const json* v = take(key);
+        if (!v) return;
+        if (v->is_number_unsigned()) {
+            out = v->get<uint64_t>();
+        } else if (v->is_number_integer() && v->get<int64_t>() >= 0) {
+            out = uint64_t(v->get<int64_t>());
+        } else {
+            throw wrongType(key, "a non-negative integer", *v);
+        }
+    }
+
+    void read(const std::string& key, std::string& out) {
+        const json* v = take(key);
+        if (!v) return;
+        if (!v->is_string()) throw wrongType(key, "a string", *v);
+        out = v->get<std::string>();
+    }
+
+    void read(const std::string& key, glm::vec3& out) {
+        const json* v = take(key);
+        if (!v) return;
+        if (!v->is_array() || v->size() != 3) throw wrongType(key, "an array of 3 numbers", *v);
+        for (int i = 0; i < 3; ++i) out[i] = float(number((*v)[size_t(i)], key));
+    }
+
+    void readColour(const std::string& key, glm::vec3& out) {
+        const json* v = take(key);
+        if (!v) return;
+        if (!v->is_string()) throw wrongType(key, "a colour string \"#RRGGBB\"", *v);
+        out = parseHexColour(v->get<std::string>());
+    }
+
+    template <class E>
+    void readEnum(const std::string& key, const EnumNames<E>& names, E& out) {
+        const json* v = take(key);
+        if (!v) return;
+        std::string choices;
+        for (const auto& [value, name] : names) {
+            if (v->is_string() && v->get<std::string>() == name) {
+                out = value;
+                return;
+            }
+            choices += (choices.empty() ? "" : ", ") + std::string(name);
+        }
+        throw UsageError("config: '" + keyPath(key) + "' must be one of " + choices + " (got " + v->dump() + ")");
+    }
+
+    // Every key of the object that no read() asked for.
+    void rejectUnknownKeys() const {
+        for (const auto& [key, value] : object_.items())
+            if (!taken_.count(key)) throw UsageError("config: unknown key '" + keyPath(key) + "'");
+    }
+
+    UsageError wrongType(const std::string& key, const std::string& expected, const json& got) const {
+        return UsageError("config: '" + keyPath(key) + "' must be " + expected + " (got " + typeName(got) + ")");
+    }
+
+private:
+    std::string where() const { return path_.empty() ? "(top level)" : path_; }
+
+    double number(const json& v, const std::string& key) const {
+        if (!v.is_number()) throw wrongType(key, "a number", v);
+        const double d = v.get<double>();
+        if (!std::isfinite(d)) throw wrongType(key, "a finite number", v);
+        return d;
+    }
+
+    int integer(const json& v, const std::string& key) const {
+        if (v.is_number_integer()) {
+            const int64_t i = v.get<int64_t>();
+            if (i >= std::numeric_limits<int>::min() && i <= std::numeric_limits<int>::max()) return int(i);
+        } else if (v.is_number_float()) {
+            // 3.0 is an integer to a person writing a config by hand.
+            const double d = v.get<double>();
+            if (d == std::floor(d) && std::abs(d) < 1e9) return int(d);
+        }
+        throw wrongType(key, "an integer", v);
+    }
+
+    const json& object_;
+    std::string path_;
+    std::set<std::string> taken_;
+};
+
+void require(bool ok, const std::string& keyPath, const std::string& rule) {
+    if (!ok) throw UsageError("config: '" + keyPath + "' must be " + rule);
+}
+
+void readField(ObjectReader& r, FieldParams& f) {
+    r.read("edgeThreshold", f.edgeThreshold);
+    r.read("regionPx", f.regionPx);
+    r.read("fillSigma", f.fillSigma);
+    r.read("detailMiddle", f.detailMiddle);
+    r.read("detailHigh", f.detailHigh);
+    r.rejectUnknownKeys();
+    require(f.edgeThreshold >= 0.f, r.keyPath("edgeThreshold"), ">= 0");
+    require(f.regionPx >= 1, r.keyPath("regionPx"), ">= 1");
+    require(f.fillSigma > 0.f, r.keyPath("fillSigma"), "> 0");
+    require(f.detailHigh >= f.detailMiddle, r.keyPath("detailHigh"), ">= detailMiddle");
+}
+
+void readLayer(ObjectReader& r, LayerParams& l) {
+    r.read("name", l.name);
+    r.read("cellPx", l.cellPx);
+    r.read("widthPx", l.widthPx);
+    r.read("stepPx", l.stepPx);
+    r.read("minSteps", l.minSteps);
+    r.read("maxSteps", l.maxSteps);
+    r.read("colourThreshold", l.colourThreshold);
+    r.readEnum("colourSpace", kColourSpaces, l.colourSpace);
+    r.read("cutoffDeg", l.cutoffDeg);
+    r.read("fieldLevel", l.fieldLevel);
+    r.read("blurSigma", l.blurSigma);
+    r.readEnum("minDetail", kDetailClasses, l.minDetail);
+    r.rejectUnknownKeys();
+    require(l.cellPx >= 1.f, r.keyPath("cellPx"), ">= 1");
+    require(l.widthPx > 0.f, r.keyPath("widthPx"), "> 0");
+    require(l.stepPx > 0.f, r.keyPath("stepPx"), "> 0");
+    require(l.minSteps >= 0, r.keyPath("minSteps"), ">= 0");
+    require(l.maxSteps >= std::max(1, l.minSteps), r.keyPath("maxSteps"), ">= 1 and >= minSteps");
+    require(l.colourThreshold >= 0.f, r.keyPath("colourThreshold"), ">= 0");
+    require(l.cutoffDeg > 0.f && l.cutoffDeg <= 180.f, r.keyPath("cutoffDeg"), "in (0, 180]");
+    require(l.fieldLevel >= 0, r.keyPath("fieldLevel"), ">= 0");
+    require(l.blurSigma >= 0.f, r.keyPath("blurSigma"), ">= 0");
+}
+
+void readLight(ObjectReader& r, LightParams& l) {
+    r.read("direction", l.direction);
+    r.read("bumpStrength", l.bumpStrength);
+    r.read("diffuse", l.diffuse);
+    r.read("specular", l.specular);
+    r.read("shininess", l.shininess);
+    r.rejectUnknownKeys();
+    require(l.direction.x != 0.f || l.direction.y != 0.f || l.direction.z != 0.f, r.keyPath("direction"),
+            "a non-zero vector");
+    require(l.shininess > 0.f, r.keyPath("shininess"), "> 0");
+}
+
+void readCurly(ObjectReader& r, CurlyParams& c) {
+    if (const json* f = r.take("field")) {
+        ObjectReader fr(*f, r.keyPath("field"));
+        readField(fr, c.field);
+    }
+    if (const json* layers = r.take("layers")) {
+        if (!layers->is_array()) throw r.wrongType("layers", "an array of layer objects", *layers);
+        if (layers->empty()) throw UsageError("config: '" + r.keyPath("layers") + "' must hold at least one layer");
+        std::vector<LayerParams> result;
+        for (size_t i = 0; i < layers->size(); ++i) {
+            LayerParams layer = i < c.layers.size() ? c.layers[i] : LayerParams{};
+            ObjectReader lr((*layers)[i], r.keyPath("layers") + "[" + std::to_string(i) + "]");
+            readLayer(lr, layer);
+            result.push_back(layer);
+        }
+        c.layers = std::move(result);
+    }
+    r.read("anchorJitter", c.anchorJitter);
+    r.readEnum("tessellation", kTessellations, c.tessellation);
+    r.read("adaptiveTolerancePx", c.adaptiveTolerancePx);
+    r.read("adaptiveMaxLengthPx", c.adaptiveMaxLengthPx);
+    r.read("brushCount", c.brushCount);
+    if (const json* light = r.take("light")) {
+        ObjectReader lr(*light, r.keyPath("light"));
+        readLight(lr, c.light);
+    }
+    r.rejectUnknownKeys();
+    require(c.anchorJitter >= 0.f && c.anchorJitter <= 1.f, r.keyPath("anchorJitter"), "in [0, 1]");
+    require(c.adaptiveTolerancePx > 0.f, r.keyPath("adaptiveTolerancePx"), "> 0");
+    require(c.adaptiveMaxLengthPx > 0.f, r.keyPath("adaptiveMaxLengthPx"), "> 0");
+    require(c.brushCount >= 1 && c.brushCount <= 64, r.keyPath("brushCount"), "in [1, 64]");
+}
+
+json layerToJson(const LayerParams& l) {
+    return json{{"name", l.name},
+                {"cellPx", l.cellPx},
+                {"widthPx", l.widthPx},
+                {"stepPx", l.stepPx},
+                {"minSteps", l.minSteps},
+                {"maxSteps", l.maxSteps},
+                {"colourThreshold", l.colourThreshold},
+                {"colourSpace", nameOf(kColourSpaces, l.colourSpace)},
+                {"cutoffDeg", l.cutoffDeg},
+                {"fieldLevel", l.fieldLevel},
+                {"blurSigma", l.blurSigma},
+                {"minDetail", nameOf(kDetailClasses, l.minDetail)}};
+}
+
+LayerParams makeLayer(const char* name, float cellPx, float widthPx, float stepPx, int maxSteps,
+                      float colourThreshold, float cutoffDeg, int fieldLevel, float blurSigma,
+                      DetailClass minDetail) {
+    LayerParams l;
+    l.name = name;
+    l.cellPx = cellPx;
+    l.widthPx = widthPx;
+    l.stepPx = stepPx;
+    l.minSteps = 2;
+    l.maxSteps = maxSteps;
+    l.colourThreshold = colourThreshold;
+    l.cutoffDeg = cutoffDeg;
+    l.fieldLevel = fieldLevel;
+    l.blurSigma = blurSigma;
+    l.minDetail = minDetail;
+    return l;
+}
+
+// Coarse to fine, as in defaultCurlyLayers(): coarse layers stop on a smaller turn and tolerate more
+// colour change (Chen 2011 §3.3). The widths stay a little above the cell so neighbours overlap.
+PaintParams finePreset() {
+    PaintParams p = defaultParams();
+    p.curly.layers = {
+        makeLayer("coarse", 14.f, 15.f, 6.f, 12, 34.f, 30.f, 1, 3.5f, DetailClass::Textureless),
+        makeLayer("middle", 8.f, 8.5f, 3.5f, 12, 24.f, 42.f, 1, 2.f, DetailClass::Middle),
+        makeLayer("fine", 4.5f, 5.f, 2.f, 10, 16.f, 55.f, 0, 1.f, DetailClass::Middle),
+        makeLayer("detail", 3.f, 3.2f, 1.5f, 8, 12.f, 65.f, 0, 0.7f, DetailClass::High),
+    };
+    return p;
+}
+
+PaintParams boldPreset() {
+    PaintParams p = defaultParams();
+    p.curly.layers = {
+        makeLayer("coarse", 32.f, 34.f, 12.f, 20, 48.f, 22.f, 3, 7.f, DetailClass::Textureless),
+        makeLayer("middle", 16.f, 17.f, 6.f, 18, 34.f, 32.f, 2, 4.f, DetailClass::Middle),
+        makeLayer("fine", 8.f, 8.5f, 3.5f, 14, 24.f, 45.f, 1, 2.f, DetailClass::High),
+    };
+    p.curly.light.bumpStrength = 2.6f;
+    p.curly.adaptiveMaxLengthPx = 64.f;
+    return p;
+}
+
+// What the paper describes literally: 4 samples per B-spline segment (§3.3) and anchors at the centres
+// of the grid regions (§3.2.1).
+PaintParams paperPreset() {
+    PaintParams p = defaultParams();
+    p.curly.tessellation = Tessellation::Fixed;
+    p.curly.anchorJitter = 0.f;
+    return p;
+}
+
+int hexDigit(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+}  // namespace
+
+nlohmann::json toJson(const PaintParams& p) {
+    const CurlyParams& c = p.curly;
+    json layers = json::array();
+    for (const auto& l : c.layers) layers.push_back(layerToJson(l));
+    const auto& d = c.light.direction;
+    return json{
+        {"style", nameOf(kStyles, p.style)},
+        {"seed", p.seed},
+        {"canvas", toHexColour(p.canvas)},
+        {"curly",
+         {{"field",
+           {{"edgeThreshold", c.field.edgeThreshold},
+            {"regionPx", c.field.regionPx},
+            {"fillSigma", c.field.fillSigma},
+            {"detailMiddle", c.field.detailMiddle},
+            {"detailHigh", c.field.detailHigh}}},
+          {"layers", layers},
+          {"anchorJitter", c.anchorJitter},
+          {"tessellation", nameOf(kTessellations, c.tessellation)},
+          {"adaptiveTolerancePx", c.adaptiveTolerancePx},
+          {"adaptiveMaxLengthPx", c.adaptiveMaxLengthPx},
+          {"brushCount", c.brushCount},
+          {"light",
+           {{"direction", json::array({d.x, d.y, d.z})},
+            {"bumpStrength", c.light.bumpStrength},
+            {"diffuse", c.light.diffuse},
+            {"specular", c.light.specular},
+            {"shininess", c.light.shininess}}}}}};
+}
+
+PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
+    ObjectReader r(j, "");
+    std::string preset;
+    r.read("preset", preset);
+    PaintParams p = preset.empty() ? std::move(base) : presetParams(preset);
+    r.readEnum("style", kStyles, p.style);
+    r.read("seed", p.seed);
+    r.readColour("canvas", p.canvas);
+    if (const json* curly = r.take("curly")) {
+        ObjectReader cr(*curly, "curly");
+        readCurly(cr, p.curly);
+    }
+    r.rejectUnknownKeys();
+    return p;
+}
+
+PaintParams loadConfigFile(const std::string& path, PaintParams base) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw UsageError("cannot read config '" + path + "': no such file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UsageError("cannot read config '" + path + "': cannot open the file");
+    std::stringstream text;
+    text << in.rdbuf();
+
+    json j;
+    try {
+        j = json::parse(text.str());
+    } catch (const json::parse_error& e) {
+        // what() starts with "[json.exception.parse_error.101] "; the rest is the readable part.
+        std::string reason = e.what();
+        if (const size_t cut = reason.find("] "); cut != std::string::npos) reason = reason.substr(cut + 2);
+        throw UsageError("config '" + path + "': malformed JSON at byte " + std::to_string(e.byte) + ": " + reason);
+    }
+    try {
+        return paramsFromJson(j, std::move(base));
+    } catch (const UsageError& e) {
+        // "config: unknown key 'x'" becomes "config 'file.json': unknown key 'x'".
+        std::string reason = e.what();
+        if (reason.rfind("config: ", 0) == 0) reason = reason.substr(8);
+        throw UsageError("config '" + path + "': " + reason);
+    }
+}
+
+std::vector<std::string> presetNames() { return {"default", "fine", "bold", "paper"}; }
+
+PaintParams presetParams(const std::string& name) {
+    if (name == "default") return defaultParams();
+    if (name == "fine") return finePreset();
+    if (name == "bold") return boldPreset();
+    if (name == "paper") return paperPreset();
+    std::string known;
+    for (const auto& n : presetNames()) known += (known.empty() ? "" : ", ") + n;
+    throw UsageError("unknown preset '" + name + "': known presets are " + known);
+}
+
+glm::vec3 parseHexColour(const std::string& text) {
+    const std::string digits = !text.empty() && text[0] == '#' ? text.substr(1) : text;
+    const auto invalid = [&] { return UsageError("invalid colour '" + text + "': expected #RRGGBB"); };
+    if (digits.size() != 6) throw invalid();
+    glm::vec3 rgb;
+    for (int ch = 0; ch < 3; ++ch) {
+        const int hi = hexDigit(digits[size_t(2 * ch)]), lo = hexDigit(digits[size_t(2 * ch + 1)]);
+        if (hi < 0 || lo < 0) throw invalid();
+        rgb[ch] = float(hi * 16 + lo) / 255.f;
+    }
+    return rgb;
+}
+
+std::string toHexColour(glm::vec3 rgb) {
+    char buf[8];
+    const auto byte = [](float v) { return int(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
+    std::snprintf(buf, sizeof buf, "#%02X%02X%02X", byte(rgb.r), byte(rgb.g), byte(rgb.b));
+    return buf;
+}
+
+}  // namespace impasto

@@ -1,0 +1,74 @@
+// Every parameter of a painting, with the defaults a newcomer gets. Plain data: no Vulkan, no OpenCV.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace impasto {
+
+enum class Style { Curly, Impressionist };
+enum class ColourSpace { Rgb, Hsv };
+enum class Tessellation { Fixed, Adaptive };  // Fixed = Chen 2011 §3.3: 4 samples per B-spline segment
+
+// Region detail classes (Chen 2011 §3): from the summed edge magnitude of each layer region.
+enum class DetailClass : uint8_t { Textureless = 0, Middle = 1, High = 2 };
+
+// Tensor field construction (Chen 2011 §3.1).
+struct FieldParams {
+    float edgeThreshold = 0.12f;  // Sobel magnitude P (luminance in [0,1]) below which a pixel holds no tensor
+    int regionPx = 4;             // side of a pyramid base region
+    float fillSigma = 1.0f;       // radial weight exp(-d/sigma) of the 5x5 fill window, d in regions
+    float detailMiddle = 0.04f;   // mean P over a layer region at or above which it is "middle-detailed"
+    float detailHigh = 0.10f;     // ... and "highly detailed"
+};
+
+// Brush properties of one painting layer (Chen 2011 §3.3, after Hertzmann 1998).
+struct LayerParams {
+    std::string name;
+    float cellPx = 16.f;            // anchor grid spacing and region size of this layer
+    float widthPx = 16.f;           // stroke width
+    float stepPx = 8.f;             // length of one travel step
+    int minSteps = 2;               // colour and angle stops are ignored before this many steps
+    int maxSteps = 16;
+    float colourThreshold = 40.f;   // stop when the colour differs more than this (0-255 RGB distance, or HSV)
+    ColourSpace colourSpace = ColourSpace::Rgb;
+    float cutoffDeg = 30.f;         // stop when two successive directions differ more than this
+    int fieldLevel = 1;             // pyramid level whose tensors guide this layer (0 = finest)
+    float blurSigma = 4.f;          // blur of the reference image that strokes take colours from
+    DetailClass minDetail = DetailClass::Textureless;  // regions below this class get no anchors here
+};
+
+struct LightParams {
+    glm::vec3 direction{-0.4f, -0.5f, 0.77f};  // towards the light, in image space (x right, y down, z up)
+    float bumpStrength = 2.0f;                 // scales the height differences of the bump normal
+    float diffuse = 0.55f;
+    float specular = 0.12f;
+    float shininess = 24.f;
+};
+
+struct CurlyParams {
+    FieldParams field;
+    std::vector<LayerParams> layers;  // coarse to fine
+    float anchorJitter = 0.3f;        // anchors move up to this fraction of a cell from the grid centre
+    Tessellation tessellation = Tessellation::Adaptive;
+    float adaptiveTolerancePx = 0.35f;  // adaptive: max distance of the curve from a quad's chord
+    float adaptiveMaxLengthPx = 48.f;   // adaptive: longest quad along the stroke
+    int brushCount = 4;               // procedural brush styles in use
+    LightParams light;
+};
+
+struct PaintParams {
+    Style style = Style::Curly;
+    uint64_t seed = 1;
+    glm::vec3 canvas{1.0f, 1.0f, 1.0f};  // canvas colour under the strokes, in [0,1]
+    CurlyParams curly;
+};
+
+// The default three layers: coarse strokes everywhere, finer ones only where the image has detail.
+std::vector<LayerParams> defaultCurlyLayers();
+PaintParams defaultParams();
+
+}  // namespace impasto

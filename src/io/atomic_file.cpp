@@ -1,0 +1,67 @@
+#include "io/atomic_file.hpp"
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+#include <unistd.h>
+
+#include "impasto/error.hpp"
+
+namespace impasto {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Hidden (leading dot) so that folder scans for image sequences skip it; pid plus a counter so that
+// two writers of the same target, in one process or in two, never share a temporary.
+std::string temporaryNameFor(const fs::path& target) {
+    static std::atomic<unsigned> counter{0};
+    const std::string name = target.filename().string();
+    const std::string tmpName = "." + name + ".tmp-" + std::to_string(::getpid()) + "-" +
+                                std::to_string(counter.fetch_add(1)) + target.extension().string();
+    return (target.parent_path() / tmpName).string();
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string targetPath)
+    : target_(std::move(targetPath)), temp_(temporaryNameFor(fs::path(target_))) {}
+
+AtomicFile::~AtomicFile() {
+    if (!done_) discard();
+}
+
+void AtomicFile::discard() noexcept {
+    std::error_code ignored;
+    fs::remove(temp_, ignored);
+    done_ = true;
+}
+
+void AtomicFile::commit() {
+    if (done_) throw Error("cannot write '" + target_ + "': temporary file already committed or discarded");
+    std::error_code ec;
+    fs::rename(temp_, target_, ec);
+    if (ec) {
+        discard();
+        throw Error("cannot write '" + target_ + "': " + ec.message());
+    }
+    done_ = true;
+}
+
+void writeTextAtomic(const std::string& path, const std::string& text) {
+    AtomicFile file(path);
+    {
+        std::ofstream out(file.tempPath(), std::ios::binary | std::ios::trunc);
+        if (!out) throw Error("cannot write '" + path + "': " + std::strerror(errno));
+        out.write(text.data(), std::streamsize(text.size()));
+        out.flush();
+        if (!out) throw Error("cannot write '" + path + "': write failed (disk full?)");
+    }
+    file.commit();
+}
+
+}  // namespace impasto

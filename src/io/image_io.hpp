@@ -1,0 +1,34 @@
+// Still images in and out through OpenImageIO, always as 8-bit RGB in memory (RGB order, not OpenCV's BGR).
+#pragma once
+
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+namespace impasto {
+
+// Reads any format OpenImageIO knows into CV_8UC3, RGB order. How the file's data becomes sRGB bytes:
+// - 8/16-bit integer data is taken as already sRGB-encoded and rounded to 8 bits;
+// - half/float data is linear light (unless the file declares sRGB): encoded with the sRGB curve, clamped;
+// - grey is replicated into R, G, B; CMYK (when the reader leaves it raw) becomes RGB = (1-C)(1-K) ...;
+// - alpha is composited over white, so transparent areas look like blank paper rather than black;
+// - the EXIF orientation is applied, so photos come out the way a viewer shows them.
+// Throws impasto::Error "cannot read 'path': <reason>" (missing, empty, truncated, zero-size, unknown format).
+cv::Mat readImageRgb8(const std::string& path);
+
+// Writes CV_8UC1 (grey), CV_8UC3 (RGB) or CV_8UC4 (RGBA); the format follows the extension. Goes through a
+// temporary file in the same folder and a rename, so a failure leaves any existing file at path untouched.
+// JPEG: quality 92, alpha dropped. Float formats (EXR, HDR) get linear light, the inverse of readImageRgb8.
+void writeImageAtomic(const std::string& path, const cv::Mat& image);
+
+// Checks, before any long work, that writeImageAtomic(path, ...) can succeed, without creating anything.
+// Throws UsageError (exit 2) "unknown output format '.xyz' for 'out.xyz'" for an extension OpenImageIO
+// cannot write; Error (exit 1) "cannot write 'dir/out.png': folder 'dir' does not exist" (or "is not a
+// folder", "is not writable") when the folder is the problem.
+void checkImageOutputPath(const std::string& path);
+
+// True when the extension names a still-image format OpenImageIO can read (videos that its FFmpeg plugin
+// could open do not count: those go to the video reader).
+bool isImagePath(const std::string& path);
+
+}  // namespace impasto

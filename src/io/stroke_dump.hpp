@@ -1,0 +1,17 @@
+// --dump-strokes: one CSV per frame, header `id,layer,x,y` (DESIGN.md): the stable stroke id, its
+// layer and its anchor in pixels of that frame (curly: the first control point C0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "strokes/stroke.hpp"
+
+namespace impasto {
+
+std::string strokeDumpPath(const std::string& dir, int frameIndex);  // DIR/strokes_00000.csv
+// Fails before any work when `dir` exists but is not a folder, or cannot be created.
+void prepareStrokeDumpDir(const std::string& dir);
+void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes);
+
+}  // namespace impasto

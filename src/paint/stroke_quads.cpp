@@ -1,0 +1,63 @@
+#include "paint/stroke_quads.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "strokes/bspline.hpp"
+
+namespace impasto {
+namespace {
+
+uint32_t packColour(glm::vec3 c, float opacity) {
+    auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
+    return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
+}
+
+glm::vec2 across(glm::vec2 tangent) { return {-tangent.y, tangent.x}; }
+
+void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std::vector<QuadInstance>& out) {
+    if (samples.empty()) return;
+    float halfWidth = 0.5f * s.widthPx;
+    float cap = halfWidth;
+    float length = samples.back().arcLength;
+    uint32_t colour = packColour(s.colour, s.opacity);
+    auto quad = [&](glm::vec2 p0, glm::vec2 n0, float s0, glm::vec2 p1, glm::vec2 n1, float s1) {
+        out.push_back({{p0, p1}, {n0, n1}, {s0, s1, length, halfWidth}, colour, s.brush, cap, 0.f});
+    };
+    const CurveSample& first = samples.front();
+    const CurveSample& last = samples.back();
+    quad(first.position - first.tangent * cap, across(first.tangent), -cap, first.position, across(first.tangent),
+         0.f);
+    for (size_t i = 0; i + 1 < samples.size(); ++i) {
+        const CurveSample& a = samples[i];
+        const CurveSample& b = samples[i + 1];
+        quad(a.position, across(a.tangent), a.arcLength, b.position, across(b.tangent), b.arcLength);
+    }
+    quad(last.position, across(last.tangent), length, last.position + last.tangent * cap, across(last.tangent),
+         length + cap);
+}
+
+}  // namespace
+
+QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params) {
+    QuadBatch batch;
+    batch.layerStart.assign(size_t(layers) + 1, 0);
+    batch.strokesPerLayer.assign(size_t(layers), 0);
+    for (int layer = 0; layer < layers; ++layer) {
+        batch.layerStart[size_t(layer)] = uint32_t(batch.quads.size());
+        for (const Stroke& s : strokes) {
+            if (s.layer != layer) continue;
+            auto samples = params.tessellation == Tessellation::Fixed
+                               ? sampleFixed(s.controlPoints)
+                               : sampleAdaptive(s.controlPoints, params.adaptiveTolerancePx, params.adaptiveMaxLengthPx);
+            appendStroke(s, samples, batch.quads);
+            ++batch.strokesPerLayer[size_t(layer)];
+        }
+    }
+    batch.layerStart[size_t(layers)] = uint32_t(batch.quads.size());
+    return batch;
+}
+
+}  // namespace impasto

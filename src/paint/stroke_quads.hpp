@@ -1,0 +1,37 @@
+// Strokes → subcurve quads (Chen 2011 §3.3): one instance per piece of the sampled B-spline, plus
+// an end cap at each end so the brush tip lies beyond C0 and Cn and the whole curve is solid paint.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec4.hpp>
+
+#include "impasto/params.hpp"
+#include "strokes/stroke.hpp"
+
+namespace impasto {
+
+// Matches `Quad` in shaders/gfx/stroke_interface.glsl (std430, 64 bytes).
+struct QuadInstance {
+    glm::vec4 ends;     // p0.xy, p1.xy
+    glm::vec4 normals;  // n0.xy, n1.xy
+    glm::vec4 arc;      // s0, s1, stroke length, half width
+    uint32_t colour;    // RGBA8
+    uint32_t brush;
+    float cap;
+    float pad;
+};
+static_assert(sizeof(QuadInstance) == 64);
+
+struct QuadBatch {
+    std::vector<QuadInstance> quads;
+    std::vector<uint32_t> layerStart;  // quads of layer L are [layerStart[L], layerStart[L+1])
+    std::vector<uint32_t> strokesPerLayer;
+};
+
+// Samples every stroke's spline (fixed or adaptive tessellation) and emits its quads, layer by layer
+// in the strokes' order. `layers` is the number of painting layers.
+QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params);
+
+}  // namespace impasto

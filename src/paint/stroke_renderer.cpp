@@ -1,0 +1,271 @@
+#include "paint/stroke_renderer.hpp"
+
+#include <cstring>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "gpu/barriers.hpp"
+#include "gpu/check.hpp"
+#include "gpu/commands.hpp"
+
+namespace impasto {
+namespace {
+
+constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
+
+struct StrokePush {
+    float light[4];
+    float shading[4];
+    float viewport[2];
+};
+
+}  // namespace
+
+StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
+                               const LightParams& light)
+    : ctx_(ctx), width_(width), height_(height), light_(light) {
+    target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
+    readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                            gpu::MemoryUse::Readback, "canvas readback");
+
+    VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    s.magFilter = VK_FILTER_LINEAR;
+    s.minFilter = VK_FILTER_LINEAR;
+    s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    s.addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    s.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    s.maxLod = 0.f;
+    gpu::check(vkCreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
+
+    uploadBrushes(brushes);
+    createPipeline();
+}
+
+StrokeRenderer::~StrokeRenderer() {
+    VkDevice d = ctx_.device();
+    vkDestroyDescriptorPool(d, pool_, nullptr);
+    vkDestroyPipeline(d, pipeline_, nullptr);
+    vkDestroyPipelineLayout(d, layout_, nullptr);
+    vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
+    vkDestroySampler(d, sampler_, nullptr);
+}
+
+void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
+    brushAtlas_ = gpu::Image(ctx_, uint32_t(brushes.width), uint32_t(brushes.height), uint32_t(brushes.count),
+                             VK_FORMAT_R8G8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                             "brush atlas");
+    gpu::Buffer staging(ctx_, brushes.texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload,
+                        "brush staging");
+    std::memcpy(staging.mapped(), brushes.texels.data(), brushes.texels.size());
+
+    gpu::CommandRecorder rec(ctx_);
+    VkCommandBuffer cmd = rec.begin();
+    using namespace gpu;
+    pipelineBarrier(ctx_, cmd, {},
+                    {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE,
+                                  VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                  brushAtlas_.layers())});
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, brushAtlas_.layers()};
+    region.imageExtent = {brushAtlas_.width(), brushAtlas_.height(), 1};
+    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &region);
+    pipelineBarrier(ctx_, cmd, {},
+                    {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                  VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                  brushAtlas_.layers())});
+    rec.submitAndWait("uploading brushes");
+}
+
+void StrokeRenderer::createPipeline() {
+    VkDevice d = ctx_.device();
+    VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = 2;
+    setInfo.pBindings = bindings;
+    gpu::check(vkCreateDescriptorSetLayout(d, &setInfo, nullptr, &setLayout_), "creating the stroke descriptor layout");
+
+    VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(StrokePush)};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &setLayout_;
+    layoutInfo.pushConstantRangeCount = 1;
+    layoutInfo.pPushConstantRanges = &range;
+    gpu::check(vkCreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
+
+    VkShaderModule vert = gpu::createShaderModule(ctx_, "stroke.vert");
+    VkShaderModule frag = gpu::createShaderModule(ctx_, "stroke.frag");
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
+
+    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_NONE;
+    raster.lineWidth = 1.f;
+    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.blendEnable = VK_TRUE;
+    blend.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+    blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    blend.colorBlendOp = VK_BLEND_OP_ADD;
+    blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+    blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    blend.alphaBlendOp = VK_BLEND_OP_ADD;
+    blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                           VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo blending{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blending.attachmentCount = 1;
+    blending.pAttachments = &blend;
+    VkDynamicState dynamicStates[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 2;
+    dynamic.pDynamicStates = dynamicStates;
+    VkFormat format = kTargetFormat;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachmentFormats = &format;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pColorBlendState = &blending;
+    info.pDynamicState = &dynamic;
+    info.layout = layout_;
+    VkResult r = vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
+    vkDestroyShaderModule(d, vert, nullptr);
+    vkDestroyShaderModule(d, frag, nullptr);
+    gpu::check(r, "creating the stroke pipeline");
+    ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline_), "stroke");
+
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1}};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = 1;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = sizes;
+    gpu::check(vkCreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = pool_;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &setLayout_;
+    gpu::check(vkAllocateDescriptorSets(d, &alloc, &set_), "allocating the stroke descriptor set");
+}
+
+void StrokeRenderer::setQuads(const QuadBatch& batch) {
+    VkDeviceSize bytes = std::max<VkDeviceSize>(sizeof(QuadInstance), batch.quads.size() * sizeof(QuadInstance));
+    if (!instances_ || instances_.size() < bytes) {
+        // Grow by half again, so a slowly rising stroke count does not reallocate every frame.
+        instances_ = gpu::Buffer(ctx_, bytes + bytes / 2, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryUse::Upload,
+                                 "quad instances");
+        VkDescriptorBufferInfo bufferInfo{instances_.handle(), 0, VK_WHOLE_SIZE};
+        VkDescriptorImageInfo imageInfo{sampler_, brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+        writes[0].dstSet = set_;
+        writes[0].dstBinding = 0;
+        writes[0].descriptorCount = 1;
+        writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[0].pBufferInfo = &bufferInfo;
+        writes[1].dstSet = set_;
+        writes[1].dstBinding = 1;
+        writes[1].descriptorCount = 1;
+        writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        writes[1].pImageInfo = &imageInfo;
+        vkUpdateDescriptorSets(ctx_.device(), 2, writes, 0, nullptr);
+    }
+    if (!batch.quads.empty())
+        std::memcpy(instances_.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
+    batch_.layerStart = batch.layerStart;
+    batch_.strokesPerLayer = batch.strokesPerLayer;
+}
+
+void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas) {
+    using namespace gpu;
+    // The previous frame's copy must finish reading the canvas before this frame clears it.
+    pipelineBarrier(ctx_, cmd, {},
+                    {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE,
+                                  VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT,
+                                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)});
+    // Host writes to the instance buffer happen before the submission, which makes them visible.
+    VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    attachment.imageView = target_.view();
+    attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    attachment.clearValue.color = {{canvas.r, canvas.g, canvas.b, 1.f}};
+    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = {{0, 0}, {width_, height_}};
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachments = &attachment;
+
+    glm::vec3 l = glm::normalize(light_.direction);
+    StrokePush push{{l.x, l.y, l.z, light_.bumpStrength},
+                    {light_.diffuse, light_.specular, light_.shininess, 0.f},
+                    {float(width_), float(height_)}};
+    {
+        TimedPass t(ctx_, timer, cmd, "painting");
+        ctx_.fn().cmdBeginRendering(cmd, &rendering);
+        VkViewport vp{0.f, 0.f, float(width_), float(height_), 0.f, 1.f};
+        VkRect2D scissor{{0, 0}, {width_, height_}};
+        vkCmdSetViewport(cmd, 0, 1, &vp);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+        vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                           &push);
+        // One instanced draw per layer, coarse to fine, so finer strokes land on top.
+        for (size_t layer = 0; layer + 1 < batch_.layerStart.size(); ++layer) {
+            uint32_t first = batch_.layerStart[layer], count = batch_.layerStart[layer + 1] - first;
+            if (count == 0) continue;
+            std::string name = "paint_layer" + std::to_string(layer);
+            DebugLabel label(ctx_, cmd, name.c_str());
+            vkCmdDraw(cmd, 4, count, 0, first);
+        }
+        ctx_.fn().cmdEndRendering(cmd);
+    }
+    {
+        TimedPass t(ctx_, timer, cmd, "readback");
+        pipelineBarrier(ctx_, cmd, {},
+                        {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {width_, height_, 1};
+        vkCmdCopyImageToBuffer(cmd, target_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1,
+                               &region);
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
+    }
+}
+
+cv::Mat StrokeRenderer::readback() const {
+    cv::Mat out(int(height_), int(width_), CV_8UC4);
+    std::memcpy(out.data, readback_.mapped(), size_t(width_) * height_ * 4);
+    return out;
+}
+
+}  // namespace impasto

@@ -1,0 +1,105 @@
+#include "strokes/coverage_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+namespace impasto {
+namespace {
+
+// Cell centres along one axis (of the in-image part of each cell) and the layer cell holding each.
+void axis(int imagePx, float cellPx, float layerCellPx, int layerCount, std::vector<float>& centre,
+          std::vector<int>& layerOf) {
+    int n = std::max(1, int(std::ceil(float(imagePx) / cellPx)));
+    centre.resize(size_t(n));
+    layerOf.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+        float lo = float(i) * cellPx, hi = std::min(float(i + 1) * cellPx, float(imagePx));
+        centre[size_t(i)] = 0.5f * (lo + hi);
+        layerOf[size_t(i)] = std::clamp(int(centre[size_t(i)] / layerCellPx), 0, layerCount - 1);
+    }
+}
+
+}  // namespace
+
+CoverageGrid::CoverageGrid(int imageWidth, int imageHeight, float cellPx, float layerCellPx)
+    : cellPx_(cellPx) {
+    layerWidth_ = std::max(1, int(std::ceil(float(imageWidth) / layerCellPx)));
+    layerHeight_ = std::max(1, int(std::ceil(float(imageHeight) / layerCellPx)));
+    axis(imageWidth, cellPx, layerCellPx, layerWidth_, centreX_, layerOfX_);
+    axis(imageHeight, cellPx, layerCellPx, layerHeight_, centreY_, layerOfY_);
+    width_ = int(centreX_.size());
+    height_ = int(centreY_.size());
+    marks_.assign(size_t(width_) * size_t(height_), 0);
+    layerMarked_.assign(size_t(layerWidth_) * size_t(layerHeight_), 0);
+    layerTotal_.assign(layerMarked_.size(), 0);
+    for (int y = 0; y < height_; ++y)
+        for (int x = 0; x < width_; ++x)
+            ++layerTotal_[size_t(layerOfY_[size_t(y)]) * size_t(layerWidth_) + size_t(layerOfX_[size_t(x)])];
+}
+
+bool CoverageGrid::markedAt(glm::vec2 px) const {
+    int x = std::clamp(int(std::floor(px.x / cellPx_)), 0, width_ - 1);
+    int y = std::clamp(int(std::floor(px.y / cellPx_)), 0, height_ - 1);
+    return marked(x, y);
+}
+
+float CoverageGrid::layerCellPainted(int lx, int ly) const {
+    size_t i = size_t(ly) * size_t(layerWidth_) + size_t(lx);
+    return layerTotal_[i] == 0 ? 1.f : float(layerMarked_[i]) / float(layerTotal_[i]);
+}
+
+void CoverageGrid::mark(int x, int y) {
+    uint8_t& m = marks_[index(x, y)];
+    if (m) return;
+    m = 1;
+    ++markedCount_;
+    ++layerMarked_[size_t(layerOfY_[size_t(y)]) * size_t(layerWidth_) + size_t(layerOfX_[size_t(x)])];
+}
+
+void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
+    const glm::vec2 ab = b - a;
+    const float len2 = glm::dot(ab, ab), r2 = radius * radius;
+    const float inv = len2 > 0.f ? 1.f / len2 : 0.f;
+    // Rows whose centre can be within reach; cell centres sit near (i + 0.5) cellPx (the cut
+    // border cell's a little lower), and the floor/ceil give a cell of slack either way.
+    const float ylo = std::min(a.y, b.y) - radius, yhi = std::max(a.y, b.y) + radius;
+    const int y0 = std::max(0, int(std::floor(ylo / cellPx_ - 0.5f)));
+    const int y1 = std::min(height_ - 1, int(std::ceil(yhi / cellPx_ - 0.5f)));
+    for (int y = y0; y <= y1; ++y) {
+        const float cy = centreY_[size_t(y)];
+        // Only the part of the segment within `radius` of this row can reach it: clip the
+        // columns to that part's x-extent, which keeps diagonal strokes from scanning a box.
+        float t0 = 0.f, t1 = 1.f;
+        if (std::abs(ab.y) > 1e-6f) {
+            t0 = (cy - radius - a.y) / ab.y;
+            t1 = (cy + radius - a.y) / ab.y;
+            if (t0 > t1) std::swap(t0, t1);
+            t0 = std::max(t0, 0.f);
+            t1 = std::min(t1, 1.f);
+            if (t0 > t1) continue;
+        }
+        const float xa = a.x + t0 * ab.x, xb = a.x + t1 * ab.x;
+        const int x0 = std::max(0, int(std::floor((std::min(xa, xb) - radius) / cellPx_ - 0.5f)));
+        const int x1 = std::min(width_ - 1, int(std::ceil((std::max(xa, xb) + radius) / cellPx_ - 0.5f)));
+        const uint8_t* row = marks_.data() + index(0, y);
+        for (int x = x0; x <= x1; ++x) {
+            if (row[x]) continue;
+            glm::vec2 c{centreX_[size_t(x)], cy};
+            float t = std::clamp(glm::dot(c - a, ab) * inv, 0.f, 1.f);
+            glm::vec2 d = c - (a + t * ab);
+            if (glm::dot(d, d) <= r2) mark(x, y);
+        }
+    }
+}
+
+void CoverageGrid::markDisc(glm::vec2 centre, float radius) { markSegment(centre, centre, radius); }
+
+void CoverageGrid::markPolyline(const std::vector<CurveSample>& line, float radius) {
+    if (line.size() == 1) markDisc(line.front().position, radius);
+    for (size_t i = 1; i < line.size(); ++i)
+        markSegment(line[i - 1].position, line[i].position, radius);
+}
+
+}  // namespace impasto

@@ -1,0 +1,51 @@
+// Tracing one curly stroke through the tensor field, from its anchor until colour, curvature,
+// the image border, a forbidden region or the step budget stops it.
+// Chen 2011 §3.3, after Hertzmann 1998.
+#pragma once
+
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "field/tensor_pyramid.hpp"
+#include "impasto/params.hpp"
+
+namespace impasto {
+
+struct TraceResult {
+    enum StopReason { MaxSteps, Colour, CutoffAngle, LeftImage, Region };
+    static constexpr int kStopReasonCount = 5;
+
+    std::vector<glm::vec2> controlPoints;  // C0 = the anchor, then one point per step
+    glm::vec3 colour{0.f};                 // the reference colour at the anchor, in 0..1
+    StopReason reason = MaxSteps;
+};
+
+const char* toString(TraceResult::StopReason reason);
+
+// Where a layer's strokes may go. Chen 2011 §3: a coarse stroke may cross into fine regions,
+// never the reverse, so a stroke of a layer stops before entering a region of that layer's
+// detail map whose class is below `minDetail`. No map (or minDetail = Textureless): anywhere.
+struct TraceRegion {
+    const DetailMap* detail = nullptr;
+    DetailClass minDetail = DetailClass::Textureless;
+
+    bool allows(glm::vec2 px) const {
+        return detail == nullptr || minDetail == DetailClass::Textureless ||
+               detail->atPixel(px) >= minDetail;
+    }
+};
+
+// Traces from `anchor` (pixels; the anchor's own region is not checked). `reference` is the
+// layer's CV_32FC3 RGB 0..255 image, already blurred with layer.blurSigma (makeReference), and
+// gives the image bounds. Each step moves layer.stepPx along pyramid.strokeDirection at
+// layer.fieldLevel, signed to turn by less than 90 degrees (the first step keeps the sign the
+// field returns, so tracing is deterministic). Colour and cut-off angle stops apply only once
+// layer.minSteps steps exist; leaving the image or entering a forbidden region stops at once.
+TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
+                             const LayerParams& layer, const cv::Mat& reference,
+                             const TraceRegion& region = {});
+
+}  // namespace impasto

@@ -1,0 +1,72 @@
+#include "strokes/reference_image.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "impasto/error.hpp"
+
+namespace impasto {
+
+cv::Mat makeReference(const cv::Mat& rgb8, float sigma) {
+    cv::Mat rgb;
+    if (rgb8.type() == CV_8UC3) {
+        rgb = rgb8;
+    } else if (rgb8.type() == CV_8UC4) {
+        cv::cvtColor(rgb8, rgb, cv::COLOR_RGBA2RGB);
+    } else {
+        throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
+    }
+    cv::Mat blurred;
+    if (sigma > 0.f)
+        cv::GaussianBlur(rgb, blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
+    else
+        blurred = rgb;
+    cv::Mat out;
+    blurred.convertTo(out, CV_32FC3);
+    return out;
+}
+
+glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px) {
+    const int w = reference.cols, h = reference.rows;
+    float fx = std::clamp(px.x - 0.5f, 0.f, float(w - 1));
+    float fy = std::clamp(px.y - 0.5f, 0.f, float(h - 1));
+    int x0 = int(fx), y0 = int(fy);
+    int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+    float tx = fx - float(x0), ty = fy - float(y0);
+    const auto* r0 = reference.ptr<cv::Vec3f>(y0);
+    const auto* r1 = reference.ptr<cv::Vec3f>(y1);
+    auto v = [](const cv::Vec3f& c) { return glm::vec3(c[0], c[1], c[2]); };
+    glm::vec3 top = v(r0[x0]) + tx * (v(r0[x1]) - v(r0[x0]));
+    glm::vec3 bottom = v(r1[x0]) + tx * (v(r1[x1]) - v(r1[x0]));
+    return top + ty * (bottom - top);
+}
+
+namespace {
+
+// A point of the HSV cone for an RGB colour in 0..255: (S V cos H, S V sin H, V), each in 0..1.
+// S V equals (max - min) / 255, so no division by a vanishing max is needed.
+glm::vec3 hsvCone(glm::vec3 c) {
+    float mx = std::max({c.r, c.g, c.b}), mn = std::min({c.r, c.g, c.b});
+    float chroma = mx - mn;
+    float hue = 0.f;  // sixths of a turn
+    if (chroma > 1e-6f) {
+        if (mx == c.r) hue = (c.g - c.b) / chroma;
+        else if (mx == c.g) hue = 2.f + (c.b - c.r) / chroma;
+        else hue = 4.f + (c.r - c.g) / chroma;
+    }
+    float angle = hue * (3.14159265f / 3.f);
+    float radius = chroma / 255.f;
+    return {radius * std::cos(angle), radius * std::sin(angle), mx / 255.f};
+}
+
+}  // namespace
+
+float colourDistance(glm::vec3 a, glm::vec3 b, ColourSpace space) {
+    if (space == ColourSpace::Rgb) return glm::distance(a, b);
+    return 255.f * glm::distance(hsvCone(a), hsvCone(b));
+}
+
+}  // namespace impasto

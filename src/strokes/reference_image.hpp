@@ -1,0 +1,28 @@
+// The image a layer's strokes take their colours from, and how two colours are compared.
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "impasto/params.hpp"
+
+namespace impasto {
+
+// CV_32FC3 RGB in 0..255 from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px
+// (Hertzmann 1998: each layer paints a blurred reference; sigma <= 0: no blur). The blur runs
+// on 8-bit data, where OpenCV's Gaussian is bit-exact on every platform.
+cv::Mat makeReference(const cv::Mat& rgb8, float sigma);
+
+// Bilinear colour at px (origin at the top-left corner of pixel 0,0; pixel centres at i + 0.5),
+// clamped to the border. `reference` is CV_32FC3.
+glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px);
+
+// Colour difference on the 0..255 scale of LayerParams::colourThreshold (Chen 2011 §3.3 allows RGB
+// or HSV). RGB: Euclidean distance. HSV: Euclidean distance inside the HSV cone (hue as the angle,
+// S*V as the radius, V as the height), times 255. The cone keeps hue from mattering where it is
+// meaningless (greys, darks), and its scale matches RGB's within a factor of about 1.7
+// (black-white: 255 vs 441 in RGB; red-blue: 442 vs 361), so thresholds carry over roughly.
+float colourDistance(glm::vec3 a, glm::vec3 b, ColourSpace space);
+
+}  // namespace impasto

@@ -1,0 +1,215 @@
+// Tracing single curly strokes through hand-made tensor fields (Chen 2011 §3.3).
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "strokes/curly_tracer.hpp"
+#include "strokes/reference_image.hpp"
+
+using namespace impasto;
+
+namespace {
+
+constexpr int kW = 200, kH = 200;
+
+// The tensor whose strokes run at `strokeDeg` (x right, y down): the gradient is normal to the
+// stroke, and (a, b) = (cos 2θ, sin 2θ) of the gradient angle θ (Chen 2011 eq. 5).
+glm::vec2 tensorForStroke(float strokeDeg) {
+    float theta = glm::radians(strokeDeg + 90.f);
+    return {std::cos(2.f * theta), std::sin(2.f * theta)};
+}
+
+// A one-level pyramid of 4 px regions whose stroke angle at each region centre is `angleAt`.
+TensorPyramid makeField(const std::function<float(glm::vec2)>& angleAt) {
+    TensorPyramid f;
+    f.imageWidth = kW;
+    f.imageHeight = kH;
+    TensorLevel l;
+    l.regionPx = 4.f;
+    l.width = kW / 4;
+    l.height = kH / 4;
+    for (int y = 0; y < l.height; ++y)
+        for (int x = 0; x < l.width; ++x)
+            l.tensor.push_back(tensorForStroke(angleAt({(x + 0.5f) * 4.f, (y + 0.5f) * 4.f})));
+    f.levels.push_back(l);
+    return f;
+}
+
+cv::Mat uniformImage(cv::Vec3f rgb = {120, 130, 140}) { return cv::Mat(kH, kW, CV_32FC3, rgb); }
+
+// Red left of x = 100, blue from there on.
+cv::Mat redBlueImage() {
+    cv::Mat m = uniformImage({220, 30, 30});
+    m.colRange(100, kW).setTo(cv::Scalar(30, 30, 220));
+    return m;
+}
+
+LayerParams layer(float step = 8.f, int minSteps = 2, int maxSteps = 10) {
+    LayerParams l;
+    l.stepPx = step;
+    l.minSteps = minSteps;
+    l.maxSteps = maxSteps;
+    l.colourThreshold = 40.f;
+    l.cutoffDeg = 30.f;
+    l.fieldLevel = 0;
+    return l;
+}
+
+bool inside(glm::vec2 p) { return p.x >= 0 && p.y >= 0 && p.x < kW && p.y < kH; }
+
+}  // namespace
+
+TEST(CurlyTracer, FollowsAUniformField) {
+    // Vertical edges: gradients point along x, so strokes run down the image.
+    TensorPyramid f = makeField([](glm::vec2) { return 90.f; });
+    TraceResult r = traceCurlyStroke({100, 20}, f, layer(), uniformImage());
+    ASSERT_EQ(r.controlPoints.size(), 11u);
+    EXPECT_EQ(r.reason, TraceResult::MaxSteps);
+    EXPECT_EQ(r.controlPoints.front(), glm::vec2(100, 20));
+    for (size_t i = 1; i < r.controlPoints.size(); ++i) {
+        glm::vec2 d = r.controlPoints[i] - r.controlPoints[i - 1];
+        EXPECT_NEAR(std::abs(d.y), 8.f, 1e-3f);
+        EXPECT_NEAR(d.x, 0.f, 1e-3f);
+    }
+    EXPECT_NEAR(r.colour.r, 120.f / 255.f, 1e-5f);
+    EXPECT_NEAR(r.colour.b, 140.f / 255.f, 1e-5f);
+}
+
+TEST(CurlyTracer, StopsAtTheCutoffAngle) {
+    // The strokes' direction turns by 80 degrees at x = 100.
+    TensorPyramid f = makeField([](glm::vec2 p) { return p.x < 100.f ? 20.f : 100.f; });
+    TraceResult r = traceCurlyStroke({20, 40}, f, layer(8.f, 2, 40), uniformImage());
+    EXPECT_EQ(r.reason, TraceResult::CutoffAngle);
+    ASSERT_GE(r.controlPoints.size(), 3u);
+    EXPECT_NEAR(r.controlPoints.back().x, 100.f, 12.f);
+    for (size_t i = 1; i < r.controlPoints.size(); ++i)
+        EXPECT_GT(r.controlPoints[i].x, r.controlPoints[i - 1].x);  // heading right all along
+
+    // Above 90 degrees the sign choice leaves nothing for the cut-off to catch.
+    LayerParams lax = layer(8.f, 2, 40);
+    lax.cutoffDeg = 95.f;
+    EXPECT_NE(traceCurlyStroke({20, 40}, f, lax, uniformImage()).reason, TraceResult::CutoffAngle);
+}
+
+TEST(CurlyTracer, StopsAtAColourEdge) {
+    TensorPyramid f = makeField([](glm::vec2) { return 20.f; });  // heading right, slightly down
+    TraceResult r = traceCurlyStroke({20, 50}, f, layer(8.f, 2, 40), redBlueImage());
+    EXPECT_EQ(r.reason, TraceResult::Colour);
+    EXPECT_LT(r.controlPoints.back().x, 100.f);
+    EXPECT_GT(r.controlPoints.back().x, 100.f - 8.f);
+    EXPECT_GT(r.colour.r, 0.8f);
+    // A looser threshold lets it through.
+    LayerParams loose = layer(8.f, 2, 40);
+    loose.colourThreshold = 400.f;
+    EXPECT_NE(traceCurlyStroke({20, 50}, f, loose, redBlueImage()).reason, TraceResult::Colour);
+}
+
+TEST(CurlyTracer, HsvThresholdStopsAtAHueEdgeToo) {
+    TensorPyramid f = makeField([](glm::vec2) { return 20.f; });
+    LayerParams l = layer(8.f, 2, 40);
+    l.colourSpace = ColourSpace::Hsv;
+    TraceResult r = traceCurlyStroke({20, 50}, f, l, redBlueImage());
+    EXPECT_EQ(r.reason, TraceResult::Colour);
+    EXPECT_LT(r.controlPoints.back().x, 100.f);
+}
+
+TEST(CurlyTracer, MinStepsComeBeforeColourAndAngle) {
+    TensorPyramid f = makeField([](glm::vec2) { return 20.f; });
+    for (int minSteps : {0, 1, 3, 5}) {
+        // The very first step crosses the edge.
+        TraceResult r = traceCurlyStroke({96, 50}, f, layer(8.f, minSteps, 40), redBlueImage());
+        EXPECT_EQ(r.reason, TraceResult::Colour);
+        EXPECT_EQ(r.controlPoints.size(), size_t(minSteps) + 1) << minSteps;
+    }
+    TensorPyramid turn = makeField([](glm::vec2 p) { return p.x < 100.f ? 20.f : 100.f; });
+    TraceResult r = traceCurlyStroke({90, 40}, turn, layer(8.f, 4, 40), uniformImage());
+    EXPECT_GE(r.controlPoints.size(), 5u);
+}
+
+TEST(CurlyTracer, LeavingTheImageStopsEvenBeforeMinSteps) {
+    TensorPyramid f = makeField([](glm::vec2) { return 90.f; });
+    TraceResult r = traceCurlyStroke({50, 190}, f, layer(8.f, 5, 40), uniformImage());
+    EXPECT_EQ(r.reason, TraceResult::LeftImage);
+    ASSERT_EQ(r.controlPoints.size(), 2u);  // 190 -> 198; 206 is outside
+    EXPECT_TRUE(inside(r.controlPoints.back()));
+}
+
+TEST(CurlyTracer, ForbiddenRegionsStopEvenBeforeMinSteps) {
+    TensorPyramid f = makeField([](glm::vec2) { return 20.f; });
+    DetailMap map;
+    map.cellPx = 10.f;
+    map.width = kW / 10;
+    map.height = kH / 10;
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x)
+            map.cls.push_back(x < 10 ? DetailClass::High : DetailClass::Textureless);
+    TraceRegion fine{&map, DetailClass::High};
+    TraceResult r = traceCurlyStroke({80, 50}, f, layer(8.f, 5, 40), uniformImage(), fine);
+    EXPECT_EQ(r.reason, TraceResult::Region);
+    EXPECT_LT(r.controlPoints.back().x, 100.f);
+    // A coarse layer crosses freely.
+    TraceRegion coarse{&map, DetailClass::Textureless};
+    TraceResult c = traceCurlyStroke({80, 50}, f, layer(8.f, 5, 10), uniformImage(), coarse);
+    EXPECT_EQ(c.reason, TraceResult::MaxSteps);
+    EXPECT_GT(c.controlPoints.back().x, 100.f);
+}
+
+TEST(CurlyTracer, NeverKinksAndNeverLeavesTheImage) {
+    // Circles around the centre, plus a swirl: every half-turn ambiguity gets exercised.
+    TensorPyramid f = makeField([](glm::vec2 p) {
+        glm::vec2 d = p - glm::vec2(kW / 2.f, kH / 2.f);
+        return glm::degrees(std::atan2(d.y, d.x)) + 90.f + 0.2f * glm::length(d);
+    });
+    LayerParams l = layer(4.f, 2, 60);
+    l.cutoffDeg = 89.f;
+    int leftImage = 0;
+    for (int y = 3; y < kH; y += 17) {
+        for (int x = 5; x < kW; x += 19) {
+            TraceResult r = traceCurlyStroke({float(x), float(y)}, f, l, uniformImage());
+            const auto& c = r.controlPoints;
+            for (glm::vec2 p : c) ASSERT_TRUE(inside(p)) << p.x << "," << p.y;
+            for (size_t i = 2; i < c.size(); ++i)
+                EXPECT_GE(glm::dot(c[i] - c[i - 1], c[i - 1] - c[i - 2]), 0.f);
+            leftImage += r.reason == TraceResult::LeftImage;
+        }
+    }
+    EXPECT_GT(leftImage, 0);  // the border was actually reached
+}
+
+TEST(CurlyTracer, FirstStepKeepsTheFieldsSign) {
+    TensorPyramid f = makeField([](glm::vec2) { return 20.f; });
+    TraceResult a = traceCurlyStroke({60, 60}, f, layer(), uniformImage());
+    TraceResult b = traceCurlyStroke({60, 60}, f, layer(), uniformImage());
+    ASSERT_EQ(a.controlPoints, b.controlPoints);
+    glm::vec2 first = a.controlPoints[1] - a.controlPoints[0];
+    EXPECT_GT(glm::dot(first, f.strokeDirection(0, {60, 60})), 0.f);
+}
+
+TEST(ColourDistance, RgbAndHsvScales) {
+    glm::vec3 black{0}, white{255}, red{255, 0, 0}, blue{0, 0, 255};
+    EXPECT_NEAR(colourDistance(black, white, ColourSpace::Rgb), 441.67f, 0.01f);
+    EXPECT_NEAR(colourDistance(black, white, ColourSpace::Hsv), 255.f, 0.01f);
+    EXPECT_NEAR(colourDistance(red, blue, ColourSpace::Hsv), 441.67f, 0.01f);
+    // Hue barely matters for dark, greyish colours ...
+    EXPECT_LT(colourDistance({20, 18, 18}, {18, 18, 20}, ColourSpace::Hsv), 5.f);
+    // ... and wraps around: red-magenta and red-orange are equally near.
+    EXPECT_NEAR(colourDistance(red, {255, 0, 64}, ColourSpace::Hsv),
+                colourDistance(red, {255, 64, 0}, ColourSpace::Hsv), 1e-3f);
+}
+
+TEST(ReferenceImage, BilinearAtPixelCentres) {
+    cv::Mat m(2, 2, CV_32FC3, cv::Scalar(0, 0, 0));
+    m.at<cv::Vec3f>(0, 1) = cv::Vec3f(100, 0, 0);
+    EXPECT_NEAR(sampleReference(m, {1.5f, 0.5f}).r, 100.f, 1e-4f);
+    EXPECT_NEAR(sampleReference(m, {1.0f, 0.5f}).r, 50.f, 1e-4f);
+    EXPECT_NEAR(sampleReference(m, {-3.f, 0.5f}).r, 0.f, 1e-4f);  // clamped
+    cv::Mat rgb8(4, 4, CV_8UC3, cv::Scalar(10, 20, 30));
+    cv::Mat ref = makeReference(rgb8, 2.f);
+    ASSERT_EQ(ref.type(), CV_32FC3);
+    EXPECT_NEAR(sampleReference(ref, {2, 2}).g, 20.f, 1e-4f);
+}
