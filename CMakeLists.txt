@@ -18,7 +18,7 @@ endif()
 
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d video videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video videoio)
 find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)

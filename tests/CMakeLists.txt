@@ -1,15 +1,43 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Shared by the tests: the GPU fixture with its validation canary, and the CPU reference of the
+# tensor field maths.
+add_library(impasto_test_support STATIC support/gpu_test.cpp support/tensor_field_reference.cpp
+            support/run_cli.cpp)
+target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>")
+target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
+
 # One executable per test file: impasto_test(strokes_bspline_test) builds strokes_bspline_test.cpp.
+# Every test runs with Vulkan validation and synchronization validation on (IMPASTO_VALIDATION=1).
 function(impasto_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE impasto GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE impasto_test_support GTest::gtest_main)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  target_compile_definitions(${name} PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>"
+                                             IMPASTO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(${name} impasto_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1" TIMEOUT 300)
 endfunction()
 
 # --- strokes (CPU stroke planning; no device needed) ---
 impasto_test(strokes_bspline_test)
 impasto_test(strokes_tracer_test)
 impasto_test(strokes_planner_test)
+impasto_test(strokes_coverage_test)
+
+# --- GPU: plumbing, tensor field, stroke pass, the whole still painting ---
+impasto_test(gpu_context_test)
+impasto_test(field_tensor_test)
+impasto_test(paint_still_test)
+
+# --- the command line, run as a user would ---
+impasto_test(cli_paint_test)
+
+# --- I/O, config, brushes, metrics (CPU only; no device needed) ---
+impasto_test(io_image_test)
+impasto_test(config_test)
+impasto_test(paint_brushes_test)
+impasto_test(eval_metrics_test)

@@ -20,6 +20,10 @@
 namespace fs = std::filesystem;
 using namespace impasto;
 
+// OpenImageIO 2.4's PNG reader leaks a message string when libpng long-jumps out of a truncated file;
+// that is not ours to fix, and it must not fail sanitizer builds. Ignored in ordinary builds.
+extern "C" const char* __lsan_default_suppressions() { return "leak:PNGInput::PngReadCallback\nleak:ImageInput::geterror\n"; }
+
 namespace {
 
 const char* kFruits = "/usr/share/doc/opencv-doc/examples/data/fruits.jpg";
@@ -244,7 +248,14 @@ TEST_F(ImageIoTest, EmptyGarbageAndTruncatedFilesAreErrorsNamingTheFile) {
     const std::string whole = readBytes(path("whole.png"));
     std::ofstream(path("truncated.png"), std::ios::binary).write(whole.data(), std::streamsize(whole.size() / 3));
 
-    for (const char* name : {"empty.png", "garbage.png", "truncated.png"}) {
+    if (fs::exists(kFruits)) {
+        const std::string jpeg = readBytes(kFruits);
+        std::ofstream(path("truncated.jpg"), std::ios::binary).write(jpeg.data(), std::streamsize(jpeg.size() / 3));
+    } else {
+        fs::copy_file(path("truncated.png"), path("truncated.jpg"));
+    }
+
+    for (const char* name : {"empty.png", "garbage.png", "truncated.png", "truncated.jpg"}) {
         const std::string p = path(name);
         try {
             readImageRgb8(p);

@@ -321,6 +321,9 @@ TEST(Planner, SpeedAt1024x768) {
     if (rgb.empty()) GTEST_SKIP() << kFruits << " missing";
     CurlyParams params = defaultParams().curly;
     CpuField field = cpuField(rgb, params);
+    // The budget is for one core: keep OpenCV's blur from borrowing others.
+    const int threads = cv::getNumThreads();
+    cv::setNumThreads(1);
     double best = 1e9;
     size_t count = 0;
     for (int i = 0; i < 3; ++i) {
@@ -329,6 +332,7 @@ TEST(Planner, SpeedAt1024x768) {
         auto t1 = std::chrono::steady_clock::now();
         best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
+    cv::setNumThreads(threads);
     std::printf("planCurlyStrokes 1024x768: %zu strokes, best of 3 %.1f ms\n", count, best);
     RecordProperty("plan_ms", int(best));
     EXPECT_LT(best, 2000.0);  // a sanity bound only: shared CI machines and Debug builds vary

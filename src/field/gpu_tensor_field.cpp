@@ -186,9 +186,11 @@ TensorPyramid GpuTensorField::pyramid() const {
         level.height = int(l.height);
         level.regionPx = regionPx;
         level.tensor.resize(size_t(l.width) * l.height);
+        level.source.resize(level.tensor.size());
         for (size_t i = 0; i < level.tensor.size(); ++i) {
             const float* e = data + 4 * (l.offset + i);
             level.tensor[i] = {e[0], e[1]};
+            level.source[i] = e[2] > 0.f ? TensorSource(std::lround(e[3])) : TensorSource::None;
         }
         out.levels.push_back(std::move(level));
         regionPx *= 2.f;

@@ -11,12 +11,17 @@
 
 namespace impasto {
 
+// Where a region's tensor came from (the pull-push steps of Chen 2011 §3.1); matches the w
+// component written by shaders/comp/pyramid_*.comp.
+enum class TensorSource : uint8_t { None = 0, Edges = 1, Fill = 2, Pull = 3, Push = 4 };
+
 // One pyramid level: a tensor (a, b) = P (cos 2θ, sin 2θ) per region (Chen 2011 eq. 5; the matrix
 // [a b; b -a] is symmetric and traceless, so two numbers hold it). θ is the gradient angle.
 struct TensorLevel {
     int width = 0, height = 0;  // in regions
     float regionPx = 1.f;       // side of one region in image pixels
     std::vector<glm::vec2> tensor;
+    std::vector<TensorSource> source;  // how each region got its tensor
 
     glm::vec2 at(int x, int y) const { return tensor[size_t(y) * width + x]; }
 };

@@ -19,8 +19,8 @@ std::vector<LayerParams> defaultCurlyLayers() {
 
     LayerParams middle;
     middle.name = "middle";
-    middle.cellPx = 10.f;
-    middle.widthPx = 10.f;
+    middle.cellPx = 12.f;
+    middle.widthPx = 11.f;
     middle.stepPx = 4.f;
     middle.minSteps = 2;
     middle.maxSteps = 14;
@@ -32,9 +32,9 @@ std::vector<LayerParams> defaultCurlyLayers() {
 
     LayerParams fine;
     fine.name = "fine";
-    fine.cellPx = 5.f;
-    fine.widthPx = 5.f;
-    fine.stepPx = 2.5f;
+    fine.cellPx = 6.f;
+    fine.widthPx = 6.f;
+    fine.stepPx = 3.f;
     fine.minSteps = 2;
     fine.maxSteps = 12;
     fine.colourThreshold = 18.f;

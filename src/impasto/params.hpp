@@ -18,11 +18,11 @@ enum class DetailClass : uint8_t { Textureless = 0, Middle = 1, High = 2 };
 
 // Tensor field construction (Chen 2011 §3.1).
 struct FieldParams {
-    float edgeThreshold = 0.12f;  // Sobel magnitude P (luminance in [0,1]) below which a pixel holds no tensor
+    float edgeThreshold = 0.2f;   // Sobel magnitude P (luminance in [0,1]) below which a pixel holds no tensor
     int regionPx = 4;             // side of a pyramid base region
     float fillSigma = 1.0f;       // radial weight exp(-d/sigma) of the 5x5 fill window, d in regions
-    float detailMiddle = 0.04f;   // mean P over a layer region at or above which it is "middle-detailed"
-    float detailHigh = 0.10f;     // ... and "highly detailed"
+    float detailMiddle = 0.15f;   // mean P over a layer region at or above which it is "middle-detailed"
+    float detailHigh = 0.30f;     // ... and "highly detailed"
 };
 
 // Brush properties of one painting layer (Chen 2011 §3.3, after Hertzmann 1998).

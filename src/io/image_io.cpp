@@ -34,10 +34,17 @@ std::string lowercase(std::string s) {
 }
 
 // OpenImageIO reasons can span lines; our contract is one line per failure.
-std::string oneLine(std::string reason) {
-    std::replace(reason.begin(), reason.end(), '\n', ' ');
-    while (!reason.empty() && reason.back() == ' ') reason.pop_back();
-    return reason.empty() ? std::string("unknown OpenImageIO error") : reason;
+std::string oneLine(const std::string& reason) {
+    std::string joined;
+    size_t start = 0;
+    while (start <= reason.size()) {
+        size_t end = reason.find('\n', start);
+        if (end == std::string::npos) end = reason.size();
+        const std::string line = reason.substr(start, end - start);
+        if (!line.empty()) joined += (joined.empty() ? "" : "; ") + line;
+        start = end + 1;
+    }
+    return joined.empty() ? std::string("unknown OpenImageIO error") : joined;
 }
 
 float srgbToLinear(float c) {
@@ -151,7 +158,8 @@ cv::Mat readImageRgb8(const std::string& path) {
 
     const int nc = spec.nchannels;
     std::vector<float> data(size_t(spec.width) * spec.height * nc);
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()))
+    // A truncated JPEG still "succeeds" (libjpeg pads it with grey) but leaves an error behind.
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()) || in->has_error())
         throw failure(oneLine(in->geterror()));
     in->close();
 

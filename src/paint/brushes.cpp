@@ -73,9 +73,9 @@ struct StyleRecipe {
 
 StyleRecipe recipeFor(BrushStyle style) {
     switch (style) {
-        case BrushStyle::FlatBristle: return {18, 0.35f, 0.08f, 0.25f, 0.07f, 0.0f, 0.0f, 0.45f, 0.6f, 4.0f};
+        case BrushStyle::FlatBristle: return {18, 0.45f, 0.08f, 0.16f, 0.07f, 0.0f, 0.0f, 0.45f, 0.6f, 4.0f};
         case BrushStyle::RoundSoft: return {11, 0.18f, 0.45f, 0.10f, 0.05f, 0.0f, 0.0f, 0.20f, 0.15f, 2.0f};
-        case BrushStyle::DryStreaky: return {28, 0.55f, 0.04f, 0.15f, 0.14f, 0.6f, 0.0f, 0.90f, 1.0f, 3.0f};
+        case BrushStyle::DryStreaky: return {28, 0.55f, 0.04f, 0.12f, 0.12f, 0.4f, 0.0f, 0.90f, 1.0f, 3.0f};
         case BrushStyle::PaletteKnife: return {1, 0.0f, -0.12f, 0.65f, 0.03f, 0.0f, 0.35f, 0.10f, 0.2f, 2.6f};
     }
     return recipeFor(BrushStyle::FlatBristle);
@@ -109,7 +109,9 @@ float alphaOf(const BrushPoint& p, const StyleRecipe& r, const LatticeHash& hash
     // The outline frays: along u on the sides, per bristle at the tips. Edges stay within [0.86, 0.97].
     const float side = hash.noise(p.u * 40.f, p.a > 0.f ? 11.f : 23.f);
     const float bristleEnd = hash.noise((p.a + 1.f) * 0.5f * float(std::max(r.bristles, 6)) * 1.7f, 37.f);
-    const float fray = p.s > 0.f ? std::max(r.sideRagged * side, r.tipRagged * bristleEnd) : r.sideRagged * side;
+    // Bristle ends fade in over the first part of the cap, so the outline has no step at the join.
+    const float tip = r.tipRagged * bristleEnd * smoothstep(0.f, 0.4f, p.s);
+    const float fray = std::max(r.sideRagged * side, tip);
     const float edge = 0.97f - 0.11f * std::clamp(fray, 0.f, 1.f);
     float alpha = 1.f - smoothstep(kCoreRadius, edge, dist);
     // Separate bristle hairs show as thin gaps only in the soft fringe.
@@ -131,7 +133,7 @@ float heightOf(const BrushPoint& p, const StyleRecipe& r, const LatticeHash& has
         h += r.grooveDepth * depth * along * (0.5f - 0.5f * std::cos(2.f * kPi * (q - k)));
         if (r.skips > 0.f) {
             // A starved bristle leaves a low, flat trail for a while, then picks up paint again.
-            const float starved = smoothstep(0.55f, 0.75f, hash.noise(p.u * 6.f, k * 7.3f + 131.f));
+            const float starved = smoothstep(0.6f, 0.8f, hash.noise(p.u * 9.f, k * 7.3f + 131.f));
             h -= r.skips * starved * depth;
         }
     }

@@ -1,0 +1,135 @@
+// The tensor field compute passes (Chen 2011 §3.1) against the plain CPU reference, on real
+// photos and on synthetic images whose answer is known.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include "field/gpu_tensor_field.hpp"
+#include "gpu/commands.hpp"
+#include "gpu/timestamps.hpp"
+#include "support/gpu_test.hpp"
+#include "support/tensor_field_reference.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+namespace impasto {
+namespace {
+
+using testing::GpuTest;
+
+const std::vector<int> kCells = {20, 12, 6};
+
+struct GpuField {
+    TensorPyramid pyramid;
+    std::vector<DetailMap> detail;
+};
+
+GpuField runGpu(gpu::Context& ctx, const cv::Mat& rgb, const FieldParams& params) {
+    GpuTensorField field(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), params,
+                         std::vector<uint32_t>(kCells.begin(), kCells.end()));
+    cv::Mat rgba;
+    cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
+    field.upload(rgba);
+    gpu::CommandRecorder rec(ctx);
+    gpu::GpuTimer timer(ctx, 16);
+    VkCommandBuffer cmd = rec.begin();
+    timer.reset(cmd);
+    field.record(cmd, timer);
+    rec.submitAndWait("tensor field test");
+    return {field.pyramid(), field.detailMaps()};
+}
+
+// Angle between the stroke directions of two tensors, in degrees (directions are axial: 0..90).
+double directionError(glm::vec2 a, glm::vec2 b) {
+    double d = std::abs(glm::dot(strokeDirectionOf(a), strokeDirectionOf(b)));
+    return std::acos(std::min(1.0, d)) * 180.0 / M_PI;
+}
+
+class FieldOnPhoto : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+// Tolerance: float maths on the GPU (atan, cos, sin, exp) differ from the CPU's in the last bits,
+// so a pixel sitting exactly at the magnitude threshold may land on the other side and nudge its
+// region. We ask that 99.5% of the regions of every level agree within 1e-3 and that 99.5% of
+// the finest stroke directions agree within 1 degree; detail magnitudes within 1e-4.
+TEST_P(FieldOnPhoto, GpuMatchesTheCpuReference) {
+    cv::Mat rgb = testing::loadPhoto(GetParam());
+    FieldParams params;
+    GpuField gpuField = runGpu(ctx(), rgb, params);
+    auto ref = reference::computeTensorField(rgb, params, kCells);
+
+    ASSERT_EQ(gpuField.pyramid.levels.size(), ref.pyramid.levels.size());
+    for (size_t k = 0; k < ref.pyramid.levels.size(); ++k) {
+        const TensorLevel& g = gpuField.pyramid.levels[k];
+        const TensorLevel& c = ref.pyramid.levels[k];
+        ASSERT_EQ(g.width, c.width);
+        ASSERT_EQ(g.height, c.height);
+        size_t close = 0, sameDirection = 0;
+        for (size_t i = 0; i < c.tensor.size(); ++i) {
+            if (glm::length(g.tensor[i] - c.tensor[i]) <= 1e-3f) ++close;
+            if (directionError(g.tensor[i], c.tensor[i]) <= 1.0) ++sameDirection;
+            EXPECT_NE(g.source[i], TensorSource::None) << "hole at level " << k << " region " << i;
+        }
+        EXPECT_GE(double(close), 0.995 * double(c.tensor.size())) << "level " << k;
+        EXPECT_GE(double(sameDirection), 0.995 * double(c.tensor.size())) << "level " << k;
+    }
+    ASSERT_EQ(gpuField.detail.size(), ref.detail.size());
+    for (size_t l = 0; l < ref.detail.size(); ++l) {
+        ASSERT_EQ(gpuField.detail[l].meanMagnitude.size(), ref.detail[l].meanMagnitude.size());
+        for (size_t i = 0; i < ref.detail[l].meanMagnitude.size(); ++i)
+            EXPECT_NEAR(gpuField.detail[l].meanMagnitude[i], ref.detail[l].meanMagnitude[i], 1e-4) << "layer " << l;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(RealPhotos, FieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));
+
+TEST_F(GpuTest, LargeFlatRegionGetsNoHoles) {
+    // Left two thirds flat grey, right third a real photo: the flat part has no edge at all.
+    cv::Mat photo = testing::loadPhoto("baboon.jpg", {200, 480});
+    cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+    photo.copyTo(rgb(cv::Rect(440, 0, 200, 480)));
+    GpuField f = runGpu(ctx(), rgb, FieldParams{});
+    const TensorLevel& base = f.pyramid.levels[0];
+    size_t fromEdges = 0;
+    for (size_t i = 0; i < base.tensor.size(); ++i) {
+        ASSERT_NE(base.source[i], TensorSource::None) << "region " << i << " has no tensor";
+        ASSERT_TRUE(std::isfinite(base.tensor[i].x) && std::isfinite(base.tensor[i].y));
+        ASSERT_GT(glm::length(base.tensor[i]), 0.f) << "region " << i << " has a zero tensor";
+        fromEdges += base.source[i] == TensorSource::Edges;
+    }
+    EXPECT_LT(fromEdges, base.tensor.size() / 2) << "the flat part should be filled by pull-push, not by edges";
+    for (const DetailMap& d : f.detail) EXPECT_EQ(d.atPixel({100.f, 240.f}), DetailClass::Textureless);
+}
+
+TEST_F(GpuTest, FieldFollowsASyntheticEdgeNearAndFar) {
+    // A vertical edge (dark left, bright right): the gradient is horizontal, so strokes run
+    // vertically along it, and pull-push carries that direction into the flat areas around it.
+    cv::Mat rgb(256, 320, CV_8UC3, cv::Scalar(40, 40, 40));
+    rgb(cv::Rect(160, 0, 160, 256)).setTo(cv::Scalar(220, 220, 220));
+    GpuField f = runGpu(ctx(), rgb, FieldParams{});
+    for (int level = 0; level < 3; ++level)
+        for (float x : {158.f, 162.f, 100.f, 20.f, 300.f}) {
+            glm::vec2 d = f.pyramid.strokeDirection(level, {x, 128.f});
+            EXPECT_GT(std::abs(d.y), 0.99f) << "level " << level << " x " << x << " direction " << d.x << "," << d.y;
+        }
+    // The same edge turned by 90 degrees gives horizontal strokes.
+    cv::Mat turned;
+    cv::rotate(rgb, turned, cv::ROTATE_90_CLOCKWISE);
+    GpuField g = runGpu(ctx(), turned, FieldParams{});
+    glm::vec2 d = g.pyramid.strokeDirection(0, {128.f, 158.f});
+    EXPECT_GT(std::abs(d.x), 0.99f);
+}
+
+TEST_F(GpuTest, DiagonalEdgeGivesADiagonalField) {
+    cv::Mat rgb(256, 256, CV_8UC3, cv::Scalar(30, 30, 30));
+    std::vector<cv::Point> tri = {{0, 0}, {255, 0}, {0, 255}};
+    cv::fillConvexPoly(rgb, tri, cv::Scalar(230, 230, 230));
+    GpuField f = runGpu(ctx(), rgb, FieldParams{});
+    glm::vec2 d = f.pyramid.strokeDirection(0, {128.f, 128.f});
+    // The edge runs from (255, 0) to (0, 255): direction ±(1, -1)/√2.
+    EXPECT_NEAR(std::abs(d.x), std::sqrt(0.5f), 0.03f);
+    EXPECT_LT(d.x * d.y, 0.f);
+}
+
+}  // namespace
+}  // namespace impasto

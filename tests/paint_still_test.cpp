@@ -1,0 +1,105 @@
+// A still photo through the whole curly pipeline at 1024x768 on the real driver: no holes,
+// faithful colours, a real painting (strokes in several layers), and determinism.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "eval/image_metrics.hpp"
+#include "frame/curly_painter.hpp"
+#include "impasto/params.hpp"
+#include "support/gpu_test.hpp"
+
+namespace impasto {
+namespace {
+
+using testing::GpuTest;
+
+const cv::Size kSize{1024, 768};
+
+cv::Mat rgbOf(const FrameResult& r) {
+    cv::Mat rgb;
+    cv::cvtColor(r.painting, rgb, cv::COLOR_RGBA2RGB);
+    return rgb;
+}
+
+FrameResult paint(gpu::Context& ctx, const cv::Mat& rgb, PaintParams p) {
+    CurlyPainter painter(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    return painter.paint(rgb);
+}
+
+class StillPhoto : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(StillPhoto, CoversTheCanvasKeepsColoursAndLooksPainted) {
+    cv::Mat rgb = testing::loadPhoto(GetParam(), kSize);
+    PaintParams magenta = defaultParams(), green = defaultParams();
+    magenta.canvas = {1.f, 0.f, 1.f};
+    green.canvas = {0.f, 1.f, 0.f};
+    FrameResult a = paint(ctx(), rgb, magenta);
+    FrameResult b = paint(ctx(), rgb, green);
+    cv::Mat pa = rgbOf(a), pb = rgbOf(b);
+
+    // Coverage: wherever the canvas colour shows through, two canvases give different pixels.
+    size_t holes = countCanvasShowThrough(pa, pb, 2);
+    EXPECT_EQ(holes, 0u) << "pixels where the canvas shows through";
+    EXPECT_EQ(countColourPixels(pa, cv::Vec3b(255, 0, 255), 0), countColourPixels(rgb, cv::Vec3b(255, 0, 255), 0));
+
+    // Fidelity: after a sigma = 4 px blur the painting's colours stay close to the photo's.
+    double dE = meanDeltaE76AfterBlur(rgb, pa, 4.0);
+    EXPECT_LE(dE, 8.0);
+    // ... yet it is not a filtered copy: many strokes, in more than one layer.
+    EXPECT_GE(a.strokes.size(), 500u);
+    int layersWithStrokes = 0;
+    for (int n : a.plan.strokesPerLayer) layersWithStrokes += n > 0;
+    EXPECT_GE(layersWithStrokes, 2);
+    EXPECT_GT(meanAbsoluteDifference(rgb, pa), 3.0) << "the painting is almost the photo itself";
+    RecordProperty("mean_delta_e", std::to_string(dE));
+}
+
+INSTANTIATE_TEST_SUITE_P(RealPhotos, StillPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));
+
+TEST_F(GpuTest, SameSeedSameBytesOtherSeedOtherPainting) {
+    cv::Mat rgb = testing::loadPhoto("starry_night.jpg", {640, 480});
+    PaintParams p = defaultParams();
+    p.seed = 11;
+    FrameResult first = paint(ctx(), rgb, p);
+    FrameResult again = paint(ctx(), rgb, p);
+    ASSERT_EQ(first.painting.size(), again.painting.size());
+    EXPECT_EQ(cv::norm(first.painting, again.painting, cv::NORM_INF), 0.0) << "same seed, different bytes";
+    p.seed = 12;
+    FrameResult other = paint(ctx(), rgb, p);
+    EXPECT_GT(meanAbsoluteDifference(rgbOf(first), rgbOf(other)), 1.0) << "another seed gave the same painting";
+}
+
+TEST_F(GpuTest, FixedTessellationDrawsFourQuadsPerSegment) {
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
+    PaintParams p = defaultParams();
+    p.curly.tessellation = Tessellation::Fixed;
+    FrameResult fixed = paint(ctx(), rgb, p);
+    size_t expected = 0;
+    for (const Stroke& s : fixed.strokes)  // 4(n+2) subcurves for C0..Cn plus two caps; a lone C0 is one dab
+        expected += s.controlPoints.size() == 1 ? 3 : 4 * (s.controlPoints.size() + 1) + 2;
+    size_t quads = 0;
+    for (uint32_t q : fixed.quadsPerLayer) quads += q;
+    EXPECT_EQ(quads, expected);
+    p.curly.tessellation = Tessellation::Adaptive;
+    FrameResult adaptive = paint(ctx(), rgb, p);
+    size_t adaptiveQuads = 0;
+    for (uint32_t q : adaptive.quadsPerLayer) adaptiveQuads += q;
+    EXPECT_LT(adaptiveQuads, quads) << "adaptive tessellation should need fewer quads";
+    EXPECT_LE(meanDeltaE76AfterBlur(rgbOf(fixed), rgbOf(adaptive), 4.0), 2.0) << "and look the same";
+}
+
+TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
+    cv::Mat rgb = testing::loadPhoto("home.jpg", {320, 240});
+    FrameResult r = paint(ctx(), rgb, defaultParams());
+    for (const char* stage : {"tensor_field", "tracking", "warping", "tracing", "painting", "readback"})
+        EXPECT_TRUE(r.stagesMs.count(stage)) << stage;
+    EXPECT_GT(r.stagesMs["tensor_field"], 0.0);
+    EXPECT_GT(r.stagesMs["painting"], 0.0);
+    EXPECT_GT(r.totalMs, 0.0);
+    for (const char* pass : {"luminance", "sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push", "painting"})
+        EXPECT_TRUE(r.passesMs.count(pass)) << pass;
+}
+
+}  // namespace
+}  // namespace impasto

@@ -1,0 +1,47 @@
+#include "support/gpu_test.hpp"
+
+#include <filesystem>
+
+#include <opencv2/imgproc.hpp>
+
+#include "io/image_io.hpp"
+
+namespace impasto::testing {
+
+gpu::Context& validatedContext() {
+    static gpu::Context ctx([] {
+        gpu::ContextOptions o;
+        o.validation = true;
+        return o;
+    }());
+    return ctx;
+}
+
+void GpuTest::SetUp() {
+    validatedContext();
+    before_ = gpu::Context::validationMessageCount();
+}
+
+void GpuTest::TearDown() {
+    EXPECT_EQ(gpu::Context::validationMessageCount() - before_, 0u)
+        << "Vulkan validation reported messages during this test (printed on stderr)";
+}
+
+std::string photoPath(const std::string& name) {
+    return "/usr/share/doc/opencv-doc/examples/data/" + name;
+}
+
+cv::Mat loadPhoto(const std::string& name, cv::Size size) {
+    std::string path = photoPath(name);
+    if (!std::filesystem::exists(path))
+        throw std::runtime_error(path + " is missing: run tests/install_deps.sh (package opencv-doc)");
+    cv::Mat rgb = readImageRgb8(path);
+    if (size.area() > 0 && rgb.size() != size) {
+        cv::Mat resized;
+        cv::resize(rgb, resized, size, 0, 0, cv::INTER_AREA);
+        return resized;
+    }
+    return rgb;
+}
+
+}  // namespace impasto::testing

@@ -1,0 +1,31 @@
+// The GPU test fixture: one Context per test process with the Khronos validation layer and
+// synchronization validation on, and the "validation canary": a test fails if any validation
+// warning or error was reported while it ran.
+#pragma once
+
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core/mat.hpp>
+
+#include "gpu/context.hpp"
+
+namespace impasto::testing {
+
+gpu::Context& validatedContext();
+
+class GpuTest : public ::testing::Test {
+protected:
+    void SetUp() override;
+    void TearDown() override;
+    gpu::Context& ctx() { return validatedContext(); }
+
+private:
+    uint64_t before_ = 0;
+};
+
+// A photo from Debian's opencv-doc (tests/install_deps.sh installs it), as RGB8, resized if asked.
+cv::Mat loadPhoto(const std::string& name, cv::Size size = {});
+std::string photoPath(const std::string& name);
+
+}  // namespace impasto::testing
