@@ -41,3 +41,7 @@ impasto_test(io_image_test)
 impasto_test(config_test)
 impasto_test(paint_brushes_test)
 impasto_test(eval_metrics_test)
+
+# --- the README's promises ---
+add_test(NAME ReadmeQuickStartMatchesCi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh
+         ${CMAKE_SOURCE_DIR})

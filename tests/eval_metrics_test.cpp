@@ -93,7 +93,11 @@ TEST(DebugViews, DrawTheFieldTheStrokesAndTheClasses) {
     TensorPyramid pyramid;
     pyramid.imageWidth = photo.cols;
     pyramid.imageHeight = photo.rows;
-    pyramid.levels.push_back(TensorLevel{1, 1, float(std::max(photo.cols, photo.rows)), {glm::vec2(1.f, 0.f)}});
+    TensorLevel level;
+    level.width = level.height = 1;
+    level.regionPx = float(std::max(photo.cols, photo.rows));
+    level.tensor = {glm::vec2(1.f, 0.f)};
+    pyramid.levels.push_back(level);
     const cv::Mat field = drawTensorField(photo, pyramid, 0, 16.f);
     ASSERT_EQ(field.size(), photo.size());
     // At a grid point the segment is drawn dark; just beside it horizontally, only the faded photo.

@@ -34,6 +34,26 @@ TEST_F(GpuTest, CanaryCountsARealValidationError) {
     SetUp();
 }
 
+TEST_F(GpuTest, SynchronizationValidationIsOn) {
+    // A copy writes a buffer and a second copy reads it with no barrier between: a read-after-write
+    // hazard that only synchronization validation reports.
+    uint64_t before = gpu::Context::validationMessageCount();
+    {
+        gpu::Buffer a(ctx(), 4096, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                      gpu::MemoryUse::Device, "hazard a");
+        gpu::Buffer b(ctx(), 4096, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                      gpu::MemoryUse::Device, "hazard b");
+        gpu::CommandRecorder rec(ctx());
+        VkCommandBuffer cmd = rec.begin();
+        vkCmdFillBuffer(cmd, a.handle(), 0, VK_WHOLE_SIZE, 1u);
+        VkBufferCopy copy{0, 0, 4096};
+        vkCmdCopyBuffer(cmd, a.handle(), b.handle(), 1, &copy);
+        rec.submitAndWait("hazard test");
+    }
+    EXPECT_GE(gpu::Context::validationMessageCount() - before, 1u) << "no SYNC-HAZARD reported";
+    SetUp();
+}
+
 TEST_F(GpuTest, UnknownDeviceIsAUsageError) {
     gpu::ContextOptions o;
     o.device = "no-such-gpu-anywhere";

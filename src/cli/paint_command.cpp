@@ -135,7 +135,8 @@ int runPaint(const PaintOptions& o) {
     if (!o.dumpStrokes.empty()) writeStrokeDump(o.dumpStrokes, 0, result.strokes);
     if (!o.timings.empty()) {
         TimingReport report{ctx.deviceName(), ctx.driverDescription(), o.style, rgb.cols, rgb.rows, {}};
-        report.frames.push_back({0, result.strokes.size(), result.stagesMs, result.passesMs, result.totalMs});
+        report.frames.push_back({0, result.strokes.size(), result.plan.strokesPerLayer, result.quadsPerLayer,
+                                 result.stagesMs, result.passesMs, result.totalMs});
         writeTimingsJson(o.timings, report);
     }
     if (!o.debugDir.empty()) writeDebugViews(o.debugDir, rgb, result);

@@ -1,7 +1,6 @@
 #include "impasto/config.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +25,7 @@ const EnumNames<ColourSpace> kColourSpaces{{ColourSpace::Rgb, "rgb"}, {ColourSpa
 const EnumNames<Tessellation> kTessellations{{Tessellation::Fixed, "fixed"}, {Tessellation::Adaptive, "adaptive"}};
 const EnumNames<DetailClass> kDetailClasses{
     {DetailClass::Textureless, "textureless"}, {DetailClass::Middle, "middle"}, {DetailClass::High, "high"}};
+const EnumNames<TrackerKind> kTrackerKinds{{TrackerKind::Sift, "sift"}, {TrackerKind::Klt, "klt"}};
 
 template <class E>
 std::string nameOf(const EnumNames<E>& names, E value) {
@@ -233,6 +233,36 @@ void readCurly(ObjectReader& r, CurlyParams& c) {
     require(c.brushCount >= 1 && c.brushCount <= 64, r.keyPath("brushCount"), "in [1, 64]");
 }
 
+void readTracker(ObjectReader& r, TrackerParams& t) {
+    r.readEnum("kind", kTrackerKinds, t.kind);
+    r.read("maxCorners", t.maxCorners);
+    r.read("cornerFraction", t.cornerFraction);
+    r.read("minSpacingPx", t.minSpacingPx);
+    r.read("ratio", t.ratio);
+    r.read("forwardBackwardPx", t.forwardBackwardPx);
+    r.read("kltWindow", t.kltWindow);
+    r.read("kltLevels", t.kltLevels);
+    r.rejectUnknownKeys();
+    require(t.maxCorners >= 1, r.keyPath("maxCorners"), ">= 1");
+    require(t.cornerFraction > 0.f && t.cornerFraction <= 1.f, r.keyPath("cornerFraction"), "in (0, 1]");
+    require(t.minSpacingPx >= 0.f, r.keyPath("minSpacingPx"), ">= 0");
+    require(t.ratio > 0.f && t.ratio <= 1.f, r.keyPath("ratio"), "in (0, 1]");
+    require(t.forwardBackwardPx > 0.f, r.keyPath("forwardBackwardPx"), "> 0");
+    require(t.kltWindow >= 3, r.keyPath("kltWindow"), ">= 3");
+    require(t.kltLevels >= 0, r.keyPath("kltLevels"), ">= 0");
+}
+
+json trackerToJson(const TrackerParams& t) {
+    return json{{"kind", nameOf(kTrackerKinds, t.kind)},
+                {"maxCorners", t.maxCorners},
+                {"cornerFraction", t.cornerFraction},
+                {"minSpacingPx", t.minSpacingPx},
+                {"ratio", t.ratio},
+                {"forwardBackwardPx", t.forwardBackwardPx},
+                {"kltWindow", t.kltWindow},
+                {"kltLevels", t.kltLevels}};
+}
+
 json layerToJson(const LayerParams& l) {
     return json{{"name", l.name},
                 {"cellPx", l.cellPx},
@@ -336,7 +366,8 @@ nlohmann::json toJson(const PaintParams& p) {
             {"bumpStrength", c.light.bumpStrength},
             {"diffuse", c.light.diffuse},
             {"specular", c.light.specular},
-            {"shininess", c.light.shininess}}}}}};
+            {"shininess", c.light.shininess}}}}},
+        {"tracker", trackerToJson(p.tracker)}};
 }
 
 PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
@@ -350,6 +381,10 @@ PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
     if (const json* curly = r.take("curly")) {
         ObjectReader cr(*curly, "curly");
         readCurly(cr, p.curly);
+    }
+    if (const json* tracker = r.take("tracker")) {
+        ObjectReader tr(*tracker, "tracker");
+        readTracker(tr, p.tracker);
     }
     r.rejectUnknownKeys();
     return p;

@@ -60,11 +60,27 @@ struct CurlyParams {
     LightParams light;
 };
 
+// Feature tracking between consecutive frames (Chen 2011 §3.2.2): Harris corners matched by SIFT
+// descriptors as in the paper, or tracked by pyramidal Lucas-Kanade.
+enum class TrackerKind { Sift, Klt };
+
+struct TrackerParams {
+    TrackerKind kind = TrackerKind::Klt;
+    int maxCorners = 500;           // strongest Harris corners kept per frame
+    float cornerFraction = 0.2f;    // corner threshold = this x the frame's strongest response (Fig. 6: max/5)
+    float minSpacingPx = 10.f;      // no two kept corners closer than this
+    float ratio = 0.75f;            // SIFT: Lowe's ratio test, best / second-best descriptor distance
+    float forwardBackwardPx = 1.0f; // KLT: largest round-trip error of a forward then backward track
+    int kltWindow = 21;             // KLT: side of the search window in pixels
+    int kltLevels = 3;              // KLT: pyramid levels above the full-size image
+};
+
 struct PaintParams {
     Style style = Style::Curly;
     uint64_t seed = 1;
     glm::vec3 canvas{1.0f, 1.0f, 1.0f};  // canvas colour under the strokes, in [0,1]
     CurlyParams curly;
+    TrackerParams tracker;
 };
 
 // The default three layers: coarse strokes everywhere, finer ones only where the image has detail.

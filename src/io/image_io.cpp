@@ -1,5 +1,10 @@
 #include "io/image_io.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -62,7 +67,9 @@ uint8_t toByte(float encoded) { return uint8_t(std::lround(std::clamp(encoded, 0
 // half data is linear (the EXR convention) and integer data is sRGB-encoded (the PNG/JPEG convention).
 bool holdsLinearLight(const OIIO::ImageSpec& spec) {
     const std::string declared = lowercase(spec.get_string_attribute("oiio:ColorSpace"));
-    if (declared.find("linear") != std::string::npos) return true;
+    // OpenImageIO and OCIO spell linear spaces "Linear", "scene_linear", "lin_rec709", "ACEScg" ...
+    if (declared.find("linear") != std::string::npos || declared.starts_with("lin_") || declared == "acescg")
+        return true;
     if (!declared.empty()) return false;
     const auto base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
     return base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF || base == OIIO::TypeDesc::DOUBLE;
@@ -134,6 +141,31 @@ constexpr int64_t kMaxPixels = int64_t(1) << 28;
 
 }  // namespace
 
+// Sends stderr to /dev/null for its lifetime: codec libraries (libpng) print errors of their own
+// that OpenImageIO also reports to us, and a user should see one line, not three.
+class QuietStderr {
+public:
+    QuietStderr() {
+        std::fflush(stderr);
+        saved_ = ::dup(STDERR_FILENO);
+        int null = ::open("/dev/null", O_WRONLY);
+        if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+        if (null >= 0) ::close(null);
+    }
+    ~QuietStderr() {
+        std::fflush(stderr);
+        if (saved_ >= 0) {
+            ::dup2(saved_, STDERR_FILENO);
+            ::close(saved_);
+        }
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+private:
+    int saved_ = -1;
+};
+
 cv::Mat readImageRgb8(const std::string& path) {
     auto failure = [&](const std::string& why) { return Error("cannot read '" + path + "': " + why); };
 
@@ -159,8 +191,12 @@ cv::Mat readImageRgb8(const std::string& path) {
     const int nc = spec.nchannels;
     std::vector<float> data(size_t(spec.width) * spec.height * nc);
     // A truncated JPEG still "succeeds" (libjpeg pads it with grey) but leaves an error behind.
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()) || in->has_error())
-        throw failure(oneLine(in->geterror()));
+    bool ok;
+    {
+        QuietStderr quiet;  // libpng prints its own "libpng error: ..." lines; our error says it in one
+        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()) && !in->has_error();
+    }
+    if (!ok) throw failure(oneLine(in->geterror()));
     in->close();
 
     const ChannelMap map = mapChannels(spec, path);

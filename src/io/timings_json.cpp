@@ -18,8 +18,13 @@ nlohmann::json toJson(const TimingReport& r) {
     std::map<std::string, std::vector<double>> perStage;
     std::vector<double> totals;
     for (const FrameTiming& f : r.frames) {
+        size_t quads = 0;
+        for (uint32_t q : f.quadsPerLayer) quads += q;
         frames.push_back({{"index", f.index},
                           {"strokes", f.strokes},
+                          {"strokes_per_layer", f.strokesPerLayer},
+                          {"quads", quads},
+                          {"quads_per_layer", f.quadsPerLayer},
                           {"stages_ms", f.stagesMs},
                           {"gpu_passes_ms", f.passesMs},
                           {"total_ms", f.totalMs}});

@@ -12,6 +12,8 @@ namespace impasto {
 struct FrameTiming {
     int index = 0;
     size_t strokes = 0;
+    std::vector<int> strokesPerLayer;         // an extension of the DESIGN.md schema
+    std::vector<uint32_t> quadsPerLayer;      // subcurve quads drawn, caps included
     std::map<std::string, double> stagesMs;
     std::map<std::string, double> passesMs;  // every GPU pass, by its debug-label name (an extension)
     double totalMs = 0;

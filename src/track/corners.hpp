@@ -1,0 +1,34 @@
+// Harris corners of one grey frame (Chen 2011 §3.2.2 tracks Harris corners), thresholded relative to
+// the frame's strongest response as in the paper's Fig. 6 (CornerThreshold = MaxCornerStrength / 5).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace impasto {
+
+struct CornerParams {
+    int maxCorners = 500;       // strongest corners kept
+    float fraction = 0.2f;      // threshold = fraction x the frame's maximum Harris response
+    float minSpacingPx = 10.f;  // no two kept corners closer than this
+    bool subpixel = true;       // refine positions with cv::cornerSubPix
+};
+
+// Harris detector settings shared by detection and by tests that check the threshold rule.
+inline constexpr int kHarrisBlockSize = 3;
+inline constexpr int kHarrisApertureSize = 3;
+inline constexpr double kHarrisK = 0.04;
+
+struct Corners {
+    std::vector<cv::Point2f> points;  // strongest first
+    std::vector<float> strength;      // Harris response at each point's integer position
+    float maxStrength = 0.f;          // the frame's largest response (0 for a flat frame)
+    float threshold = 0.f;            // fraction x maxStrength
+};
+
+// grey8: CV_8UC1. Local maxima (3x3) at or above the threshold, chosen strongest first with the
+// spacing rule, at most maxCorners. A flat frame gives none.
+Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params);
+
+}  // namespace impasto

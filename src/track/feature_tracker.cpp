@@ -1,0 +1,188 @@
+#include "track/feature_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "impasto/error.hpp"
+
+namespace impasto {
+namespace {
+
+// SIFT is only asked for descriptors at given corners; one scale layer per octave is enough since
+// only the base blur level is sampled, and fewer layers make the Gaussian pyramid cheaper.
+constexpr int kSiftOctaveLayers = 1;
+constexpr int kKltMaxIterations = 30;
+constexpr double kKltEpsilon = 0.01;
+
+CornerParams cornerParams(const TrackerParams& t) {
+    CornerParams c;
+    c.maxCorners = t.maxCorners;
+    c.fraction = t.cornerFraction;
+    c.minSpacingPx = t.minSpacingPx;
+    return c;
+}
+
+glm::vec2 toGlm(const cv::Point2f& p) { return {p.x, p.y}; }
+
+float median(std::vector<float>& v) {
+    const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+}
+
+}  // namespace
+
+FeatureTracker::FeatureTracker(const TrackerParams& params) : params_(params) {
+    if (params_.maxCorners < 1) throw UsageError("tracker: maxCorners must be at least 1");
+    if (params_.kltWindow < 3) throw UsageError("tracker: kltWindow must be at least 3");
+    if (params_.kind == TrackerKind::Sift) sift_ = cv::SIFT::create(0, kSiftOctaveLayers);
+}
+
+void FeatureTracker::reset() {
+    hasPrevious_ = false;
+    previous_ = FrameState{};
+}
+
+FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
+    FrameState s;
+    s.size = grey8.size();
+    s.corners = detectHarrisCorners(grey8, cornerParams(params_)).points;
+    if (params_.kind == TrackerKind::Sift) {
+        if (s.corners.empty()) return s;
+        // Chen 2011 §3.2.2: SIFT gradient histograms at the Harris corners. Upright (angle 0) and at a
+        // fixed size: between consecutive frames rotation and scale barely change, and skipping
+        // orientation assignment and scale search keeps the cost to the descriptors alone.
+        std::vector<cv::KeyPoint> keypoints;
+        keypoints.reserve(s.corners.size());
+        for (const cv::Point2f& p : s.corners) keypoints.emplace_back(p, kSiftKeypointSize, 0.f);
+        sift_->compute(grey8, keypoints, s.descriptors);
+        // compute() keeps provided keypoints, but should it ever drop one the rows would no longer
+        // line up with the corners; re-read the positions from what it returned.
+        s.corners.clear();
+        for (const cv::KeyPoint& k : keypoints) s.corners.push_back(k.pt);
+    } else {
+        // The pyramid is built once per frame and reused when this frame becomes the previous one.
+        cv::buildOpticalFlowPyramid(grey8, s.pyramid, cv::Size(params_.kltWindow, params_.kltWindow),
+                                    params_.kltLevels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+    }
+    return s;
+}
+
+FeatureMatches FeatureTracker::track(const cv::Mat& grey8) {
+    if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("tracker: the frame must be a non-empty 8-bit grey image");
+    FrameState current = describe(grey8);
+    FeatureMatches m;
+    if (hasPrevious_ && previous_.size == current.size) {
+        m = params_.kind == TrackerKind::Sift ? matchSift(previous_, current) : trackKlt(previous_, current);
+        rejectInconsistentMatches(m);
+        m.previousCorners = int(previous_.corners.size());
+    }
+    m.currentCorners = int(current.corners.size());
+    previous_ = std::move(current);
+    hasPrevious_ = true;
+    return m;
+}
+
+FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameState& cur) const {
+    FeatureMatches m;
+    if (prev.descriptors.rows < 2 || cur.descriptors.rows < 2) return m;
+    cv::BFMatcher matcher(cv::NORM_L2);
+    std::vector<std::vector<cv::DMatch>> forward;
+    matcher.knnMatch(prev.descriptors, cur.descriptors, forward, 2);
+    // Mutual consistency: the current corner's own best match must be the previous corner.
+    std::vector<cv::DMatch> backward;
+    matcher.match(cur.descriptors, prev.descriptors, backward);
+
+    const float diagonal = std::hypot(float(cur.size.width), float(cur.size.height));
+    const float maxMove = kMaxDisplacementFraction * diagonal;
+    for (const auto& pair : forward) {
+        if (pair.size() < 2) continue;
+        const cv::DMatch& best = pair[0];
+        // Lowe's ratio test: a distinctive match is clearly closer than the runner-up.
+        if (best.distance >= params_.ratio * pair[1].distance) continue;
+        if (backward[size_t(best.trainIdx)].trainIdx != best.queryIdx) continue;
+        const cv::Point2f a = prev.corners[size_t(best.queryIdx)], b = cur.corners[size_t(best.trainIdx)];
+        // Consecutive frames move little; a far jump is a repeated texture matched elsewhere.
+        if (std::hypot(b.x - a.x, b.y - a.y) > maxMove) continue;
+        m.previous.push_back(toGlm(a));
+        m.current.push_back(toGlm(b));
+    }
+    return m;
+}
+
+FeatureMatches FeatureTracker::trackKlt(const FrameState& prev, const FrameState& cur) const {
+    FeatureMatches m;
+    if (prev.corners.empty()) return m;
+    const cv::Size window(params_.kltWindow, params_.kltWindow);
+    const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kKltMaxIterations, kKltEpsilon);
+    std::vector<cv::Point2f> forward, backward;
+    std::vector<uchar> okForward, okBackward;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(prev.pyramid, cur.pyramid, prev.corners, forward, okForward, error, window,
+                             params_.kltLevels, stop);
+    // Forward-backward check: track the result back; a good track returns to where it started, one
+    // that slid along an edge, fell into an occlusion or crossed a cut does not.
+    cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, forward, backward, okBackward, error, window,
+                             params_.kltLevels, stop);
+    const float maxSq = params_.forwardBackwardPx * params_.forwardBackwardPx;
+    const float w = float(cur.size.width), h = float(cur.size.height);
+    for (size_t i = 0; i < prev.corners.size(); ++i) {
+        if (!okForward[i] || !okBackward[i]) continue;
+        const cv::Point2f d = backward[i] - prev.corners[i];
+        if (d.x * d.x + d.y * d.y > maxSq) continue;
+        const cv::Point2f& p = forward[i];
+        if (!(p.x >= 0.f && p.y >= 0.f && p.x <= w - 1.f && p.y <= h - 1.f)) continue;  // left the frame
+        m.previous.push_back(toGlm(prev.corners[i]));
+        m.current.push_back(toGlm(p));
+    }
+    return m;
+}
+
+// Why: the warp (§3.2.3) moves each anchor with only three matches, so a single wrong match drags
+// every stroke around it. Scene motion is locally smooth, so a match that disagrees with its
+// neighbours' consensus is almost surely wrong; median and MAD keep that consensus robust to the
+// other outliers among the neighbours. Brute-force neighbours: n <= maxCorners (500 -> ~0.3 ms).
+void rejectInconsistentMatches(FeatureMatches& m, int neighbours, float floorPx) {
+    const size_t n = m.previous.size();
+    // Fewer than 4 matches leave no neighbourhood to form a consensus from.
+    if (n < 4 || neighbours < 1) return;
+    const size_t k = std::min(size_t(neighbours), n - 1);
+    std::vector<glm::vec2> move(n);
+    for (size_t i = 0; i < n; ++i) move[i] = m.current[i] - m.previous[i];
+
+    std::vector<std::pair<float, size_t>> byDistance(n - 1);
+    std::vector<float> xs(k), ys(k), deviation(k);
+    std::vector<char> keep(n, 1);
+    for (size_t i = 0; i < n; ++i) {
+        size_t j = 0;
+        for (size_t o = 0; o < n; ++o)
+            if (o != i) {
+                const glm::vec2 d = m.previous[o] - m.previous[i];
+                byDistance[j++] = {glm::dot(d, d), o};
+            }
+        std::nth_element(byDistance.begin(), byDistance.begin() + std::ptrdiff_t(k - 1), byDistance.end());
+        for (size_t q = 0; q < k; ++q) {
+            xs[q] = move[byDistance[q].second].x;
+            ys[q] = move[byDistance[q].second].y;
+        }
+        const glm::vec2 consensus{median(xs), median(ys)};
+        for (size_t q = 0; q < k; ++q)
+            deviation[q] = glm::length(move[byDistance[q].second] - consensus);
+        const float mad = median(deviation);
+        if (glm::length(move[i] - consensus) > std::max(floorPx, 3.f * mad)) keep[i] = 0;
+    }
+    size_t out = 0;
+    for (size_t i = 0; i < n; ++i)
+        if (keep[i]) {
+            m.previous[out] = m.previous[i];
+            m.current[out] = m.current[i];
+            ++out;
+        }
+    m.previous.resize(out);
+    m.current.resize(out);
+}
+
+}  // namespace impasto

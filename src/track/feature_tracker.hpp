@@ -1,0 +1,62 @@
+// Feature tracking between consecutive frames (Chen 2011 §3.2.2). The paper matches SIFT descriptors
+// of Harris corners; pyramidal Lucas-Kanade tracking of the same corners is offered as a faster
+// alternative. Either way the result feeds the barycentric anchor warp (§3.2.3).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "impasto/params.hpp"
+#include "track/corners.hpp"
+#include "track/feature_matches.hpp"
+
+namespace impasto {
+
+// Local consistency check shared by both trackers: k neighbours, and the floor of the tolerance.
+inline constexpr int kConsistencyNeighbours = 8;
+inline constexpr float kConsistencyFloorPx = 2.f;
+// SIFT descriptors are computed at every corner with this keypoint size (pixels).
+inline constexpr float kSiftKeypointSize = 12.f;
+// SIFT matches moving further than this share of the frame diagonal are rejected.
+inline constexpr float kMaxDisplacementFraction = 0.1f;
+
+class FeatureTracker {
+public:
+    explicit FeatureTracker(const TrackerParams& params);
+
+    // Takes the next frame (CV_8UC1) and returns its matches with the frame before. Empty on the
+    // first frame, after reset(), and when the frame size changes.
+    FeatureMatches track(const cv::Mat& grey8);
+
+    // Forgets the previous frame (e.g. after a scene cut); the next track() starts afresh.
+    void reset();
+
+    const TrackerParams& params() const { return params_; }
+
+private:
+    // What one frame leaves for the next: its corners and, per mode, descriptors or an LK pyramid.
+    struct FrameState {
+        cv::Size size;
+        std::vector<cv::Point2f> corners;
+        cv::Mat descriptors;           // SIFT: one row per corner
+        std::vector<cv::Mat> pyramid;  // KLT: image pyramid with derivatives
+    };
+
+    FrameState describe(const cv::Mat& grey8);
+    FeatureMatches matchSift(const FrameState& prev, const FrameState& cur) const;
+    FeatureMatches trackKlt(const FrameState& prev, const FrameState& cur) const;
+
+    TrackerParams params_;
+    cv::Ptr<cv::SIFT> sift_;
+    bool hasPrevious_ = false;
+    FrameState previous_;
+};
+
+// Drops matches whose displacement disagrees with the median displacement of their k nearest
+// matched neighbours by more than max(floorPx, 3 x the neighbourhood's median absolute deviation).
+void rejectInconsistentMatches(FeatureMatches& m, int neighbours = kConsistencyNeighbours,
+                               float floorPx = kConsistencyFloorPx);
+
+}  // namespace impasto

@@ -1,0 +1,228 @@
+// Feature tracking between consecutive frames (Chen 2011 §3.2.2): Harris corners with the max/5
+// threshold, SIFT matching and KLT tracking on a real photo moved by a known homography.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "track/corners.hpp"
+#include "track/feature_tracker.hpp"
+
+using namespace impasto;
+
+namespace {
+
+const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
+
+cv::Mat loadGrey(const std::string& name, cv::Size size) {
+    const cv::Mat bgr = cv::imread(kData + name, cv::IMREAD_COLOR);
+    if (bgr.empty()) return {};
+    cv::Mat resized, grey;
+    cv::resize(bgr, resized, size, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(resized, grey, cv::COLOR_BGR2GRAY);
+    return grey;
+}
+
+// A hand-held camera's small step: pan, slight zoom and rotation about the centre, mild perspective.
+cv::Matx33d cameraStep(cv::Size size) {
+    const double cx = size.width / 2.0, cy = size.height / 2.0;
+    const double zoom = 1.02, angle = 0.7 * CV_PI / 180.0;
+    const cv::Matx33d centre(1, 0, -cx, 0, 1, -cy, 0, 0, 1);
+    const cv::Matx33d turn(zoom * std::cos(angle), -zoom * std::sin(angle), 0, zoom * std::sin(angle),
+                           zoom * std::cos(angle), 0, 0, 0, 1);
+    const cv::Matx33d back(1, 0, cx + 6.0, 0, 1, cy - 4.0, 0, 0, 1);  // pan (6, -4) px
+    const double scale = 1024.0 / size.width;                          // same tilt at every size
+    const cv::Matx33d tilt(1, 0, 0, 0, 1, 0, 1.5e-5 * scale, -1.0e-5 * scale, 1);
+    return back * tilt * turn * centre;
+}
+
+cv::Mat warped(const cv::Mat& grey, const cv::Matx33d& h) {
+    cv::Mat out;
+    cv::warpPerspective(grey, out, h, grey.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    return out;
+}
+
+glm::vec2 apply(const cv::Matx33d& h, glm::vec2 p) {
+    const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
+    return {float(q[0] / q[2]), float(q[1] / q[2])};
+}
+
+double shareWithin(const FeatureMatches& m, const cv::Matx33d& h, float px) {
+    if (m.previous.empty()) return 0.0;
+    int good = 0;
+    for (size_t i = 0; i < m.previous.size(); ++i) {
+        const glm::vec2 d = apply(h, m.previous[i]) - m.current[i];
+        good += std::hypot(d.x, d.y) <= px;
+    }
+    return double(good) / double(m.previous.size());
+}
+
+TrackerParams paramsOf(TrackerKind kind) {
+    TrackerParams p;
+    p.kind = kind;
+    return p;
+}
+
+const char* nameOf(TrackerKind kind) { return kind == TrackerKind::Sift ? "sift" : "klt"; }
+
+}  // namespace
+
+// --- Harris corners -------------------------------------------------------------------------
+
+TEST(TrackCorners, ThresholdIsTheFractionOfTheStrongestResponse) {
+    // Squares of contrast 255, 200, 150 on black. Scaling an image by c scales the Harris response by
+    // c^4, so their corners respond with 1, 0.378 and 0.119 of the strongest: max/5 keeps the first
+    // two, a threshold of max/10 all three.
+    cv::Mat img(240, 480, CV_8UC1, cv::Scalar(0));
+    const int levels[] = {255, 200, 150};
+    for (int i = 0; i < 3; ++i) img(cv::Rect(40 + 150 * i, 60, 100, 100)).setTo(levels[i]);
+
+    cv::Mat response;
+    cv::cornerHarris(img, response, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
+    double maxResponse = 0;
+    cv::minMaxLoc(response, nullptr, &maxResponse);
+
+    CornerParams p;
+    p.minSpacingPx = 5.f;
+    const Corners c = detectHarrisCorners(img, p);
+    EXPECT_FLOAT_EQ(c.maxStrength, float(maxResponse));
+    EXPECT_FLOAT_EQ(c.threshold, 0.2f * float(maxResponse));
+    std::vector<int> perSquare(3, 0);
+    for (size_t i = 0; i < c.points.size(); ++i) {
+        EXPECT_GE(c.strength[i], c.threshold);
+        ++perSquare[size_t(std::clamp(int((c.points[i].x - 15.f) / 150.f), 0, 2))];
+    }
+    EXPECT_EQ(perSquare[0], 4);
+    EXPECT_EQ(perSquare[1], 4);
+    EXPECT_EQ(perSquare[2], 0);
+
+    p.fraction = 0.1f;
+    EXPECT_EQ(detectHarrisCorners(img, p).points.size(), 12u);
+}
+
+TEST(TrackCorners, SpacingAndCountAreHonouredStrongestFirst) {
+    const cv::Mat grey = loadGrey("graf1.png", {1024, 768});
+    if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    CornerParams p;
+    p.maxCorners = 300;
+    p.minSpacingPx = 12.f;
+    p.fraction = 0.01f;
+    const Corners c = detectHarrisCorners(grey, p);
+    ASSERT_EQ(c.points.size(), 300u);
+    for (size_t i = 1; i < c.strength.size(); ++i) EXPECT_GE(c.strength[i - 1], c.strength[i]);
+    // Sub-pixel refinement moves points a little, so allow for it in the spacing.
+    for (size_t i = 0; i < c.points.size(); ++i)
+        for (size_t j = i + 1; j < c.points.size(); ++j)
+            EXPECT_GE(cv::norm(c.points[i] - c.points[j]), p.minSpacingPx - 2 * 3.0);
+}
+
+TEST(TrackCorners, AFlatFrameHasNone) {
+    const cv::Mat flat(120, 160, CV_8UC1, cv::Scalar(90));
+    EXPECT_TRUE(detectHarrisCorners(flat, CornerParams{}).points.empty());
+    EXPECT_THROW(detectHarrisCorners(cv::Mat(10, 10, CV_8UC3), CornerParams{}), Error);
+}
+
+// --- Both trackers --------------------------------------------------------------------------
+
+class TrackerKinds : public ::testing::TestWithParam<TrackerKind> {};
+
+INSTANTIATE_TEST_SUITE_P(Track, TrackerKinds, ::testing::Values(TrackerKind::Klt, TrackerKind::Sift),
+                         [](const auto& info) { return std::string(nameOf(info.param)); });
+
+TEST_P(TrackerKinds, MatchesFollowAKnownHomographyOnPhotos) {
+    for (const char* photo : {"graf1.png", "fruits.jpg"}) {
+        for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 480)}) {
+            const cv::Mat a = loadGrey(photo, size);
+            if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+            const cv::Matx33d h = cameraStep(size);
+            const cv::Mat b = warped(a, h);
+
+            FeatureTracker tracker(paramsOf(GetParam()));
+            EXPECT_TRUE(tracker.track(a).previous.empty());
+            const FeatureMatches m = tracker.track(b);
+            const double within1 = shareWithin(m, h, 1.f);
+            EXPECT_GE(m.previous.size(), 100u) << photo << " " << size;
+            EXPECT_GE(within1, 0.95) << photo << " " << size;
+            EXPECT_EQ(m.previous.size(), m.current.size());
+            EXPECT_GT(m.previousCorners, 0);
+            EXPECT_GT(m.currentCorners, 0);
+
+            // Cost of one frame: describe it and match it with the one before (alternating a and b).
+            const int reps = 8;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int i = 0; i < reps; ++i) tracker.track(i % 2 ? b : a);
+            const double ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / reps;
+            std::printf("[ timing ] %s %s %dx%d: %.2f ms/frame, corners %d/%d, matches %zu, within 1 px %.1f%%, "
+                        "within 0.5 px %.1f%%\n",
+                        nameOf(GetParam()), photo, size.width, size.height, ms, m.previousCorners,
+                        m.currentCorners, m.previous.size(), 100.0 * within1, 100.0 * shareWithin(m, h, 0.5f));
+        }
+    }
+}
+
+TEST_P(TrackerKinds, FirstFrameAndResetGiveNoMatches) {
+    const cv::Mat a = loadGrey("fruits.jpg", {640, 480});
+    if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    const cv::Mat b = warped(a, cameraStep(a.size()));
+    FeatureTracker tracker(paramsOf(GetParam()));
+    const FeatureMatches first = tracker.track(a);
+    EXPECT_TRUE(first.previous.empty());
+    EXPECT_TRUE(first.current.empty());
+    EXPECT_EQ(first.previousCorners, 0);
+    EXPECT_GT(first.currentCorners, 0);
+    EXPECT_GE(tracker.track(b).previous.size(), 100u);
+    tracker.reset();
+    EXPECT_TRUE(tracker.track(a).previous.empty());
+    EXPECT_GE(tracker.track(b).previous.size(), 100u);
+    // A change of frame size is a new start too.
+    cv::Mat small;
+    cv::resize(b, small, {320, 240});
+    EXPECT_TRUE(tracker.track(small).previous.empty());
+}
+
+TEST_P(TrackerKinds, BlankFramesGiveNoMatches) {
+    const cv::Mat flat(480, 640, CV_8UC1, cv::Scalar(128));
+    const cv::Mat a = loadGrey("fruits.jpg", {640, 480});
+    if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    FeatureTracker tracker(paramsOf(GetParam()));
+    tracker.track(flat);
+    const FeatureMatches flatToFlat = tracker.track(flat);
+    EXPECT_TRUE(flatToFlat.previous.empty());
+    EXPECT_EQ(flatToFlat.currentCorners, 0);
+    EXPECT_TRUE(tracker.track(a).previous.empty());  // nothing to track from a blank frame
+    EXPECT_TRUE(tracker.track(flat).previous.empty());
+    EXPECT_THROW(tracker.track(cv::Mat()), Error);
+}
+
+TEST_P(TrackerKinds, ASceneCutLeavesFewMatches) {
+    const cv::Mat fruits = loadGrey("fruits.jpg", {640, 480});
+    const cv::Mat baboon = loadGrey("baboon.jpg", {640, 480});
+    if (fruits.empty() || baboon.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    FeatureTracker tracker(paramsOf(GetParam()));
+    tracker.track(fruits);
+    const FeatureMatches m = tracker.track(baboon);
+    std::printf("[ cut    ] %s: %zu matches of %d corners\n", nameOf(GetParam()), m.previous.size(),
+                m.previousCorners);
+    EXPECT_LE(double(m.previous.size()), 0.1 * m.previousCorners);
+}
+
+TEST(TrackFeatures, ConsistencyCheckDropsALoneWrongMatch) {
+    FeatureMatches m;
+    for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 6; ++x) {
+            m.previous.push_back({20.f * x, 20.f * y});
+            m.current.push_back(m.previous.back() + glm::vec2(3.f, -1.f));
+        }
+    m.current[14] += glm::vec2(0.f, 9.f);  // one bad match among 36 consistent ones
+    rejectInconsistentMatches(m);
+    ASSERT_EQ(m.previous.size(), 35u);
+    for (size_t i = 0; i < m.previous.size(); ++i)
+        EXPECT_EQ(m.current[i] - m.previous[i], glm::vec2(3.f, -1.f));
+}
