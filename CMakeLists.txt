@@ -70,14 +70,16 @@ target_include_directories(impasto PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${SHAD
 target_link_libraries(impasto PUBLIC Vulkan::Vulkan glm::glm ${OpenCV_LIBS}
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_include_directories(impasto SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_options(impasto PRIVATE -Wall -Wextra)
+# `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (zero the rest) is the Vulkan idiom; -Wextra would flag each one.
+set(IMPASTO_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+target_compile_options(impasto PRIVATE ${IMPASTO_WARNINGS})
 target_compile_definitions(impasto PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(impasto_cli ${CLI_SOURCES})
 set_target_properties(impasto_cli PROPERTIES OUTPUT_NAME impasto)
 target_link_libraries(impasto_cli PRIVATE impasto CLI11::CLI11)
-target_compile_options(impasto_cli PRIVATE -Wall -Wextra)
+target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
 
 install(TARGETS impasto_cli RUNTIME DESTINATION bin)
 

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Shared by the tests: the GPU fixture with its validation canary, and the CPU reference of the
 # tensor field maths.
 add_library(impasto_test_support STATIC support/gpu_test.cpp support/tensor_field_reference.cpp
-            support/run_cli.cpp)
+            support/run_cli.cpp support/known_motion.cpp)
 target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>")
 target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
@@ -14,7 +14,7 @@ target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
 function(impasto_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE impasto_test_support GTest::gtest_main)
-  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_compile_options(${name} PRIVATE ${IMPASTO_WARNINGS})
   target_compile_definitions(${name} PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>"
                                              IMPASTO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} impasto_cli)
@@ -42,6 +42,16 @@ impasto_test(config_test)
 impasto_test(paint_brushes_test)
 impasto_test(eval_metrics_test)
 
+# --- video coherence on the CPU: feature tracking between frames and anchor warping (no device needed) ---
+impasto_test(track_features_test)
+impasto_test(strokes_anchor_warp_test)
+
 # --- the README's promises ---
 add_test(NAME ReadmeQuickStartMatchesCi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh
          ${CMAKE_SOURCE_DIR})
+
+# --- video I/O and the coherence metrics: sources, sinks, sound, temporal error, stroke stats, `impasto eval` ---
+impasto_test(io_video_test)
+impasto_test(eval_temporal_test)
+impasto_test(eval_stroke_stats_test)
+impasto_test(cli_eval_test)

@@ -46,6 +46,9 @@ PaintParams unusualParams() {
     p.curly.layers[1].colourSpace = ColourSpace::Hsv;
     p.curly.layers[2].minDetail = DetailClass::Middle;
     p.curly.layers[2].widthPx = 3.3f;
+    p.tracker.kind = TrackerKind::Sift;
+    p.tracker.maxCorners = 321;
+    p.tracker.ratio = 0.6f;
     return p;
 }
 
@@ -77,6 +80,9 @@ TEST(Config, RoundTripKeepsEveryField) {
         EXPECT_EQ(back.curly.tessellation, p.curly.tessellation);
         EXPECT_EQ(back.curly.anchorJitter, p.curly.anchorJitter);
         EXPECT_EQ(back.curly.light.direction, p.curly.light.direction);
+        EXPECT_EQ(back.tracker.kind, p.tracker.kind);
+        EXPECT_EQ(back.tracker.maxCorners, p.tracker.maxCorners);
+        EXPECT_EQ(back.tracker.ratio, p.tracker.ratio);
         ASSERT_EQ(back.curly.layers.size(), p.curly.layers.size());
         for (size_t i = 0; i < p.curly.layers.size(); ++i) {
             EXPECT_EQ(back.curly.layers[i].name, p.curly.layers[i].name);
@@ -92,6 +98,8 @@ TEST(Config, RoundTripKeepsEveryField) {
     EXPECT_EQ(j["curly"]["tessellation"], "fixed");
     EXPECT_EQ(j["curly"]["layers"][1]["colourSpace"], "hsv");
     EXPECT_EQ(j["curly"]["layers"][0]["minDetail"], "textureless");
+    EXPECT_EQ(j["tracker"]["kind"], "sift");
+    EXPECT_EQ(toJson(defaultParams())["tracker"]["kind"], "klt");
 }
 
 TEST(Config, EveryKeyIsOptional) {
@@ -193,4 +201,14 @@ TEST(Config, HexColours) {
     for (const char* bad : {"#FFF", "red", "#GG0000", "", "#FF00FF00", "# FF00FF"})
         EXPECT_EQ(usageErrorOf([&] { parseHexColour(bad); }),
                   "invalid colour '" + std::string(bad) + "': expected #RRGGBB");
+}
+
+TEST(Config, TrackerKindAndRangesAreChecked) {
+    const PaintParams p = paramsFromJson(json::parse(R"({"tracker": {"kind": "sift", "kltLevels": 2}})"), defaultParams());
+    EXPECT_EQ(p.tracker.kind, TrackerKind::Sift);
+    EXPECT_EQ(p.tracker.kltLevels, 2);
+    std::string msg = usageErrorOf([] { paramsFromJson(json::parse(R"({"tracker": {"kind": "orb"}})"), defaultParams()); });
+    EXPECT_TRUE(contains(msg, "'tracker.kind' must be one of sift, klt")) << msg;
+    msg = usageErrorOf([] { paramsFromJson(json::parse(R"({"tracker": {"ratio": 1.5}})"), defaultParams()); });
+    EXPECT_TRUE(contains(msg, "'tracker.ratio' must be in (0, 1]")) << msg;
 }

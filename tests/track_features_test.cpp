@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "impasto/error.hpp"
 #include "track/corners.hpp"
 #include "track/feature_tracker.hpp"
 
@@ -75,24 +76,25 @@ const char* nameOf(TrackerKind kind) { return kind == TrackerKind::Sift ? "sift"
 
 // --- Harris corners -------------------------------------------------------------------------
 
-TEST(TrackCorners, ThresholdIsTheFractionOfTheStrongestResponse) {
-    // Squares of contrast 255, 200, 150 on black. Scaling an image by c scales the Harris response by
-    // c^4, so their corners respond with 1, 0.378 and 0.119 of the strongest: max/5 keeps the first
-    // two, a threshold of max/10 all three.
+TEST(TrackCorners, ThresholdIsTheFractionOfTheStrongestCorner) {
+    // Squares of contrast 255, 150, 100 on black. Scaling an image by c scales the Harris response by
+    // c^4 and the strength sqrt(R) by c^2, so their corners are 1, 0.346 and 0.154 of the strongest:
+    // max/5 keeps the first two squares' corners, max/10 all three.
     cv::Mat img(240, 480, CV_8UC1, cv::Scalar(0));
-    const int levels[] = {255, 200, 150};
+    const int levels[] = {255, 150, 100};
     for (int i = 0; i < 3; ++i) img(cv::Rect(40 + 150 * i, 60, 100, 100)).setTo(levels[i]);
 
     cv::Mat response;
     cv::cornerHarris(img, response, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
     double maxResponse = 0;
     cv::minMaxLoc(response, nullptr, &maxResponse);
+    const float maxStrength = float(std::sqrt(maxResponse));
 
     CornerParams p;
     p.minSpacingPx = 5.f;
     const Corners c = detectHarrisCorners(img, p);
-    EXPECT_FLOAT_EQ(c.maxStrength, float(maxResponse));
-    EXPECT_FLOAT_EQ(c.threshold, 0.2f * float(maxResponse));
+    EXPECT_FLOAT_EQ(c.maxStrength, maxStrength);
+    EXPECT_FLOAT_EQ(c.threshold, 0.2f * maxStrength);
     std::vector<int> perSquare(3, 0);
     for (size_t i = 0; i < c.points.size(); ++i) {
         EXPECT_GE(c.strength[i], c.threshold);

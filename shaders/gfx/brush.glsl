@@ -13,9 +13,11 @@ float brushU(float s, float strokeLength, float cap) {
 }
 
 // The paper's bump normal from the height differences of the neighbouring texels, in brush space
-// (x along the stroke, y across it, z out of the canvas).
+// (x along the stroke, y across it, z out of the canvas). The neighbours are taken one texel apart
+// at the mip level the hardware samples, so minified strokes see smoothed relief, not aliasing.
 vec3 bumpNormal(vec3 uvw, float strength) {
-    vec2 texel = 1.0 / vec2(textureSize(brushes, 0).xy);
+    float lod = max(textureQueryLod(brushes, uvw.xy).y, 0.0);
+    vec2 texel = exp2(lod) / vec2(textureSize(brushes, 0).xy);
     float left = texture(brushes, uvw - vec3(texel.x, 0.0, 0.0)).g;
     float right = texture(brushes, uvw + vec3(texel.x, 0.0, 0.0)).g;
     float bottom = texture(brushes, uvw - vec3(0.0, texel.y, 0.0)).g;

@@ -13,7 +13,9 @@ layout(location = 0) out vec4 outColour;
 
 void main() {
     vec3 uvw = vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inBrush));
-    float alpha = texture(brushes, uvw).r * inColour.a;
+    // The mask is read at full resolution: the planner's coverage guarantee counts on its opaque core,
+    // which minified mip levels would blur into the soft sides.
+    float alpha = textureLod(brushes, uvw, 0.0).r * inColour.a;
     if (alpha <= 0.0) discard;
 
     vec3 nb = bumpNormal(uvw, pc.light.w);

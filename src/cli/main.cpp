@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/config_command.hpp"
+#include "cli/eval_command.hpp"
 #include "cli/paint_command.hpp"
 #include "impasto/error.hpp"
 
@@ -17,6 +18,8 @@ int main(int argc, char** argv) {
     impasto::cli::addPaintCommand(app, paint);
     impasto::cli::ConfigOptions config;
     impasto::cli::addConfigCommand(app, config);
+    impasto::cli::EvalOptions eval;
+    impasto::cli::addEvalCommand(app, eval);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -30,6 +33,7 @@ int main(int argc, char** argv) {
     try {
         if (app.got_subcommand("paint")) return impasto::cli::runPaint(paint);
         if (app.got_subcommand("config")) return impasto::cli::runConfig(config);
+        if (app.got_subcommand("eval")) return impasto::cli::runEval(eval);
     } catch (const impasto::Error& e) {
         std::fprintf(stderr, "impasto: %s\n", e.what());
         return e.exitCode();

@@ -36,4 +36,15 @@ DetailClass DetailMap::atPixel(glm::vec2 px) const {
     return at(x, y);
 }
 
+float DetailMap::magnitudeAt(glm::vec2 px) const {
+    if (width <= 0 || height <= 0) return 0.f;
+    float fx = px.x / cellPx - 0.5f, fy = px.y / cellPx - 0.5f;
+    float x0f = std::floor(fx), y0f = std::floor(fy);
+    float tx = fx - x0f, ty = fy - y0f;
+    int x0 = std::clamp(int(x0f), 0, width - 1), x1 = std::clamp(int(x0f) + 1, 0, width - 1);
+    int y0 = std::clamp(int(y0f), 0, height - 1), y1 = std::clamp(int(y0f) + 1, 0, height - 1);
+    auto m = [&](int x, int y) { return meanMagnitude[size_t(y) * width + x]; };
+    return (m(x0, y0) * (1 - tx) + m(x1, y0) * tx) * (1 - ty) + (m(x0, y1) * (1 - tx) + m(x1, y1) * tx) * ty;
+}
+
 }  // namespace impasto

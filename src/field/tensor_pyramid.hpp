@@ -49,6 +49,8 @@ struct DetailMap {
 
     DetailClass at(int x, int y) const { return cls[size_t(y) * width + x]; }
     DetailClass atPixel(glm::vec2 px) const;
+    // Mean edge magnitude interpolated bilinearly between region centres: smooth as content moves.
+    float magnitudeAt(glm::vec2 px) const;
 };
 
 }  // namespace impasto

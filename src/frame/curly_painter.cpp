@@ -5,8 +5,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/scene_cut.hpp"
 #include "paint/brushes.hpp"
-#include "strokes/curly_planner.hpp"
+#include "strokes/anchor_warp.hpp"
 
 namespace impasto {
 namespace {
@@ -17,8 +18,10 @@ std::vector<uint32_t> layerCells(const CurlyParams& p) {
     return cells;
 }
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
 // GPU passes by stage: the tensor field passes, the stroke pass, and the copies back to the host.
@@ -30,6 +33,17 @@ const char* stageOfPass(const std::string& pass) {
 
 }  // namespace
 
+const char* toString(FrameEvent e) {
+    switch (e) {
+        case FrameEvent::First: return "first";
+        case FrameEvent::Tracked: return "tracked";
+        case FrameEvent::Lost: return "lost";
+        case FrameEvent::Cut: return "cut";
+        case FrameEvent::Repainted: return "repainted";
+    }
+    return "?";
+}
+
 CurlyPainter::CurlyPainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params)
     : ctx_(ctx),
       width_(width),
@@ -38,53 +52,100 @@ CurlyPainter::CurlyPainter(const gpu::Context& ctx, uint32_t width, uint32_t hei
       recorder_(ctx),
       timer_(ctx, 32),
       field_(ctx, width, height, params.curly.field, layerCells(params.curly)),
-      renderer_(ctx, width, height, makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light) {}
+      renderer_(ctx, width, height, makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light),
+      tracker_(params.tracker),
+      strokes_(params.curly, params.coherence, params.seed) {}
+
+void CurlyPainter::reset() {
+    fresh_ = true;
+    tracker_.reset();
+    lastTrackedHistogram_ = cv::Mat();
+}
 
 FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
-    auto start = std::chrono::steady_clock::now();
+    auto start = Clock::now();
     FrameResult result;
+    result.index = frameIndex_;
     result.stagesMs = {{"tensor_field", 0}, {"tracking", 0}, {"warping", 0},
                        {"tracing", 0},      {"painting", 0}, {"readback", 0}};
-    auto collect = [&] {
+    auto collectGpu = [&] {
         for (auto& [pass, ms] : timer_.results()) {
             result.passesMs[pass] += ms;
             result.stagesMs[stageOfPass(pass)] += ms;
         }
     };
 
-    // 1. Tensor field (GPU).
+    // 1. Tensor field on the GPU; the CPU tracks features meanwhile.
     cv::Mat rgba;
     cv::cvtColor(rgb8, rgba, cv::COLOR_RGB2RGBA);
     field_.upload(rgba);
     VkCommandBuffer cmd = recorder_.begin();
     timer_.reset(cmd);
     field_.record(cmd, timer_);
-    recorder_.submitAndWait("tensor field");
-    collect();
-    auto t0 = std::chrono::steady_clock::now();
+    recorder_.submit("tensor field");
+
+    auto t0 = Clock::now();
+    const bool coherent = params_.coherence.enabled;
+    FeatureMatches matches;
+    cv::Mat histogram;
+    if (coherent) {
+        cv::Mat grey;
+        cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
+        matches = tracker_.track(grey);
+        histogram = SceneCutDetector::histogram(rgb8);
+    }
+    result.matches = int(matches.current.size());
+    result.stagesMs["tracking"] += msSince(t0);
+
+    recorder_.wait("tensor field");
+    collectGpu();
+    t0 = Clock::now();
     result.field = field_.pyramid();
     result.detail = field_.detailMaps();
     result.stagesMs["readback"] += msSince(t0);
 
-    // 2. Strokes (CPU): trace, then tessellate into subcurve quads.
-    t0 = std::chrono::steady_clock::now();
-    result.strokes = planCurlyStrokes(rgb8, result.field, result.detail, params_.curly, params_.seed, &result.plan);
+    // 2. Strokes: from scratch, or carried over (Chen 2011 §3.2-3.4).
+    CurlyFrame frame{rgb8, result.field, result.detail, frameIndex_};
+    bool cut = !fresh_ && coherent &&
+               SceneCutDetector::distance(histogram, lastTrackedHistogram_) > params_.coherence.cutThreshold;
+    bool lost = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
+    if (fresh_ || !coherent || cut) {
+        result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
+        t0 = Clock::now();
+        strokes_.restart(frame, &result.plan);
+        result.stagesMs["tracing"] += msSince(t0);
+    } else {
+        result.event = lost ? FrameEvent::Lost : FrameEvent::Tracked;
+        t0 = Clock::now();
+        if (!lost) strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches));
+        result.stagesMs["warping"] += msSince(t0);
+        t0 = Clock::now();
+        strokes_.advance(frame, &result.plan);
+        result.stagesMs["tracing"] += msSince(t0);
+    }
+    // While tracking is lost the last tracked frame stays the reference for spotting a new scene.
+    if (coherent && !lost) lastTrackedHistogram_ = histogram;
+    fresh_ = false;
+
+    t0 = Clock::now();
+    result.strokes = strokes_.drawable();
     QuadBatch batch = buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly);
     result.stagesMs["tracing"] += msSince(t0);
     for (size_t l = 0; l + 1 < batch.layerStart.size(); ++l)
         result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
 
-    // 3. Paint (GPU) and read the canvas back.
+    // 3. Paint on the GPU and read the canvas back.
     renderer_.setQuads(batch);
     cmd = recorder_.begin();
     timer_.reset(cmd);
     renderer_.record(cmd, timer_, params_.canvas);
     recorder_.submitAndWait("painting");
-    collect();
-    t0 = std::chrono::steady_clock::now();
+    collectGpu();
+    t0 = Clock::now();
     result.painting = renderer_.readback();
     result.stagesMs["readback"] += msSince(t0);
     result.totalMs = msSince(start);
+    ++frameIndex_;
     return result;
 }
 

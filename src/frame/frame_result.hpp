@@ -13,7 +13,20 @@
 
 namespace impasto {
 
+// How a frame's strokes came about.
+enum class FrameEvent {
+    First,     // the first frame: painted from scratch
+    Tracked,   // strokes carried over by the feature warp
+    Lost,      // too few feature matches: strokes stayed where they were (Chen 2011 §3.2.3)
+    Cut,       // the scene changed: painted from scratch
+    Repainted  // coherence off: painted from scratch
+};
+const char* toString(FrameEvent e);
+
 struct FrameResult {
+    int index = 0;
+    FrameEvent event = FrameEvent::First;
+    int matches = 0;  // feature matches with the previous frame
     cv::Mat painting;  // CV_8UC4 RGBA
     std::vector<Stroke> strokes;
     TensorPyramid field;

@@ -39,7 +39,7 @@ VkCommandBuffer CommandRecorder::begin() {
     return cmd_;
 }
 
-void CommandRecorder::submitAndWait(const char* what) {
+void CommandRecorder::submit(const char* what) {
     std::string stage = std::string(" (") + what + ")";
     check(vkEndCommandBuffer(cmd_), ("recording commands" + stage).c_str());
     check(vkResetFences(ctx_.device(), 1, &fence_), "resetting a fence");
@@ -47,6 +47,10 @@ void CommandRecorder::submitAndWait(const char* what) {
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &cmd_;
     check(vkQueueSubmit(ctx_.queue(), 1, &submit, fence_), ("submitting to the GPU" + stage).c_str());
+}
+
+void CommandRecorder::wait(const char* what) {
+    std::string stage = std::string(" (") + what + ")";
     // A bounded wait: a hung device becomes an error naming the stage, not a hang.
     constexpr uint64_t kTimeoutNs = 120ull * 1000 * 1000 * 1000;
     VkResult r = vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, kTimeoutNs);

@@ -16,7 +16,13 @@ public:
     CommandRecorder& operator=(const CommandRecorder&) = delete;
 
     VkCommandBuffer begin();          // waits for the previous submission to finish first
-    void submitAndWait(const char* what);  // what = the stage named in errors, e.g. "tensor field"
+    // what = the stage named in errors, e.g. "tensor field".
+    void submit(const char* what);    // returns at once; the CPU may work while the GPU runs
+    void wait(const char* what);      // until the last submission has finished
+    void submitAndWait(const char* what) {
+        submit(what);
+        wait(what);
+    }
 
 private:
     const Context& ctx_;

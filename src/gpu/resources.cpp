@@ -72,8 +72,8 @@ void Buffer::reset() {
 }
 
 Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
-             VkImageUsageFlags usage, const char* name)
-    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers) {
+             VkImageUsageFlags usage, const char* name, uint32_t mipLevels)
+    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers), mips_(mipLevels) {
     uint32_t limit = ctx.properties().limits.maxImageDimension2D;
     if (width > limit || height > limit)
         throw Error(std::to_string(width) + "x" + std::to_string(height) + " exceeds the device's maxImageDimension2D (" +
@@ -82,7 +82,7 @@ Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layer
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
     info.extent = {width, height, 1};
-    info.mipLevels = 1;
+    info.mipLevels = mipLevels;
     info.arrayLayers = layers;
     info.samples = VK_SAMPLE_COUNT_1_BIT;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -100,7 +100,7 @@ Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layer
     view.image = image_;
     view.viewType = layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
     view.format = format;
-    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, layers};
+    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, mipLevels, 0, layers};
     check(vkCreateImageView(device_, &view, nullptr, &view_), "creating an image view");
 }
 
@@ -115,6 +115,7 @@ Image& Image::operator=(Image&& o) noexcept {
         std::swap(width_, o.width_);
         std::swap(height_, o.height_);
         std::swap(layers_, o.layers_);
+        std::swap(mips_, o.mips_);
     }
     return *this;
 }

@@ -57,6 +57,13 @@ public:
         if (const json* v = take(key)) out = float(number(*v, key));
     }
 
+    void read(const std::string& key, bool& out) {
+        const json* v = take(key);
+        if (!v) return;
+        if (!v->is_boolean()) throw wrongType(key, "true or false", *v);
+        out = v->get<bool>();
+    }
+
     void read(const std::string& key, int& out) {
         if (const json* v = take(key)) out = integer(*v, key);
     }
@@ -252,6 +259,36 @@ void readTracker(ObjectReader& r, TrackerParams& t) {
     require(t.kltLevels >= 0, r.keyPath("kltLevels"), ">= 0");
 }
 
+void readCoherence(ObjectReader& r, CoherenceParams& c) {
+    r.read("enabled", c.enabled);
+    r.read("reshapeWeight", c.reshapeWeight);
+    r.read("fadeFrames", c.fadeFrames);
+    r.read("colourSmoothing", c.colourSmoothing);
+    r.read("minAnchorSpacing", c.minAnchorSpacing);
+    r.read("boilPx", c.boilPx);
+    r.read("minMatches", c.minMatches);
+    r.read("cutThreshold", c.cutThreshold);
+    r.rejectUnknownKeys();
+    require(c.reshapeWeight >= 0.f && c.reshapeWeight <= 1.f, r.keyPath("reshapeWeight"), "in [0, 1]");
+    require(c.fadeFrames >= 0, r.keyPath("fadeFrames"), ">= 0");
+    require(c.colourSmoothing > 0.f && c.colourSmoothing <= 1.f, r.keyPath("colourSmoothing"), "in (0, 1]");
+    require(c.minAnchorSpacing >= 0.f && c.minAnchorSpacing < 1.f, r.keyPath("minAnchorSpacing"), "in [0, 1)");
+    require(c.boilPx >= 0.f, r.keyPath("boilPx"), ">= 0");
+    require(c.minMatches >= 3, r.keyPath("minMatches"), ">= 3");
+    require(c.cutThreshold > 0.f && c.cutThreshold <= 1.f, r.keyPath("cutThreshold"), "in (0, 1]");
+}
+
+json coherenceToJson(const CoherenceParams& c) {
+    return json{{"enabled", c.enabled},
+                {"reshapeWeight", c.reshapeWeight},
+                {"fadeFrames", c.fadeFrames},
+                {"colourSmoothing", c.colourSmoothing},
+                {"minAnchorSpacing", c.minAnchorSpacing},
+                {"boilPx", c.boilPx},
+                {"minMatches", c.minMatches},
+                {"cutThreshold", c.cutThreshold}};
+}
+
 json trackerToJson(const TrackerParams& t) {
     return json{{"kind", nameOf(kTrackerKinds, t.kind)},
                 {"maxCorners", t.maxCorners},
@@ -367,7 +404,8 @@ nlohmann::json toJson(const PaintParams& p) {
             {"diffuse", c.light.diffuse},
             {"specular", c.light.specular},
             {"shininess", c.light.shininess}}}}},
-        {"tracker", trackerToJson(p.tracker)}};
+        {"tracker", trackerToJson(p.tracker)},
+        {"coherence", coherenceToJson(p.coherence)}};
 }
 
 PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
@@ -385,6 +423,10 @@ PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
     if (const json* tracker = r.take("tracker")) {
         ObjectReader tr(*tracker, "tracker");
         readTracker(tr, p.tracker);
+    }
+    if (const json* coherence = r.take("coherence")) {
+        ObjectReader cr(*coherence, "coherence");
+        readCoherence(cr, p.coherence);
     }
     r.rejectUnknownKeys();
     return p;

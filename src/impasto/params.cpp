@@ -6,7 +6,7 @@ std::vector<LayerParams> defaultCurlyLayers() {
     // Coarse layers take a smaller cut-off angle and a larger colour threshold (Chen 2011 §3.3).
     LayerParams coarse;
     coarse.name = "coarse";
-    coarse.cellPx = 20.f;
+    coarse.cellPx = 14.f;
     coarse.widthPx = 22.f;
     coarse.stepPx = 8.f;
     coarse.minSteps = 2;

@@ -43,7 +43,7 @@ struct LayerParams {
 
 struct LightParams {
     glm::vec3 direction{-0.4f, -0.5f, 0.77f};  // towards the light, in image space (x right, y down, z up)
-    float bumpStrength = 2.0f;                 // scales the height differences of the bump normal
+    float bumpStrength = 1.5f;                 // scales the height differences of the bump normal
     float diffuse = 0.55f;
     float specular = 0.12f;
     float shininess = 24.f;
@@ -75,12 +75,26 @@ struct TrackerParams {
     int kltLevels = 3;              // KLT: pyramid levels above the full-size image
 };
 
+// Frame-to-frame coherence of the curly style (Chen 2011 §3.2, §3.4) and what video users ask for
+// beyond the paper: fades instead of pops, steady colours, optional deliberate boil.
+struct CoherenceParams {
+    bool enabled = true;             // false: every frame painted from scratch (the flickering baseline)
+    float reshapeWeight = 0.5f;      // §3.4: weight of the previous frame's shape in the blend
+    int fadeFrames = 4;              // new strokes fade in and retiring strokes fade out over this many frames
+    float colourSmoothing = 0.3f;    // weight of this frame's colour in a stroke's running colour
+    float minAnchorSpacing = 0.3f;   // density: a stroke closer than this x cellPx to an older one retires
+    float boilPx = 0.f;              // deliberate per-frame anchor jitter (0 = steady)
+    int minMatches = 8;              // fewer feature matches than this: tracking is lost, anchors stay
+    float cutThreshold = 0.45f;      // Bhattacharyya distance of colour histograms above which a cut repaints
+};
+
 struct PaintParams {
     Style style = Style::Curly;
     uint64_t seed = 1;
     glm::vec3 canvas{1.0f, 1.0f, 1.0f};  // canvas colour under the strokes, in [0,1]
     CurlyParams curly;
     TrackerParams tracker;
+    CoherenceParams coherence;
 };
 
 // The default three layers: coarse strokes everywhere, finer ones only where the image has detail.

@@ -1,7 +1,9 @@
 #include "paint/stroke_renderer.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -33,11 +35,11 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     s.magFilter = VK_FILTER_LINEAR;
     s.minFilter = VK_FILTER_LINEAR;
-    s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR;
     s.addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    s.maxLod = 0.f;
+    s.maxLod = VK_LOD_CLAMP_NONE;
     gpu::check(vkCreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
 
     uploadBrushes(brushes);
@@ -53,32 +55,65 @@ StrokeRenderer::~StrokeRenderer() {
     vkDestroySampler(d, sampler_, nullptr);
 }
 
+// Box-filtered mip levels of the atlas, computed once on the CPU: without them the fine bristle
+// grooves alias into hard stripes on narrow strokes, and the bump normal flickers.
+std::vector<std::vector<uint8_t>> brushMips(const BrushAtlas& atlas) {
+    std::vector<std::vector<uint8_t>> mips{atlas.texels};
+    int w = atlas.width, h = atlas.height;
+    while (w > 1 && h > 1) {
+        int nw = w / 2, nh = h / 2;
+        const std::vector<uint8_t>& src = mips.back();
+        std::vector<uint8_t> dst(size_t(atlas.count) * nw * nh * 2);
+        for (int l = 0; l < atlas.count; ++l)
+            for (int y = 0; y < nh; ++y)
+                for (int x = 0; x < nw; ++x)
+                    for (int c = 0; c < 2; ++c) {
+                        auto at = [&](int xx, int yy) { return int(src[((size_t(l) * h + yy) * w + xx) * 2 + c]); };
+                        int sum = at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1);
+                        dst[((size_t(l) * nh + y) * nw + x) * 2 + c] = uint8_t((sum + 2) / 4);
+                    }
+        mips.push_back(std::move(dst));
+        w = nw;
+        h = nh;
+    }
+    return mips;
+}
+
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
+    auto mips = brushMips(brushes);
     brushAtlas_ = gpu::Image(ctx_, uint32_t(brushes.width), uint32_t(brushes.height), uint32_t(brushes.count),
                              VK_FORMAT_R8G8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                             "brush atlas");
-    gpu::Buffer staging(ctx_, brushes.texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload,
-                        "brush staging");
-    std::memcpy(staging.mapped(), brushes.texels.data(), brushes.texels.size());
+                             "brush atlas", uint32_t(mips.size()));
+    size_t bytes = 0;
+    for (auto& m : mips) bytes += m.size();
+    gpu::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload, "brush staging");
+    std::vector<VkBufferImageCopy> regions;
+    size_t offset = 0;
+    for (uint32_t level = 0; level < mips.size(); ++level) {
+        std::memcpy(staging.as<uint8_t>() + offset, mips[level].data(), mips[level].size());
+        VkBufferImageCopy region{};
+        region.bufferOffset = offset;
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, brushAtlas_.layers()};
+        region.imageExtent = {std::max(1u, brushAtlas_.width() >> level), std::max(1u, brushAtlas_.height() >> level), 1};
+        regions.push_back(region);
+        offset += mips[level].size();
+    }
 
     gpu::CommandRecorder rec(ctx_);
     VkCommandBuffer cmd = rec.begin();
     using namespace gpu;
+    const uint32_t layers = brushAtlas_.layers(), levels = brushAtlas_.mipLevels();
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE,
                                   VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                                  brushAtlas_.layers())});
-    VkBufferImageCopy region{};
-    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, brushAtlas_.layers()};
-    region.imageExtent = {brushAtlas_.width(), brushAtlas_.height(), 1};
-    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                           &region);
+                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, layers, levels)});
+    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                           uint32_t(regions.size()), regions.data());
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                  VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                                  brushAtlas_.layers())});
+                                  VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, layers,
+                                  levels)});
     rec.submitAndWait("uploading brushes");
 }
 

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
 #include "impasto/error.hpp"
 
 namespace impasto {

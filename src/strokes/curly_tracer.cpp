@@ -23,7 +23,7 @@ const char* toString(TraceResult::StopReason reason) {
 
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
                              const LayerParams& layer, const cv::Mat& reference,
-                             const TraceRegion& region) {
+                             const TraceRegion& region, glm::vec2 heading) {
     const float width = float(reference.cols), height = float(reference.rows);
     auto inside = [&](glm::vec2 p) { return p.x >= 0.f && p.y >= 0.f && p.x < width && p.y < height; };
 
@@ -40,16 +40,16 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
 
     // Comparing cosines avoids an acos per step.
     const float cosCutoff = std::cos(glm::radians(layer.cutoffDeg));
-    glm::vec2 p = anchor, previous{0.f};
+    glm::vec2 p = anchor, previous = heading;
     r.reason = TraceResult::MaxSteps;
     for (int steps = 0; steps < layer.maxSteps; ++steps) {
         const bool mayStop = steps >= layer.minSteps;
         glm::vec2 d = pyramid.strokeDirection(layer.fieldLevel, p);
-        if (steps > 0) {
+        if (steps > 0 || previous != glm::vec2(0.f)) {
             // The tensor's direction is ambiguous by a half-turn; take the one without a kink.
             float c = glm::dot(d, previous);
             if (c < 0.f) d = -d, c = -c;
-            if (mayStop && c < cosCutoff) {
+            if (steps > 0 && mayStop && c < cosCutoff) {
                 r.reason = TraceResult::CutoffAngle;
                 break;
             }

@@ -41,11 +41,12 @@ struct TraceRegion {
 // Traces from `anchor` (pixels; the anchor's own region is not checked). `reference` is the
 // layer's CV_32FC3 RGB 0..255 image, already blurred with layer.blurSigma (makeReference), and
 // gives the image bounds. Each step moves layer.stepPx along pyramid.strokeDirection at
-// layer.fieldLevel, signed to turn by less than 90 degrees (the first step keeps the sign the
-// field returns, so tracing is deterministic). Colour and cut-off angle stops apply only once
+// layer.fieldLevel, signed to turn by less than 90 degrees (the first step follows `heading` when
+// it is non-zero — a carried stroke keeps its way — else the sign the field returns, so tracing
+// is deterministic). Colour and cut-off angle stops apply only once
 // layer.minSteps steps exist; leaving the image or entering a forbidden region stops at once.
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
                              const LayerParams& layer, const cv::Mat& reference,
-                             const TraceRegion& region = {});
+                             const TraceRegion& region = {}, glm::vec2 heading = {0.f, 0.f});
 
 }  // namespace impasto

@@ -68,6 +68,9 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
 
     cv::Mat response;
     cv::cornerHarris(grey8, response, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
+    // Strength = sqrt(R) where R > 0 (see corners.hpp); edges and flat areas (R <= 0) get 0.
+    cv::max(response, 0.0, response);
+    cv::sqrt(response, response);
     const cv::Rect inner(kBorderPx, kBorderPx, grey8.cols - 2 * kBorderPx, grey8.rows - 2 * kBorderPx);
     double maxValue = 0.0;
     cv::minMaxLoc(response(inner), nullptr, &maxValue);
@@ -85,7 +88,7 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
         const float* r = response.ptr<float>(y);
         const float* m = localMax.ptr<float>(y);
         for (int x = inner.x; x < inner.x + inner.width; ++x)
-            if (r[x] >= out.threshold && r[x] >= m[x]) candidates.push_back({r[x], x, y});
+            if (r[x] > 0.f && r[x] >= out.threshold && r[x] >= m[x]) candidates.push_back({r[x], x, y});
     }
 
     const std::vector<Candidate> kept = spacedStrongest(std::move(candidates), grey8.cols, grey8.rows, params);
@@ -99,7 +102,7 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
         std::vector<cv::Point2f> refined = out.points;
         cv::cornerSubPix(grey8, refined, cv::Size(kSubpixelHalfWindow, kSubpixelHalfWindow), cv::Size(-1, -1),
                          cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01));
-        // On weak or edge-like corners the refinement can wander; such a point keeps its pixel position.
+        // On weak or edge-like corners the refinement can leave its window; such a point keeps its pixel.
         for (size_t i = 0; i < refined.size(); ++i) {
             const cv::Point2f d = refined[i] - out.points[i];
             if (std::isfinite(refined[i].x) && std::isfinite(refined[i].y) &&

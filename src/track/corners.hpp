@@ -1,5 +1,10 @@
 // Harris corners of one grey frame (Chen 2011 §3.2.2 tracks Harris corners), thresholded relative to
-// the frame's strongest response as in the paper's Fig. 6 (CornerThreshold = MaxCornerStrength / 5).
+// the frame's strongest corner as in the paper's Fig. 6 (CornerThreshold = MaxCornerStrength / 5).
+//
+// Corner strength is sqrt(R) of the Harris response R = det M - k tr^2 M: R grows with the fourth power
+// of contrast, so max/5 on R itself keeps only a few dozen corners of a real 1024x768 photo, while on
+// sqrt(R) (about the geometric mean of the structure tensor's eigenvalues, the units of Shi-Tomasi's
+// quality level) it keeps a few hundred, the counts of the paper's Fig. 6 (256 and 206).
 #pragma once
 
 #include <vector>
@@ -10,7 +15,7 @@ namespace impasto {
 
 struct CornerParams {
     int maxCorners = 500;       // strongest corners kept
-    float fraction = 0.2f;      // threshold = fraction x the frame's maximum Harris response
+    float fraction = 0.2f;      // threshold = fraction x the frame's strongest corner
     float minSpacingPx = 10.f;  // no two kept corners closer than this
     bool subpixel = true;       // refine positions with cv::cornerSubPix
 };
@@ -22,8 +27,8 @@ inline constexpr double kHarrisK = 0.04;
 
 struct Corners {
     std::vector<cv::Point2f> points;  // strongest first
-    std::vector<float> strength;      // Harris response at each point's integer position
-    float maxStrength = 0.f;          // the frame's largest response (0 for a flat frame)
+    std::vector<float> strength;      // sqrt of the Harris response at each point's integer position
+    float maxStrength = 0.f;          // the frame's largest strength (0 for a flat frame)
     float threshold = 0.f;            // fraction x maxStrength
 };
 

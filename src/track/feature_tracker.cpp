@@ -59,6 +59,7 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
         keypoints.reserve(s.corners.size());
         for (const cv::Point2f& p : s.corners) keypoints.emplace_back(p, kSiftKeypointSize, 0.f);
         sift_->compute(grey8, keypoints, s.descriptors);
+        s.grey = grey8.clone();  // the caller may reuse its buffer for the next frame
         // compute() keeps provided keypoints, but should it ever drop one the rows would no longer
         // line up with the corners; re-read the positions from what it returned.
         s.corners.clear();
@@ -98,6 +99,7 @@ FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameStat
 
     const float diagonal = std::hypot(float(cur.size.width), float(cur.size.height));
     const float maxMove = kMaxDisplacementFraction * diagonal;
+    std::vector<cv::Point2f> from, to;
     for (const auto& pair : forward) {
         if (pair.size() < 2) continue;
         const cv::DMatch& best = pair[0];
@@ -107,8 +109,28 @@ FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameStat
         const cv::Point2f a = prev.corners[size_t(best.queryIdx)], b = cur.corners[size_t(best.trainIdx)];
         // Consecutive frames move little; a far jump is a repeated texture matched elsewhere.
         if (std::hypot(b.x - a.x, b.y - a.y) > maxMove) continue;
-        m.previous.push_back(toGlm(a));
-        m.current.push_back(toGlm(b));
+        from.push_back(a);
+        to.push_back(b);
+    }
+    if (from.empty()) return m;
+
+    // Harris peaks found independently in two frames disagree by up to a few pixels on rounded or
+    // textured corners (measured: 5-12% of matches off by 1-4 px). The descriptor match says which
+    // point it is; one Lucas-Kanade step from the matched corner says precisely where it went.
+    std::vector<cv::Point2f> refined = to;
+    std::vector<uchar> ok;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(prev.grey, cur.grey, from, refined, ok, error,
+                             cv::Size(kSiftRefineWindow, kSiftRefineWindow), 0,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kKltMaxIterations,
+                                              kKltEpsilon),
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    const float maxShiftSq = kSiftRefineMaxShiftPx * kSiftRefineMaxShiftPx;
+    for (size_t i = 0; i < from.size(); ++i) {
+        const cv::Point2f d = refined[i] - to[i];
+        if (!ok[i] || d.x * d.x + d.y * d.y > maxShiftSq) continue;
+        m.previous.push_back(toGlm(from[i]));
+        m.current.push_back(toGlm(refined[i]));
     }
     return m;
 }

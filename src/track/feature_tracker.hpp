@@ -21,6 +21,10 @@ inline constexpr float kConsistencyFloorPx = 2.f;
 inline constexpr float kSiftKeypointSize = 12.f;
 // SIFT matches moving further than this share of the frame diagonal are rejected.
 inline constexpr float kMaxDisplacementFraction = 0.1f;
+// SIFT matches are re-localised by one Lucas-Kanade step of this window; a refinement that moves a
+// match further than kSiftRefineMaxShiftPx means the two corners are not the same point: rejected.
+inline constexpr int kSiftRefineWindow = 11;
+inline constexpr float kSiftRefineMaxShiftPx = 2.f;
 
 class FeatureTracker {
 public:
@@ -41,6 +45,7 @@ private:
         cv::Size size;
         std::vector<cv::Point2f> corners;
         cv::Mat descriptors;           // SIFT: one row per corner
+        cv::Mat grey;                  // SIFT: the frame, for refining matched positions
         std::vector<cv::Mat> pyramid;  // KLT: image pyramid with derivatives
     };
 

@@ -1,0 +1,22 @@
+// `impasto eval INPUT OUTPUT [--strokes DIR] [--frames N] [--json FILE]`: the coherence metrics of DESIGN.md
+// ("How quality is measured") for any input/output pair: the temporal warping error of OUTPUT against the
+// motion of INPUT, the input's own floor, and with a --dump-strokes folder the strokes' survival.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace impasto::cli {
+
+struct EvalOptions {
+    std::string input, output;
+    std::string strokes;  // a --dump-strokes folder
+    std::string json;
+    int frames = 0;  // 0 = all
+};
+
+void addEvalCommand(CLI::App& app, EvalOptions& options);
+int runEval(const EvalOptions& options);
+
+}  // namespace impasto::cli

@@ -1,0 +1,19 @@
+// The sound of a painted video comes from its input, copied over with the ffmpeg program after the
+// frames are written (OpenCV's VideoWriter writes pictures only).
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace impasto {
+
+// Whether the file has at least one audio stream, asked of ffprobe; nullopt when ffprobe is not installed.
+// A file ffprobe cannot read counts as having none.
+std::optional<bool> probeHasAudio(const std::string& path);
+
+// Writes `outputPath`: the video stream of `videoPath` (copied, not re-encoded) with the first audio
+// stream of `audioPath`, re-encoded to a codec the container accepts, cut to the shorter of the two.
+// Returns "" on success, otherwise one line saying why (ffmpeg missing, or its first error line).
+std::string muxAudio(const std::string& videoPath, const std::string& audioPath, const std::string& outputPath);
+
+}  // namespace impasto

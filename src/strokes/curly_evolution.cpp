@@ -1,0 +1,273 @@
+#include "strokes/curly_evolution.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <glm/geometric.hpp>
+
+#include "strokes/bspline.hpp"
+#include "strokes/coverage_grid.hpp"
+#include "strokes/curly_tracer.hpp"
+#include "strokes/grid_anchors.hpp"
+#include "strokes/reference_image.hpp"
+#include "strokes/rng.hpp"
+#include "strokes/stroke_reshape.hpp"
+
+namespace impasto {
+namespace {
+
+enum : uint64_t { kBrushStream = 3, kBoilStream = 4 };
+
+// Anchors of the strokes kept so far in one layer, bucketed for "is any within r of p?" queries.
+class SpacingIndex {
+public:
+    SpacingIndex(int width, int height, float radius)
+        : radius_(radius), cell_(std::max(1.f, radius)),
+          cols_(int(std::ceil(float(width) / cell_)) + 1), rows_(int(std::ceil(float(height) / cell_)) + 1),
+          buckets_(size_t(cols_) * size_t(rows_)) {}
+
+    bool near(glm::vec2 p) const {
+        if (radius_ <= 0.f) return false;
+        int cx = cellOf(p.x, cols_), cy = cellOf(p.y, rows_);
+        for (int y = std::max(0, cy - 1); y <= std::min(rows_ - 1, cy + 1); ++y)
+            for (int x = std::max(0, cx - 1); x <= std::min(cols_ - 1, cx + 1); ++x)
+                for (glm::vec2 q : buckets_[size_t(y) * cols_ + x])
+                    if (glm::distance(p, q) < radius_) return true;
+        return false;
+    }
+    void insert(glm::vec2 p) { buckets_[size_t(cellOf(p.y, rows_)) * cols_ + cellOf(p.x, cols_)].push_back(p); }
+
+private:
+    int cellOf(float v, int n) const { return std::clamp(int(v / cell_), 0, n - 1); }
+    float radius_, cell_;
+    int cols_, rows_;
+    std::vector<std::vector<glm::vec2>> buckets_;
+};
+
+// A carried stroke retires when older strokes paint this share of its region: above the share
+// below which a new stroke is born (kSkipPaintedShare), so a region does not flip between the two.
+constexpr float kRetirePaintedShare = 0.95f;
+
+// Strokes younger than this are not retired for lying under older paint: a hole that a new stroke
+// has just filled tends to open again as its neighbours reshape.
+constexpr int kSettledAge = 12;
+
+// A finer-layer stroke stays while its region keeps this share of the detail that admitted it.
+constexpr float kDetailHysteresis = 0.6f;
+
+float detailThreshold(const FieldParams& f, DetailClass c) {
+    return c == DetailClass::High ? f.detailHigh : c == DetailClass::Middle ? f.detailMiddle : 0.f;
+}
+
+bool inside(glm::vec2 p, int width, int height) {
+    return p.x >= 0.f && p.y >= 0.f && p.x < float(width) && p.y < float(height);
+}
+
+void resetStats(PlanStats& st, size_t layers) {
+    st = PlanStats{};
+    st.anchorsPerLayer.assign(layers, 0);
+    st.skippedPaintedPerLayer.assign(layers, 0);
+    st.strokesPerLayer.assign(layers, 0);
+    st.controlPointsPerLayer.assign(layers, 0);
+}
+
+}  // namespace
+
+CurlyStrokeSet::CurlyStrokeSet(const CurlyParams& curly, const CoherenceParams& coherence, uint64_t seed)
+    : curly_(curly), coherence_(coherence), seed_(seed) {}
+
+void CurlyStrokeSet::restart(const CurlyFrame& frame, PlanStats* stats) {
+    PlanStats local;
+    live_.clear();
+    evolve(frame, true, stats ? *stats : local);
+}
+
+void CurlyStrokeSet::advance(const CurlyFrame& frame, PlanStats* stats) {
+    PlanStats local;
+    evolve(frame, false, stats ? *stats : local);
+}
+
+std::vector<glm::vec2> CurlyStrokeSet::trackedPoints() const {
+    std::vector<glm::vec2> points;
+    for (const LiveStroke& s : live_) {
+        points.push_back(s.anchor);
+        points.insert(points.end(), s.stroke.controlPoints.begin(), s.stroke.controlPoints.end());
+    }
+    return points;
+}
+
+void CurlyStrokeSet::moveInto(const std::vector<glm::vec2>& moved) {
+    size_t i = 0;
+    for (LiveStroke& s : live_) {
+        if (i + 1 + s.stroke.controlPoints.size() > moved.size()) return;
+        s.anchor = moved[i++];
+        for (glm::vec2& c : s.stroke.controlPoints) c = moved[i++];
+    }
+}
+
+std::vector<Stroke> CurlyStrokeSet::drawable() const {
+    std::vector<Stroke> out;
+    out.reserve(live_.size());
+    for (const LiveStroke& s : live_) out.push_back(s.stroke);
+    return out;
+}
+
+void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) {
+    const size_t layerCount = curly_.layers.size();
+    resetStats(st, layerCount);
+    if (frame.rgb8.empty() || layerCount == 0) {
+        live_.clear();
+        return;
+    }
+    const int width = frame.rgb8.cols, height = frame.rgb8.rows;
+    const float fadeStep = coherence_.fadeFrames > 0 ? 1.f / float(coherence_.fadeFrames) : 1.f;
+    std::vector<CurveSample> line;  // reused for every stroke
+    std::vector<LiveStroke> next;
+    next.reserve(live_.size() + 64);
+
+    for (size_t li = 0; li < layerCount; ++li) {
+        const LayerParams& layer = curly_.layers[li];
+        const int layerIndex = int(li);
+        const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
+        const cv::Mat reference = makeReference(frame.rgb8, layer.blurSigma);
+        const TraceRegion region{map, layer.minDetail};
+        const float radius = paintedRadius(layer.widthPx);
+        CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
+        SpacingIndex spacing(width, height, coherence_.minAnchorSpacing * layer.cellPx);
+
+        auto trace = [&](glm::vec2 anchor, glm::vec2 heading = {0.f, 0.f}) {
+            TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, heading);
+            ++st.stopReasons[size_t(t.reason)];
+            return t;
+        };
+        // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
+        auto markPainted = [&](const Stroke& s) {
+            strokeCentreLine(s.controlPoints, curly_, line);
+            painted.markPolyline(line, radius);
+        };
+        auto born = [&](glm::vec2 anchor, float opacity) {
+            TraceResult t = trace(anchor);
+            LiveStroke s;
+            s.anchor = anchor;
+            s.stroke.id = nextId_++;
+            s.stroke.layer = layerIndex;
+            s.stroke.controlPoints = std::move(t.controlPoints);
+            s.stroke.colour = t.colour;
+            s.stroke.widthPx = layer.widthPx;
+            s.stroke.brush = curly_.brushCount > 0
+                                 ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
+                                 : 0u;
+            s.stroke.opacity = opacity;
+            markPainted(s.stroke);
+            spacing.insert(anchor);
+            next.push_back(std::move(s));
+        };
+
+        // 1. The strokes this layer carries from the previous frame. Older strokes win the
+        //    density contest, so decide in age order; the draw order stays as it was.
+        std::vector<LiveStroke*> carried;
+        for (LiveStroke& s : live_)
+            if (s.stroke.layer == layerIndex) carried.push_back(&s);
+        std::vector<LiveStroke*> byAge = carried;
+        std::stable_sort(byAge.begin(), byAge.end(),
+                         [](const LiveStroke* a, const LiveStroke* b) { return a->age > b->age; });
+        std::vector<char> keep(live_.size(), 0);
+        const int gridCols = std::max(1, int(std::ceil(float(width) / layer.cellPx)));
+        const int gridRows = std::max(1, int(std::ceil(float(height) / layer.cellPx)));
+        auto cellX = [&](glm::vec2 p) { return std::clamp(int(p.x / layer.cellPx), 0, gridCols - 1); };
+        auto cellY = [&](glm::vec2 p) { return std::clamp(int(p.y / layer.cellPx), 0, gridRows - 1); };
+        for (LiveStroke* s : byAge) {
+            auto retire = [&] {
+                s->retiring = true;
+                s->stroke.opacity -= fadeStep;
+            };
+            if (s->retiring) {
+                s->stroke.opacity -= fadeStep;
+            } else if (!inside(s->anchor, width, height)) {
+                s->stroke.opacity = 0.f;  // out of view: nothing to fade
+                ++st.retiredOutOfFrame;
+            } else if (map && layer.minDetail != DetailClass::Textureless &&
+                       map->magnitudeAt(s->anchor) < kDetailHysteresis * detailThreshold(curly_.field, layer.minDetail)) {
+                // The detail it painted is gone: a finer layer yields to the coarser one below. The
+                // hysteresis keeps strokes on regions that hover at the class boundary as they move.
+                retire();
+                ++st.retiredDetail;
+            } else if (spacing.near(s->anchor) ||
+                       (s->age >= kSettledAge && painted.markedAt(s->anchor) &&
+                        painted.layerCellPainted(cellX(s->anchor), cellY(s->anchor)) >= kRetirePaintedShare)) {
+                // Density control (Chen 2011 §3.2.3): it crowds an older stroke, or older strokes already
+                // paint its region, as the still planner would have skipped it (§3.3).
+                retire();
+                ++st.retiredDensity;
+            } else {
+                // Chen 2011 §3.4: trace afresh at the warped anchor, blend with the warped old shape.
+                glm::vec2 start = s->anchor;
+                if (coherence_.boilPx > 0.f) {
+                    StrokeRng boil = StrokeRng::stream(seed_, kBoilStream, (uint64_t(s->stroke.id) << 24) ^ uint64_t(frame.index));
+                    start += glm::vec2(2.f * boil.uniform01() - 1.f, 2.f * boil.uniform01() - 1.f) * coherence_.boilPx;
+                    start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
+                }
+                // Keep the stroke's way: the field's sign may flip between frames, and blending a stroke
+                // with one that runs the other way would fold it onto its anchor.
+                const auto& cp = s->stroke.controlPoints;
+                glm::vec2 heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
+                TraceResult t = trace(start, heading);
+                s->stroke.controlPoints = blendShapes(s->stroke.controlPoints, t.controlPoints, coherence_.reshapeWeight);
+                // A running colour: sensor noise averages out, real changes come through in a few frames.
+                s->stroke.colour += (t.colour - s->stroke.colour) * coherence_.colourSmoothing;
+                s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
+                ++s->age;
+                markPainted(s->stroke);
+                spacing.insert(s->anchor);
+                ++st.carriedStrokes;
+            }
+            keep[size_t(s - live_.data())] = s->stroke.opacity > 0.f;
+        }
+        for (LiveStroke* s : carried)
+            if (keep[size_t(s - live_.data())]) next.push_back(std::move(*s));
+
+        // Regions of the layer's grid that hold the anchor of a stroke carried over.
+        std::vector<char> occupied(size_t(gridCols) * size_t(gridRows), 0);
+        for (const LiveStroke& s : next)
+            if (s.stroke.layer == layerIndex && !s.retiring)
+                occupied[size_t(cellY(s.anchor)) * size_t(gridCols) + size_t(cellX(s.anchor))] = 1;
+
+        // 2. New strokes where the layer's grid anchors are not painted yet. In the coarse layer they
+        //    fill holes, so they appear at once; finer ones land on paint and fade in.
+        const float newOpacity = fresh || li == 0 ? 1.f : fadeStep;
+        std::vector<GridAnchor> anchors = gridAnchors(width, height, layer, map, curly_.anchorJitter, seed_, layerIndex);
+        st.anchorsPerLayer[li] = int(anchors.size());
+        for (const GridAnchor& a : anchors) {
+            // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
+            // without gets a new stroke unless the layer's strokes already paint it.
+            if (occupied[size_t(a.cellY) * size_t(gridCols) + size_t(a.cellX)]) continue;
+            if (painted.layerCellPainted(a.cellX, a.cellY) >= kSkipPaintedShare) {
+                ++st.skippedPaintedPerLayer[li];
+                continue;
+            }
+            if (spacing.near(a.position)) continue;
+            born(a.position, newOpacity);
+            if (!fresh) ++st.bornStrokes;
+        }
+        // 3. No canvas may show through (DESIGN "Coverage"): a coarse stroke from every hole. Marks are
+        //    never removed, so one raster pass closes them all; each stroke marks at least its own cell.
+        if (li == 0) {
+            for (int y = 0; y < painted.height(); ++y)
+                for (int x = 0; x < painted.width(); ++x) {
+                    if (painted.marked(x, y)) continue;
+                    born(painted.centre(x, y), 1.f);
+                    painted.mark(x, y);
+                    ++st.gapFillStrokes;
+                }
+            st.coarseCoverageComplete = painted.complete();
+        }
+    }
+    for (const LiveStroke& s : next) {
+        ++st.strokesPerLayer[size_t(s.stroke.layer)];
+        st.controlPointsPerLayer[size_t(s.stroke.layer)] += int(s.stroke.controlPoints.size());
+    }
+    live_ = std::move(next);
+}
+
+}  // namespace impasto

@@ -1,0 +1,63 @@
+// The curly strokes of a video, carried from frame to frame (Chen 2011 §3.2-3.4): surviving strokes
+// are re-traced at their warped anchors and blended with their previous shapes, strokes that leave
+// the frame or crowd an older one retire, and new ones fill what became uncovered. A still image is
+// the first frame of a video: every stroke is new.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "field/tensor_pyramid.hpp"
+#include "impasto/params.hpp"
+#include "strokes/curly_planner.hpp"
+#include "strokes/stroke.hpp"
+
+namespace impasto {
+
+struct LiveStroke {
+    Stroke stroke;            // as drawn this frame; stroke.opacity ramps in and out
+    glm::vec2 anchor{0.f};    // where tracking puts the stroke; C0 is traced from here (plus any boil)
+    int age = 0;              // frames since the stroke was born
+    bool retiring = false;    // fading out: no longer traced, gone when its opacity reaches 0
+};
+
+struct CurlyFrame {
+    const cv::Mat& rgb8;  // CV_8UC3 RGB
+    const TensorPyramid& field;
+    const std::vector<DetailMap>& detail;
+    int index = 0;        // frame number, for the boil jitter
+};
+
+// The strokes alive in a video, in draw order (layer by layer, coarse first), with their ids.
+class CurlyStrokeSet {
+public:
+    CurlyStrokeSet(const CurlyParams& curly, const CoherenceParams& coherence, uint64_t seed);
+
+    // Paints the frame from scratch: every stroke new, at full opacity (the first frame, a cut,
+    // or coherence off). Ids keep counting, so a stroke of a new scene is never mistaken for an old one.
+    void restart(const CurlyFrame& frame, PlanStats* stats = nullptr);
+    // Carries the strokes into the frame. Call moveInto() first, with the feature warp of their points.
+    void advance(const CurlyFrame& frame, PlanStats* stats = nullptr);
+
+    // Every point that tracking must move from the previous frame into this one: the anchor and
+    // the control points of each stroke, stroke by stroke. moveInto() takes them back, moved.
+    std::vector<glm::vec2> trackedPoints() const;
+    void moveInto(const std::vector<glm::vec2>& moved);
+
+    const std::vector<LiveStroke>& live() const { return live_; }
+    std::vector<Stroke> drawable() const;
+
+private:
+    void evolve(const CurlyFrame& frame, bool fresh, PlanStats& stats);
+
+    CurlyParams curly_;
+    CoherenceParams coherence_;
+    uint64_t seed_;
+    uint32_t nextId_ = 0;
+    std::vector<LiveStroke> live_;
+};
+
+}  // namespace impasto
