@@ -48,6 +48,11 @@ const Clips& clips() {
         }
         return k;
     }();
+    // Removed when the test program exits, after every test of the file has used them.
+    static const struct Cleanup {
+        fs::path dir;
+        ~Cleanup() { fs::remove_all(dir); }
+    } cleanup{c.dir};
     return c;
 }
 

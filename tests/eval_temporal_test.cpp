@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
 #include "eval/temporal_error.hpp"
@@ -130,13 +131,45 @@ TEST(TemporalError, StreamingFromSourcesMatchesTheListsAndHonoursTheLimit) {
 }
 
 TEST(TemporalError, SpeedAt640x480IsReported) {
-    const auto clip = impasto::testing::makeKnownMotionClip(kData + "fruits.jpg", {640, 480}, 4);
+    const auto clip = impasto::testing::makeKnownMotionClip(kData + "fruits.jpg", {640, 480}, 5);
     TemporalErrorMeter meter;
+    // The first pair pays for DIS's buffers and OpenCV's thread pool: not what a long clip costs per frame.
     meter.add(clip.frames[0], clip.frames[0]);
+    meter.add(clip.frames[1], clip.frames[1]);
     const auto start = std::chrono::steady_clock::now();
-    for (size_t t = 1; t < clip.frames.size(); ++t) meter.add(clip.frames[t], clip.frames[t]);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    RecordProperty("ms_per_frame_pair", std::to_string(ms / 3));
-    std::printf("temporal warping error at 640x480: %.1f ms per frame pair\n", ms / 3);
-    EXPECT_LT(ms / 3, 2000.0);
+    for (size_t t = 2; t < clip.frames.size(); ++t) meter.add(clip.frames[t], clip.frames[t]);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / 3;
+    RecordProperty("ms_per_frame_pair", std::to_string(ms));
+    std::printf("temporal warping error at 640x480: %.1f ms per frame pair\n", ms);
+    EXPECT_LT(ms, 2000.0);
+}
+
+TEST(KnownMotion, ToNextCarriesEachFrameOntoTheNext) {
+    const auto& clip = movingClip();
+    ASSERT_EQ(clip.toNext.size(), clip.frames.size() - 1);
+    for (size_t t = 0; t + 1 < clip.frames.size(); ++t) {
+        // Frame t+1 pulled back into frame t's pixels along the true motion looks like frame t.
+        cv::Mat back;
+        cv::warpPerspective(clip.frames[t + 1], back, clip.toNext[t], clip.frames[t].size(),
+                            cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+        const cv::Rect inner(20, 20, 280, 200);  // away from what enters or leaves the view
+        cv::Mat d;
+        cv::absdiff(back(inner), clip.frames[t](inner), d);
+        EXPECT_LT(cv::mean(d)[0] + cv::mean(d)[1] + cv::mean(d)[2], 3 * 4.0) << "frame " << t;
+        // The motion is what the default path promises: a few pixels, not a jump.
+        const cv::Point2d c = impasto::testing::applyHomography(clip.toNext[t], {160, 120});
+        EXPECT_GT(cv::norm(c - cv::Point2d(160, 120)), 1.0);
+        EXPECT_LT(cv::norm(c - cv::Point2d(160, 120)), 8.0);
+    }
+}
+
+TEST(KnownMotion, NoiseIsDeterministicAndHasTheAskedSpread) {
+    const cv::Mat grey(100, 100, CV_8UC3, cv::Scalar::all(128));
+    const cv::Mat a = impasto::testing::addSensorNoise(grey, 5.0, 7), b = impasto::testing::addSensorNoise(grey, 5.0, 7);
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(a.reshape(1), mean, stddev);
+    EXPECT_NEAR(mean[0], 128.0, 0.3);
+    EXPECT_NEAR(stddev[0], 5.0, 0.3);
+    EXPECT_GT(cv::norm(a, impasto::testing::addSensorNoise(grey, 5.0, 8), cv::NORM_L1), 0.0);
 }

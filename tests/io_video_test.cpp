@@ -218,6 +218,17 @@ TEST_F(VideoIoTest, VideoFramesComeBackInRgbOrder) {
     EXPECT_LT(mean[2], 50);
 }
 
+TEST_F(VideoIoTest, OddSizesLoseTheirLastColumnAndRowInAVideo) {
+    const cv::Mat odd = clip()[0](cv::Rect(0, 0, 161, 121)).clone();
+    impasto::testing::writeClip({odd, odd}, path("odd.avi"), 25);
+    auto source = FrameSource::open(path("odd.avi"));
+    EXPECT_EQ(source->info().width, 160);
+    EXPECT_EQ(source->info().height, 120);
+    cv::Mat f;
+    ASSERT_TRUE(source->read(f));
+    EXPECT_LT(meanAbsoluteDifference(f, odd(cv::Rect(0, 0, 160, 120))), 6.0);  // cropped, not rescaled
+}
+
 TEST_F(VideoIoTest, TextNamedMp4IsNotAVideo) {
     writeText(path("fake.mp4"), "this is not a video\n");
     const std::string e = errorOf([&] { FrameSource::open(path("fake.mp4")); });

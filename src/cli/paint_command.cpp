@@ -1,12 +1,16 @@
 #include "cli/paint_command.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <regex>
 #include <system_error>
 
 #include <opencv2/imgproc.hpp>
 
+#include "cli/progress.hpp"
 #include "eval/debug_views.hpp"
 #include "frame/curly_painter.hpp"
 #include "gpu/context.hpp"
@@ -15,6 +19,7 @@
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
 #include "io/timings_json.hpp"
+#include "io/video_io.hpp"
 
 namespace impasto::cli {
 namespace {
@@ -41,64 +46,94 @@ PaintParams resolveParams(const PaintOptions& o) {
     if (o.style != "curly") throw UsageError("unknown --style '" + o.style + "': expected curly or impressionist");
     if (o.coherence != "on" && o.coherence != "off")
         throw UsageError("invalid --coherence '" + o.coherence + "': expected on or off");
+    p.coherence.enabled = o.coherence == "on";
+    if (o.tracker) {
+        if (*o.tracker == "sift") p.tracker.kind = TrackerKind::Sift;
+        else if (*o.tracker == "klt") p.tracker.kind = TrackerKind::Klt;
+        else throw UsageError("unknown --tracker '" + *o.tracker + "': expected sift or klt");
+    }
+    if (o.boil) {
+        if (!(*o.boil >= 0.f && *o.boil <= 100.f)) throw UsageError("invalid --boil: expected pixels in [0, 100]");
+        p.coherence.boilPx = *o.boil;
+    }
     if (p.curly.layers.empty()) throw UsageError("the parameters define no painting layers");
     return p;
 }
 
-void checkInput(const std::string& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw Error("cannot read '" + path + "': no such file");
-    if (fs::is_directory(path, ec))
-        throw UsageError("'" + path + "' is a folder; image sequences are not supported yet (give one image)");
-    if (!isImagePath(path))
-        throw UsageError("'" + path + "': video input is not supported yet; give an image (png, jpg, tif, exr, ...)");
-}
+enum class OutputKind { Image, Clip };
 
-void checkOutputs(const PaintOptions& o) {
+OutputKind checkOutputs(const PaintOptions& o) {
     std::error_code ec;
     if (fs::exists(o.output, ec) && fs::equivalent(o.input, o.output, ec))
         throw UsageError("output '" + o.output + "' is the input: choose another output name");
-    checkImageOutputPath(o.output);
+    OutputKind kind = isVideoPath(o.output) || isSequencePattern(o.output) ? OutputKind::Clip : OutputKind::Image;
+    if (kind == OutputKind::Clip)
+        checkVideoOutputPath(o.output);
+    else
+        checkImageOutputPath(o.output);
     if (!o.timings.empty()) {
         fs::path dir = fs::path(o.timings).parent_path();
         if (!dir.empty() && !fs::is_directory(dir, ec))
             throw Error("cannot write timings '" + o.timings + "': folder '" + dir.string() + "' does not exist");
     }
     if (!o.dumpStrokes.empty()) prepareStrokeDumpDir(o.dumpStrokes);
+    return kind;
 }
 
-void writeDebugViews(const std::string& dir, const cv::Mat& rgb, const FrameResult& r) {
-    int finest = 0;
-    writeDebugPng(dir, "tensor_field", drawTensorField(rgb, r.field, finest, 12.f));
-    writeDebugPng(dir, "skeletons", drawStrokeSkeletons(rgb.size(), r.strokes, -1));
-    for (size_t l = 0; l < r.detail.size(); ++l) {
-        writeDebugPng(dir, "skeletons_layer" + std::to_string(l), drawStrokeSkeletons(rgb.size(), r.strokes, int(l)));
-        writeDebugPng(dir, "detail_layer" + std::to_string(l), drawDetailClasses(rgb, r.detail[l]));
+cv::Mat fitted(const cv::Mat& rgb, std::optional<cv::Size> size) {
+    if (!size || rgb.size() == *size) return rgb;
+    cv::Mat resized;
+    cv::resize(rgb, resized, *size, 0, 0, size->area() < rgb.size().area() ? cv::INTER_AREA : cv::INTER_CUBIC);
+    return resized;
+}
+
+// The still views of one frame (Chen 2011 Fig. 4 and 9, the detail classes), and for the second frame
+// of a clip the feature matches (Fig. 6) and the anchors before and after warping.
+void writeDebugViews(const std::string& dir, const cv::Mat& rgb, const cv::Mat& previousRgb, const FrameResult& r) {
+    if (r.index == 0) {
+        writeDebugPng(dir, "tensor_field", drawTensorField(rgb, r.field, 0, 12.f));
+        writeDebugPng(dir, "skeletons", drawStrokeSkeletons(rgb.size(), r.strokes, -1));
+        for (size_t l = 0; l < r.detail.size(); ++l) {
+            writeDebugPng(dir, "skeletons_layer" + std::to_string(l), drawStrokeSkeletons(rgb.size(), r.strokes, int(l)));
+            writeDebugPng(dir, "detail_layer" + std::to_string(l), drawDetailClasses(rgb, r.detail[l]));
+        }
+    } else if (r.index == 1) {
+        writeDebugPng(dir, "matches", drawFeatureMatches(previousRgb, rgb, r.featureMatches));
+        writeDebugPng(dir, "anchors_warped", drawAnchorWarp(rgb, r.anchorsBefore, r.anchorsAfter));
     }
 }
+
+std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
 
 }  // namespace
 
 void addPaintCommand(CLI::App& app, PaintOptions& o) {
     std::string presets;
     for (auto& n : presetNames()) presets += (presets.empty() ? "" : ", ") + n;
-    CLI::App* cmd = app.add_subcommand("paint", "Paint an image with brush strokes");
-    cmd->add_option("INPUT", o.input, "Image to paint (png, jpg, tif, exr, ... via OpenImageIO)")->required();
-    cmd->add_option("OUTPUT", o.output, "Painting to write; the format follows the extension")->required();
+    CLI::App* cmd = app.add_subcommand("paint", "Paint an image or a video with brush strokes");
+    cmd->add_option("INPUT", o.input,
+                    "Image (png jpg tif exr ...), video (mp4 avi mkv mov ...), pattern (f_%05d.png) or folder")
+        ->required();
+    cmd->add_option("OUTPUT", o.output, "Image, video or pattern to write; the kind follows the extension")
+        ->required();
     cmd->add_option("--style", o.style, "curly (Chen 2011) or impressionist (Litwinowicz 1997)")->capture_default_str();
     cmd->add_option("--seed", o.seed, "Random seed: same input + seed + device gives identical output");
     cmd->add_option("--size", o.size, "Resize the input to WxH first, e.g. 1024x768");
-    cmd->add_option("--frames", o.frames, "Stop after N frames (video input)");
+    cmd->add_option("--frames", o.frames, "Stop after N frames (0 = all)");
     cmd->add_option("--canvas", o.canvas, "Canvas colour under the strokes, #RRGGBB (default #FFFFFF)");
+    cmd->add_option("--coherence", o.coherence, "on|off: off paints every frame from scratch (the flickering baseline)")
+        ->capture_default_str();
+    cmd->add_option("--tracker", o.tracker, "Feature tracker for coherence: klt (default, fast) or sift");
+    cmd->add_option("--boil", o.boil, "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady)");
     cmd->add_option("--dump-strokes", o.dumpStrokes, "Write DIR/strokes_00000.csv (id,layer,x,y) per frame");
-    cmd->add_option("--timings", o.timings, "Write per-stage milliseconds to FILE.json");
+    cmd->add_option("--timings", o.timings, "Write per-frame, per-stage milliseconds to FILE.json");
     cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
     cmd->add_option("--config", o.config, "JSON parameter file (see `impasto config`); overrides the preset");
-    cmd->add_option("--debug-dir", o.debugDir, "Write PNGs of the tensor field, stroke skeletons, detail classes");
+    cmd->add_option("--debug-dir", o.debugDir,
+                    "Write PNGs: tensor field, stroke skeletons, detail classes; feature matches and warped anchors");
     cmd->add_option("--device", o.device, "Vulkan device: index or part of its name (default: the best GPU)");
-    cmd->add_option("--coherence", o.coherence, "on|off: off paints every video frame from scratch")
-        ->capture_default_str();
-    cmd->add_flag("--quiet,-q", o.quiet, "No summary on stderr");
+    cmd->add_flag("--progress", o.progress, "Show progress even when stderr is not a terminal");
+    cmd->add_flag("--quiet,-q", o.quiet, "No progress and no summary on stderr");
 }
 
 int runPaint(const PaintOptions& o) {
@@ -107,49 +142,76 @@ int runPaint(const PaintOptions& o) {
     if (o.frames < 0) throw UsageError("invalid --frames " + std::to_string(o.frames) + ": must be 0 or more");
     std::optional<cv::Size> size;
     if (!o.size.empty()) size = parseSize(o.size);
-    checkInput(o.input);
-    checkOutputs(o);
-
-    cv::Mat rgb = readImageRgb8(o.input);
-    if (size && rgb.size() != *size) {
-        cv::Mat resized;
-        cv::resize(rgb, resized, *size, 0, 0, size->area() < rgb.size().area() ? cv::INTER_AREA : cv::INTER_CUBIC);
-        rgb = resized;
+    std::error_code ec;
+    if (!fs::exists(o.input, ec)) {
+        if (!isSequencePattern(o.input)) throw Error("cannot read '" + o.input + "': no such file");
     }
+    OutputKind outputKind = checkOutputs(o);
+
+    std::unique_ptr<FrameSource> source = FrameSource::open(o.input);
+    VideoInfo info = source->info();
+    int total = info.frameCount > 0 ? info.frameCount : 0;
+    if (o.frames > 0) total = total > 0 ? std::min(total, o.frames) : o.frames;
+    if (outputKind == OutputKind::Image && total != 1)
+        throw UsageError("output '" + o.output + "' is one image but '" + o.input +
+                         "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
+    cv::Size frameSize = size ? *size : cv::Size(info.width, info.height);
 
     gpu::ContextOptions contextOptions;
     contextOptions.device = o.device;
     gpu::Context ctx(contextOptions);
     uint32_t limit = ctx.properties().limits.maxImageDimension2D;
-    if (uint32_t(rgb.cols) > limit || uint32_t(rgb.rows) > limit)
-        throw Error("'" + o.input + "' is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+    if (uint32_t(frameSize.width) > limit || uint32_t(frameSize.height) > limit)
+        throw Error("'" + o.input + "' is " + std::to_string(frameSize.width) + "x" + std::to_string(frameSize.height) +
                     ", beyond the device's maxImageDimension2D of " + std::to_string(limit) +
                     ": use --size to paint it smaller");
 
-    CurlyPainter painter(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), params);
-    FrameResult result = painter.paint(rgb);
-
-    cv::Mat out;
-    cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
-    writeImageAtomic(o.output, out);
-    if (!o.dumpStrokes.empty()) writeStrokeDump(o.dumpStrokes, 0, result.strokes);
-    if (!o.timings.empty()) {
-        TimingReport report{ctx.deviceName(), ctx.driverDescription(), o.style, rgb.cols, rgb.rows, {}};
-        report.frames.push_back({0, result.strokes.size(), result.plan.strokesPerLayer, result.quadsPerLayer,
-                                 result.stagesMs, result.passesMs, result.totalMs});
-        writeTimingsJson(o.timings, report);
+    CurlyPainter painter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params);
+    std::unique_ptr<FrameSink> sink;
+    if (outputKind == OutputKind::Clip) {
+        VideoInfo outInfo = info;
+        outInfo.width = frameSize.width;
+        outInfo.height = frameSize.height;
+        sink = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "");
     }
-    if (!o.debugDir.empty()) writeDebugViews(o.debugDir, rgb, result);
+    TimingReport report{ctx.deviceName(), ctx.driverDescription(), o.style, frameSize.width, frameSize.height, {}};
+    Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), total);
 
-    if (!o.quiet) {
-        std::string layers;
-        for (size_t l = 0; l < params.curly.layers.size(); ++l)
-            layers += (l ? ", " : "") + params.curly.layers[l].name + " " +
-                      std::to_string(l < result.plan.strokesPerLayer.size() ? result.plan.strokesPerLayer[l] : 0);
-        std::fprintf(stderr, "impasto: painted '%s' -> '%s': %dx%d, %zu strokes (%s), %.0f ms on %s\n",
-                     o.input.c_str(), o.output.c_str(), rgb.cols, rgb.rows, result.strokes.size(), layers.c_str(),
-                     result.totalMs, ctx.deviceName().c_str());
+    cv::Mat frame, previous, still;
+    int painted = 0;
+    size_t strokesLast = 0;
+    double totalMs = 0;
+    while ((o.frames == 0 || painted < o.frames) && source->read(frame)) {
+        cv::Mat rgb = fitted(frame, size);
+        FrameResult result = painter.paint(rgb);
+        cv::Mat out;
+        cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
+        if (sink) sink->write(out);
+        else still = out;
+        if (!o.dumpStrokes.empty()) writeStrokeDump(o.dumpStrokes, painted, result.strokes);
+        if (!o.timings.empty())
+            report.frames.push_back({result.index, result.strokes.size(), result.plan.strokesPerLayer,
+                                     result.quadsPerLayer, result.stagesMs, result.passesMs, result.totalMs});
+        if (!o.debugDir.empty()) writeDebugViews(o.debugDir, rgb, previous, result);
+        previous = rgb;
+        strokesLast = result.strokes.size();
+        totalMs += result.totalMs;
+        progress.frame(++painted);
     }
+    progress.done();
+
+    // What was painted is kept even when the input broke off: a valid, shorter file.
+    if (sink) sink->finish();
+    else writeImageAtomic(o.output, still);
+    if (!o.timings.empty()) writeTimingsJson(o.timings, report);
+    if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
+    if (source->endedEarly())
+        throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " (truncated or corrupt); wrote the " +
+                    plural(painted, "painted frame") + " to '" + o.output + "'");
+    if (!o.quiet)
+        std::fprintf(stderr, "impasto: painted '%s' -> '%s': %s at %dx%d, %zu strokes in the last, %.0f ms per frame on %s\n",
+                     o.input.c_str(), o.output.c_str(), plural(painted, "frame").c_str(), frameSize.width,
+                     frameSize.height, strokesLast, painted ? totalMs / painted : 0.0, ctx.deviceName().c_str());
     return 0;
 }
 

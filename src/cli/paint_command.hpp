@@ -20,8 +20,10 @@ struct PaintOptions {
     std::string config;
     std::string device;
     std::string coherence = "on";
+    std::optional<std::string> tracker;  // sift|klt
+    std::optional<float> boil;
     int frames = 0;  // 0 = all
-    bool quiet = false;
+    bool quiet = false, progress = false;
 };
 
 void addPaintCommand(CLI::App& app, PaintOptions& options);

@@ -114,6 +114,36 @@ cv::Mat drawDetailClasses(const cv::Mat& rgb, const DetailMap& detail) {
     return view;
 }
 
+cv::Mat drawFeatureMatches(const cv::Mat& previousRgb, const cv::Mat& currentRgb, const FeatureMatches& m) {
+    requireRgb8(previousRgb, "drawFeatureMatches");
+    requireRgb8(currentRgb, "drawFeatureMatches");
+    cv::Mat out;
+    cv::hconcat(previousRgb, currentRgb, out);
+    const float offset = float(previousRgb.cols);
+    for (size_t i = 0; i < m.previous.size() && i < m.current.size(); ++i) {
+        cv::Scalar c = colourForId(uint32_t(i));
+        cv::Point2f a(m.previous[i].x, m.previous[i].y), b(m.current[i].x + offset, m.current[i].y);
+        cv::line(out, a, b, c, 1, cv::LINE_AA);
+        cv::circle(out, a, 3, c, 1, cv::LINE_AA);
+        cv::circle(out, b, 3, c, 1, cv::LINE_AA);
+    }
+    return out;
+}
+
+cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& before,
+                       const std::vector<glm::vec2>& after) {
+    requireRgb8(currentRgb, "drawAnchorWarp");
+    cv::Mat out;
+    cv::addWeighted(currentRgb, 0.35, cv::Mat(currentRgb.size(), CV_8UC3, cv::Scalar::all(255)), 0.65, 0, out);
+    for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
+        cv::Point2f a(before[i].x, before[i].y), b(after[i].x, after[i].y);
+        cv::line(out, a, b, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+        cv::circle(out, a, 2, cv::Scalar(220, 30, 30), cv::FILLED, cv::LINE_AA);
+        cv::circle(out, b, 2, cv::Scalar(30, 160, 30), cv::FILLED, cv::LINE_AA);
+    }
+    return out;
+}
+
 void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

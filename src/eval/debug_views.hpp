@@ -9,6 +9,7 @@
 
 #include "field/tensor_pyramid.hpp"
 #include "strokes/stroke.hpp"
+#include "track/feature_matches.hpp"
 
 namespace impasto {
 
@@ -26,6 +27,15 @@ cv::Mat drawStrokeSkeletons(cv::Size size, const std::vector<Stroke>& strokes, i
 cv::Mat drawDetailClasses(const cv::Mat& rgb, const DetailMap& detail);
 
 // Writes dir/name (".png" added when name has no extension), creating dir if needed.
+// The previous and the current frame side by side, each feature match a coloured line between its
+// two positions (Chen 2011 Fig. 6).
+cv::Mat drawFeatureMatches(const cv::Mat& previousRgb, const cv::Mat& currentRgb, const FeatureMatches& m);
+
+// Stroke anchors of the previous frame (red) and where warping moved them (green), joined by a line,
+// over the faded current frame.
+cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& before,
+                       const std::vector<glm::vec2>& after);
+
 void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb);
 
 }  // namespace impasto

@@ -117,7 +117,11 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     } else {
         result.event = lost ? FrameEvent::Lost : FrameEvent::Tracked;
         t0 = Clock::now();
-        if (!lost) strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches));
+        if (!lost) {
+            for (const LiveStroke& s : strokes_.live()) result.anchorsBefore.push_back(s.anchor);
+            strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches));
+            for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
+        }
         result.stagesMs["warping"] += msSince(t0);
         t0 = Clock::now();
         strokes_.advance(frame, &result.plan);
@@ -125,6 +129,7 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     }
     // While tracking is lost the last tracked frame stays the reference for spotting a new scene.
     if (coherent && !lost) lastTrackedHistogram_ = histogram;
+    result.featureMatches = std::move(matches);
     fresh_ = false;
 
     t0 = Clock::now();

@@ -10,6 +10,7 @@
 #include "field/tensor_pyramid.hpp"
 #include "strokes/curly_planner.hpp"
 #include "strokes/stroke.hpp"
+#include "track/feature_matches.hpp"
 
 namespace impasto {
 
@@ -27,6 +28,8 @@ struct FrameResult {
     int index = 0;
     FrameEvent event = FrameEvent::First;
     int matches = 0;  // feature matches with the previous frame
+    FeatureMatches featureMatches;                 // for the debug views (Chen 2011 Fig. 6)
+    std::vector<glm::vec2> anchorsBefore, anchorsAfter;  // stroke anchors before and after warping
     cv::Mat painting;  // CV_8UC4 RGBA
     std::vector<Stroke> strokes;
     TensorPyramid field;

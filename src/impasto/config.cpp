@@ -26,6 +26,14 @@ const EnumNames<Tessellation> kTessellations{{Tessellation::Fixed, "fixed"}, {Te
 const EnumNames<DetailClass> kDetailClasses{
     {DetailClass::Textureless, "textureless"}, {DetailClass::Middle, "middle"}, {DetailClass::High, "high"}};
 const EnumNames<TrackerKind> kTrackerKinds{{TrackerKind::Sift, "sift"}, {TrackerKind::Klt, "klt"}};
+const EnumNames<ImpressionistBrush> kBrushes{{ImpressionistBrush::Antialiased, "antialiased"},
+                                             {ImpressionistBrush::Textured, "textured"}};
+const EnumNames<GradientFill> kGradientFills{{GradientFill::ThinPlate, "thinplate"},
+                                             {GradientFill::PullPush, "pullpush"}};
+const EnumNames<FlowMethod> kFlowMethods{{FlowMethod::DisUltrafast, "dis-ultrafast"},
+                                         {FlowMethod::DisFast, "dis-fast"},
+                                         {FlowMethod::DisMedium, "dis-medium"},
+                                         {FlowMethod::Farneback, "farneback"}};
 
 template <class E>
 std::string nameOf(const EnumNames<E>& names, E value) {
@@ -262,6 +270,8 @@ void readTracker(ObjectReader& r, TrackerParams& t) {
 void readCoherence(ObjectReader& r, CoherenceParams& c) {
     r.read("enabled", c.enabled);
     r.read("reshapeWeight", c.reshapeWeight);
+    r.read("reshapeTolerance", c.reshapeTolerance);
+    r.read("stopHysteresis", c.stopHysteresis);
     r.read("fadeFrames", c.fadeFrames);
     r.read("colourSmoothing", c.colourSmoothing);
     r.read("minAnchorSpacing", c.minAnchorSpacing);
@@ -270,6 +280,8 @@ void readCoherence(ObjectReader& r, CoherenceParams& c) {
     r.read("cutThreshold", c.cutThreshold);
     r.rejectUnknownKeys();
     require(c.reshapeWeight >= 0.f && c.reshapeWeight <= 1.f, r.keyPath("reshapeWeight"), "in [0, 1]");
+    require(c.reshapeTolerance >= 0.f, r.keyPath("reshapeTolerance"), ">= 0");
+    require(c.stopHysteresis >= 0.f && c.stopHysteresis < 1.f, r.keyPath("stopHysteresis"), "in [0, 1)");
     require(c.fadeFrames >= 0, r.keyPath("fadeFrames"), ">= 0");
     require(c.colourSmoothing > 0.f && c.colourSmoothing <= 1.f, r.keyPath("colourSmoothing"), "in (0, 1]");
     require(c.minAnchorSpacing >= 0.f && c.minAnchorSpacing < 1.f, r.keyPath("minAnchorSpacing"), "in [0, 1)");
@@ -278,9 +290,80 @@ void readCoherence(ObjectReader& r, CoherenceParams& c) {
     require(c.cutThreshold > 0.f && c.cutThreshold <= 1.f, r.keyPath("cutThreshold"), "in (0, 1]");
 }
 
+void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
+    r.read("spacingPx", m.spacingPx);
+    r.read("radiusMin", m.radiusMin);
+    r.read("radiusMax", m.radiusMax);
+    r.read("lengthMin", m.lengthMin);
+    r.read("lengthMax", m.lengthMax);
+    r.read("colourJitter", m.colourJitter);
+    r.read("intensityMin", m.intensityMin);
+    r.read("intensityMax", m.intensityMax);
+    r.read("angleJitterDeg", m.angleJitterDeg);
+    r.read("clipBlurSigma", m.clipBlurSigma);
+    r.read("orientationExtraRadiusPx", m.orientationExtraRadiusPx);
+    r.read("nearZeroGradient", m.nearZeroGradient);
+    r.read("constantAngle", m.constantAngle);
+    r.read("angleDeg", m.angleDeg);
+    r.readEnum("gradientFill", kGradientFills, m.gradientFill);
+    r.read("thinPlatePoints", m.thinPlatePoints);
+    r.read("clip", m.clip);
+    r.read("clipAtPeaksOnly", m.clipAtPeaksOnly);
+    r.read("endExtendPx", m.endExtendPx);
+    r.readEnum("brush", kBrushes, m.brush);
+    r.read("maxTriangleAreaPx2", m.maxTriangleAreaPx2);
+    r.read("closenessPx", m.closenessPx);
+    r.readEnum("flow", kFlowMethods, m.flow);
+    r.rejectUnknownKeys();
+    require(m.spacingPx >= 1.f, r.keyPath("spacingPx"), ">= 1");
+    require(m.radiusMin > 0.f, r.keyPath("radiusMin"), "> 0");
+    require(m.radiusMax >= m.radiusMin, r.keyPath("radiusMax"), ">= radiusMin");
+    require(m.lengthMin >= 0.f, r.keyPath("lengthMin"), ">= 0");
+    require(m.lengthMax >= m.lengthMin, r.keyPath("lengthMax"), ">= lengthMin");
+    require(m.colourJitter >= 0.f && m.colourJitter <= 255.f, r.keyPath("colourJitter"), "in [0, 255]");
+    require(m.intensityMin > 0.f, r.keyPath("intensityMin"), "> 0");
+    require(m.intensityMax >= m.intensityMin, r.keyPath("intensityMax"), ">= intensityMin");
+    require(m.angleJitterDeg >= 0.f && m.angleJitterDeg <= 90.f, r.keyPath("angleJitterDeg"), "in [0, 90]");
+    require(m.clipBlurSigma >= 0.f, r.keyPath("clipBlurSigma"), ">= 0");
+    require(m.orientationExtraRadiusPx >= 0.f, r.keyPath("orientationExtraRadiusPx"), ">= 0");
+    require(m.nearZeroGradient >= 0.f, r.keyPath("nearZeroGradient"), ">= 0");
+    require(m.thinPlatePoints >= 3 && m.thinPlatePoints <= 4000, r.keyPath("thinPlatePoints"), "in [3, 4000]");
+    require(m.endExtendPx >= 0.f, r.keyPath("endExtendPx"), ">= 0");
+    require(m.maxTriangleAreaPx2 >= 0.25f, r.keyPath("maxTriangleAreaPx2"), ">= 0.25");
+    require(m.closenessPx >= 0.f, r.keyPath("closenessPx"), ">= 0");
+}
+
+json impressionistToJson(const ImpressionistParams& m) {
+    return json{{"spacingPx", m.spacingPx},
+                {"radiusMin", m.radiusMin},
+                {"radiusMax", m.radiusMax},
+                {"lengthMin", m.lengthMin},
+                {"lengthMax", m.lengthMax},
+                {"colourJitter", m.colourJitter},
+                {"intensityMin", m.intensityMin},
+                {"intensityMax", m.intensityMax},
+                {"angleJitterDeg", m.angleJitterDeg},
+                {"clipBlurSigma", m.clipBlurSigma},
+                {"orientationExtraRadiusPx", m.orientationExtraRadiusPx},
+                {"nearZeroGradient", m.nearZeroGradient},
+                {"constantAngle", m.constantAngle},
+                {"angleDeg", m.angleDeg},
+                {"gradientFill", nameOf(kGradientFills, m.gradientFill)},
+                {"thinPlatePoints", m.thinPlatePoints},
+                {"clip", m.clip},
+                {"clipAtPeaksOnly", m.clipAtPeaksOnly},
+                {"endExtendPx", m.endExtendPx},
+                {"brush", nameOf(kBrushes, m.brush)},
+                {"maxTriangleAreaPx2", m.maxTriangleAreaPx2},
+                {"closenessPx", m.closenessPx},
+                {"flow", nameOf(kFlowMethods, m.flow)}};
+}
+
 json coherenceToJson(const CoherenceParams& c) {
     return json{{"enabled", c.enabled},
                 {"reshapeWeight", c.reshapeWeight},
+                {"reshapeTolerance", c.reshapeTolerance},
+                {"stopHysteresis", c.stopHysteresis},
                 {"fadeFrames", c.fadeFrames},
                 {"colourSmoothing", c.colourSmoothing},
                 {"minAnchorSpacing", c.minAnchorSpacing},
@@ -367,6 +450,45 @@ PaintParams paperPreset() {
     return p;
 }
 
+// Litwinowicz 1997, Table 1 and §3: the settings of Color Plates 2-5 with every stage on.
+PaintParams impressionistPreset() {
+    PaintParams p = defaultParams();
+    p.style = Style::Impressionist;
+    p.impressionist = ImpressionistParams{};
+    return p;
+}
+
+// Table 1, Color Plates 6-8: fatter and longer strokes.
+PaintParams fatPreset() {
+    PaintParams p = impressionistPreset();
+    p.impressionist.radiusMin = 4.0f;
+    p.impressionist.radiusMax = 4.5f;
+    p.impressionist.lengthMin = 8.f;
+    p.impressionist.lengthMax = 20.f;
+    return p;
+}
+
+// §4: "a fatter brush stroke radius of 8" gave Color Plate 6. Lengths from Table 1's plates 6-8 column;
+// the initial spacing and the area bound grow with the radius so the stroke count stays sane while
+// every pixel is still covered (a radius-8 disc spans 16 px).
+PaintParams plate6Preset() {
+    PaintParams p = fatPreset();
+    p.impressionist.radiusMin = 8.f;
+    p.impressionist.radiusMax = 8.f;
+    p.impressionist.spacingPx = 4.f;
+    p.impressionist.maxTriangleAreaPx2 = 8.f;
+    p.impressionist.closenessPx = 0.5f;
+    return p;
+}
+
+// §3.C and §4: Color Plate 5 exactly — radius 1.5-2.0, length 4-10, spacing 2 (76,800 strokes at
+// 640x480), maximal area 2.0, closeness 0.25, clipped, gradient-normal with the paper's thin-plate fill.
+PaintParams plate5Preset() {
+    PaintParams p = impressionistPreset();
+    p.impressionist.gradientFill = GradientFill::ThinPlate;
+    return p;
+}
+
 int hexDigit(char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -405,7 +527,8 @@ nlohmann::json toJson(const PaintParams& p) {
             {"specular", c.light.specular},
             {"shininess", c.light.shininess}}}}},
         {"tracker", trackerToJson(p.tracker)},
-        {"coherence", coherenceToJson(p.coherence)}};
+        {"coherence", coherenceToJson(p.coherence)},
+        {"impressionist", impressionistToJson(p.impressionist)}};
 }
 
 PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
@@ -427,6 +550,10 @@ PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
     if (const json* coherence = r.take("coherence")) {
         ObjectReader cr(*coherence, "coherence");
         readCoherence(cr, p.coherence);
+    }
+    if (const json* impressionist = r.take("impressionist")) {
+        ObjectReader ir(*impressionist, "impressionist");
+        readImpressionist(ir, p.impressionist);
     }
     r.rejectUnknownKeys();
     return p;
@@ -459,13 +586,19 @@ PaintParams loadConfigFile(const std::string& path, PaintParams base) {
     }
 }
 
-std::vector<std::string> presetNames() { return {"default", "fine", "bold", "paper"}; }
+std::vector<std::string> presetNames() {
+    return {"default", "fine", "bold", "paper", "impressionist", "fat", "plate5", "plate6"};
+}
 
 PaintParams presetParams(const std::string& name) {
     if (name == "default") return defaultParams();
     if (name == "fine") return finePreset();
     if (name == "bold") return boldPreset();
     if (name == "paper") return paperPreset();
+    if (name == "impressionist") return impressionistPreset();
+    if (name == "fat") return fatPreset();
+    if (name == "plate5") return plate5Preset();
+    if (name == "plate6") return plate6Preset();
     std::string known;
     for (const auto& n : presetNames()) known += (known.empty() ? "" : ", ") + n;
     throw UsageError("unknown preset '" + name + "': known presets are " + known);

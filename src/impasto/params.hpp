@@ -80,12 +80,49 @@ struct TrackerParams {
 struct CoherenceParams {
     bool enabled = true;             // false: every frame painted from scratch (the flickering baseline)
     float reshapeWeight = 0.5f;      // §3.4: weight of the previous frame's shape in the blend
+    float reshapeTolerance = 0.5f;   // x stroke width: fresh traces closer than this to the carried shape
+                                     // barely move it (sensor noise); 0 = the paper's plain blend
+    float stopHysteresis = 0.3f;     // a carried stroke's re-trace: stop thresholds eased by this share up to
+                                     // its old length and tightened beyond, so noise does not flip lengths
     int fadeFrames = 4;              // new strokes fade in and retiring strokes fade out over this many frames
     float colourSmoothing = 0.3f;    // weight of this frame's colour in a stroke's running colour
     float minAnchorSpacing = 0.3f;   // density: a stroke closer than this x cellPx to an older one retires
     float boilPx = 0.f;              // deliberate per-frame anchor jitter (0 = steady)
     int minMatches = 8;              // fewer feature matches than this: tracking is lost, anchors stay
     float cutThreshold = 0.45f;      // Bhattacharyya distance of colour histograms above which a cut repaints
+};
+
+// The impressionist style (Litwinowicz 1997). Defaults are the paper's (Table 1, §3.A-C).
+enum class ImpressionistBrush { Antialiased, Textured };  // §3.A: antialiased lines, or RGBA brush textures
+enum class GradientFill { ThinPlate, PullPush };          // §3.B fill of near-zero gradients: the paper's TPS,
+                                                          // or the tensor pull-push pyramid (fast)
+enum class FlowMethod { DisUltrafast, DisFast, DisMedium, Farneback };  // §3.C dense optical flow
+
+struct ImpressionistParams {
+    float spacingPx = 2.f;            // §3.A: initial stroke centres every this many px in x and y
+    float radiusMin = 1.5f;           // Table 1: brush radius (or texture offset) range, px
+    float radiusMax = 2.0f;
+    float lengthMin = 4.f;            // Table 1: stroke length range, px
+    float lengthMax = 10.f;
+    float colourJitter = 15.f;        // §3.A: dr, dg, db in [-this, this] on the 0..255 scale
+    float intensityMin = 0.85f;       // §3.A: the perturbed colour is scaled by a value in this range
+    float intensityMax = 1.15f;
+    float angleJitterDeg = 15.f;      // §3.A: dtheta in [-this, this]
+    float clipBlurSigma = 1.5f;       // §3.A step 2: the user's Gaussian for edge finding (sigma, px)
+    float orientationExtraRadiusPx = 4.f;  // §3.B: the orientation blur's radius exceeds the clipping one by this
+    float nearZeroGradient = 3.f;     // §3.B: |Gx| and |Gy| both below this (3x3 Sobel, 0..255) = no direction
+    bool constantAngle = false;       // Color Plates 2-3: every stroke at angleDeg (+ its dtheta)
+    float angleDeg = 45.f;
+    GradientFill gradientFill = GradientFill::PullPush;
+    int thinPlatePoints = 400;        // ThinPlate: good gradients kept as spline centres (cost ~ this^3)
+    bool clip = true;                 // §3.A: clip strokes to edges (false = Color Plate 2)
+    bool clipAtPeaksOnly = false;     // false = Appendix A as written (stop at any decrease of the Sobel
+                                      // magnitude); true = stop only after passing a magnitude peak
+    float endExtendPx = 1.0f;         // §3.A: drawn this far past the clipped end points
+    ImpressionistBrush brush = ImpressionistBrush::Antialiased;
+    float maxTriangleAreaPx2 = 2.0f;  // §3.C: Delaunay triangles larger than this get new strokes
+    float closenessPx = 0.25f;        // §3.C: of two strokes closer than this, the one further back goes
+    FlowMethod flow = FlowMethod::DisFast;
 };
 
 struct PaintParams {
@@ -95,6 +132,7 @@ struct PaintParams {
     CurlyParams curly;
     TrackerParams tracker;
     CoherenceParams coherence;
+    ImpressionistParams impressionist;
 };
 
 // The default three layers: coarse strokes everywhere, finer ones only where the image has detail.

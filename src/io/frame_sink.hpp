@@ -19,6 +19,8 @@ public:
     //   Opus for webm, PCM for avi). No sound there, or a non-video file, means a silent output.
     // Video codecs, the first one this OpenCV/FFmpeg can open wins: mp4/mov/m4v 'avc1' (H.264) then 'mp4v';
     // avi 'MJPG'; mkv 'avc1' then 'XVID'; webm 'VP90' then 'VP80'.
+    // An odd width or height loses its last column or row: OpenCV's FFmpeg writer makes both even for the
+    // 4:2:0 encoders (a pattern keeps every pixel).
     // Checks the path first (checkVideoOutputPath); Error when no codec can be opened.
     static std::unique_ptr<FrameSink> create(const std::string& path, const VideoInfo& info,
                                              const std::string& audioFrom = "");

@@ -37,7 +37,8 @@ public:
     //   readImageRgb8's error.
     // Videos never throw for damaged data: a truncated or corrupt stream simply ends (read() returns false)
     //   at the first frame FFmpeg cannot decode; endedEarly() then tells it from a clean end. A caller keeps
-    //   what it made of the frames before.
+    //   what it made of the frames before. (An MP4 cut short loses its index, which sits at the end, so it
+    //   fails in open() instead; a frame size that changes mid-stream throws, as for images.)
     virtual bool read(cv::Mat& rgb8) = 0;
 
     int framesRead() const { return framesRead_; }

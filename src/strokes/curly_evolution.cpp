@@ -45,6 +45,11 @@ private:
     std::vector<std::vector<glm::vec2>> buckets_;
 };
 
+// In a carried frame a region without an anchor of its own gets a new stroke only when less than
+// this share of it is painted: shapes wobble a little from frame to frame, and a region that a
+// fresh painting would have skipped should not fill up with strokes because of it.
+constexpr float kBirthPaintedShare = 0.5f;
+
 // A carried stroke retires when older strokes paint this share of its region: above the share
 // below which a new stroke is born (kSkipPaintedShare), so a region does not flip between the two.
 constexpr float kRetirePaintedShare = 0.95f;
@@ -54,10 +59,23 @@ constexpr float kRetirePaintedShare = 0.95f;
 constexpr int kSettledAge = 12;
 
 // A finer-layer stroke stays while its region keeps this share of the detail that admitted it.
-constexpr float kDetailHysteresis = 0.6f;
+constexpr float kDetailHysteresis = 0.8f;
 
 float detailThreshold(const FieldParams& f, DetailClass c) {
     return c == DetailClass::High ? f.detailHigh : c == DetailClass::Middle ? f.detailMiddle : 0.f;
+}
+
+// Whether a carried shape still paints what it painted: every control point inside the image and
+// its region, and of the stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule).
+bool stillFits(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
+               const cv::Mat& reference, const TraceRegion& region) {
+    for (size_t i = 1; i < controls.size(); ++i) {
+        glm::vec2 p = controls[i];
+        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.cols) || p.y >= float(reference.rows)) return false;
+        if (!region.allows(p)) return false;
+        if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return false;
+    }
+    return true;
 }
 
 bool inside(glm::vec2 p, int width, int height) {
@@ -136,8 +154,8 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
         CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
         SpacingIndex spacing(width, height, coherence_.minAnchorSpacing * layer.cellPx);
 
-        auto trace = [&](glm::vec2 anchor, glm::vec2 heading = {0.f, 0.f}) {
-            TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, heading);
+        auto trace = [&](glm::vec2 anchor, const TraceHint& hint = {}) {
+            TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, hint);
             ++st.stopReasons[size_t(t.reason)];
             return t;
         };
@@ -201,21 +219,41 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
                 retire();
                 ++st.retiredDensity;
             } else {
-                // Chen 2011 §3.4: trace afresh at the warped anchor, blend with the warped old shape.
+                // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
+                // when the old shape no longer fits this frame. One that still does (its colour still
+                // matches along it, it stays in its region) keeps the form the warp gave it, and only
+                // grows where the fresh trace reaches further: blending it would let sensor noise and
+                // the field's small changes make it wobble.
                 glm::vec2 start = s->anchor;
                 if (coherence_.boilPx > 0.f) {
                     StrokeRng boil = StrokeRng::stream(seed_, kBoilStream, (uint64_t(s->stroke.id) << 24) ^ uint64_t(frame.index));
                     start += glm::vec2(2.f * boil.uniform01() - 1.f, 2.f * boil.uniform01() - 1.f) * coherence_.boilPx;
                     start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
                 }
-                // Keep the stroke's way: the field's sign may flip between frames, and blending a stroke
-                // with one that runs the other way would fold it onto its anchor.
+                const glm::vec3 colour = s->stroke.colour * 255.f;
+                const float tolerance = layer.colourThreshold * (1.f + coherence_.stopHysteresis);
                 const auto& cp = s->stroke.controlPoints;
-                glm::vec2 heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
-                TraceResult t = trace(start, heading);
-                s->stroke.controlPoints = blendShapes(s->stroke.controlPoints, t.controlPoints, coherence_.reshapeWeight);
+                const float carriedLength = polylineLength(cp);
+                TraceHint hint;
+                hint.heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
+                hint.carriedSteps = int(std::lround(carriedLength / layer.stepPx));
+                hint.hysteresis = coherence_.stopHysteresis;
+                hint.colour = &colour;
+                TraceResult t = trace(start, hint);
+                if (coherence_.boilPx > 0.f || !stillFits(cp, colour, tolerance, layer.colourSpace, reference, region)) {
+                    s->stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
+                                                          coherence_.reshapeTolerance * layer.widthPx);
+                    ++st.reshapedStrokes;
+                } else {
+                    const float freshLength = polylineLength(t.controlPoints);
+                    if (freshLength > carriedLength + 1.f)
+                        s->stroke.controlPoints = extendShape(
+                            cp, t.controlPoints,
+                            carriedLength + (1.f - coherence_.reshapeWeight) * (freshLength - carriedLength));
+                }
+                const glm::vec3 anchorColour = sampleReference(reference, s->anchor) / 255.f;
                 // A running colour: sensor noise averages out, real changes come through in a few frames.
-                s->stroke.colour += (t.colour - s->stroke.colour) * coherence_.colourSmoothing;
+                s->stroke.colour += (anchorColour - s->stroke.colour) * coherence_.colourSmoothing;
                 s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
                 ++s->age;
                 markPainted(s->stroke);
@@ -242,7 +280,7 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
             // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
             // without gets a new stroke unless the layer's strokes already paint it.
             if (occupied[size_t(a.cellY) * size_t(gridCols) + size_t(a.cellX)]) continue;
-            if (painted.layerCellPainted(a.cellX, a.cellY) >= kSkipPaintedShare) {
+            if (painted.layerCellPainted(a.cellX, a.cellY) >= (fresh ? kSkipPaintedShare : kBirthPaintedShare)) {
                 ++st.skippedPaintedPerLayer[li];
                 continue;
             }

@@ -23,7 +23,7 @@ const char* toString(TraceResult::StopReason reason) {
 
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
                              const LayerParams& layer, const cv::Mat& reference,
-                             const TraceRegion& region, glm::vec2 heading) {
+                             const TraceRegion& region, const TraceHint& hint) {
     const float width = float(reference.cols), height = float(reference.rows);
     auto inside = [&](glm::vec2 p) { return p.x >= 0.f && p.y >= 0.f && p.x < width && p.y < height; };
 
@@ -31,19 +31,25 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
     r.controlPoints.reserve(size_t(std::max(layer.maxSteps, 0)) + 1);
     r.controlPoints.push_back(anchor);
     // Chen 2011 §3.3: the stroke keeps the colour of its starting region.
-    const glm::vec3 strokeColour = sampleReference(reference, anchor);
-    r.colour = strokeColour / 255.f;
+    r.colour = sampleReference(reference, anchor) / 255.f;
+    const glm::vec3 strokeColour = hint.colour ? *hint.colour : r.colour * 255.f;
     if (!inside(anchor)) {
         r.reason = TraceResult::LeftImage;
         return r;
     }
 
     // Comparing cosines avoids an acos per step.
-    const float cosCutoff = std::cos(glm::radians(layer.cutoffDeg));
-    glm::vec2 p = anchor, previous = heading;
+    const float h = hint.carriedSteps >= 0 ? hint.hysteresis : 0.f;
+    const float cosEased = std::cos(glm::radians(std::min(89.f, layer.cutoffDeg * (1.f + h))));
+    const float cosTight = std::cos(glm::radians(layer.cutoffDeg * (1.f - h)));
+    const float colourEased = layer.colourThreshold * (1.f + h), colourTight = layer.colourThreshold * (1.f - h);
+    glm::vec2 p = anchor, previous = hint.heading;
     r.reason = TraceResult::MaxSteps;
     for (int steps = 0; steps < layer.maxSteps; ++steps) {
         const bool mayStop = steps >= layer.minSteps;
+        const bool withinCarried = steps < hint.carriedSteps;
+        const float cosCutoff = h > 0.f ? (withinCarried ? cosEased : cosTight) : std::cos(glm::radians(layer.cutoffDeg));
+        const float colourThreshold = h > 0.f ? (withinCarried ? colourEased : colourTight) : layer.colourThreshold;
         glm::vec2 d = pyramid.strokeDirection(layer.fieldLevel, p);
         if (steps > 0 || previous != glm::vec2(0.f)) {
             // The tensor's direction is ambiguous by a half-turn; take the one without a kink.
@@ -64,7 +70,7 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
             break;
         }
         if (mayStop && colourDistance(sampleReference(reference, q), strokeColour,
-                                      layer.colourSpace) > layer.colourThreshold) {
+                                      layer.colourSpace) > colourThreshold) {
             r.reason = TraceResult::Colour;
             break;
         }

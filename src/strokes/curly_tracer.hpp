@@ -38,15 +38,24 @@ struct TraceRegion {
     }
 };
 
+// What a stroke carried from the previous frame tells its fresh trace (Chen 2011 §3.4), so that
+// sensor noise does not make it flip between lengths: a Schmitt trigger on the stop conditions.
+struct TraceHint {
+    glm::vec2 heading{0.f};          // the first step goes this way when non-zero
+    int carriedSteps = -1;           // the carried stroke's length in steps; -1 for a new stroke
+    float hysteresis = 0.f;          // colour threshold and cut-off angle x (1 + h) up to carriedSteps, x (1 - h) after
+    const glm::vec3* colour = nullptr;  // compare with this colour (0..255) instead of the anchor's
+};
+
 // Traces from `anchor` (pixels; the anchor's own region is not checked). `reference` is the
 // layer's CV_32FC3 RGB 0..255 image, already blurred with layer.blurSigma (makeReference), and
 // gives the image bounds. Each step moves layer.stepPx along pyramid.strokeDirection at
-// layer.fieldLevel, signed to turn by less than 90 degrees (the first step follows `heading` when
-// it is non-zero — a carried stroke keeps its way — else the sign the field returns, so tracing
-// is deterministic). Colour and cut-off angle stops apply only once
+// layer.fieldLevel, signed to turn by less than 90 degrees (the first step follows hint.heading
+// when it is non-zero — a carried stroke keeps its way — else the sign the field returns, so
+// tracing is deterministic). Colour and cut-off angle stops apply only once
 // layer.minSteps steps exist; leaving the image or entering a forbidden region stops at once.
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
                              const LayerParams& layer, const cv::Mat& reference,
-                             const TraceRegion& region = {}, glm::vec2 heading = {0.f, 0.f});
+                             const TraceRegion& region = {}, const TraceHint& hint = {});
 
 }  // namespace impasto

@@ -1,0 +1,21 @@
+// Stroke colours (Litwinowicz 1997 §3.A "Stroke Generation", "Random Perturbations", step 5).
+#pragma once
+
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "strokes/impressionist_stroke.hpp"
+
+namespace impasto {
+
+// CV_32FC3 RGB on 0..255 of an 8-bit RGB or RGBA frame, ready for bilinear sampling.
+cv::Mat impressionistColourSource(const cv::Mat& rgb8);
+
+// The input's bilinear colour at the centre, plus dColour, times dIntensity, clamped to [0, 255],
+// then scaled to 0..1 (the paper clamps after both perturbations).
+glm::vec3 strokeColour(const ImpressionistStroke& stroke, const cv::Mat& colourSource);
+void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& colourSource);
+
+}  // namespace impasto

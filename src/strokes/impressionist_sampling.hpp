@@ -1,0 +1,29 @@
+// Bilinear reads of float images at subpixel positions, shared by the impressionist stages
+// (Litwinowicz 1997 samples colour, gradients, Sobel values and flow bilinearly throughout).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/vec2.hpp>
+#include <opencv2/core/mat.hpp>
+
+namespace impasto {
+
+// Position px has its origin at the top-left corner of pixel (0,0), so pixel centres are at i + 0.5;
+// reads beyond the border repeat the border. `T` is the element type: float, cv::Vec2f, cv::Vec3f.
+template <class T>
+T sampleBilinear(const cv::Mat& image, glm::vec2 px) {
+    const float fx = std::clamp(px.x - 0.5f, 0.f, float(image.cols - 1));
+    const float fy = std::clamp(px.y - 0.5f, 0.f, float(image.rows - 1));
+    const int x0 = int(fx), y0 = int(fy);
+    const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
+    const float ax = fx - float(x0), ay = fy - float(y0);
+    const T* r0 = image.ptr<T>(y0);
+    const T* r1 = image.ptr<T>(y1);
+    const T top = r0[x0] * (1.f - ax) + r0[x1] * ax;
+    const T bottom = r1[x0] * (1.f - ax) + r1[x1] * ax;
+    return top * (1.f - ay) + bottom * ay;
+}
+
+}  // namespace impasto

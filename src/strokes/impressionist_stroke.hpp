@@ -1,0 +1,58 @@
+// One brush stroke of the impressionist style (Litwinowicz 1997 §3.A): what is drawn once and kept
+// for the stroke's life, and what is recomputed every frame.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "impasto/params.hpp"
+
+namespace impasto {
+
+// Coordinates are pixels with the origin at the top-left corner of pixel (0,0), so pixel centres sit at
+// i + 0.5 (as in the curly style's anchors); angles are radians from +x towards +y (image y points down).
+struct ImpressionistStroke {
+    uint32_t id = 0;
+    glm::vec2 centre{0.f};  // subpixel (§3.A: "stored as floating point numbers")
+    // §3.A "Random Perturbations": drawn once, used every frame, so the animation does not jitter.
+    float length = 0.f;
+    float radius = 0.f;
+    glm::vec3 dColour{0.f};  // dr, dg, db on the 0..255 scale
+    float dIntensity = 1.f;
+    float dAngle = 0.f;
+    // Per frame.
+    float angle = 0.f;       // orientation + dAngle
+    glm::vec2 end1{0.f};     // clipped end along +(cos angle, sin angle); may equal the centre (a disc is drawn)
+    glm::vec2 end2{0.f};     // clipped end along -(cos angle, sin angle)
+    glm::vec3 colour{0.f};   // perturbed, clamped, in 0..1
+};
+
+// The stored perturbations of stroke `id`, from its own random stream of `seed`, so a stroke's look
+// does not depend on how many strokes were made before it.
+ImpressionistStroke makeStroke(uint32_t id, glm::vec2 centre, const ImpressionistParams& params, uint64_t seed);
+
+// §3.A "Stroke Generation": centres every spacingPx in x and y (at spacing/2 + i*spacing), ids 0..n-1,
+// returned in a seeded random drawing order (index 0 is drawn first, i.e. at the back).
+std::vector<ImpressionistStroke> initialStrokes(int width, int height, const ImpressionistParams& params,
+                                                uint64_t seed);
+
+// Shuffles v in place with the seeded StrokeRng (Fisher-Yates), the same on every platform.
+template <class T>
+void seededShuffle(std::vector<T>& v, uint64_t seed, uint64_t purpose);
+
+// The segment the renderer draws: the clipped ends pushed endExtendPx further along the stroke (§3.A:
+// drawing a little past the ends makes edges wander slightly, like a hand's).
+void drawnEnds(const ImpressionistStroke& s, const ImpressionistParams& params, glm::vec2& a, glm::vec2& b);
+
+}  // namespace impasto
+
+#include "strokes/rng.hpp"
+
+template <class T>
+void impasto::seededShuffle(std::vector<T>& v, uint64_t seed, uint64_t purpose) {
+    StrokeRng rng = StrokeRng::stream(seed, purpose, 0);
+    for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng.below(uint32_t(i))]);
+}

@@ -1,0 +1,208 @@
+// Curly video with temporal coherence (Chen 2011 §3.2-3.4) on real content, on the real driver:
+// anchors ride the known motion, strokes survive, the painting is steadier than per-frame
+// painting, a noisy still stays still, cuts repaint, and no frame shows the canvas.
+#include <algorithm>
+#include <map>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "eval/image_metrics.hpp"
+#include "eval/temporal_error.hpp"
+#include "frame/curly_painter.hpp"
+#include "io/video_io.hpp"
+#include "support/gpu_test.hpp"
+#include "support/known_motion.hpp"
+
+namespace impasto {
+namespace {
+
+using testing::GpuTest;
+
+cv::Mat rgbOf(const FrameResult& r) {
+    cv::Mat rgb;
+    cv::cvtColor(r.painting, rgb, cv::COLOR_RGBA2RGB);
+    return rgb;
+}
+
+std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& frames, PaintParams p,
+                              std::vector<FrameResult>* results = nullptr) {
+    CurlyPainter painter(ctx, uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
+    std::vector<cv::Mat> out;
+    for (const cv::Mat& f : frames) {
+        FrameResult r = painter.paint(f);
+        out.push_back(rgbOf(r));
+        if (results) {
+            r.field = {};
+            r.detail.clear();
+            r.painting.release();
+            results->push_back(std::move(r));
+        }
+    }
+    return out;
+}
+
+std::vector<cv::Mat> readFrames(const std::string& path, int n) {
+    auto source = FrameSource::open(path);
+    std::vector<cv::Mat> frames;
+    cv::Mat f;
+    while (int(frames.size()) < n && source->read(f)) frames.push_back(f.clone());
+    return frames;
+}
+
+double percentile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+struct AnchorFigures {
+    double median = 0, p90 = 0, survival = 0;
+};
+
+// Against the true homographies: where each stroke's anchor C0 went, and which strokes that stay
+// in view live on into the next frame.
+AnchorFigures anchorFigures(const testing::KnownMotionClip& clip, const std::vector<FrameResult>& results) {
+    std::vector<double> errors;
+    long inView = 0, survived = 0;
+    for (size_t t = 0; t + 1 < results.size(); ++t) {
+        std::map<uint32_t, glm::vec2> next;
+        for (const Stroke& s : results[t + 1].strokes) next[s.id] = s.controlPoints[0];
+        const int w = clip.frames[0].cols, h = clip.frames[0].rows;
+        for (const Stroke& s : results[t].strokes) {
+            cv::Point2d truth = testing::applyHomography(clip.toNext[t], {s.controlPoints[0].x, s.controlPoints[0].y});
+            if (truth.x < 0 || truth.y < 0 || truth.x >= w || truth.y >= h) continue;
+            ++inView;
+            auto it = next.find(s.id);
+            if (it == next.end()) continue;
+            ++survived;
+            errors.push_back(std::hypot(it->second.x - truth.x, it->second.y - truth.y));
+        }
+    }
+    return {percentile(errors, 0.5), percentile(errors, 0.9), inView ? double(survived) / double(inView) : 0};
+}
+
+class KnownMotion : public GpuTest, public ::testing::WithParamInterface<cv::Size> {};
+
+TEST_P(KnownMotion, AnchorsRideTheTrueMotionAndStrokesSurvive) {
+    cv::Size size = GetParam();
+    testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), size, 20);
+    std::vector<FrameResult> results;
+    std::vector<cv::Mat> on = paintAll(ctx(), clip.frames, defaultParams(), &results);
+    for (size_t t = 1; t < results.size(); ++t) EXPECT_EQ(results[t].event, FrameEvent::Tracked) << "frame " << t;
+
+    AnchorFigures f = anchorFigures(clip, results);
+    EXPECT_LE(f.median, 0.5);
+    EXPECT_LE(f.p90, 2.0);
+    EXPECT_GE(f.survival, 0.97);
+    RecordProperty("anchor_error_median_px", std::to_string(f.median));
+    RecordProperty("anchor_error_p90_px", std::to_string(f.p90));
+    RecordProperty("survival", std::to_string(f.survival));
+
+    // Steadier than painting every frame from scratch.
+    PaintParams offParams = defaultParams();
+    offParams.coherence.enabled = false;
+    std::vector<cv::Mat> off = paintAll(ctx(), clip.frames, offParams);
+    TemporalError eOn = temporalWarpingError(clip.frames, on), eOff = temporalWarpingError(clip.frames, off);
+    EXPECT_LE(eOn.error, 0.5 * eOff.error) << "on " << eOn.error << " off " << eOff.error << " floor " << eOn.inputFloor;
+    RecordProperty("warping_error_on", std::to_string(eOn.error));
+    RecordProperty("warping_error_off", std::to_string(eOff.error));
+    std::printf("known motion %dx%d: anchor median %.3f px, p90 %.3f px, survival %.4f; warping error on %.5f off %.5f "
+                "floor %.5f\n", size.width, size.height, f.median, f.p90, f.survival, eOn.error, eOff.error,
+                eOn.inputFloor);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, KnownMotion, ::testing::Values(cv::Size(640, 480), cv::Size(1024, 768)));
+
+class RealClip : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(RealClip, CoherenceHalvesTheWarpingErrorOnTheFirst30Frames) {
+    std::vector<cv::Mat> frames = readFrames(testing::photoPath(GetParam()), 30);
+    ASSERT_EQ(frames.size(), 30u);
+    PaintParams offParams = defaultParams();
+    offParams.coherence.enabled = false;
+    TemporalError eOn = temporalWarpingError(frames, paintAll(ctx(), frames, defaultParams()));
+    TemporalError eOff = temporalWarpingError(frames, paintAll(ctx(), frames, offParams));
+    EXPECT_LE(eOn.error, 0.5 * eOff.error) << "on " << eOn.error << " off " << eOff.error;
+    std::printf("%s: warping error on %.5f off %.5f (ratio %.3f) floor %.5f\n", GetParam(), eOn.error, eOff.error,
+                eOn.error / eOff.error, eOn.inputFloor);
+}
+
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, RealClip, ::testing::Values("vtest.avi", "tree.avi"));
+
+TEST_F(GpuTest, ANoisyStillStaysStill) {
+    cv::Mat photo = testing::loadPhoto("fruits.jpg", {640, 480});
+    std::vector<cv::Mat> frames = testing::stillWithNoise(photo, 12, 3.0);
+    std::vector<cv::Mat> out = paintAll(ctx(), frames, defaultParams());
+    double worst = 0, sum = 0;
+    for (size_t t = 1; t < out.size(); ++t) {
+        double mad = meanAbsoluteDifference(out[t - 1], out[t]);
+        worst = std::max(worst, mad);
+        sum += mad;
+    }
+    double mean = sum / double(out.size() - 1);
+    EXPECT_LE(mean, 1.0) << "mean absolute change between consecutive frames (0-255)";
+    std::printf("still + sigma 3 noise: mean change %.3f, worst %.3f (input itself %.3f)\n", mean, worst,
+                meanAbsoluteDifference(frames[0], frames[1]));
+}
+
+TEST_F(GpuTest, NoFrameShowsTheCanvasAcrossCutsAndFastMotion) {
+    // Megamind.avi has cuts; a fast pan follows. Painted twice on two canvases: where the canvas
+    // shows through, the two differ.
+    std::vector<cv::Mat> frames = readFrames(testing::photoPath("Megamind.avi"), 40);
+    for (cv::Mat& f : frames) cv::resize(f, f, {360, 264}, 0, 0, cv::INTER_AREA);
+    testing::KnownMotionClip fast = testing::makeKnownMotionClip(testing::photoPath("baboon.jpg"), {360, 264}, 8,
+                                                        testing::CameraPath{{14.0, -9.0}, 0.03, 1.5, {0, 0}, 1});
+    frames.insert(frames.end(), fast.frames.begin(), fast.frames.end());
+    PaintParams magenta = defaultParams(), green = defaultParams();
+    magenta.canvas = {1, 0, 1};
+    green.canvas = {0, 1, 0};
+    std::vector<FrameResult> results;
+    std::vector<cv::Mat> a = paintAll(ctx(), frames, magenta, &results), b = paintAll(ctx(), frames, green);
+    int cuts = 0;
+    for (size_t t = 0; t < a.size(); ++t) {
+        EXPECT_EQ(countCanvasShowThrough(a[t], b[t], 2), 0u) << "frame " << t << " (" << toString(results[t].event) << ")";
+        cuts += results[t].event == FrameEvent::Cut;
+    }
+    EXPECT_GE(cuts, 1) << "the cut into the fast pan was not detected";
+}
+
+TEST_F(GpuTest, StrokeCountStaysBoundedAndMemoryFlat) {
+    testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("building.jpg"), {320, 240}, 60,
+                                                        testing::CameraPath{{2.0, 0.5}, 0.0, 0.1, {0, 0}, 1});
+    std::vector<FrameResult> results;
+    paintAll(ctx(), clip.frames, defaultParams(), &results);
+    size_t first = results.front().strokes.size(), most = 0;
+    for (const FrameResult& r : results) most = std::max(most, r.strokes.size());
+    EXPECT_LE(double(most), 1.6 * double(first)) << "strokes pile up: " << first << " -> " << most;
+    EXPECT_GE(double(results.back().strokes.size()), 0.7 * double(first)) << "strokes thin out";
+}
+
+TEST_F(GpuTest, TrackingLossKeepsAnchorsAndASceneChangeRepaints) {
+    cv::Mat a = testing::loadPhoto("fruits.jpg", {320, 240}), grey(240, 320, CV_8UC3, cv::Scalar::all(128));
+    cv::Mat other = testing::loadPhoto("baboon.jpg", {320, 240});
+    CurlyPainter painter(ctx(), 320, 240, defaultParams());
+    FrameResult r0 = painter.paint(a);
+    FrameResult r1 = painter.paint(a);
+    EXPECT_EQ(r1.event, FrameEvent::Tracked);
+    FrameResult r2 = painter.paint(grey);  // a blank frame: no features
+    EXPECT_NE(r2.event, FrameEvent::Tracked);
+    FrameResult r3 = painter.paint(other);
+    EXPECT_EQ(r3.event, FrameEvent::Cut) << toString(r3.event);
+    uint32_t maxOldId = 0;
+    for (const Stroke& s : r1.strokes) maxOldId = std::max(maxOldId, s.id);
+    for (const Stroke& s : r3.strokes) EXPECT_GT(s.id, maxOldId) << "a stroke of the old scene survived the cut";
+}
+
+TEST_F(GpuTest, CoherenceOffRepaintsEveryFrame) {
+    testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), {320, 240}, 3);
+    PaintParams p = defaultParams();
+    p.coherence.enabled = false;
+    std::vector<FrameResult> results;
+    paintAll(ctx(), clip.frames, p, &results);
+    EXPECT_EQ(results[0].event, FrameEvent::First);
+    EXPECT_EQ(results[1].event, FrameEvent::Repainted);
+    EXPECT_EQ(results[2].event, FrameEvent::Repainted);
+}
+
+}  // namespace
+}  // namespace impasto
