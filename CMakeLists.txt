@@ -29,6 +29,7 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 # Debian 12's glslang 12 must target vulkan1.2 (vulkan1.3 output trips VUID-RuntimeSpirv-LocalSizeId-06434).
 set(SHADER_SOURCES
   shaders/comp/luminance.comp
+  shaders/comp/gaussian_blur.comp
   shaders/comp/sobel_tensor.comp
   shaders/comp/region_sum.comp
   shaders/comp/pyramid_base.comp
@@ -37,6 +38,8 @@ set(SHADER_SOURCES
   shaders/comp/pyramid_push.comp
   shaders/gfx/stroke.vert
   shaders/gfx/stroke.frag
+  shaders/gfx/straight_stroke.vert
+  shaders/gfx/straight_stroke.frag
 )
 set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated/shaders)
 file(MAKE_DIRECTORY ${SHADER_OUT})

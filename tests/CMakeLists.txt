@@ -36,6 +36,7 @@ impasto_test(frame_video_test)
 
 # --- the command line, run as a user would ---
 impasto_test(cli_paint_test)
+impasto_test(cli_video_test)
 
 # --- I/O, config, brushes, metrics (CPU only; no device needed) ---
 impasto_test(io_image_test)
@@ -56,3 +57,9 @@ impasto_test(io_video_test)
 impasto_test(eval_temporal_test)
 impasto_test(eval_stroke_stats_test)
 impasto_test(cli_eval_test)
+
+# --- impressionist strokes on the CPU (Litwinowicz 1997): perturbations, clipping, orientation, coherence ---
+impasto_test(strokes_impressionist_stroke_test)
+impasto_test(strokes_impressionist_clipping_test)
+impasto_test(strokes_impressionist_orientation_test)
+impasto_test(strokes_impressionist_coherence_test)

@@ -53,6 +53,9 @@ TEST_P(StillPhoto, CoversTheCanvasKeepsColoursAndLooksPainted) {
     EXPECT_GE(layersWithStrokes, 2);
     EXPECT_GT(meanAbsoluteDifference(rgb, pa), 3.0) << "the painting is almost the photo itself";
     RecordProperty("mean_delta_e", std::to_string(dE));
+    std::printf("%s at 1024x768: %zu strokes (%d/%d/%d per layer), mean dE76 after a 4 px blur %.2f, %zu holes\n",
+                GetParam(), a.strokes.size(), a.plan.strokesPerLayer[0], a.plan.strokesPerLayer[1],
+                a.plan.strokesPerLayer[2], dE, holes);
 }
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, StillPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));

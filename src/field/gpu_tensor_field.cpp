@@ -16,6 +16,7 @@ uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 struct SizePush { uint32_t width, height; };
 struct SobelPush { uint32_t width, height; float threshold; };
+struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
 struct BasePush { uint32_t regionsX, regionsY; };
 struct FillPush { uint32_t offset, w, h; float sigma; };
@@ -37,20 +38,22 @@ std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, u
 }
 
 GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
-                               std::vector<uint32_t> layerCellPx)
+                               std::vector<uint32_t> layerCellPx, bool readMagnitude)
     : ctx_(ctx),
       width_(width),
       height_(height),
       params_(params),
       levels_(pyramidLayout(width, height, uint32_t(std::max(1, params.regionPx)))),
+      readMagnitude_(readMagnitude),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
+      blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
       sobel_(ctx, "sobel_tensor.comp", 2, sizeof(SobelPush)),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
       pull_(ctx, "pyramid_pull.comp", 2, sizeof(LevelPairPush)),
       push_(ctx, "pyramid_push.comp", 1, sizeof(LevelPairPush)),
-      pool_(ctx, 8, 16) {
+      pool_(ctx, 10, 20) {
     for (uint32_t cell : layerCellPx) {
         cell = std::max(1u, cell);
         layers_.push_back({cell, divUp(width, cell), divUp(height, cell), layerEntries_});
@@ -63,6 +66,10 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t
     upload_ = gpu::Buffer(ctx, pixels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload, "frame upload");
     frame_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "frame");
     luma_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "luminance");
+    blurTemp_ = gpu::Buffer(ctx, params.blurSigma > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device, "blur temp");
+    if (readMagnitude)
+        pixelReadback_ = gpu::Buffer(ctx, pixels * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                     "pixel tensor readback");
     pixelTensor_ = gpu::Buffer(ctx, pixels * vec4, kStorage, MemoryUse::Device, "pixel tensors");
     baseSums_ = gpu::Buffer(ctx, VkDeviceSize(levels_[0].width) * levels_[0].height * vec4, kStorage,
                             MemoryUse::Device, "base region sums");
@@ -81,6 +88,8 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t
         return s;
     };
     luminanceSet_ = set(luminance_, {&frame_, &luma_});
+    blurHSet_ = set(blur_, {&luma_, &blurTemp_});
+    blurVSet_ = set(blur_, {&blurTemp_, &luma_});
     sobelSet_ = set(sobel_, {&luma_, &pixelTensor_});
     baseSumSet_ = set(regionSum_, {&pixelTensor_, &baseSums_});
     layerSumSet_ = set(regionSum_, {&pixelTensor_, &layerSums_});
@@ -112,6 +121,16 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
         TimedPass t(ctx_, timer, cmd, "luminance");
         SizePush p{width_, height_};
         luminance_.dispatch(cmd, luminanceSet_, &p, width_, height_);
+        computeToCompute(ctx_, cmd);
+    }
+    if (params_.blurSigma > 0.f) {
+        TimedPass t(ctx_, timer, cmd, "gaussian_blur");
+        int32_t radius = int32_t(std::ceil(3.f * params_.blurSigma));
+        BlurPush h{width_, height_, radius, params_.blurSigma, 0};
+        blur_.dispatch(cmd, blurHSet_, &h, width_, height_);
+        computeToCompute(ctx_, cmd);
+        BlurPush v{width_, height_, radius, params_.blurSigma, 1};
+        blur_.dispatch(cmd, blurVSet_, &v, width_, height_);
         computeToCompute(ctx_, cmd);
     }
     {
@@ -168,6 +187,10 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
         vkCmdCopyBuffer(cmd, filled_.handle(), pyramidReadback_.handle(), 1, &pyramidCopy);
         VkBufferCopy layerCopy{0, 0, layerReadback_.size()};
         vkCmdCopyBuffer(cmd, layerSums_.handle(), layerReadback_.handle(), 1, &layerCopy);
+        if (readMagnitude_) {
+            VkBufferCopy pixelCopy{0, 0, pixelReadback_.size()};
+            vkCmdCopyBuffer(cmd, pixelTensor_.handle(), pixelReadback_.handle(), 1, &pixelCopy);
+        }
         pipelineBarrier(ctx_, cmd,
                         {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                        VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
@@ -194,6 +217,17 @@ TensorPyramid GpuTensorField::pyramid() const {
         }
         out.levels.push_back(std::move(level));
         regionPx *= 2.f;
+    }
+    return out;
+}
+
+cv::Mat GpuTensorField::magnitude() const {
+    if (!readMagnitude_) throw Error("internal error: the tensor field was made without magnitude readback");
+    cv::Mat out(int(height_), int(width_), CV_32F);
+    const float* data = pixelReadback_.as<float>();
+    for (uint32_t y = 0; y < height_; ++y) {
+        float* row = out.ptr<float>(int(y));
+        for (uint32_t x = 0; x < width_; ++x) row[x] = data[4 * (size_t(y) * width_ + x) + 2];
     }
     return out;
 }

@@ -27,9 +27,10 @@ std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, u
 
 class GpuTensorField {
 public:
-    // layerCellPx: region side of every painting layer, for the detail classes.
+    // layerCellPx: region side of every painting layer, for the detail classes. readMagnitude: also
+    // read back the per-pixel gradient magnitude P (the impressionist style clips strokes at its edges).
     GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
-                   std::vector<uint32_t> layerCellPx);
+                   std::vector<uint32_t> layerCellPx, bool readMagnitude = false);
 
     // Copies an RGBA8 frame (CV_8UC4, width x height) into the upload buffer.
     void upload(const cv::Mat& rgba8);
@@ -38,6 +39,8 @@ public:
     // After the submission's fence.
     TensorPyramid pyramid() const;
     std::vector<DetailMap> detailMaps() const;
+    // The Sobel magnitude P of every pixel (CV_32F, luminance in [0, 1]); needs readMagnitude.
+    cv::Mat magnitude() const;
 
     uint32_t width() const { return width_; }
     uint32_t height() const { return height_; }
@@ -56,10 +59,12 @@ private:
     uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
 
     gpu::Buffer upload_, frame_, luma_, pixelTensor_, baseSums_, layerSums_, raw_, filled_;
-    gpu::Buffer pyramidReadback_, layerReadback_;
-    gpu::ComputePipeline luminance_, sobel_, regionSum_, base_, fill_, pull_, push_;
+    gpu::Buffer pyramidReadback_, layerReadback_, blurTemp_, pixelReadback_;
+    bool readMagnitude_;
+    gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_;
     gpu::DescriptorPool pool_;
-    VkDescriptorSet luminanceSet_, sobelSet_, baseSumSet_, layerSumSet_, baseSet_, fillSet_, pullSet_, pushSet_;
+    VkDescriptorSet luminanceSet_, blurHSet_, blurVSet_, sobelSet_, baseSumSet_, layerSumSet_, baseSet_, fillSet_,
+        pullSet_, pushSet_;
 };
 
 }  // namespace impasto

@@ -171,11 +171,13 @@ void readField(ObjectReader& r, FieldParams& f) {
     r.read("fillSigma", f.fillSigma);
     r.read("detailMiddle", f.detailMiddle);
     r.read("detailHigh", f.detailHigh);
+    r.read("blurSigma", f.blurSigma);
     r.rejectUnknownKeys();
     require(f.edgeThreshold >= 0.f, r.keyPath("edgeThreshold"), ">= 0");
     require(f.regionPx >= 1, r.keyPath("regionPx"), ">= 1");
     require(f.fillSigma > 0.f, r.keyPath("fillSigma"), "> 0");
     require(f.detailHigh >= f.detailMiddle, r.keyPath("detailHigh"), ">= detailMiddle");
+    require(f.blurSigma >= 0.f && f.blurSigma <= 32.f, r.keyPath("blurSigma"), "in [0, 32]");
 }
 
 void readLayer(ObjectReader& r, LayerParams& l) {
@@ -513,7 +515,8 @@ nlohmann::json toJson(const PaintParams& p) {
             {"regionPx", c.field.regionPx},
             {"fillSigma", c.field.fillSigma},
             {"detailMiddle", c.field.detailMiddle},
-            {"detailHigh", c.field.detailHigh}}},
+            {"detailHigh", c.field.detailHigh},
+            {"blurSigma", c.field.blurSigma}}},
           {"layers", layers},
           {"anchorJitter", c.anchorJitter},
           {"tessellation", nameOf(kTessellations, c.tessellation)},

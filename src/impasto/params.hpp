@@ -23,6 +23,7 @@ struct FieldParams {
     float fillSigma = 1.0f;       // radial weight exp(-d/sigma) of the 5x5 fill window, d in regions
     float detailMiddle = 0.15f;   // mean P over a layer region at or above which it is "middle-detailed"
     float detailHigh = 0.30f;     // ... and "highly detailed"
+    float blurSigma = 0.f;        // Gaussian blur of the luminance before the gradient (0 = none)
 };
 
 // Brush properties of one painting layer (Chen 2011 §3.3, after Hertzmann 1998).

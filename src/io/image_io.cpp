@@ -1,9 +1,5 @@
 #include "io/image_io.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cstdio>
 
 #include <algorithm>
 #include <array>
@@ -21,6 +17,7 @@
 
 #include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/muted_stderr.hpp"
 
 namespace impasto {
 namespace fs = std::filesystem;
@@ -141,31 +138,6 @@ constexpr int64_t kMaxPixels = int64_t(1) << 28;
 
 }  // namespace
 
-// Sends stderr to /dev/null for its lifetime: codec libraries (libpng) print errors of their own
-// that OpenImageIO also reports to us, and a user should see one line, not three.
-class QuietStderr {
-public:
-    QuietStderr() {
-        std::fflush(stderr);
-        saved_ = ::dup(STDERR_FILENO);
-        int null = ::open("/dev/null", O_WRONLY);
-        if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
-        if (null >= 0) ::close(null);
-    }
-    ~QuietStderr() {
-        std::fflush(stderr);
-        if (saved_ >= 0) {
-            ::dup2(saved_, STDERR_FILENO);
-            ::close(saved_);
-        }
-    }
-    QuietStderr(const QuietStderr&) = delete;
-    QuietStderr& operator=(const QuietStderr&) = delete;
-
-private:
-    int saved_ = -1;
-};
-
 cv::Mat readImageRgb8(const std::string& path) {
     auto failure = [&](const std::string& why) { return Error("cannot read '" + path + "': " + why); };
 
@@ -193,7 +165,7 @@ cv::Mat readImageRgb8(const std::string& path) {
     // A truncated JPEG still "succeeds" (libjpeg pads it with grey) but leaves an error behind.
     bool ok;
     {
-        QuietStderr quiet;  // libpng prints its own "libpng error: ..." lines; our error says it in one
+        MutedStderr quiet;  // libpng prints its own "libpng error: ..." lines; our error says it in one
         ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data()) && !in->has_error();
     }
     if (!ok) throw failure(oneLine(in->geterror()));

@@ -10,11 +10,6 @@
 namespace impasto {
 namespace {
 
-uint32_t packColour(glm::vec3 c, float opacity) {
-    auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
-    return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
-}
-
 glm::vec2 across(glm::vec2 tangent) { return {-tangent.y, tangent.x}; }
 
 void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std::vector<QuadInstance>& out) {
@@ -40,6 +35,11 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
 }
 
 }  // namespace
+
+uint32_t packColour(glm::vec3 c, float opacity) {
+    auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
+    return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
+}
 
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params) {
     QuadBatch batch;

@@ -24,7 +24,15 @@ struct QuadInstance {
 };
 static_assert(sizeof(QuadInstance) == 64);
 
+// How the renderer reads the quads: subcurve pieces of curly strokes (bump-mapped brush), or one
+// quad per straight stroke around its line (the impressionist style).
+enum class QuadKind { Subcurve, StraightStroke };
+
+// brush value of a straight stroke drawn antialiased, without a texture.
+constexpr uint32_t kAntialiasedBrush = 0xFFFFFFFFu;
+
 struct QuadBatch {
+    QuadKind kind = QuadKind::Subcurve;
     std::vector<QuadInstance> quads;
     std::vector<uint32_t> layerStart;  // quads of layer L are [layerStart[L], layerStart[L+1])
     std::vector<uint32_t> strokesPerLayer;
@@ -33,5 +41,8 @@ struct QuadBatch {
 // Samples every stroke's spline (fixed or adaptive tessellation) and emits its quads, layer by layer
 // in the strokes' order. `layers` is the number of painting layers.
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params);
+
+// RGBA8 as the shaders unpack it (unpackUnorm4x8): colour in [0, 1], opacity as alpha.
+uint32_t packColour(glm::vec3 colour, float opacity);
 
 }  // namespace impasto

@@ -43,13 +43,16 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     gpu::check(vkCreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
 
     uploadBrushes(brushes);
-    createPipeline();
+    createLayouts();
+    subcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag");
+    straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
 }
 
 StrokeRenderer::~StrokeRenderer() {
     VkDevice d = ctx_.device();
     vkDestroyDescriptorPool(d, pool_, nullptr);
-    vkDestroyPipeline(d, pipeline_, nullptr);
+    vkDestroyPipeline(d, subcurvePipeline_, nullptr);
+    vkDestroyPipeline(d, straightPipeline_, nullptr);
     vkDestroyPipelineLayout(d, layout_, nullptr);
     vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
     vkDestroySampler(d, sampler_, nullptr);
@@ -117,7 +120,7 @@ void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
     rec.submitAndWait("uploading brushes");
 }
 
-void StrokeRenderer::createPipeline() {
+void StrokeRenderer::createLayouts() {
     VkDevice d = ctx_.device();
     VkDescriptorSetLayoutBinding bindings[2] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
@@ -135,8 +138,24 @@ void StrokeRenderer::createPipeline() {
     layoutInfo.pPushConstantRanges = &range;
     gpu::check(vkCreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
 
-    VkShaderModule vert = gpu::createShaderModule(ctx_, "stroke.vert");
-    VkShaderModule frag = gpu::createShaderModule(ctx_, "stroke.frag");
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1}};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = 1;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = sizes;
+    gpu::check(vkCreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = pool_;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &setLayout_;
+    gpu::check(vkAllocateDescriptorSets(d, &alloc, &set_), "allocating the stroke descriptor set");
+}
+
+VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment) {
+    VkDevice d = ctx_.device();
+    VkShaderModule vert = gpu::createShaderModule(ctx_, vertex);
+    VkShaderModule frag = gpu::createShaderModule(ctx_, fragment);
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
@@ -186,25 +205,15 @@ void StrokeRenderer::createPipeline() {
     info.pColorBlendState = &blending;
     info.pDynamicState = &dynamic;
     info.layout = layout_;
-    VkResult r = vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r = vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
     vkDestroyShaderModule(d, vert, nullptr);
     vkDestroyShaderModule(d, frag, nullptr);
-    gpu::check(r, "creating the stroke pipeline");
-    ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline_), "stroke");
-
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
-                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1}};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 2;
-    poolInfo.pPoolSizes = sizes;
-    gpu::check(vkCreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = pool_;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &setLayout_;
-    gpu::check(vkAllocateDescriptorSets(d, &alloc, &set_), "allocating the stroke descriptor set");
+    gpu::check(r, (std::string("creating the stroke pipeline ") + vertex).c_str());
+    ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), vertex);
+    return pipeline;
 }
+
 
 void StrokeRenderer::setQuads(const QuadBatch& batch) {
     VkDeviceSize bytes = std::max<VkDeviceSize>(sizeof(QuadInstance), batch.quads.size() * sizeof(QuadInstance));
@@ -229,6 +238,7 @@ void StrokeRenderer::setQuads(const QuadBatch& batch) {
     }
     if (!batch.quads.empty())
         std::memcpy(instances_.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
+    batch_.kind = batch.kind;
     batch_.layerStart = batch.layerStart;
     batch_.strokesPerLayer = batch.strokesPerLayer;
 }
@@ -265,7 +275,8 @@ void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3
         VkRect2D scissor{{0, 0}, {width_, height_}};
         vkCmdSetViewport(cmd, 0, 1, &vp);
         vkCmdSetScissor(cmd, 0, 1, &scissor);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
+                          batch_.kind == QuadKind::StraightStroke ? straightPipeline_ : subcurvePipeline_);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);

@@ -1,5 +1,6 @@
-// The stroke graphics pass: one instanced draw of subcurve quads per layer, coarse to fine, with the
-// bump-mapped brush atlas, into an RGBA8 canvas; then a copy of the canvas for readback.
+// The stroke graphics pass: one instanced draw of quads per layer, coarse to fine, into an RGBA8
+// canvas, then a copy of the canvas for readback. Curly strokes come as subcurve quads with the
+// bump-mapped brush atlas; impressionist strokes as one quad per straight stroke.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,8 @@ public:
     cv::Mat readback() const;
 
 private:
-    void createPipeline();
+    void createLayouts();
+    VkPipeline createPipeline(const char* vertex, const char* fragment);
     void uploadBrushes(const BrushAtlas& brushes);
 
     const gpu::Context& ctx_;
@@ -46,10 +48,9 @@ private:
     VkSampler sampler_ = VK_NULL_HANDLE;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
-    bool targetInitialised_ = false;
 };
 
 }  // namespace impasto

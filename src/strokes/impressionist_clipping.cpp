@@ -25,8 +25,12 @@ cv::Mat impressionistIntensity(const cv::Mat& rgb8) {
 
 cv::Mat clippingMagnitude(const cv::Mat& intensity, float sigma) {
     if (intensity.type() != CV_32F) throw Error("clippingMagnitude: expected a CV_32F intensity image");
-    cv::Mat blurred = intensity;
-    if (sigma > 0.f) cv::GaussianBlur(intensity, blurred, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    // A fresh output: blurring into a header that shares the caller's intensity would overwrite it.
+    cv::Mat blurred;
+    if (sigma > 0.f)
+        cv::GaussianBlur(intensity, blurred, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    else
+        blurred = intensity;
     cv::Mat gx, gy, magnitude;
     cv::Sobel(blurred, gx, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
     cv::Sobel(blurred, gy, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);

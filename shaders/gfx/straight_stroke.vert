@@ -1,0 +1,31 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Litwinowicz 1997 §3.A rendering: one quad per stroke around its clipped line, reaching the radius
+// beyond both (slightly extended) end points plus a pixel for the antialiased edge.
+#include "stroke_interface.glsl"
+
+layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
+
+layout(location = 0) out vec2 outLocal;        // along the line from end 1, across from the line
+layout(location = 1) flat out vec4 outColour;
+layout(location = 2) flat out vec4 outShape;   // line length, radius, end extension, unused
+layout(location = 3) flat out uint outBrush;
+
+void main() {
+    Quad q = quads[gl_InstanceIndex];
+    vec2 a = q.ends.xy, b = q.ends.zw;
+    float radius = q.arc.w, extend = q.arc.x;
+    float len = length(b - a);
+    vec2 t = len > 1e-6 ? (b - a) / len : vec2(1.0, 0.0);
+    vec2 n = vec2(-t.y, t.x);
+    float reach = radius + extend + 1.0, side = radius + 1.0;
+    // Triangle strip: 0 = (end 1, left), 1 = (end 1, right), 2 = (end 2, left), 3 = (end 2, right).
+    float s = (gl_VertexIndex >> 1) == 0 ? -reach : len + reach;
+    float o = (gl_VertexIndex & 1) == 0 ? -side : side;
+    vec2 pos = a + t * s + n * o;
+    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
+    outLocal = vec2(s, o);
+    outColour = unpackUnorm4x8(q.colour);
+    outShape = vec4(len, radius, extend, 0.0);
+    outBrush = q.brush;
+}

@@ -1,0 +1,168 @@
+#include "strokes/impressionist_coherence.hpp"
+
+#include <chrono>
+#include <numeric>
+#include <utility>
+
+#include <glm/geometric.hpp>
+
+#include "impasto/error.hpp"
+#include "strokes/impressionist_clipping.hpp"
+#include "strokes/impressionist_colour.hpp"
+#include "strokes/impressionist_delaunay.hpp"
+#include "strokes/impressionist_sampling.hpp"
+
+namespace impasto {
+
+namespace {
+
+constexpr uint64_t kPurposeNewOrder = 0x7E3D0ull;
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Union-find "who replaced whom" (§3.C: a discarded point is compared through its replacement).
+int replacement(std::vector<int>& rep, int i) {
+    while (rep[size_t(i)] != i) {
+        rep[size_t(i)] = rep[size_t(rep[size_t(i)])];
+        i = rep[size_t(i)];
+    }
+    return i;
+}
+
+}  // namespace
+
+ImpressionistStrokeSet::ImpressionistStrokeSet(ImpressionistParams params, uint64_t seed, GradientFillHook pullPush)
+    : params_(std::move(params)), seed_(seed), pullPush_(std::move(pullPush)) {}
+
+ImpressionistUpdateStats ImpressionistStrokeSet::restart(const cv::Mat& rgb8) {
+    if (rgb8.empty()) throw Error("impressionist: empty frame");
+    width_ = rgb8.cols;
+    height_ = rgb8.rows;
+    // A restart draws a new order per restart but keeps ids growing, so ids stay unique over a clip.
+    strokes_ = initialStrokes(width_, height_, params_, seed_ ^ (frame_ * 0x9E3779B97F4A7C15ull));
+    for (auto& s : strokes_) s.id += nextId_;
+    nextId_ += uint32_t(strokes_.size());
+    ++frame_;
+    ImpressionistUpdateStats stats;
+    shade(prepareShading(rgb8, &stats), &stats);
+    return stats;
+}
+
+ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& rgb8, const cv::Mat& flow) {
+    if (strokes_.empty() && width_ == 0) return restart(rgb8);
+    if (rgb8.cols != width_ || rgb8.rows != height_) throw Error("impressionist: the frame size changed");
+    ImpressionistUpdateStats stats = moveAddDelete(flow);
+    shade(prepareShading(rgb8, &stats), &stats);
+    return stats;
+}
+
+ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow) {
+    if (flow.type() != CV_32FC2 || flow.cols != width_ || flow.rows != height_)
+        throw Error("impressionist: the flow must be CV_32FC2 of the frame's size");
+    const auto t0 = std::chrono::steady_clock::now();
+    ImpressionistUpdateStats stats;
+
+    // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel).
+    std::vector<ImpressionistStroke> old;
+    old.reserve(strokes_.size());
+    for (ImpressionistStroke& s : strokes_) {
+        const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
+        s.centre += glm::vec2(d[0], d[1]);
+        if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_))
+            old.push_back(s);
+        else
+            ++stats.movedOut;
+    }
+
+    std::vector<glm::vec2> centres(old.size());
+    for (size_t i = 0; i < old.size(); ++i) centres[i] = old[i].centre;
+    const DelaunayRefinement mesh = refineByArea(centres, width_, height_, params_.maxTriangleAreaPx2);
+    stats.refineRounds = mesh.rounds;
+
+    // §3.C: new strokes get fresh ids and perturbations, are shuffled among themselves and spread
+    // uniformly through the old drawing order, which is kept.
+    const size_t n = old.size(), m = mesh.added.size();
+    std::vector<int> newOrder(m);
+    std::iota(newOrder.begin(), newOrder.end(), int(n));
+    seededShuffle(newOrder, seed_ ^ frame_, kPurposeNewOrder);
+    std::vector<int> display;  // point index (as in mesh.edges) per drawing position
+    display.reserve(n + m);
+    size_t nextOld = 0;
+    for (size_t k = 0; k < m; ++k) {
+        // New stroke k sits at position floor((k + 0.5) (n + m) / m): evenly spaced through the list.
+        const size_t at = size_t((double(k) + 0.5) * double(n + m) / double(m));
+        while (display.size() < at && nextOld < n) display.push_back(int(nextOld++));
+        display.push_back(newOrder[k]);
+    }
+    while (nextOld < n) display.push_back(int(nextOld++));
+    std::vector<int> rank(n + m);
+    for (size_t pos = 0; pos < display.size(); ++pos) rank[size_t(display[pos])] = int(pos);
+
+    // §3.C: along each triangulation edge, of two strokes closer than closenessPx the one drawn further
+    // back goes; a point already discarded is compared through the stroke that replaced it.
+    const auto position = [&](int i) { return i < int(n) ? old[size_t(i)].centre : mesh.added[size_t(i) - n]; };
+    std::vector<int> rep(n + m);
+    std::iota(rep.begin(), rep.end(), 0);
+    const float close2 = params_.closenessPx * params_.closenessPx;
+    for (auto [a, b] : mesh.edges) {
+        a = replacement(rep, a);
+        b = replacement(rep, b);
+        if (a == b) continue;
+        const glm::vec2 d = position(a) - position(b);
+        if (glm::dot(d, d) >= close2) continue;
+        if (rank[size_t(a)] < rank[size_t(b)]) std::swap(a, b);  // a: in front, b: behind
+        rep[size_t(b)] = a;
+    }
+
+    std::vector<ImpressionistStroke> next;
+    next.reserve(n + m);
+    for (int i : display) {
+        if (rep[size_t(i)] != i) {
+            ++stats.deleted;
+            continue;
+        }
+        if (i < int(n)) {
+            next.push_back(std::move(old[size_t(i)]));
+        } else {
+            next.push_back(makeStroke(nextId_++, mesh.added[size_t(i) - n], params_, seed_));
+            ++stats.added;
+        }
+    }
+    // Deleted new strokes never existed for the caller: count them out of both.
+    strokes_ = std::move(next);
+    ++frame_;
+    stats.triangulateMs = msSince(t0);
+    return stats;
+}
+
+ImpressionistShading ImpressionistStrokeSet::prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats) const {
+    ImpressionistShading sh;
+    auto t0 = std::chrono::steady_clock::now();
+    sh.colourSource = impressionistColourSource(rgb8);
+    const cv::Mat intensity = impressionistIntensity(rgb8);
+    if (stats) stats->colourMs += msSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (!params_.constantAngle) sh.directions = orientationField(intensity, params_, params_.gradientFill, pullPush_);
+    if (stats) stats->orientationMs += msSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (params_.clip) sh.magnitude = clippingMagnitude(intensity, params_.clipBlurSigma);
+    if (stats) stats->clippingMs += msSince(t0);
+    return sh;
+}
+
+void ImpressionistStrokeSet::shade(const ImpressionistShading& sh, ImpressionistUpdateStats* stats) {
+    // §3.C last paragraph: colour and orientation re-sampled for the new frame with the stored deltas.
+    auto t0 = std::chrono::steady_clock::now();
+    colourStrokes(strokes_, sh.colourSource);
+    if (stats) stats->colourMs += msSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    orientStrokes(strokes_, sh.directions, params_);
+    if (stats) stats->orientationMs += msSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    clipStrokes(strokes_, sh.magnitude, params_);
+    if (stats) stats->clippingMs += msSince(t0);
+}
+
+}  // namespace impasto

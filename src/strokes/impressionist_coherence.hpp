@@ -1,0 +1,70 @@
+// Frame-to-frame coherence of the impressionist style (Litwinowicz 1997 §3.C): strokes ride the dense
+// optical flow; a Delaunay triangulation of their centres (plus the image corners) adds strokes where
+// they grew sparse and deletes them where they piled up; new strokes are spread through the old drawing
+// order. The CPU keeps this list; colour, orientation and clipping are re-sampled every frame.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "impasto/params.hpp"
+#include "strokes/impressionist_orientation.hpp"
+#include "strokes/impressionist_stroke.hpp"
+
+namespace impasto {
+
+struct ImpressionistUpdateStats {
+    size_t movedOut = 0;  // pushed out of the frame by the flow
+    size_t added = 0;     // new strokes from the area bound
+    size_t deleted = 0;   // closer than closenessPx to a stroke in front of them
+    int refineRounds = 0;
+    double triangulateMs = 0.0;  // move + Delaunay + add + delete + reorder
+    double orientationMs = 0.0;
+    double clippingMs = 0.0;     // edge image + clipping
+    double colourMs = 0.0;
+};
+
+// What a frame's strokes are shaded from. The CPU makes all three from the frame (prepareShading);
+// the GPU path can fill them from its own passes.
+struct ImpressionistShading {
+    cv::Mat colourSource;  // CV_32FC3 RGB 0..255 (impressionistColourSource)
+    cv::Mat directions;    // CV_32FC2 unit stroke directions (orientationField); empty if constantAngle
+    cv::Mat magnitude;     // CV_32F Sobel magnitude for clipping (clippingMagnitude); empty if !clip
+};
+
+class ImpressionistStrokeSet {
+public:
+    ImpressionistStrokeSet(ImpressionistParams params, uint64_t seed, GradientFillHook pullPush = {});
+
+    // A fresh painting of rgb8 (the first frame, or after a cut): the initial grid in random order.
+    ImpressionistUpdateStats restart(const cv::Mat& rgb8);
+
+    // The next frame: flow (CV_32FC2, previous -> current, pixels, the frame's size) moves the centres;
+    // then add, delete, reorder (§3.C), and shade from rgb8.
+    ImpressionistUpdateStats advance(const cv::Mat& rgb8, const cv::Mat& flow);
+
+    // The two halves of advance(), for a caller that shades from GPU-made images.
+    ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow);
+    void shade(const ImpressionistShading& shading, ImpressionistUpdateStats* stats = nullptr);
+    ImpressionistShading prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats = nullptr) const;
+
+    // Drawing order: index 0 is drawn first (the back).
+    const std::vector<ImpressionistStroke>& strokes() const { return strokes_; }
+    uint32_t nextId() const { return nextId_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
+
+private:
+    ImpressionistParams params_;
+    uint64_t seed_;
+    GradientFillHook pullPush_;
+    std::vector<ImpressionistStroke> strokes_;
+    uint32_t nextId_ = 0;
+    uint64_t frame_ = 0;
+    int width_ = 0, height_ = 0;
+};
+
+}  // namespace impasto

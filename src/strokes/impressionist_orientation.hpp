@@ -1,0 +1,67 @@
+// Stroke orientation (Litwinowicz 1997 §3.B): strokes run normal to the gradient of a smoothed image;
+// where the gradient nearly vanishes its direction is meaningless and is interpolated from the good
+// gradients around it.
+//
+// Orientations are axial (a stroke at θ is the stroke at θ + 180°), while gradients flip sign across
+// every ridge and valley. So the fills interpolate the doubled angle (cos 2θ, sin 2θ) of the stroke
+// direction rather than (Gx, Gy) as the paper does: averaging g and -g would give zero, averaging their
+// doubled angles gives the shared orientation. (Up to the magnitude weighting this is the structure
+// tensor the curly style's pull-push pyramid fills, so the GPU fill can stand in for ThinPlate.)
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "impasto/params.hpp"
+#include "strokes/impressionist_stroke.hpp"
+
+namespace impasto {
+
+// §3.B: "a radius 4 pixels greater" than the clipping Gaussian. The paper blurs with a cubic B-spline
+// approximation of the Gaussian; such a spline of standard deviation σ reaches zero at 2√3 σ, which is
+// the radius we add orientationExtraRadiusPx to: σ_o = σ_clip + extra / (2√3) (1.5 px -> 2.65 px).
+float orientationBlurSigma(const ImpressionistParams& params);
+
+// (Gx, Gy), CV_32FC2: OpenCV's unnormalised 3x3 Sobel of the intensity (0..255, see
+// impressionistIntensity) blurred with orientationBlurSigma. That scale is the one the paper's
+// near-zero test |Gx| < 3 and |Gy| < 3 was tuned on (the classic [Jain95] mask).
+cv::Mat orientationGradient(const cv::Mat& intensity, const ImpressionistParams& params);
+
+// CV_8U, 255 where |Gx| < threshold and |Gy| < threshold (§3.B), else 0.
+cv::Mat nearZeroGradientMask(const cv::Mat& gradient, float threshold);
+
+// CV_32FC2 unit stroke directions (the gradient turned by +90°); (0, 0) where the gradient is exactly 0.
+cv::Mat strokeDirections(const cv::Mat& gradient);
+
+// A fill: gets the gradient and the near-zero mask, returns CV_32FC2 unit stroke directions at every
+// pixel (sign free). The GPU tensor pull-push plugs in here.
+using GradientFillHook = std::function<cv::Mat(const cv::Mat& gradient, const cv::Mat& nearZero)>;
+
+// §3.B, [Franke79]: a thin-plate spline through the good doubled angles next to the near-zero regions.
+// A global spline is O(n³) in its centres, so the good pixels within `reachPx` of a near-zero one are
+// thinned on a grid to at most maxPoints (the strongest gradient per cell), solved once, evaluated on a
+// grid of `evalStepPx` around the near-zero pixels and interpolated bilinearly between its nodes.
+cv::Mat fillThinPlate(const cv::Mat& gradient, const cv::Mat& nearZero, int maxPoints, float fallbackAngleDeg = 45.f,
+                      int evalStepPx = 4, int reachPx = 6);
+
+// The CPU pull-push of the doubled angles (good pixels weight 1, near-zero 0; pull by 2x2 weighted means,
+// push back where the weight is below 1): the reference for the GPU tensor pyramid.
+cv::Mat fillPullPush(const cv::Mat& gradient, const cv::Mat& nearZero, float fallbackAngleDeg = 45.f);
+
+// The whole of §3.B: gradient of the wider blur, near-zero test, fill. PullPush uses `pullPush` when
+// given (the GPU pyramid), else fillPullPush. Returns CV_32FC2 unit stroke directions.
+cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& params, GradientFill fill,
+                         const GradientFillHook& pullPush = {});
+
+// The stroke orientation at px (radians): the direction field sampled bilinearly in doubled-angle form.
+float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);
+
+// stroke.angle = field angle (or params.angleDeg when constantAngle, Color Plates 2-3) + dAngle.
+// `directions` may be empty when constantAngle.
+void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions,
+                   const ImpressionistParams& params);
+
+}  // namespace impasto
