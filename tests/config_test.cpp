@@ -170,7 +170,8 @@ TEST(Config, FilesReportMissingAndMalformedInput) {
 
 TEST(Config, PresetsExistAndDiffer) {
     const auto names = presetNames();
-    ASSERT_EQ(names, (std::vector<std::string>{"default", "fine", "bold", "paper"}));
+    ASSERT_EQ(names, (std::vector<std::string>{"default", "fine", "bold", "paper", "impressionist", "fat", "plate5",
+                                                "plate6"}));
     for (size_t i = 0; i < names.size(); ++i)
         for (size_t j = i + 1; j < names.size(); ++j)
             EXPECT_NE(toJson(presetParams(names[i])), toJson(presetParams(names[j]))) << names[i] << " " << names[j];

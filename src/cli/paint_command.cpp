@@ -12,7 +12,7 @@
 
 #include "cli/progress.hpp"
 #include "eval/debug_views.hpp"
-#include "frame/curly_painter.hpp"
+#include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
 #include "impasto/config.hpp"
 #include "impasto/error.hpp"
@@ -41,9 +41,11 @@ PaintParams resolveParams(const PaintOptions& o) {
     if (!o.config.empty()) p = loadConfigFile(o.config, p);
     if (o.seed) p.seed = *o.seed;
     if (o.canvas) p.canvas = parseHexColour(*o.canvas);
-    if (o.style == "impressionist")
-        throw UsageError("--style impressionist is not implemented yet; use --style curly");
-    if (o.style != "curly") throw UsageError("unknown --style '" + o.style + "': expected curly or impressionist");
+    if (o.style) {
+        if (*o.style == "curly") p.style = Style::Curly;
+        else if (*o.style == "impressionist") p.style = Style::Impressionist;
+        else throw UsageError("unknown --style '" + *o.style + "': expected curly or impressionist");
+    }
     if (o.coherence != "on" && o.coherence != "off")
         throw UsageError("invalid --coherence '" + o.coherence + "': expected on or off");
     p.coherence.enabled = o.coherence == "on";
@@ -116,7 +118,7 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
         ->required();
     cmd->add_option("OUTPUT", o.output, "Image, video or pattern to write; the kind follows the extension")
         ->required();
-    cmd->add_option("--style", o.style, "curly (Chen 2011) or impressionist (Litwinowicz 1997)")->capture_default_str();
+    cmd->add_option("--style", o.style, "curly (Chen 2011, the default) or impressionist (Litwinowicz 1997)");
     cmd->add_option("--seed", o.seed, "Random seed: same input + seed + device gives identical output");
     cmd->add_option("--size", o.size, "Resize the input to WxH first, e.g. 1024x768");
     cmd->add_option("--frames", o.frames, "Stop after N frames (0 = all)");
@@ -166,7 +168,9 @@ int runPaint(const PaintOptions& o) {
                     ", beyond the device's maxImageDimension2D of " + std::to_string(limit) +
                     ": use --size to paint it smaller");
 
-    CurlyPainter painter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params);
+    std::unique_ptr<FramePainter> painter =
+        makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params);
+    const char* styleName = params.style == Style::Impressionist ? "impressionist" : "curly";
     std::unique_ptr<FrameSink> sink;
     if (outputKind == OutputKind::Clip) {
         VideoInfo outInfo = info;
@@ -174,7 +178,7 @@ int runPaint(const PaintOptions& o) {
         outInfo.height = frameSize.height;
         sink = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "");
     }
-    TimingReport report{ctx.deviceName(), ctx.driverDescription(), o.style, frameSize.width, frameSize.height, {}};
+    TimingReport report{ctx.deviceName(), ctx.driverDescription(), styleName, frameSize.width, frameSize.height, {}};
     Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), total);
 
     cv::Mat frame, previous, still;
@@ -183,18 +187,22 @@ int runPaint(const PaintOptions& o) {
     double totalMs = 0;
     while ((o.frames == 0 || painted < o.frames) && source->read(frame)) {
         cv::Mat rgb = fitted(frame, size);
-        FrameResult result = painter.paint(rgb);
+        FrameResult result = painter->paint(rgb);
+        size_t strokeCount = params.style == Style::Impressionist ? result.impressionist.size() : result.strokes.size();
         cv::Mat out;
         cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
         if (sink) sink->write(out);
         else still = out;
-        if (!o.dumpStrokes.empty()) writeStrokeDump(o.dumpStrokes, painted, result.strokes);
+        if (!o.dumpStrokes.empty()) {
+            if (params.style == Style::Impressionist) writeStrokeDump(o.dumpStrokes, painted, result.impressionist);
+            else writeStrokeDump(o.dumpStrokes, painted, result.strokes);
+        }
         if (!o.timings.empty())
-            report.frames.push_back({result.index, result.strokes.size(), result.plan.strokesPerLayer,
+            report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
                                      result.quadsPerLayer, result.stagesMs, result.passesMs, result.totalMs});
-        if (!o.debugDir.empty()) writeDebugViews(o.debugDir, rgb, previous, result);
+        if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb, previous, result);
         previous = rgb;
-        strokesLast = result.strokes.size();
+        strokesLast = strokeCount;
         totalMs += result.totalMs;
         progress.frame(++painted);
     }

@@ -11,7 +11,7 @@ namespace impasto::cli {
 
 struct PaintOptions {
     std::string input, output;
-    std::string style = "curly";
+    std::optional<std::string> style;  // default: the preset's (curly)
     std::optional<uint64_t> seed;
     std::string size;  // "WxH", empty = the input's size
     std::optional<std::string> canvas;

@@ -9,6 +9,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/gpu_tensor_field.hpp"
+#include "frame/frame_painter.hpp"
 #include "frame/frame_result.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
@@ -20,15 +21,15 @@
 
 namespace impasto {
 
-class CurlyPainter {
+class CurlyPainter : public FramePainter {
 public:
     CurlyPainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params);
 
     // The next frame (CV_8UC3 RGB of the painter's size). The first frame, and every frame with
     // coherence off, is painted from scratch; later ones carry the strokes over.
-    FrameResult paint(const cv::Mat& rgb8);
+    FrameResult paint(const cv::Mat& rgb8) override;
     // The next paint() starts a new painting (as after a scene cut).
-    void reset();
+    void reset() override;
 
 private:
     const gpu::Context& ctx_;

@@ -9,6 +9,7 @@
 
 #include "field/tensor_pyramid.hpp"
 #include "strokes/curly_planner.hpp"
+#include "strokes/impressionist_stroke.hpp"
 #include "strokes/stroke.hpp"
 #include "track/feature_matches.hpp"
 
@@ -31,7 +32,8 @@ struct FrameResult {
     FeatureMatches featureMatches;                 // for the debug views (Chen 2011 Fig. 6)
     std::vector<glm::vec2> anchorsBefore, anchorsAfter;  // stroke anchors before and after warping
     cv::Mat painting;  // CV_8UC4 RGBA
-    std::vector<Stroke> strokes;
+    std::vector<Stroke> strokes;                      // curly
+    std::vector<ImpressionistStroke> impressionist;   // impressionist, in display order
     TensorPyramid field;
     std::vector<DetailMap> detail;
     PlanStats plan;

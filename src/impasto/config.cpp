@@ -423,7 +423,7 @@ LayerParams makeLayer(const char* name, float cellPx, float widthPx, float stepP
 PaintParams finePreset() {
     PaintParams p = defaultParams();
     p.curly.layers = {
-        makeLayer("coarse", 14.f, 15.f, 6.f, 12, 34.f, 30.f, 1, 3.5f, DetailClass::Textureless),
+        makeLayer("coarse", 10.f, 15.f, 6.f, 12, 34.f, 30.f, 1, 3.5f, DetailClass::Textureless),
         makeLayer("middle", 8.f, 8.5f, 3.5f, 12, 24.f, 42.f, 1, 2.f, DetailClass::Middle),
         makeLayer("fine", 4.5f, 5.f, 2.f, 10, 16.f, 55.f, 0, 1.f, DetailClass::Middle),
         makeLayer("detail", 3.f, 3.2f, 1.5f, 8, 12.f, 65.f, 0, 0.7f, DetailClass::High),

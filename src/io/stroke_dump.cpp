@@ -24,17 +24,39 @@ void prepareStrokeDumpDir(const std::string& dir) {
     if (ec) throw Error("cannot create the stroke dump folder '" + dir + "': " + ec.message());
 }
 
-void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes) {
+namespace {
+
+template <class Strokes, class Row>
+void writeRows(const std::string& dir, int frameIndex, const Strokes& strokes, Row row) {
     std::string text = "id,layer,x,y\n";
     text.reserve(strokes.size() * 24 + text.size());
     char line[96];
-    for (const Stroke& s : strokes) {
-        if (s.controlPoints.empty()) continue;
-        std::snprintf(line, sizeof line, "%u,%d,%.3f,%.3f\n", s.id, s.layer, double(s.controlPoints[0].x),
-                      double(s.controlPoints[0].y));
+    for (const auto& s : strokes) {
+        uint32_t id;
+        int layer;
+        glm::vec2 p;
+        if (!row(s, id, layer, p)) continue;
+        std::snprintf(line, sizeof line, "%u,%d,%.3f,%.3f\n", id, layer, double(p.x), double(p.y));
         text += line;
     }
     writeTextAtomic(strokeDumpPath(dir, frameIndex), text);
+}
+
+}  // namespace
+
+void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes) {
+    writeRows(dir, frameIndex, strokes, [](const Stroke& s, uint32_t& id, int& layer, glm::vec2& p) {
+        if (s.controlPoints.empty()) return false;
+        id = s.id, layer = s.layer, p = s.controlPoints[0];
+        return true;
+    });
+}
+
+void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<ImpressionistStroke>& strokes) {
+    writeRows(dir, frameIndex, strokes, [](const ImpressionistStroke& s, uint32_t& id, int& layer, glm::vec2& p) {
+        id = s.id, layer = 0, p = s.centre;
+        return true;
+    });
 }
 
 }  // namespace impasto

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "strokes/impressionist_stroke.hpp"
 #include "strokes/stroke.hpp"
 
 namespace impasto {
@@ -13,5 +14,7 @@ std::string strokeDumpPath(const std::string& dir, int frameIndex);  // DIR/stro
 // Fails before any work when `dir` exists but is not a folder, or cannot be created.
 void prepareStrokeDumpDir(const std::string& dir);
 void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes);
+// Impressionist strokes: one layer (0), x,y the stroke's centre.
+void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<ImpressionistStroke>& strokes);
 
 }  // namespace impasto

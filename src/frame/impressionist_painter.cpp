@@ -1,0 +1,187 @@
+#include "frame/impressionist_painter.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "frame/scene_cut.hpp"
+#include "paint/brushes.hpp"
+#include "paint/stroke_quads.hpp"
+#include "strokes/impressionist_clipping.hpp"
+#include "strokes/impressionist_colour.hpp"
+#include "strokes/impressionist_orientation.hpp"
+#include "track/dense_flow.hpp"
+
+namespace impasto {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Litwinowicz 1997 §3.A: the edges that clip strokes, from a blurred intensity. Only the rise and
+// fall of the Sobel magnitude matters, so the tensor passes' luminance in [0, 1] serves as it is.
+FieldParams clippingField(const ImpressionistParams& p) {
+    FieldParams f;
+    f.blurSigma = p.clipBlurSigma;
+    f.edgeThreshold = 0.f;
+    return f;
+}
+
+// §3.B: the gradient of a wider blur; near-zero gradients (|Gx|, |Gy| < 3 on the paper's 0..255
+// scale) hold no direction and are filled by the tensor pyramid's pull-push from the good ones.
+FieldParams orientationField(const ImpressionistParams& p) {
+    FieldParams f;
+    f.blurSigma = orientationBlurSigma(p);
+    f.edgeThreshold = p.nearZeroGradient / 255.f;
+    f.regionPx = 2;
+    return f;
+}
+
+}  // namespace
+
+ImpressionistPainter::ImpressionistPainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
+                                           const PaintParams& params)
+    : ctx_(ctx),
+      width_(width),
+      height_(height),
+      params_(params),
+      recorder_(ctx),
+      timer_(ctx, 32),
+      clipField_(ctx, width, height, clippingField(params.impressionist), {}, true),
+      orientField_(ctx, width, height, orientationField(params.impressionist), {}),
+      renderer_(ctx, width, height, makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light),
+      strokes_(params.impressionist, params.seed) {}
+
+void ImpressionistPainter::reset() {
+    fresh_ = true;
+    previousGrey_.release();
+    lastHistogram_.release();
+}
+
+cv::Mat ImpressionistPainter::directionsFromPyramid(const TensorPyramid& pyramid) const {
+    cv::Mat directions(int(height_), int(width_), CV_32FC2);
+    for (int y = 0; y < int(height_); ++y) {
+        auto* row = directions.ptr<cv::Vec2f>(y);
+        for (int x = 0; x < int(width_); ++x) {
+            glm::vec2 d = pyramid.strokeDirection(0, {float(x) + 0.5f, float(y) + 0.5f});
+            row[x] = {d.x, d.y};
+        }
+    }
+    return directions;
+}
+
+FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
+    auto start = Clock::now();
+    FrameResult result;
+    result.index = frameIndex_;
+    result.stagesMs = {{"tensor_field", 0}, {"flow", 0},     {"triangulation", 0},
+                       {"shading", 0},      {"painting", 0}, {"readback", 0}};
+    auto collectGpu = [&] {
+        for (auto& [pass, ms] : timer_.results()) {
+            result.passesMs[pass] += ms;
+            result.stagesMs[pass == "painting" ? "painting"
+                            : pass == "readback" || pass == "readback_field" ? "readback"
+                                                                             : "tensor_field"] += ms;
+        }
+    };
+    const ImpressionistParams& ip = params_.impressionist;
+
+    // 1. Edges and orientation on the GPU, while the CPU computes the flow.
+    cv::Mat rgba;
+    cv::cvtColor(rgb8, rgba, cv::COLOR_RGB2RGBA);
+    clipField_.upload(rgba);
+    orientField_.upload(rgba);
+    VkCommandBuffer cmd = recorder_.begin();
+    timer_.reset(cmd);
+    clipField_.record(cmd, timer_);
+    orientField_.record(cmd, timer_);
+    recorder_.submit("edges and orientation");
+
+    auto t0 = Clock::now();
+    const bool coherent = params_.coherence.enabled;
+    cv::Mat grey = flowGrey(rgb8), flow, histogram;
+    if (coherent) histogram = SceneCutDetector::histogram(rgb8);
+    bool cut = !fresh_ && coherent &&
+               SceneCutDetector::distance(histogram, lastHistogram_) > params_.coherence.cutThreshold;
+    bool carry = !fresh_ && coherent && !cut && !previousGrey_.empty();
+    if (carry) flow = denseFlow(previousGrey_, grey, ip.flow);
+    result.stagesMs["flow"] += msSince(t0);
+
+    recorder_.wait("edges and orientation");
+    collectGpu();
+    t0 = Clock::now();
+    ImpressionistShading shading;
+    shading.colourSource = impressionistColourSource(rgb8);
+    if (ip.clip) shading.magnitude = clipField_.magnitude();
+    TensorPyramid orientation = orientField_.pyramid();
+    result.stagesMs["readback"] += msSince(t0);
+
+    // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
+    t0 = Clock::now();
+    ImpressionistUpdateStats stats;
+    if (carry) {
+        result.event = FrameEvent::Tracked;
+        stats = strokes_.moveAddDelete(flow);
+    } else {
+        result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
+        stats = strokes_.restart(rgb8);
+    }
+    result.stagesMs["triangulation"] += msSince(t0);
+
+    t0 = Clock::now();
+    if (!ip.constantAngle) {
+        if (ip.gradientFill == GradientFill::PullPush) {
+            shading.directions = directionsFromPyramid(orientation);
+        } else {
+            shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate);
+        }
+    }
+    strokes_.shade(shading);
+    result.stagesMs["shading"] += msSince(t0);
+    if (coherent) lastHistogram_ = histogram;
+    previousGrey_ = grey;
+    fresh_ = false;
+
+    // 3. One quad per stroke, in the display order (§3.A: a random order, new strokes spread in it).
+    t0 = Clock::now();
+    QuadBatch batch;
+    batch.kind = QuadKind::StraightStroke;
+    const auto& strokes = strokes_.strokes();
+    batch.quads.reserve(strokes.size());
+    const uint32_t brushes = uint32_t(std::max(1, params_.curly.brushCount));
+    for (const ImpressionistStroke& s : strokes) {
+        glm::vec2 a, b;
+        drawnEnds(s, ip, a, b);
+        uint32_t brush = ip.brush == ImpressionistBrush::Textured ? s.id % brushes : kAntialiasedBrush;
+        batch.quads.push_back({{a, b}, glm::vec4(0.f), {0.f, 0.f, 0.f, s.radius}, packColour(s.colour, 1.f), brush,
+                               0.f, 0.f});
+    }
+    batch.layerStart = {0, uint32_t(batch.quads.size())};
+    batch.strokesPerLayer = {uint32_t(strokes.size())};
+    result.quadsPerLayer = {uint32_t(batch.quads.size())};
+    result.plan.strokesPerLayer = {int(strokes.size())};
+    result.plan.bornStrokes = int(stats.added);
+    result.plan.retiredDensity = int(stats.deleted);
+    result.plan.retiredOutOfFrame = int(stats.movedOut);
+    result.impressionist = strokes;
+    result.stagesMs["shading"] += msSince(t0);
+
+    renderer_.setQuads(batch);
+    cmd = recorder_.begin();
+    timer_.reset(cmd);
+    renderer_.record(cmd, timer_, params_.canvas);
+    recorder_.submitAndWait("painting");
+    collectGpu();
+    t0 = Clock::now();
+    result.painting = renderer_.readback();
+    result.stagesMs["readback"] += msSince(t0);
+    result.totalMs = msSince(start);
+    ++frameIndex_;
+    return result;
+}
+
+}  // namespace impasto
