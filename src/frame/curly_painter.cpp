@@ -1,10 +1,10 @@
 #include "frame/curly_painter.hpp"
 
-#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
 #include "paint/brushes.hpp"
 #include "strokes/anchor_warp.hpp"
@@ -16,19 +16,6 @@ std::vector<uint32_t> layerCells(const CurlyParams& p) {
     std::vector<uint32_t> cells;
     for (const LayerParams& l : p.layers) cells.push_back(uint32_t(std::max(1.f, std::round(l.cellPx))));
     return cells;
-}
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// GPU passes by stage: the tensor field passes, the stroke pass, and the copies back to the host.
-const char* stageOfPass(const std::string& pass) {
-    if (pass == "painting") return "painting";
-    if (pass == "readback" || pass == "readback_field") return "readback";
-    return "tensor_field";
 }
 
 }  // namespace
@@ -63,17 +50,11 @@ void CurlyPainter::reset() {
 }
 
 FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
-    auto start = Clock::now();
+    auto start = FrameClock::now();
     FrameResult result;
     result.index = frameIndex_;
     result.stagesMs = {{"tensor_field", 0}, {"tracking", 0}, {"warping", 0},
                        {"tracing", 0},      {"painting", 0}, {"readback", 0}};
-    auto collectGpu = [&] {
-        for (auto& [pass, ms] : timer_.results()) {
-            result.passesMs[pass] += ms;
-            result.stagesMs[stageOfPass(pass)] += ms;
-        }
-    };
 
     // 1. Tensor field on the GPU; the CPU tracks features meanwhile.
     cv::Mat rgba;
@@ -84,7 +65,7 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     field_.record(cmd, timer_);
     recorder_.submit("tensor field");
 
-    auto t0 = Clock::now();
+    auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
     FeatureMatches matches;
     cv::Mat histogram;
@@ -98,8 +79,8 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     result.stagesMs["tracking"] += msSince(t0);
 
     recorder_.wait("tensor field");
-    collectGpu();
-    t0 = Clock::now();
+    collectGpuTimes(timer_, result);
+    t0 = FrameClock::now();
     result.field = field_.pyramid();
     result.detail = field_.detailMaps();
     result.stagesMs["readback"] += msSince(t0);
@@ -111,19 +92,19 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     bool lost = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
     if (fresh_ || !coherent || cut) {
         result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
-        t0 = Clock::now();
+        t0 = FrameClock::now();
         strokes_.restart(frame, &result.plan);
         result.stagesMs["tracing"] += msSince(t0);
     } else {
         result.event = lost ? FrameEvent::Lost : FrameEvent::Tracked;
-        t0 = Clock::now();
+        t0 = FrameClock::now();
         if (!lost) {
             for (const LiveStroke& s : strokes_.live()) result.anchorsBefore.push_back(s.anchor);
             strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches));
             for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
         }
         result.stagesMs["warping"] += msSince(t0);
-        t0 = Clock::now();
+        t0 = FrameClock::now();
         strokes_.advance(frame, &result.plan);
         result.stagesMs["tracing"] += msSince(t0);
     }
@@ -132,7 +113,7 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     result.featureMatches = std::move(matches);
     fresh_ = false;
 
-    t0 = Clock::now();
+    t0 = FrameClock::now();
     result.strokes = strokes_.drawable();
     QuadBatch batch = buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly);
     result.stagesMs["tracing"] += msSince(t0);
@@ -140,15 +121,7 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
         result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
 
     // 3. Paint on the GPU and read the canvas back.
-    renderer_.setQuads(batch);
-    cmd = recorder_.begin();
-    timer_.reset(cmd);
-    renderer_.record(cmd, timer_, params_.canvas);
-    recorder_.submitAndWait("painting");
-    collectGpu();
-    t0 = Clock::now();
-    result.painting = renderer_.readback();
-    result.stagesMs["readback"] += msSince(t0);
+    paintAndRead(recorder_, timer_, renderer_, batch, params_.canvas, result);
     result.totalMs = msSince(start);
     ++frameIndex_;
     return result;

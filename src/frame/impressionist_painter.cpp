@@ -1,10 +1,10 @@
 #include "frame/impressionist_painter.hpp"
 
-#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
@@ -15,12 +15,6 @@
 
 namespace impasto {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // Litwinowicz 1997 §3.A: the edges that clip strokes, from a blurred intensity. Only the rise and
 // fall of the Sobel magnitude matters, so the tensor passes' luminance in [0, 1] serves as it is.
@@ -75,19 +69,11 @@ cv::Mat ImpressionistPainter::directionsFromPyramid(const TensorPyramid& pyramid
 }
 
 FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
-    auto start = Clock::now();
+    auto start = FrameClock::now();
     FrameResult result;
     result.index = frameIndex_;
     result.stagesMs = {{"tensor_field", 0}, {"flow", 0},     {"triangulation", 0},
                        {"shading", 0},      {"painting", 0}, {"readback", 0}};
-    auto collectGpu = [&] {
-        for (auto& [pass, ms] : timer_.results()) {
-            result.passesMs[pass] += ms;
-            result.stagesMs[pass == "painting" ? "painting"
-                            : pass == "readback" || pass == "readback_field" ? "readback"
-                                                                             : "tensor_field"] += ms;
-        }
-    };
     const ImpressionistParams& ip = params_.impressionist;
 
     // 1. Edges and orientation on the GPU, while the CPU computes the flow.
@@ -101,7 +87,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     orientField_.record(cmd, timer_);
     recorder_.submit("edges and orientation");
 
-    auto t0 = Clock::now();
+    auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
     cv::Mat grey = flowGrey(rgb8), flow, histogram;
     if (coherent) histogram = SceneCutDetector::histogram(rgb8);
@@ -112,8 +98,8 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.stagesMs["flow"] += msSince(t0);
 
     recorder_.wait("edges and orientation");
-    collectGpu();
-    t0 = Clock::now();
+    collectGpuTimes(timer_, result);
+    t0 = FrameClock::now();
     ImpressionistShading shading;
     shading.colourSource = impressionistColourSource(rgb8);
     if (ip.clip) shading.magnitude = clipField_.magnitude();
@@ -121,7 +107,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.stagesMs["readback"] += msSince(t0);
 
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
-    t0 = Clock::now();
+    t0 = FrameClock::now();
     ImpressionistUpdateStats stats;
     if (carry) {
         result.event = FrameEvent::Tracked;
@@ -132,7 +118,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     }
     result.stagesMs["triangulation"] += msSince(t0);
 
-    t0 = Clock::now();
+    t0 = FrameClock::now();
     if (!ip.constantAngle) {
         if (ip.gradientFill == GradientFill::PullPush) {
             shading.directions = directionsFromPyramid(orientation);
@@ -147,7 +133,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     fresh_ = false;
 
     // 3. One quad per stroke, in the display order (§3.A: a random order, new strokes spread in it).
-    t0 = Clock::now();
+    t0 = FrameClock::now();
     QuadBatch batch;
     batch.kind = QuadKind::StraightStroke;
     const auto& strokes = strokes_.strokes();
@@ -170,15 +156,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.impressionist = strokes;
     result.stagesMs["shading"] += msSince(t0);
 
-    renderer_.setQuads(batch);
-    cmd = recorder_.begin();
-    timer_.reset(cmd);
-    renderer_.record(cmd, timer_, params_.canvas);
-    recorder_.submitAndWait("painting");
-    collectGpu();
-    t0 = Clock::now();
-    result.painting = renderer_.readback();
-    result.stagesMs["readback"] += msSince(t0);
+    paintAndRead(recorder_, timer_, renderer_, batch, params_.canvas, result);
     result.totalMs = msSince(start);
     ++frameIndex_;
     return result;

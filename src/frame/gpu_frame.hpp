@@ -1,0 +1,31 @@
+// What both styles do the same way around the GPU: file the timed passes under the DESIGN.md
+// stages, and paint a quad batch and read the canvas back.
+#pragma once
+
+#include <chrono>
+
+#include <glm/vec3.hpp>
+
+#include "frame/frame_result.hpp"
+#include "gpu/commands.hpp"
+#include "gpu/timestamps.hpp"
+#include "paint/stroke_quads.hpp"
+#include "paint/stroke_renderer.hpp"
+
+namespace impasto {
+
+using FrameClock = std::chrono::steady_clock;
+
+inline double msSince(FrameClock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(FrameClock::now() - t0).count();
+}
+
+// Adds the timer's passes of the last submission to result.passesMs, and to the stages: the stroke
+// pass to "painting", the copies to the host to "readback", every other pass to "tensor_field".
+void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result);
+
+// Draws the batch over the canvas colour, waits, and reads the painting into result.painting.
+void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                  const QuadBatch& batch, glm::vec3 canvas, FrameResult& result);
+
+}  // namespace impasto
