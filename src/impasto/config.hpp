@@ -29,7 +29,8 @@ PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base);
 // the file (and the byte offset of a parse error).
 PaintParams loadConfigFile(const std::string& path, PaintParams base = defaultParams());
 
-// "default", "fine", "bold", "paper" (Chen 2011 exactly as written: fixed tessellation, anchors on the grid).
+// Curly: "default", "fine", "bold", "paper" (Chen 2011 exactly as written: fixed tessellation, anchors on
+// the grid). Impressionist (Litwinowicz 1997): "impressionist" (Table 1), "fat", "plate5", "plate6".
 std::vector<std::string> presetNames();
 PaintParams presetParams(const std::string& name);  // unknown name: UsageError listing the known ones
 
