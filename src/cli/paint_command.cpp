@@ -136,6 +136,12 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
     cmd->add_option("--device", o.device, "Vulkan device: index or part of its name (default: the best GPU)");
     cmd->add_flag("--progress", o.progress, "Show progress even when stderr is not a terminal");
     cmd->add_flag("--quiet,-q", o.quiet, "No progress and no summary on stderr");
+    cmd->footer("\nExamples:\n"
+                "  impasto paint photo.jpg painted.png\n"
+                "  impasto paint photo.jpg painted.png --size 1024x768 --preset bold --seed 7\n"
+                "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
+                "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
+                "  impasto config --preset fine > mine.json               (then --config mine.json)");
 }
 
 int runPaint(const PaintOptions& o) {
