@@ -24,7 +24,7 @@ using testing::lineCount;
 using testing::readFile;
 using testing::runImpasto;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return testing::quoted(p); }
 const std::string kFruits = "'" + testing::photoPath("fruits.jpg") + "'";
 
 // Nothing but the named files in the folder: no temporary or partial output anywhere.

@@ -19,7 +19,7 @@ using testing::lineCount;
 using testing::readFile;
 using testing::runImpasto;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return testing::quoted(p); }
 
 int countFrames(const fs::path& video) {
     auto source = FrameSource::open(video.string());

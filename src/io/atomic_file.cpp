@@ -64,4 +64,17 @@ void writeTextAtomic(const std::string& path, const std::string& text) {
     file.commit();
 }
 
+void checkWritableTarget(const std::string& path) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string where = "cannot write '" + path + "': folder '" + folder.string() + "' ";
+    std::error_code ec;
+    const auto folderStatus = fs::status(folder, ec);
+    if (!fs::exists(folderStatus)) throw Error(where + "does not exist");
+    if (!fs::is_directory(folderStatus)) throw Error(where + "is not a folder");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0) throw Error(where + "is not writable");
+    if (fs::is_directory(fs::status(target, ec))) throw Error("cannot write '" + path + "': it is an existing folder");
+}
+
 }  // namespace impasto

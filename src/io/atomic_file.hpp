@@ -33,4 +33,8 @@ private:
 // Writes text (JSON, CSV ...) to path through an AtomicFile.
 void writeTextAtomic(const std::string& path, const std::string& text);
 
+// Before long work: Error (exit 1) when `path` could not be written — its folder missing, not a
+// folder or not writable, or the path itself an existing folder. Creates nothing.
+void checkWritableTarget(const std::string& path);
+
 }  // namespace impasto

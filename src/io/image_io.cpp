@@ -216,15 +216,7 @@ void checkImageOutputPath(const std::string& path) {
         throw UsageError("unknown output format '" + ext + "' for '" + path + "'");
     }
 
-    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    const std::string where = "cannot write '" + path + "': folder '" + folder.string() + "' ";
-    std::error_code ec;
-    const auto folderStatus = fs::status(folder, ec);
-    if (!fs::exists(folderStatus)) throw Error(where + "does not exist");
-    if (!fs::is_directory(folderStatus)) throw Error(where + "is not a folder");
-    if (::access(folder.c_str(), W_OK | X_OK) != 0) throw Error(where + "is not writable");
-    if (fs::is_directory(fs::status(target, ec)))
-        throw Error("cannot write '" + path + "': it is an existing folder");
+    checkWritableTarget(path);
 }
 
 void writeImageAtomic(const std::string& path, const cv::Mat& image) {

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "impasto/error.hpp"
+#include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
 
 namespace impasto {
@@ -105,15 +106,7 @@ void checkVideoOutputPath(const std::string& path) {
         throw UsageError("unknown video format '." + ext + "' for '" + path +
                          "' (write mp4, m4v, mov, avi, mkv, webm or an image pattern such as f_%05d.png)");
 
-    const fs::path target(path);
-    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    const std::string where = "cannot write '" + path + "': folder '" + folder.string() + "' ";
-    std::error_code ec;
-    const auto folderStatus = fs::status(folder, ec);
-    if (!fs::exists(folderStatus)) throw Error(where + "does not exist");
-    if (!fs::is_directory(folderStatus)) throw Error(where + "is not a folder");
-    if (::access(folder.c_str(), W_OK | X_OK) != 0) throw Error(where + "is not writable");
-    if (fs::is_directory(fs::status(target, ec))) throw Error("cannot write '" + path + "': it is an existing folder");
+    checkWritableTarget(path);
 }
 
 }  // namespace impasto

@@ -14,6 +14,9 @@ struct CliRun {
 // args: appended to the executable's path as they are (quote them yourself).
 CliRun runImpasto(const std::string& args);
 
+// A path in single quotes for the shell command line runImpasto() builds.
+inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
 // A fresh empty folder for one test.
 std::filesystem::path freshDir(const std::string& name);
 
