@@ -166,7 +166,7 @@ TEST_F(GpuTest, NoFrameShowsTheCanvasAcrossCutsAndFastMotion) {
     EXPECT_GE(cuts, 1) << "the cut into the fast pan was not detected";
 }
 
-TEST_F(GpuTest, StrokeCountStaysBoundedAndMemoryFlat) {
+TEST_F(GpuTest, StrokeCountStaysBounded) {
     testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("building.jpg"), {320, 240}, 60,
                                                         testing::CameraPath{{2.0, 0.5}, 0.0, 0.1, {0, 0}, 1});
     std::vector<FrameResult> results;

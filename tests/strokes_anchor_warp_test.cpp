@@ -10,6 +10,8 @@
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+
+#include "support/known_motion.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -27,17 +29,6 @@ glm::vec2 affine(glm::vec2 p) {
     return {1.02f * p.x - 0.03f * p.y + 5.5f, 0.015f * p.x + 0.99f * p.y - 3.25f};
 }
 
-// A hand-held camera's small step: pan, slight zoom and rotation about the centre, mild perspective.
-cv::Matx33d cameraStep(cv::Size size) {
-    const double cx = size.width / 2.0, cy = size.height / 2.0;
-    const double zoom = 1.02, angle = 0.7 * CV_PI / 180.0;
-    const cv::Matx33d centre(1, 0, -cx, 0, 1, -cy, 0, 0, 1);
-    const cv::Matx33d turn(zoom * std::cos(angle), -zoom * std::sin(angle), 0, zoom * std::sin(angle),
-                           zoom * std::cos(angle), 0, 0, 0, 1);
-    const cv::Matx33d back(1, 0, cx + 6.0, 0, 1, cy - 4.0, 0, 0, 1);
-    const cv::Matx33d tilt(1, 0, 0, 0, 1, 0, 1.5e-5, -1.0e-5, 1);
-    return back * tilt * turn * centre;
-}
 
 glm::vec2 apply(const cv::Matx33d& h, glm::vec2 p) {
     const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
@@ -112,7 +103,7 @@ TEST(StrokesAnchorWarp, FollowsAHomographyWithTrackedMatches) {
         cv::Mat resized, a, b;
         cv::resize(bgr, resized, {1024, 768}, 0, 0, cv::INTER_AREA);
         cv::cvtColor(resized, a, cv::COLOR_BGR2GRAY);
-        const cv::Matx33d h = cameraStep(a.size());
+        const cv::Matx33d h = impasto::testing::cameraStep(a.size());
         cv::warpPerspective(a, b, h, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
 
         TrackerParams tp;

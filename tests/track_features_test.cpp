@@ -8,6 +8,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "support/known_motion.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -30,18 +32,6 @@ cv::Mat loadGrey(const std::string& name, cv::Size size) {
     return grey;
 }
 
-// A hand-held camera's small step: pan, slight zoom and rotation about the centre, mild perspective.
-cv::Matx33d cameraStep(cv::Size size) {
-    const double cx = size.width / 2.0, cy = size.height / 2.0;
-    const double zoom = 1.02, angle = 0.7 * CV_PI / 180.0;
-    const cv::Matx33d centre(1, 0, -cx, 0, 1, -cy, 0, 0, 1);
-    const cv::Matx33d turn(zoom * std::cos(angle), -zoom * std::sin(angle), 0, zoom * std::sin(angle),
-                           zoom * std::cos(angle), 0, 0, 0, 1);
-    const cv::Matx33d back(1, 0, cx + 6.0, 0, 1, cy - 4.0, 0, 0, 1);  // pan (6, -4) px
-    const double scale = 1024.0 / size.width;                          // same tilt at every size
-    const cv::Matx33d tilt(1, 0, 0, 0, 1, 0, 1.5e-5 * scale, -1.0e-5 * scale, 1);
-    return back * tilt * turn * centre;
-}
 
 cv::Mat warped(const cv::Mat& grey, const cv::Matx33d& h) {
     cv::Mat out;
@@ -142,7 +132,7 @@ TEST_P(TrackerKinds, MatchesFollowAKnownHomographyOnPhotos) {
         for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 480)}) {
             const cv::Mat a = loadGrey(photo, size);
             if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
-            const cv::Matx33d h = cameraStep(size);
+            const cv::Matx33d h = impasto::testing::cameraStep(size);
             const cv::Mat b = warped(a, h);
 
             FeatureTracker tracker(paramsOf(GetParam()));
@@ -172,7 +162,7 @@ TEST_P(TrackerKinds, MatchesFollowAKnownHomographyOnPhotos) {
 TEST_P(TrackerKinds, FirstFrameAndResetGiveNoMatches) {
     const cv::Mat a = loadGrey("fruits.jpg", {640, 480});
     if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
-    const cv::Mat b = warped(a, cameraStep(a.size()));
+    const cv::Mat b = warped(a, impasto::testing::cameraStep(a.size()));
     FeatureTracker tracker(paramsOf(GetParam()));
     const FeatureMatches first = tracker.track(a);
     EXPECT_TRUE(first.previous.empty());

@@ -115,4 +115,16 @@ void writeClip(const std::vector<cv::Mat>& frames, const std::string& path, doub
     sink->finish();
 }
 
+cv::Matx33d cameraStep(cv::Size size) {
+    const double cx = size.width / 2.0, cy = size.height / 2.0;
+    const double zoom = 1.02, angle = 0.7 * CV_PI / 180.0;
+    const cv::Matx33d centre(1, 0, -cx, 0, 1, -cy, 0, 0, 1);
+    const cv::Matx33d turn(zoom * std::cos(angle), -zoom * std::sin(angle), 0, zoom * std::sin(angle),
+                           zoom * std::cos(angle), 0, 0, 0, 1);
+    const cv::Matx33d back(1, 0, cx + 6.0, 0, 1, cy - 4.0, 0, 0, 1);  // pan (6, -4) px
+    const double scale = 1024.0 / size.width;                          // same tilt at every size
+    const cv::Matx33d tilt(1, 0, 0, 0, 1, 0, 1.5e-5 * scale, -1.0e-5 * scale, 1);
+    return back * tilt * turn * centre;
+}
+
 }  // namespace impasto::testing

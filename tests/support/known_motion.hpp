@@ -33,6 +33,10 @@ KnownMotionClip makeKnownMotionClip(const std::string& photoPath, cv::Size size,
                                     const CameraPath& path = {});
 
 // Applies a homography to a point.
+// A hand-held camera's small step as a homography of frame coordinates: pan (6, -4) px, zoom 1.02 and
+// 0.7 degrees of rotation about the centre, mild perspective (scaled so every size tilts alike).
+cv::Matx33d cameraStep(cv::Size size);
+
 cv::Point2d applyHomography(const cv::Matx33d& h, cv::Point2d p);
 
 // Independent Gaussian noise of standard deviation sigma (0-255 scale) on every channel, rounded and clamped;
