@@ -33,6 +33,7 @@ impasto_test(gpu_context_test)
 impasto_test(field_tensor_test)
 impasto_test(paint_still_test)
 impasto_test(frame_video_test)
+impasto_test(frame_impressionist_video_test)
 
 # --- the command line, run as a user would ---
 impasto_test(cli_paint_test)

@@ -93,3 +93,27 @@ TEST(ImpressionistClipping, ClipOffGivesTheUnclippedEnds) {
     EXPECT_NEAR(glm::distance(s.end1, s.centre + 5.f * d), 0.f, 1e-5f);
     EXPECT_NEAR(glm::distance(s.end2, s.centre - 5.f * d), 0.f, 1e-5f);
 }
+
+TEST(ImpressionistClipping, RunningReachBlendsAMovedStoppingStep) {
+    // A ridge of magnitude at x = 14 stops a horizontal stroke centred at x = 10.5 after 4 px (the samples at
+    // 13.5 and 14.5 tie, the one at 15.5 is lower); moved to x = 13 by noise, after 3 px. Blended with
+    // weight 0.5, the reach goes halfway.
+    const auto ridgeAt = [](int x0) {
+        cv::Mat m(20, 30, CV_32F);
+        for (int y = 0; y < m.rows; ++y)
+            for (int x = 0; x < m.cols; ++x) m.at<float>(y, x) = 10.f - std::abs(float(x) + 0.5f - float(x0));
+        return m;
+    };
+    ImpressionistParams p;
+    ImpressionistStroke s;
+    s.centre = {10.5f, 10.5f};
+    s.length = 10.f;
+    s.angle = 0.f;
+    const Following following{5.f, 0.5f};
+    clipStroke(s, ridgeAt(14), p, following);
+    EXPECT_NEAR(s.end1.x - s.centre.x, 4.f, 1e-4f);
+    clipStroke(s, ridgeAt(13), p, following);
+    EXPECT_NEAR(s.end1.x - s.centre.x, 3.5f, 1e-4f);
+    clipStroke(s, ridgeAt(13), p);  // no following: the paper's clip of this frame alone
+    EXPECT_NEAR(s.end1.x - s.centre.x, 3.f, 1e-4f);
+}

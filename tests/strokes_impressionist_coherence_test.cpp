@@ -71,13 +71,9 @@ bool noEmptyCell(const std::vector<ImpressionistStroke>& s, int w, int h) {
 
 // §3.C: the count is bounded, not constant. The area bound (2 px², the area of the initial grid's own
 // triangles) refills newly uncovered strips more densely than the initial 2-px grid, which is why the
-// paper averaged 120,000 strokes at 640x480 against 76,800 to start with.
-// DISABLED until issue 4 is finished: the add step leaves empty 4x4 cells along the border after a
-// few frames of translation. Cause found: refineByArea looks at the left face of each leading edge
-// only, so some triangles are never tested; looking at both faces fills the holes, but then the
-// count explodes on a real clip's flow (MovingPhotoClipTimingsAndCounts: 344k strokes). This is the
-// acceptance test for the fix.
-TEST(ImpressionistCoherence, DISABLED_KnownTranslationMovesCentresExactlyAndStaysBounded) {
+// paper averaged 120,000 strokes at 640x480 against 76,800 to start with. The strip the pan uncovers
+// along the top and left sides must be refilled at once (the guard vertices of refineByArea).
+TEST(ImpressionistCoherence, KnownTranslationMovesCentresExactlyAndStaysBounded) {
     const int w = 640, h = 480;
     const cv::Mat frame = texturedFrame(w, h);
     ImpressionistStrokeSet set(ImpressionistParams{}, 11);
@@ -106,6 +102,32 @@ TEST(ImpressionistCoherence, DISABLED_KnownTranslationMovesCentresExactlyAndStay
         for (const auto& s : set.strokes()) ids.insert(s.id);
         EXPECT_EQ(ids.size(), set.strokes().size());
     }
+}
+
+// Flow shorter than flowNoisePx is noise: centres stay exactly where they were, and nothing is added.
+TEST(ImpressionistCoherence, FlowBelowTheNoiseLevelLeavesCentresStill) {
+    const int w = 160, h = 120;
+    const cv::Mat frame = texturedFrame(w, h);
+    ImpressionistParams params;
+    params.flowNoisePx = 0.2f;
+    ImpressionistStrokeSet set(params, 5);
+    set.restart(frame);
+    const auto before = centresById(set.strokes());
+    cv::Mat flow(h, w, CV_32FC2);
+    cv::randu(flow, -0.14f, 0.14f);  // |d| < 0.2 everywhere
+    const ImpressionistUpdateStats st = set.advance(frame, flow);
+    EXPECT_EQ(st.added, 0u);
+    EXPECT_EQ(st.deleted, 0u);
+    ASSERT_EQ(set.strokes().size(), before.size());
+    for (const auto& s : set.strokes()) {
+        EXPECT_EQ(s.centre.x, before.at(s.id).x);
+        EXPECT_EQ(s.centre.y, before.at(s.id).y);
+    }
+    // The same flow taken as measured (flowNoisePx 0) moves every centre and makes the area rule add strokes.
+    params.flowNoisePx = 0.f;
+    ImpressionistStrokeSet raw(params, 5);
+    raw.restart(frame);
+    EXPECT_GT(raw.advance(frame, flow).added, 0u);
 }
 
 TEST(ImpressionistCoherence, ConvergingStrokesAreDeletedDivergingOnesFilled) {

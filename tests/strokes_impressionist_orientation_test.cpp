@@ -111,3 +111,22 @@ TEST(ImpressionistOrientation, TimingsOnAPhotoAt640x480) {
             }
     }
 }
+
+TEST(ImpressionistOrientation, RunningHeadingBlendsSmallTurnsAndTakesLargeOnes) {
+    const auto field = [](float angle) { return cv::Mat(8, 8, CV_32FC2, cv::Scalar(std::cos(angle), std::sin(angle))); };
+    ImpressionistParams p;
+    ImpressionistStroke s;
+    s.centre = {4.f, 4.f};
+    std::vector<ImpressionistStroke> strokes{s};
+    const float deg = float(M_PI / 180.0);
+    const Following following{30.f * deg, 0.5f};
+    orientStrokes(strokes, field(0.f), p, following);
+    EXPECT_NEAR(strokes[0].angle, 0.f, 1e-5f);
+    orientStrokes(strokes, field(10.f * deg), p, following);  // a small turn: about half of it
+    EXPECT_NEAR(strokes[0].angle / deg, 5.f, 0.1f);
+    orientStrokes(strokes, field(80.f * deg), p, following);  // a large one: all of it
+    EXPECT_NEAR(strokes[0].angle / deg, 80.f, 1e-3f);
+    // Axial: a field turned by 180 degrees is the same stroke, no turn at all.
+    orientStrokes(strokes, field(260.f * deg), p, following);
+    EXPECT_NEAR(std::remainder(strokes[0].angle / deg - 80.f, 180.f), 0.f, 1e-3f);
+}

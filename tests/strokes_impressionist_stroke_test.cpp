@@ -91,3 +91,20 @@ TEST(ImpressionistStroke, ColourIsTheBilinearSamplePerturbedAndClamped) {
     EXPECT_NEAR(c.g, (200.f - 20.f) * 1.1f / 255.f, 1e-5f);
     EXPECT_NEAR(c.b, 1.f, 1e-6f);  // (250 + 15) * 1.1 clamps to 255
 }
+
+TEST(ImpressionistStroke, RunningColourBlendsSmallChangesAndTakesLargeOnes) {
+    ImpressionistStroke s;
+    s.centre = {2.f, 2.f};
+    std::vector<ImpressionistStroke> strokes{s};
+    const Following following{24.f, 0.25f};
+    const auto paintWith = [&](double grey) {
+        colourStrokes(strokes, impressionistColourSource(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(grey))), following);
+        return strokes[0].colour.r * 255.f;
+    };
+    EXPECT_NEAR(paintWith(100), 100.f, 1e-3f);  // the first sample is taken as it is
+    EXPECT_NEAR(paintWith(108), 102.f, 1e-3f);  // within 24: a quarter of the way
+    EXPECT_NEAR(paintWith(200), 200.f, 1e-3f);  // the content changed: at once
+    // follow = 0 is the paper: every frame's sample as it is.
+    colourStrokes(strokes, impressionistColourSource(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(190))));
+    EXPECT_NEAR(strokes[0].colour.r * 255.f, 190.f, 1e-3f);
+}

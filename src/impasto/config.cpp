@@ -316,6 +316,11 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     r.read("maxTriangleAreaPx2", m.maxTriangleAreaPx2);
     r.read("closenessPx", m.closenessPx);
     r.readEnum("flow", kFlowMethods, m.flow);
+    r.read("flowNoisePx", m.flowNoisePx);
+    r.read("colourFollow", m.colourFollow);
+    r.read("angleFollowDeg", m.angleFollowDeg);
+    r.read("clipFollowPx", m.clipFollowPx);
+    r.read("followWeight", m.followWeight);
     r.rejectUnknownKeys();
     require(m.spacingPx >= 1.f, r.keyPath("spacingPx"), ">= 1");
     require(m.radiusMin > 0.f, r.keyPath("radiusMin"), "> 0");
@@ -333,6 +338,11 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     require(m.endExtendPx >= 0.f, r.keyPath("endExtendPx"), ">= 0");
     require(m.maxTriangleAreaPx2 >= 0.25f, r.keyPath("maxTriangleAreaPx2"), ">= 0.25");
     require(m.closenessPx >= 0.f, r.keyPath("closenessPx"), ">= 0");
+    require(m.flowNoisePx >= 0.f && m.flowNoisePx <= 2.f, r.keyPath("flowNoisePx"), "in [0, 2]");
+    require(m.colourFollow >= 0.f && m.colourFollow <= 255.f, r.keyPath("colourFollow"), "in [0, 255]");
+    require(m.angleFollowDeg >= 0.f && m.angleFollowDeg <= 90.f, r.keyPath("angleFollowDeg"), "in [0, 90]");
+    require(m.clipFollowPx >= 0.f, r.keyPath("clipFollowPx"), ">= 0");
+    require(m.followWeight > 0.f && m.followWeight <= 1.f, r.keyPath("followWeight"), "in (0, 1]");
 }
 
 json impressionistToJson(const ImpressionistParams& m) {
@@ -358,7 +368,12 @@ json impressionistToJson(const ImpressionistParams& m) {
                 {"brush", nameOf(kBrushes, m.brush)},
                 {"maxTriangleAreaPx2", m.maxTriangleAreaPx2},
                 {"closenessPx", m.closenessPx},
-                {"flow", nameOf(kFlowMethods, m.flow)}};
+                {"flow", nameOf(kFlowMethods, m.flow)},
+                {"flowNoisePx", m.flowNoisePx},
+                {"colourFollow", m.colourFollow},
+                {"angleFollowDeg", m.angleFollowDeg},
+                {"clipFollowPx", m.clipFollowPx},
+                {"followWeight", m.followWeight}};
 }
 
 json coherenceToJson(const CoherenceParams& c) {
@@ -488,6 +503,10 @@ PaintParams plate6Preset() {
 PaintParams plate5Preset() {
     PaintParams p = impressionistPreset();
     p.impressionist.gradientFill = GradientFill::ThinPlate;
+    p.impressionist.flowNoisePx = 0.f;   // every displacement as the flow gives it
+    p.impressionist.colourFollow = 0.f;  // colours and directions re-sampled every frame, as the paper does
+    p.impressionist.angleFollowDeg = 0.f;
+    p.impressionist.clipFollowPx = 0.f;
     return p;
 }
 

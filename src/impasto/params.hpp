@@ -124,6 +124,23 @@ struct ImpressionistParams {
     float maxTriangleAreaPx2 = 2.0f;  // §3.C: Delaunay triangles larger than this get new strokes
     float closenessPx = 0.25f;        // §3.C: of two strokes closer than this, the one further back goes
     FlowMethod flow = FlowMethod::DisFast;
+    // Not in the paper, which had a smooth model-based flow: DIS on real video moves static pixels by a
+    // few tenths of a pixel of noise. Centres taking those steps random-walk, open gaps the area rule
+    // fills and never close (deletion needs 0.25 px), and the count creeps up; a displacement shorter than
+    // this stays put instead. 0 = every displacement as measured.
+    float flowNoisePx = 0.2f;
+    // Not in the paper either: on a still with sensor noise every stroke's sampled colour changes each frame.
+    // A change no larger than this (0..255 scale, any channel) is blended into the stroke's running colour
+    // with coherence.colourSmoothing; a larger one is the content changing and is taken at once.
+    float colourFollow = 24.f;
+    // The same for the orientation: a turn of the field direction by at most this many degrees is blended
+    // into the stroke's running heading; noise in near-flat areas otherwise spins strokes every frame.
+    float angleFollowDeg = 45.f;
+    // And for the clipped ends: a clipped half-length that moved by at most this many px is blended in
+    // (5 = half the longest default stroke: noise moves the stopping step by whole px, edges stay put).
+    float clipFollowPx = 5.f;
+    // The weight of a new sample in those running values: about the last 1 / this frames are averaged.
+    float followWeight = 0.15f;
 };
 
 struct PaintParams {

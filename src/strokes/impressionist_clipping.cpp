@@ -58,9 +58,14 @@ float growHalf(glm::vec2 centre, glm::vec2 dir, float halfLength, const cv::Mat&
     return reached;
 }
 
+float follow(float running, float sample, Following f) {
+    const bool small = running >= 0.f && std::abs(sample - running) <= f.follow;
+    return small ? running + (sample - running) * f.weight : sample;
+}
+
 }  // namespace
 
-void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const ImpressionistParams& p) {
+void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const ImpressionistParams& p, Following following) {
     const glm::vec2 dir{std::cos(s.angle), std::sin(s.angle)};
     const float half = 0.5f * s.length;
     if (!p.clip) {
@@ -69,13 +74,16 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
         return;
     }
     // Ends never cross the centre: a stroke clipped to nothing is still drawn as a disc of its radius.
-    s.end1 = s.centre + dir * growHalf(s.centre, dir, half, magnitude, p.clipAtPeaksOnly);
-    s.end2 = s.centre - dir * growHalf(s.centre, -dir, half, magnitude, p.clipAtPeaksOnly);
+    s.reach1 = follow(s.reach1, growHalf(s.centre, dir, half, magnitude, p.clipAtPeaksOnly), following);
+    s.reach2 = follow(s.reach2, growHalf(s.centre, -dir, half, magnitude, p.clipAtPeaksOnly), following);
+    s.end1 = s.centre + dir * s.reach1;
+    s.end2 = s.centre - dir * s.reach2;
 }
 
-void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude, const ImpressionistParams& p) {
+void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude, const ImpressionistParams& p,
+                 Following following) {
     if (p.clip && magnitude.type() != CV_32F) throw Error("clipStrokes: expected a CV_32F magnitude image");
-    for (auto& s : strokes) clipStroke(s, magnitude, p);
+    for (auto& s : strokes) clipStroke(s, magnitude, p, following);
 }
 
 }  // namespace impasto

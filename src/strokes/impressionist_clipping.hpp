@@ -30,8 +30,11 @@ cv::Mat clippingMagnitude(const cv::Mat& intensity, float sigma);
 // With params.clip false the ends are the unclipped ends at +-length/2 (Color Plate 2).
 // params.clipAtPeaksOnly: a decrease stops the stroke only after the magnitude has risen on the way,
 // so a stroke next to an edge still grows away from it (the Canny-like "local maximum" reading).
-void clipStroke(ImpressionistStroke& stroke, const cv::Mat& magnitude, const ImpressionistParams& params);
+// `following` (follow in px; 0 = the paper): each half's reach is a running value that blends in a new
+// clipped reach within `follow` of it, so noise that moves the stopping step does not make ends flicker.
+void clipStroke(ImpressionistStroke& stroke, const cv::Mat& magnitude, const ImpressionistParams& params,
+                Following following = {});
 void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude,
-                 const ImpressionistParams& params);
+                 const ImpressionistParams& params, Following following = {});
 
 }  // namespace impasto

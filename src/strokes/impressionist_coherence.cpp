@@ -1,6 +1,7 @@
 #include "strokes/impressionist_coherence.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <utility>
 
@@ -64,12 +65,14 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     const auto t0 = std::chrono::steady_clock::now();
     ImpressionistUpdateStats stats;
 
-    // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel).
+    // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel); steps
+    // shorter than flowNoisePx are the flow's noise (params.hpp) and leave the centre where it is.
+    const float noise2 = params_.flowNoisePx * params_.flowNoisePx;
     std::vector<ImpressionistStroke> old;
     old.reserve(strokes_.size());
     for (ImpressionistStroke& s : strokes_) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
-        s.centre += glm::vec2(d[0], d[1]);
+        if (d[0] * d[0] + d[1] * d[1] >= noise2) s.centre += glm::vec2(d[0], d[1]);
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_))
             old.push_back(s);
         else
@@ -153,15 +156,16 @@ ImpressionistShading ImpressionistStrokeSet::prepareShading(const cv::Mat& rgb8,
 }
 
 void ImpressionistStrokeSet::shade(const ImpressionistShading& sh, ImpressionistUpdateStats* stats) {
-    // §3.C last paragraph: colour and orientation re-sampled for the new frame with the stored deltas.
+    // §3.C last paragraph: colour and orientation re-sampled for the new frame with the stored deltas;
+    // colour, heading and clipped reach follow the samples through running values (params.hpp: *Follow*).
     auto t0 = std::chrono::steady_clock::now();
-    colourStrokes(strokes_, sh.colourSource);
+    colourStrokes(strokes_, sh.colourSource, {params_.colourFollow, params_.followWeight});
     if (stats) stats->colourMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    orientStrokes(strokes_, sh.directions, params_);
+    orientStrokes(strokes_, sh.directions, params_, {params_.angleFollowDeg * float(M_PI / 180.0), params_.followWeight});
     if (stats) stats->orientationMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    clipStrokes(strokes_, sh.magnitude, params_);
+    clipStrokes(strokes_, sh.magnitude, params_, {params_.clipFollowPx, params_.followWeight});
     if (stats) stats->clippingMs += msSince(t0);
 }
 

@@ -1,5 +1,7 @@
 #include "strokes/impressionist_colour.hpp"
 
+#include <algorithm>
+
 #include <glm/common.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -18,15 +20,30 @@ cv::Mat impressionistColourSource(const cv::Mat& rgb8) {
     return f;
 }
 
-glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source) {
+namespace {
+
+glm::vec3 sampleAt(const ImpressionistStroke& s, const cv::Mat& source) {
     const cv::Vec3f c = sampleBilinear<cv::Vec3f>(source, s.centre);
-    const glm::vec3 perturbed = (glm::vec3(c[0], c[1], c[2]) + s.dColour) * s.dIntensity;
-    return glm::clamp(perturbed, 0.f, 255.f) / 255.f;
+    return {c[0], c[1], c[2]};
 }
 
-void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source) {
+glm::vec3 perturb(const ImpressionistStroke& s, glm::vec3 sample) {
+    return glm::clamp((sample + s.dColour) * s.dIntensity, 0.f, 255.f) / 255.f;
+}
+
+}  // namespace
+
+glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source) { return perturb(s, sampleAt(s, source)); }
+
+void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following) {
     if (source.type() != CV_32FC3) throw Error("colourStrokes: expected a CV_32FC3 colour source");
-    for (auto& s : strokes) s.colour = strokeColour(s, source);
+    for (auto& s : strokes) {
+        const glm::vec3 sample = sampleAt(s, source);
+        const glm::vec3 change = glm::abs(sample - s.sampledColour);
+        const bool small = s.sampledColour.x >= 0.f && std::max({change.x, change.y, change.z}) <= following.follow;
+        s.sampledColour = small ? s.sampledColour + (sample - s.sampledColour) * following.weight : sample;
+        s.colour = perturb(s, s.sampledColour);
+    }
 }
 
 }  // namespace impasto

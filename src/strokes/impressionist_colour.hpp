@@ -16,6 +16,11 @@ cv::Mat impressionistColourSource(const cv::Mat& rgb8);
 // The input's bilinear colour at the centre, plus dColour, times dIntensity, clamped to [0, 255],
 // then scaled to 0..1 (the paper clamps after both perturbations).
 glm::vec3 strokeColour(const ImpressionistStroke& stroke, const cv::Mat& colourSource);
-void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& colourSource);
+
+// Colours every stroke from colourSource, its running colour following the video as `following` says
+// (impressionist_stroke.hpp; the change is measured per channel on 0..255). follow = 0 re-samples every
+// frame as the paper does.
+void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& colourSource,
+                   Following following = {});
 
 }  // namespace impasto

@@ -70,10 +70,23 @@ DelaunayRefinement refineByArea(const std::vector<glm::vec2>& points, int width,
     };
 
     // §3.C: the corners make the triangulation cover the whole frame even when the flow pulled the
-    // strokes away from its border.
-    for (cv::Point2f c : {cv::Point2f(0, 0), cv::Point2f(float(width), 0), cv::Point2f(0, float(height)),
-                          cv::Point2f(float(width), float(height))})
-        own(subdiv.insert(c), -1);
+    // strokes away from its border. Triangle [Shewchuk96] always has the convex hull's edges; Subdiv2D
+    // does not: it triangulates inside three far "outer" vertices, and a long hull edge (a whole side of
+    // the frame) has a circumcircle that swallows one of them, so the strip between the side and the
+    // strokes is covered by outer triangles that the area test never sees. Guard vertices along the
+    // sides, a stroke spacing apart, make those hull triangles small and real. Like the corners they
+    // are not strokes.
+    const float guardStep = std::max(1.f, std::sqrt(2.f * maxArea));
+    const auto guardSide = [&](cv::Point2f from, cv::Point2f to) {
+        const float len = float(cv::norm(to - from));
+        const int steps = std::max(1, int(std::ceil(len / guardStep)));
+        for (int k = 0; k < steps; ++k) own(subdiv.insert(from + (to - from) * (float(k) / float(steps))), -1);
+    };
+    const cv::Point2f c00{0.f, 0.f}, c10{float(width), 0.f}, c11{float(width), float(height)}, c01{0.f, float(height)};
+    guardSide(c00, c10);
+    guardSide(c10, c11);
+    guardSide(c11, c01);
+    guardSide(c01, c00);
     std::vector<int> order(static_cast<size_t>(n));
     std::iota(order.begin(), order.end(), 0);
     std::vector<uint32_t> keys(static_cast<size_t>(n));
@@ -85,7 +98,7 @@ DelaunayRefinement refineByArea(const std::vector<glm::vec2>& points, int width,
         if (v < int(owner.size()) && owner[size_t(v)] != -1) {
             result.edges.emplace_back(owner[size_t(v)], i);  // same position: a zero-length edge
         } else if (v < int(owner.size()) && owner[size_t(v)] == -1 && v >= kFirstReal) {
-            continue;  // on a corner: no vertex of its own; the closeness test cannot see it
+            continue;  // on a corner or guard: no vertex of its own; the closeness test cannot see it
         } else {
             own(v, i);
         }

@@ -1,5 +1,6 @@
 // The Delaunay bookkeeping of Litwinowicz 1997 §3.C: triangulate the stroke centres plus the image
-// corners, refine until no triangle is larger than the area bound, and list the edges whose end
+// corners (and guard vertices along the frame sides), refine until no triangle is larger than the area
+// bound, and list the edges whose end
 // points are strokes (for the closeness test).
 #pragma once
 

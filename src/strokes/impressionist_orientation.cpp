@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/geometric.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -286,13 +287,23 @@ float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px) {
     return 0.5f * std::atan2(v[1], v[0]);
 }
 
-void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions, const ImpressionistParams& p) {
+void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions, const ImpressionistParams& p,
+                   Following following) {
     if (p.constantAngle) {
         for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;
         return;
     }
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
-    for (auto& s : strokes) s.angle = sampleStrokeAngle(directions, s.centre) + s.dAngle;
+    // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
+    const float minCos = std::cos(2.f * following.follow);
+    for (auto& s : strokes) {
+        const float a = sampleStrokeAngle(directions, s.centre);
+        const glm::vec2 sampled{std::cos(2.f * a), std::sin(2.f * a)};
+        const float len = glm::length(s.heading);
+        const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
+        s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
+        s.angle = 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle;
+    }
 }
 
 }  // namespace impasto

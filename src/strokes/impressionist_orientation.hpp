@@ -60,8 +60,9 @@ cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& pa
 float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);
 
 // stroke.angle = field angle (or params.angleDeg when constantAngle, Color Plates 2-3) + dAngle.
-// `directions` may be empty when constantAngle.
+// `directions` may be empty when constantAngle. The field angle is the stroke's running heading, which
+// follows the sampled one as `following` says (follow in radians, the axial difference; 0 = the paper).
 void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions,
-                   const ImpressionistParams& params);
+                   const ImpressionistParams& params, Following following = {});
 
 }  // namespace impasto

@@ -28,6 +28,18 @@ struct ImpressionistStroke {
     glm::vec2 end1{0.f};     // clipped end along +(cos angle, sin angle); may equal the centre (a disc is drawn)
     glm::vec2 end2{0.f};     // clipped end along -(cos angle, sin angle)
     glm::vec3 colour{0.f};   // perturbed, clamped, in 0..1
+    glm::vec3 sampledColour{-1.f};  // the running unperturbed colour (0..255); negative: never sampled
+    glm::vec2 heading{0.f};         // the running field direction as (cos 2a, sin 2a); zero: never sampled
+    float reach1 = -1.f, reach2 = -1.f;  // the running clipped half-lengths towards end1 / end2; < 0: never clipped
+};
+
+// How a stroke's per-frame colour and orientation follow the video (not in the paper; see params.hpp's
+// colourFollow and angleFollowDeg): a new sample within `follow` of the stroke's running value is blended
+// into it with weight `weight`, so sensor noise does not make strokes flicker; a larger change, and a
+// stroke's first sample, is the content changing and is taken at once.
+struct Following {
+    float follow = 0.f;
+    float weight = 1.f;
 };
 
 // The stored perturbations of stroke `id`, from its own random stream of `seed`, so a stroke's look
