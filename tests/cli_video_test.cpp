@@ -1,6 +1,9 @@
 // `impasto paint` on clips, run as a user would: a video in, a video (with its sound) or a
 // sequence out, one stroke dump per frame, and a damaged input keeps what was painted.
+#include <cstdio>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -52,6 +55,48 @@ TEST(CliVideo, PaintsAVideoWithDumpsPerFrameAndTimings) {
                         q(dir / "strokes"));
     EXPECT_EQ(e.exitCode, 0) << e.err;
     EXPECT_NE(e.out.find("survival"), std::string::npos) << e.out;
+}
+
+// The impressionist style through the same contract: dumps hold the centres (`id,layer,x,y`, layer 0),
+// ids carry over between frames, the timings name its stages, and --debug-dir has Fig. 1-2's views.
+TEST(CliVideo, PaintsImpressionistWithTheSameContract) {
+    fs::path dir = freshDir("impressionist");
+    auto r = runImpasto("paint " + q(testing::photoPath("vtest.avi")) + " " + q(dir / "out.mp4") +
+                        " --style impressionist --frames 4 --size 200x150 --dump-strokes " + q(dir / "strokes") +
+                        " --timings " + q(dir / "t.json") + " --debug-dir " + q(dir / "dbg"));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+    EXPECT_EQ(countFrames(dir / "out.mp4"), 4);
+    std::vector<std::set<long>> ids(4);
+    for (int i = 0; i < 4; ++i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "strokes_%05d.csv", i);
+        std::istringstream lines(readFile(dir / "strokes" / name));
+        std::string line;
+        std::getline(lines, line);
+        EXPECT_EQ(line, "id,layer,x,y") << name;
+        while (std::getline(lines, line)) {
+            long id;
+            int layer;
+            double x, y;
+            ASSERT_EQ(std::sscanf(line.c_str(), "%ld,%d,%lf,%lf", &id, &layer, &x, &y), 4) << line;
+            EXPECT_EQ(layer, 0);
+            EXPECT_TRUE(x >= 0 && x < 200 && y >= 0 && y < 150) << line;
+            ids[size_t(i)].insert(id);
+        }
+    }
+    EXPECT_EQ(ids[0].size(), 100u * 75u) << "a stroke every 2 px";
+    size_t kept = 0;
+    for (long id : ids[0]) kept += ids[1].count(id);
+    EXPECT_GT(double(kept), 0.95 * double(ids[0].size())) << "strokes carried over by the flow";
+    auto j = nlohmann::json::parse(readFile(dir / "t.json"));
+    ASSERT_EQ(j["frames"].size(), 4u);
+    EXPECT_EQ(j["style"], "impressionist");
+    for (const char* stage : {"flow", "triangulation", "clipping", "orientation", "colour", "painting"})
+        EXPECT_TRUE(j["summary"]["median_ms"].contains(stage)) << stage;
+    EXPECT_GT(j["summary"]["median_ms"]["flow"].get<double>(), 0.0);
+    for (const char* png : {"edges.png", "strokes_unclipped.png", "strokes_clipped.png", "orientation_field.png"})
+        EXPECT_TRUE(fs::exists(dir / "dbg" / png)) << png;
 }
 
 TEST(CliVideo, WritesAnImageSequenceAndRefusesASingleImageForAClip) {

@@ -12,6 +12,7 @@
 
 #include "cli/progress.hpp"
 #include "eval/debug_views.hpp"
+#include "strokes/impressionist_clipping.hpp"
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
 #include "impasto/config.hpp"
@@ -105,6 +106,17 @@ void writeDebugViews(const std::string& dir, const cv::Mat& rgb, const cv::Mat& 
     }
 }
 
+// Litwinowicz 1997 Fig. 1-2 on the first frame: the edge image strokes are clipped against, a sparse
+// subset of the strokes unclipped and clipped, and the orientation field they follow.
+void writeImpressionistDebugViews(const std::string& dir, const cv::Mat& rgb, const FrameResult& r,
+                                  const ImpressionistParams& p) {
+    if (r.index != 0) return;
+    writeDebugPng(dir, "edges", drawEdgeMagnitude(clippingMagnitude(impressionistIntensity(rgb), p.clipBlurSigma)));
+    writeDebugPng(dir, "strokes_unclipped", drawImpressionistStrokes(rgb, r.impressionist, false, 24));
+    writeDebugPng(dir, "strokes_clipped", drawImpressionistStrokes(rgb, r.impressionist, true, 24));
+    if (!r.field.levels.empty()) writeDebugPng(dir, "orientation_field", drawTensorField(rgb, r.field, 0, 8.f));
+}
+
 std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
 
 }  // namespace
@@ -132,7 +144,8 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
     cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
     cmd->add_option("--config", o.config, "JSON parameter file (see `impasto config`); overrides the preset");
     cmd->add_option("--debug-dir", o.debugDir,
-                    "Write PNGs: tensor field, stroke skeletons, detail classes; feature matches and warped anchors");
+                    "Write PNGs. Curly: tensor field, stroke skeletons, detail classes; feature matches and warped "
+                    "anchors. Impressionist: edges, strokes unclipped and clipped, orientation field");
     cmd->add_option("--device", o.device, "Vulkan device: index or part of its name (default: the best GPU)");
     cmd->add_flag("--progress", o.progress, "Show progress even when stderr is not a terminal");
     cmd->add_flag("--quiet,-q", o.quiet, "No progress and no summary on stderr");
@@ -207,6 +220,8 @@ int runPaint(const PaintOptions& o) {
             report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
                                      result.quadsPerLayer, result.stagesMs, result.passesMs, result.totalMs});
         if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb, previous, result);
+        if (!o.debugDir.empty() && params.style == Style::Impressionist)
+            writeImpressionistDebugViews(o.debugDir, rgb, result, params.impressionist);
         previous = rgb;
         strokesLast = strokeCount;
         totalMs += result.totalMs;

@@ -96,6 +96,40 @@ cv::Mat drawStrokeSkeletons(cv::Size size, const std::vector<Stroke>& strokes, i
     return view;
 }
 
+cv::Mat drawImpressionistStrokes(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, bool clipped,
+                                 int everyNth) {
+    requireRgb8(rgb, "drawImpressionistStrokes");
+    if (everyNth < 1) throw Error("drawImpressionistStrokes: everyNth must be >= 1");
+    cv::Mat view;
+    cv::addWeighted(rgb, 0.3, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.7, 0.0, view);
+    constexpr int shift = 4;
+    constexpr float scale = float(1 << shift);
+    const auto at = [](glm::vec2 p) { return cv::Point(int(std::lround(p.x * scale)), int(std::lround(p.y * scale))); };
+    for (const ImpressionistStroke& s : strokes) {
+        // A hash of the id, not the id itself: ids follow the initial grid, and id % n would draw columns.
+        uint32_t h = s.id;  // lowbias32 (C. Wellons): neighbouring ids land far apart
+        h ^= h >> 16, h *= 0x7feb352du, h ^= h >> 15, h *= 0x846ca68bu, h ^= h >> 16;
+        if (h % uint32_t(everyNth) != 0) continue;
+        const glm::vec2 half = 0.5f * s.length * glm::vec2(std::cos(s.angle), std::sin(s.angle));
+        const glm::vec2 a = clipped ? s.end2 : s.centre - half, b = clipped ? s.end1 : s.centre + half;
+        const cv::Scalar colour(s.colour.r * 255.f, s.colour.g * 255.f, s.colour.b * 255.f);
+        cv::line(view, at(a), at(b), colour, 2, cv::LINE_AA, shift);
+    }
+    return view;
+}
+
+cv::Mat drawEdgeMagnitude(const cv::Mat& magnitude) {
+    if (magnitude.empty() || magnitude.type() != CV_32F) throw Error("drawEdgeMagnitude: expected a CV_32F image");
+    std::vector<float> values(magnitude.begin<float>(), magnitude.end<float>());
+    const size_t k = values.size() * 99 / 100;
+    std::nth_element(values.begin(), values.begin() + long(k), values.end());
+    const float top = std::max(values[k], 1e-6f);
+    cv::Mat grey, view;
+    magnitude.convertTo(grey, CV_8U, 255.0 / top);
+    cv::cvtColor(grey, view, cv::COLOR_GRAY2RGB);
+    return view;
+}
+
 cv::Mat drawDetailClasses(const cv::Mat& rgb, const DetailMap& detail) {
     requireRgb8(rgb, "drawDetailClasses");
     if (detail.width <= 0 || detail.height <= 0 || detail.cls.size() != size_t(detail.width) * detail.height)

@@ -8,6 +8,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/tensor_pyramid.hpp"
+#include "strokes/impressionist_stroke.hpp"
 #include "strokes/stroke.hpp"
 #include "track/feature_matches.hpp"
 
@@ -35,6 +36,14 @@ cv::Mat drawFeatureMatches(const cv::Mat& previousRgb, const cv::Mat& currentRgb
 // over the faded current frame.
 cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& before,
                        const std::vector<glm::vec2>& after);
+
+// Litwinowicz 1997 Fig. 1: one in `everyNth` impressionist strokes (picked by a hash of the id) as a line in its colour over the
+// faded image, from end to end: clipped (its clipped ends) or not (centre +- length / 2 along its angle).
+cv::Mat drawImpressionistStrokes(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, bool clipped,
+                                 int everyNth);
+
+// Litwinowicz 1997 Fig. 2: a CV_32F edge magnitude scaled so its 99th percentile is white.
+cv::Mat drawEdgeMagnitude(const cv::Mat& magnitude);
 
 void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb);
 

@@ -72,8 +72,11 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     auto start = FrameClock::now();
     FrameResult result;
     result.index = frameIndex_;
-    result.stagesMs = {{"tensor_field", 0}, {"flow", 0},     {"triangulation", 0},
-                       {"shading", 0},      {"painting", 0}, {"readback", 0}};
+    // tensor_field: the GPU blur + Sobel (+ pull-push) passes for clipping and orientation; orientation,
+    // clipping and colour: the CPU sampling per stroke (orientation includes the direction image).
+    result.stagesMs = {{"tensor_field", 0}, {"flow", 0},   {"triangulation", 0}, {"orientation", 0},
+                       {"clipping", 0},     {"colour", 0}, {"quads", 0},         {"painting", 0},
+                       {"readback", 0}};
     const ImpressionistParams& ip = params_.impressionist;
 
     // 1. Edges and orientation on the GPU, while the CPU computes the flow.
@@ -101,10 +104,12 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     collectGpuTimes(timer_, result);
     t0 = FrameClock::now();
     ImpressionistShading shading;
-    shading.colourSource = impressionistColourSource(rgb8);
     if (ip.clip) shading.magnitude = clipField_.magnitude();
     TensorPyramid orientation = orientField_.pyramid();
     result.stagesMs["readback"] += msSince(t0);
+    t0 = FrameClock::now();
+    shading.colourSource = impressionistColourSource(rgb8);
+    result.stagesMs["colour"] += msSince(t0);
 
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
     t0 = FrameClock::now();
@@ -114,7 +119,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
         stats = strokes_.moveAddDelete(flow);
     } else {
         result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
-        stats = strokes_.restart(rgb8);
+        strokes_.place(rgb8.cols, rgb8.rows);
     }
     result.stagesMs["triangulation"] += msSince(t0);
 
@@ -126,8 +131,12 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
             shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate);
         }
     }
-    strokes_.shade(shading);
-    result.stagesMs["shading"] += msSince(t0);
+    result.stagesMs["orientation"] += msSince(t0);
+    if (ip.gradientFill == GradientFill::PullPush) result.field = std::move(orientation);  // for --debug-dir
+    strokes_.shade(shading, &stats);
+    result.stagesMs["orientation"] += stats.orientationMs;
+    result.stagesMs["clipping"] += stats.clippingMs;
+    result.stagesMs["colour"] += stats.colourMs;
     if (coherent) lastHistogram_ = histogram;
     previousGrey_ = grey;
     fresh_ = false;
@@ -154,7 +163,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.plan.retiredDensity = int(stats.deleted);
     result.plan.retiredOutOfFrame = int(stats.movedOut);
     result.impressionist = strokes;
-    result.stagesMs["shading"] += msSince(t0);
+    result.stagesMs["quads"] += msSince(t0);
 
     paintAndRead(recorder_, timer_, renderer_, batch, params_.canvas, result);
     result.totalMs = msSince(start);

@@ -37,15 +37,20 @@ int replacement(std::vector<int>& rep, int i) {
 ImpressionistStrokeSet::ImpressionistStrokeSet(ImpressionistParams params, uint64_t seed, GradientFillHook pullPush)
     : params_(std::move(params)), seed_(seed), pullPush_(std::move(pullPush)) {}
 
-ImpressionistUpdateStats ImpressionistStrokeSet::restart(const cv::Mat& rgb8) {
-    if (rgb8.empty()) throw Error("impressionist: empty frame");
-    width_ = rgb8.cols;
-    height_ = rgb8.rows;
+void ImpressionistStrokeSet::place(int width, int height) {
+    if (width <= 0 || height <= 0) throw Error("impressionist: empty frame");
+    width_ = width;
+    height_ = height;
     // A restart draws a new order per restart but keeps ids growing, so ids stay unique over a clip.
     strokes_ = initialStrokes(width_, height_, params_, seed_ ^ (frame_ * 0x9E3779B97F4A7C15ull));
     for (auto& s : strokes_) s.id += nextId_;
     nextId_ += uint32_t(strokes_.size());
     ++frame_;
+}
+
+ImpressionistUpdateStats ImpressionistStrokeSet::restart(const cv::Mat& rgb8) {
+    if (rgb8.empty()) throw Error("impressionist: empty frame");
+    place(rgb8.cols, rgb8.rows);
     ImpressionistUpdateStats stats;
     shade(prepareShading(rgb8, &stats), &stats);
     return stats;

@@ -46,7 +46,9 @@ public:
     // then add, delete, reorder (§3.C), and shade from rgb8.
     ImpressionistUpdateStats advance(const cv::Mat& rgb8, const cv::Mat& flow);
 
-    // The two halves of advance(), for a caller that shades from GPU-made images.
+    // The halves of restart() and advance(), for a caller that shades from GPU-made images: place() is the
+    // fresh grid without shading.
+    void place(int width, int height);
     ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow);
     void shade(const ImpressionistShading& shading, ImpressionistUpdateStats* stats = nullptr);
     ImpressionistShading prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats = nullptr) const;
