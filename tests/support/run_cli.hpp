@@ -15,13 +15,7 @@ struct CliRun {
 CliRun runImpasto(const std::string& args);
 
 // A path in single quotes for the shell command line runImpasto() builds.
-// Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "'" + string + "'".
-inline std::string quoted(const std::filesystem::path& p) {
-    std::string s(1, '\'');
-    s += p.string();
-    s += '\'';
-    return s;
-}
+inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 // A fresh empty folder for one test.
 std::filesystem::path freshDir(const std::string& name);
