@@ -114,7 +114,7 @@ void writeImpressionistDebugViews(const std::string& dir, const cv::Mat& rgb, co
     writeDebugPng(dir, "edges", drawEdgeMagnitude(clippingMagnitude(impressionistIntensity(rgb), p.clipBlurSigma)));
     writeDebugPng(dir, "strokes_unclipped", drawImpressionistStrokes(rgb, r.impressionist, false, 24));
     writeDebugPng(dir, "strokes_clipped", drawImpressionistStrokes(rgb, r.impressionist, true, 24));
-    if (!r.field.levels.empty()) writeDebugPng(dir, "orientation_field", drawTensorField(rgb, r.field, 0, 8.f));
+    writeDebugPng(dir, "orientation_field", drawImpressionistHeadings(rgb, r.impressionist, 40));
 }
 
 std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
@@ -204,7 +204,20 @@ int runPaint(const PaintOptions& o) {
     int painted = 0;
     size_t strokesLast = 0;
     double totalMs = 0;
-    while ((o.frames == 0 || painted < o.frames) && source->read(frame)) {
+    // A frame of an image sequence or folder that cannot be read, or is another size, throws from read().
+    // Once frames are painted, that is a clip breaking off mid-way like a damaged video: keep what was
+    // painted (finish the output) and then report the error with the count, instead of losing it all.
+    std::string brokeOff;
+    auto nextFrame = [&] {
+        try {
+            return source->read(frame);
+        } catch (const Error& e) {
+            if (painted == 0 || !sink || e.exitCode() != 1) throw;
+            brokeOff = e.what();
+            return false;
+        }
+    };
+    while ((o.frames == 0 || painted < o.frames) && nextFrame()) {
         cv::Mat rgb = fitted(frame, size);
         FrameResult result = painter->paint(rgb);
         size_t strokeCount = params.style == Style::Impressionist ? result.impressionist.size() : result.strokes.size();
@@ -234,6 +247,8 @@ int runPaint(const PaintOptions& o) {
     else writeImageAtomic(o.output, still);
     if (!o.timings.empty()) writeTimingsJson(o.timings, report);
     if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
+    if (!brokeOff.empty())
+        throw Error(brokeOff + "; wrote the " + plural(painted, "painted frame") + " to '" + o.output + "'");
     if (source->endedEarly())
         throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " (truncated or corrupt); wrote the " +
                     plural(painted, "painted frame") + " to '" + o.output + "'");

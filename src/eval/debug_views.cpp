@@ -96,24 +96,48 @@ cv::Mat drawStrokeSkeletons(cv::Size size, const std::vector<Stroke>& strokes, i
     return view;
 }
 
+namespace {
+
+// One in n strokes, picked by a hash of the id: ids follow the initial grid, and id % n would draw columns.
+bool picked(uint32_t id, int everyNth) {
+    uint32_t h = id;  // lowbias32 (C. Wellons): neighbouring ids land far apart
+    h ^= h >> 16, h *= 0x7feb352du, h ^= h >> 15, h *= 0x846ca68bu, h ^= h >> 16;
+    return h % uint32_t(everyNth) == 0;
+}
+
+constexpr int kShift = 4;  // cv::line at 1/16 px
+cv::Point subpixel(glm::vec2 p) {
+    return {int(std::lround(p.x * float(1 << kShift))), int(std::lround(p.y * float(1 << kShift)))};
+}
+
+}  // namespace
+
 cv::Mat drawImpressionistStrokes(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, bool clipped,
                                  int everyNth) {
     requireRgb8(rgb, "drawImpressionistStrokes");
     if (everyNth < 1) throw Error("drawImpressionistStrokes: everyNth must be >= 1");
     cv::Mat view;
     cv::addWeighted(rgb, 0.3, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.7, 0.0, view);
-    constexpr int shift = 4;
-    constexpr float scale = float(1 << shift);
-    const auto at = [](glm::vec2 p) { return cv::Point(int(std::lround(p.x * scale)), int(std::lround(p.y * scale))); };
     for (const ImpressionistStroke& s : strokes) {
-        // A hash of the id, not the id itself: ids follow the initial grid, and id % n would draw columns.
-        uint32_t h = s.id;  // lowbias32 (C. Wellons): neighbouring ids land far apart
-        h ^= h >> 16, h *= 0x7feb352du, h ^= h >> 15, h *= 0x846ca68bu, h ^= h >> 16;
-        if (h % uint32_t(everyNth) != 0) continue;
+        if (!picked(s.id, everyNth)) continue;
         const glm::vec2 half = 0.5f * s.length * glm::vec2(std::cos(s.angle), std::sin(s.angle));
         const glm::vec2 a = clipped ? s.end2 : s.centre - half, b = clipped ? s.end1 : s.centre + half;
         const cv::Scalar colour(s.colour.r * 255.f, s.colour.g * 255.f, s.colour.b * 255.f);
-        cv::line(view, at(a), at(b), colour, 2, cv::LINE_AA, shift);
+        cv::line(view, subpixel(a), subpixel(b), colour, 2, cv::LINE_AA, kShift);
+    }
+    return view;
+}
+
+cv::Mat drawImpressionistHeadings(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, int everyNth) {
+    requireRgb8(rgb, "drawImpressionistHeadings");
+    if (everyNth < 1) throw Error("drawImpressionistHeadings: everyNth must be >= 1");
+    cv::Mat view;
+    cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.55, 0.0, view);
+    for (const ImpressionistStroke& s : strokes) {
+        if (!picked(s.id, everyNth)) continue;
+        const float a = s.angle - s.dAngle;
+        const glm::vec2 half = 3.f * glm::vec2(std::cos(a), std::sin(a));
+        cv::line(view, subpixel(s.centre - half), subpixel(s.centre + half), cv::Scalar::all(20), 1, cv::LINE_AA, kShift);
     }
     return view;
 }

@@ -42,6 +42,10 @@ cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& 
 cv::Mat drawImpressionistStrokes(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, bool clipped,
                                  int everyNth);
 
+// The orientation field as the strokes sampled it (their running heading, without the stored dTheta): a
+// short dark segment at the centre of one in `everyNth` strokes over the faded image.
+cv::Mat drawImpressionistHeadings(const cv::Mat& rgb, const std::vector<ImpressionistStroke>& strokes, int everyNth);
+
 // Litwinowicz 1997 Fig. 2: a CV_32F edge magnitude scaled so its 99th percentile is white.
 cv::Mat drawEdgeMagnitude(const cv::Mat& magnitude);
 

@@ -132,7 +132,6 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
         }
     }
     result.stagesMs["orientation"] += msSince(t0);
-    if (ip.gradientFill == GradientFill::PullPush) result.field = std::move(orientation);  // for --debug-dir
     strokes_.shade(shading, &stats);
     result.stagesMs["orientation"] += stats.orientationMs;
     result.stagesMs["clipping"] += stats.clippingMs;
