@@ -106,6 +106,14 @@ uint64_t Context::validationMessageCount() { return gValidationMessages.load(); 
 
 Context::Context(const ContextOptions& options) {
     validation_ = options.validation || envFlag("IMPASTO_VALIDATION");
+    uint64_t budget = options.memoryBudgetBytes;
+    if (const char* mb = std::getenv("IMPASTO_GPU_MEMORY_BUDGET_MB"); mb && *mb) {
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(mb, &end, 10);
+        if (*end != '\0' || v == 0) throw Error(std::string("IMPASTO_GPU_MEMORY_BUDGET_MB='") + mb + "' is not a number of MiB > 0");
+        budget = uint64_t(v) << 20;
+    }
+    ledger_ = std::make_unique<MemoryLedger>(budget);
     createInstance();
     std::string wanted = options.device;
     if (wanted.empty())

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include <vulkan/vulkan.h>
@@ -13,6 +14,23 @@ namespace impasto::gpu {
 struct ContextOptions {
     bool validation = false;   // Khronos validation + synchronization validation; forced on by IMPASTO_VALIDATION=1
     std::string device;        // "" = best device; else an index ("0") or a substring of the device name
+    uint64_t memoryBudgetBytes = 0;  // 0 = the device's own limit; IMPASTO_GPU_MEMORY_BUDGET_MB=N sets N MiB
+};
+
+// The device memory Impasto's buffers and images hold, against an optional budget. Going over the budget
+// fails exactly as the driver's own VK_ERROR_OUT_OF_DEVICE_MEMORY does, so the out-of-memory path (a clear
+// error naming what was being allocated, nothing leaked) can be tested on any device.
+class MemoryLedger {
+public:
+    explicit MemoryLedger(uint64_t budgetBytes) : budget_(budgetBytes) {}
+    void take(uint64_t bytes, const std::string& what);  // throws VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+    void give(uint64_t bytes) { used_ -= bytes; }
+    uint64_t used() const { return used_; }
+    uint64_t budget() const { return budget_; }
+
+private:
+    uint64_t budget_;
+    std::atomic<uint64_t> used_{0};
 };
 
 // Device-level entry points resolved for either Vulkan 1.3 core or the KHR extensions on 1.2.
@@ -45,6 +63,7 @@ public:
     bool validationEnabled() const { return validation_; }
 
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const;
+    MemoryLedger& memoryLedger() const { return *ledger_; }
     void setName(VkObjectType type, uint64_t handle, const char* name) const;
 
     // Validation messages (warnings and errors) seen by the debug messenger of any Context so far.
@@ -69,6 +88,7 @@ private:
     uint32_t queueFamily_ = 0;
     VkQueue queue_ = VK_NULL_HANDLE;
     DeviceFunctions fn_;
+    std::unique_ptr<MemoryLedger> ledger_;
 };
 
 }  // namespace impasto::gpu

@@ -7,23 +7,50 @@
 namespace impasto::gpu {
 namespace {
 
+std::string allocating(VkDeviceSize size, const char* name) {
+    return "allocating " + std::to_string((size + 1023) >> 10) + " KiB of GPU memory for '" + name + "'";
+}
+
+// Charged to the context's ledger first, so a budget fails the same way the driver does.
 VkDeviceMemory allocate(const Context& ctx, VkMemoryRequirements req, VkMemoryPropertyFlags flags,
                         const char* name) {
     VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     info.allocationSize = req.size;
     info.memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, flags);
+    ctx.memoryLedger().take(req.size, allocating(req.size, name));
     VkDeviceMemory memory = VK_NULL_HANDLE;
-    check(vkAllocateMemory(ctx.device(), &info, nullptr, &memory),
-          ("allocating " + std::to_string(req.size >> 10) + " KiB for '" + name + "'").c_str());
+    const VkResult r = vkAllocateMemory(ctx.device(), &info, nullptr, &memory);
+    if (r != VK_SUCCESS) {
+        ctx.memoryLedger().give(req.size);
+        throw VulkanError(r, allocating(req.size, name));
+    }
     return memory;
 }
 
 }  // namespace
 
+void MemoryLedger::take(uint64_t bytes, const std::string& what) {
+    const uint64_t before = used_.fetch_add(bytes);
+    if (budget_ != 0 && before + bytes > budget_) {
+        used_ -= bytes;
+        throw VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY, what + " (budget " + std::to_string(budget_ >> 20) + " MiB, " +
+                                                             std::to_string(before >> 20) + " MiB in use)");
+    }
+}
+
 Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use, const char* name)
     : device_(ctx.device()), size_(size) {
+    try {
+        create(ctx, usage, use, name);
+    } catch (...) {
+        reset();  // a constructor that throws runs no destructor: free what was made
+        throw;
+    }
+}
+
+void Buffer::create(const Context& ctx, VkBufferUsageFlags usage, MemoryUse use, const char* name) {
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    info.size = size;
+    info.size = size_;
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     check(vkCreateBuffer(device_, &info, nullptr, &buffer_), (std::string("creating buffer '") + name + "'").c_str());
@@ -44,7 +71,9 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, 
             flags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
         }
     }
-    if (!memory_) memory_ = allocate(ctx, req, flags, name);
+    memory_ = allocate(ctx, req, flags, name);
+    ledger_ = &ctx.memoryLedger();
+    allocated_ = req.size;
     check(vkBindBufferMemory(device_, buffer_, memory_, 0), "binding buffer memory");
     if (use != MemoryUse::Device) check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "mapping a buffer");
 }
@@ -57,6 +86,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         std::swap(memory_, o.memory_);
         std::swap(size_, o.size_);
         std::swap(mapped_, o.mapped_);
+        std::swap(ledger_, o.ledger_);
+        std::swap(allocated_, o.allocated_);
     }
     return *this;
 }
@@ -65,6 +96,9 @@ void Buffer::reset() {
     if (!device_) return;
     if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
     if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
+    if (ledger_) ledger_->give(allocated_);
+    ledger_ = nullptr;
+    allocated_ = 0;
     buffer_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;
     mapped_ = nullptr;
@@ -74,6 +108,17 @@ void Buffer::reset() {
 Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
              VkImageUsageFlags usage, const char* name, uint32_t mipLevels)
     : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers), mips_(mipLevels) {
+    try {
+        create(ctx, usage, name);
+    } catch (...) {
+        reset();  // a constructor that throws runs no destructor: free what was made
+        throw;
+    }
+}
+
+void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name) {
+    const uint32_t width = width_, height = height_, layers = layers_, mipLevels = mips_;
+    const VkFormat format = format_;
     uint32_t limit = ctx.properties().limits.maxImageDimension2D;
     if (width > limit || height > limit)
         throw Error(std::to_string(width) + "x" + std::to_string(height) + " exceeds the device's maxImageDimension2D (" +
@@ -94,6 +139,8 @@ Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layer
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(device_, image_, &req);
     memory_ = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
+    ledger_ = &ctx.memoryLedger();
+    allocated_ = req.size;
     check(vkBindImageMemory(device_, image_, memory_, 0), "binding image memory");
 
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -116,6 +163,8 @@ Image& Image::operator=(Image&& o) noexcept {
         std::swap(height_, o.height_);
         std::swap(layers_, o.layers_);
         std::swap(mips_, o.mips_);
+        std::swap(ledger_, o.ledger_);
+        std::swap(allocated_, o.allocated_);
     }
     return *this;
 }
@@ -125,6 +174,9 @@ void Image::reset() {
     if (view_) vkDestroyImageView(device_, view_, nullptr);
     if (image_) vkDestroyImage(device_, image_, nullptr);
     if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    if (ledger_) ledger_->give(allocated_);
+    ledger_ = nullptr;
+    allocated_ = 0;
     view_ = VK_NULL_HANDLE;
     image_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;

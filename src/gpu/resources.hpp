@@ -30,12 +30,15 @@ public:
     explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
 
 private:
+    void create(const Context& ctx, VkBufferUsageFlags usage, MemoryUse use, const char* name);
     void reset();
     VkDevice device_ = VK_NULL_HANDLE;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;
+    MemoryLedger* ledger_ = nullptr;  // where allocated_ is given back
+    VkDeviceSize allocated_ = 0;
 };
 
 class Image {
@@ -59,6 +62,7 @@ public:
     explicit operator bool() const { return image_ != VK_NULL_HANDLE; }
 
 private:
+    void create(const Context& ctx, VkImageUsageFlags usage, const char* name);
     void reset();
     VkDevice device_ = VK_NULL_HANDLE;
     VkImage image_ = VK_NULL_HANDLE;
@@ -66,6 +70,8 @@ private:
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkFormat format_ = VK_FORMAT_UNDEFINED;
     uint32_t width_ = 0, height_ = 0, layers_ = 1, mips_ = 1;
+    MemoryLedger* ledger_ = nullptr;
+    VkDeviceSize allocated_ = 0;
 };
 
 }  // namespace impasto::gpu
