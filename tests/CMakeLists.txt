@@ -4,7 +4,7 @@ include(GoogleTest)
 # Shared by the tests: the GPU fixture with its validation canary, and the CPU reference of the
 # tensor field maths.
 add_library(impasto_test_support STATIC support/gpu_test.cpp support/tensor_field_reference.cpp
-            support/run_cli.cpp support/known_motion.cpp)
+            support/run_cli.cpp)
 target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>")
 target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
@@ -38,6 +38,9 @@ impasto_test(frame_impressionist_video_test)
 # --- the command line, run as a user would ---
 impasto_test(cli_paint_test)
 impasto_test(cli_video_test)
+impasto_test(cli_determinism_test)
+impasto_test(cli_faults_test)
+impasto_test(cli_bad_input_test)
 
 # --- I/O, config, brushes, metrics (CPU only; no device needed) ---
 impasto_test(io_image_test)

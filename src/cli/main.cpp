@@ -20,6 +20,18 @@ int main(int argc, char** argv) {
     impasto::cli::addConfigCommand(app, config);
     impasto::cli::EvalOptions eval;
     impasto::cli::addEvalCommand(app, eval);
+    // CLI11 answers an unknown first word ("impasto sculpt ...") with "A subcommand is required", which
+    // does not say which word was wrong; name it, as every other usage error names what it rejects.
+    if (argc > 1 && argv[1][0] != '-') {
+        bool known = false;
+        for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+            known = known || sub->check_name(argv[1]);
+        if (!known) {
+            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config or eval (see impasto --help)\n",
+                         argv[1]);
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -584,6 +584,8 @@ PaintParams paramsFromJson(const nlohmann::json& j, PaintParams base) {
 PaintParams loadConfigFile(const std::string& path, PaintParams base) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw UsageError("cannot read config '" + path + "': no such file");
+    // A folder opens as an empty stream and would be reported as "malformed JSON at byte 1".
+    if (std::filesystem::is_directory(path, ec)) throw UsageError("--config '" + path + "' is a folder, not a JSON file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw UsageError("cannot read config '" + path + "': cannot open the file");
     std::stringstream text;

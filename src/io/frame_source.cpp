@@ -63,6 +63,10 @@ std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
     if (fs::is_directory(status)) return std::make_unique<ImageListSource>(path, listFolderImages(path));
     if (isImagePath(path) && !isVideoPath(path))
         return std::make_unique<ImageListSource>(path, std::vector<std::string>{path});
+    // An extension that names no format (or none at all): a still image is told by its content first, since
+    // FFmpeg opens a PNG as well ("png_pipe") but with a made-up frame count, so a still was refused as a clip.
+    if (!isVideoPath(path) && !isImagePath(path) && isImageFile(path))
+        return std::make_unique<ImageListSource>(path, std::vector<std::string>{path});
     // Videos, and files whose extension says nothing: FFmpeg recognises containers by their content.
     return openVideoFile(path);
 }

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <set>
 #include <system_error>
 #include <vector>
@@ -277,6 +278,19 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
     if (!out->close()) throw fail(out->geterror());
     out.reset();
     file.commit();
+}
+
+bool isImageFile(const std::string& path) {
+    std::unique_ptr<OIIO::ImageInput> in;
+    {
+        MutedStderr quiet;  // format probes of a file that is none of theirs may print
+        in = OIIO::ImageInput::open(path);
+    }
+    if (!in) {
+        OIIO::geterror();  // clear the thread's pending message so it does not leak into a later report
+        return false;
+    }
+    return !isExcludedFormat(in->format_name());
 }
 
 bool isImagePath(const std::string& path) {

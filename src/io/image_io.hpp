@@ -31,4 +31,9 @@ void checkImageOutputPath(const std::string& path);
 // could open do not count: those go to the video reader).
 bool isImagePath(const std::string& path);
 
+// True when OpenImageIO recognises the file's content as a still image, whatever its name says. For inputs
+// whose extension names no format: FFmpeg would open a PNG too (as "png_pipe") and report a made-up frame
+// count for it, so such a still would be refused as "several frames".
+bool isImageFile(const std::string& path);
+
 }  // namespace impasto

@@ -1,4 +1,4 @@
-#include "support/known_motion.hpp"
+#include "eval/known_motion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "io/image_io.hpp"
 #include "strokes/rng.hpp"
 
-namespace impasto::testing {
+namespace impasto {
 namespace {
 
 cv::Matx33d translation(double x, double y) { return {1, 0, x, 0, 1, y, 0, 0, 1}; }
@@ -127,4 +127,4 @@ cv::Matx33d cameraStep(cv::Size size) {
     return back * tilt * turn * centre;
 }
 
-}  // namespace impasto::testing
+}  // namespace impasto
