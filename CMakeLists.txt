@@ -18,7 +18,7 @@ endif()
 
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video videoio photo xphoto)
 find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -40,6 +40,7 @@ set(SHADER_SOURCES
   shaders/gfx/stroke.frag
   shaders/gfx/straight_stroke.vert
   shaders/gfx/straight_stroke.frag
+  shaders/gfx/flat.frag
 )
 set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated/shaders)
 file(MAKE_DIRECTORY ${SHADER_OUT})
@@ -67,7 +68,7 @@ configure_file(src/gpu/shader_registry.cpp.in ${SHADER_OUT}/shader_registry.cpp 
 # --- The library: one room per pipeline stage (see README "Code map"). ----------------------
 file(GLOB IMPASTO_SOURCES CONFIGURE_DEPENDS
   src/gpu/*.cpp src/field/*.cpp src/track/*.cpp src/strokes/*.cpp src/paint/*.cpp
-  src/frame/*.cpp src/io/*.cpp src/eval/*.cpp src/impasto/*.cpp)
+  src/frame/*.cpp src/io/*.cpp src/eval/*.cpp src/bench/*.cpp src/impasto/*.cpp)
 add_library(impasto STATIC ${IMPASTO_SOURCES} ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS})
 target_include_directories(impasto PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${SHADER_OUT})
 target_link_libraries(impasto PUBLIC Vulkan::Vulkan glm::glm ${OpenCV_LIBS}

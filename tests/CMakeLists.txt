@@ -32,6 +32,7 @@ impasto_test(strokes_coverage_test)
 impasto_test(gpu_context_test)
 impasto_test(field_tensor_test)
 impasto_test(paint_still_test)
+impasto_test(paint_raw_draw_test)
 impasto_test(frame_video_test)
 impasto_test(frame_impressionist_video_test)
 
@@ -67,3 +68,7 @@ impasto_test(strokes_impressionist_stroke_test)
 impasto_test(strokes_impressionist_clipping_test)
 impasto_test(strokes_impressionist_orientation_test)
 impasto_test(strokes_impressionist_coherence_test)
+
+# --- benchmark parts ---
+impasto_test(bench_parts_test)
+impasto_test(cli_bench_test)

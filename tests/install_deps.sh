@@ -6,7 +6,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglm-dev libopencv-dev libopenimageio-dev libcli11-dev nlohmann-json3-dev libgtest-dev
-  opencv-doc ffmpeg
+  opencv-doc ffmpeg gmic
 )
 missing=()
 for p in "${packages[@]}"; do

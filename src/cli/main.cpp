@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/bench_command.hpp"
 #include "cli/config_command.hpp"
 #include "cli/eval_command.hpp"
 #include "cli/paint_command.hpp"
@@ -20,6 +21,8 @@ int main(int argc, char** argv) {
     impasto::cli::addConfigCommand(app, config);
     impasto::cli::EvalOptions eval;
     impasto::cli::addEvalCommand(app, eval);
+    impasto::cli::BenchCommandOptions bench;
+    impasto::cli::addBenchCommand(app, bench);
     // CLI11 answers an unknown first word ("impasto sculpt ...") with "A subcommand is required", which
     // does not say which word was wrong; name it, as every other usage error names what it rejects.
     if (argc > 1 && argv[1][0] != '-') {
@@ -27,7 +30,7 @@ int main(int argc, char** argv) {
         for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
             known = known || sub->check_name(argv[1]);
         if (!known) {
-            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config or eval (see impasto --help)\n",
+            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config, eval or bench (see impasto --help)\n",
                          argv[1]);
             return 2;
         }
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("paint")) return impasto::cli::runPaint(paint);
         if (app.got_subcommand("config")) return impasto::cli::runConfig(config);
         if (app.got_subcommand("eval")) return impasto::cli::runEval(eval);
+        if (app.got_subcommand("bench")) return impasto::cli::runBench(bench);
     } catch (const impasto::Error& e) {
         std::fprintf(stderr, "impasto: %s\n", e.what());
         return e.exitCode();

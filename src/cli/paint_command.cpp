@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <regex>
 #include <system_error>
 
 #include <opencv2/imgproc.hpp>
 
 #include "cli/progress.hpp"
+#include "cli/size_option.hpp"
 #include "eval/debug_views.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "frame/frame_painter.hpp"
@@ -26,16 +26,6 @@ namespace impasto::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-cv::Size parseSize(const std::string& text) {
-    static const std::regex pattern(R"((\d{1,6})x(\d{1,6}))");
-    std::smatch m;
-    if (!std::regex_match(text, m, pattern))
-        throw UsageError("invalid --size '" + text + "': expected WxH, e.g. 1024x768");
-    int w = std::stoi(m[1]), h = std::stoi(m[2]);
-    if (w <= 0 || h <= 0) throw UsageError("invalid --size '" + text + "': width and height must be positive");
-    return {w, h};
-}
 
 PaintParams resolveParams(const PaintOptions& o) {
     PaintParams p = presetParams(o.preset);

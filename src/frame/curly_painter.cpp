@@ -127,4 +127,6 @@ FrameResult CurlyPainter::paint(const cv::Mat& rgb8) {
     return result;
 }
 
+double CurlyPainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, renderer_, params_.canvas); }
+
 }  // namespace impasto

@@ -30,6 +30,7 @@ public:
     FrameResult paint(const cv::Mat& rgb8) override;
     // The next paint() starts a new painting (as after a scene cut).
     void reset() override;
+    double rawDrawMs() override;
 
 private:
     const gpu::Context& ctx_;

@@ -20,6 +20,9 @@ public:
     virtual FrameResult paint(const cv::Mat& rgb8) = 0;
     // The next paint() starts a new painting (as after a scene cut).
     virtual void reset() = 0;
+    // The driver's own limit for the last frame (issue 5): its quads drawn again with a flat shader, in GPU
+    // ms. Changes nothing the next paint() sees.
+    virtual double rawDrawMs() = 0;
 };
 
 // The painter of params.style for frames of width x height.

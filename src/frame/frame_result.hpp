@@ -38,6 +38,7 @@ struct FrameResult {
     std::vector<DetailMap> detail;
     PlanStats plan;
     std::vector<uint32_t> quadsPerLayer;
+    uint64_t fragments = 0;  // fragment shader invocations of the painting (0 where the device cannot count)
     std::map<std::string, double> stagesMs;  // DESIGN.md stage names: tensor_field, tracing, painting, ...
     std::map<std::string, double> passesMs;  // every timed GPU pass by its debug-label name
     double totalMs = 0;

@@ -20,9 +20,21 @@ void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRe
     renderer.record(cmd, timer, canvas);
     recorder.submitAndWait("painting");
     collectGpuTimes(timer, result);
+    result.fragments = renderer.fragmentInvocations();
     auto t0 = FrameClock::now();
     result.painting = renderer.readback();
     result.stagesMs["readback"] += msSince(t0);
+}
+
+double rawDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer, glm::vec3 canvas) {
+    VkCommandBuffer cmd = recorder.begin();
+    timer.reset(cmd);
+    renderer.recordRaw(cmd, timer, canvas);
+    recorder.submitAndWait("raw draw");
+    double ms = 0;
+    for (auto& [pass, passMs] : timer.results())
+        if (pass == "raw_draw") ms += passMs;
+    return ms;
 }
 
 }  // namespace impasto

@@ -170,4 +170,6 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     return result;
 }
 
+double ImpressionistPainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, renderer_, params_.canvas); }
+
 }  // namespace impasto

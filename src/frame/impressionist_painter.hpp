@@ -22,6 +22,7 @@ public:
 
     FrameResult paint(const cv::Mat& rgb8) override;
     void reset() override;
+    double rawDrawMs() override;
 
 private:
     cv::Mat directionsFromPyramid(const TensorPyramid& pyramid) const;

@@ -241,6 +241,10 @@ void Context::createDevice() {
                                                      &sync2};
     dynamic.dynamicRendering = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &dynamic};
+    // Fragment counts for the benchmark (StrokeRenderer's FragmentQueries), only where supported.
+    VkPhysicalDeviceFeatures supported{};
+    vkGetPhysicalDeviceFeatures(physical_, &supported);
+    features.features.pipelineStatisticsQuery = supported.pipelineStatisticsQuery;
 
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;

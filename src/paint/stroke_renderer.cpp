@@ -24,9 +24,43 @@ struct StrokePush {
 
 }  // namespace
 
+FragmentQueries::FragmentQueries(const gpu::Context& ctx, uint32_t slots) : ctx_(ctx), recorded_(slots, false) {
+    // gpu::Context enables pipelineStatisticsQuery exactly when the device supports it.
+    VkPhysicalDeviceFeatures features{};
+    vkGetPhysicalDeviceFeatures(ctx.physicalDevice(), &features);
+    if (!features.pipelineStatisticsQuery) return;
+    VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    info.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
+    info.queryCount = slots;
+    info.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
+    gpu::check(vkCreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating the fragment count query pool");
+}
+
+FragmentQueries::~FragmentQueries() { vkDestroyQueryPool(ctx_.device(), pool_, nullptr); }
+
+void FragmentQueries::begin(VkCommandBuffer cmd, uint32_t slot) {
+    if (!pool_) return;
+    vkCmdResetQueryPool(cmd, pool_, slot, 1);
+    vkCmdBeginQuery(cmd, pool_, slot, 0);
+    recorded_[slot] = true;
+}
+
+void FragmentQueries::end(VkCommandBuffer cmd, uint32_t slot) {
+    if (pool_) vkCmdEndQuery(cmd, pool_, slot);
+}
+
+uint64_t FragmentQueries::result(uint32_t slot) const {
+    if (!pool_ || !recorded_[slot]) return 0;
+    uint64_t count = 0;
+    gpu::check(vkGetQueryPoolResults(ctx_.device(), pool_, slot, 1, sizeof(count), &count, sizeof(count),
+                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+               "reading the fragment count");
+    return count;
+}
+
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                                const LightParams& light)
-    : ctx_(ctx), width_(width), height_(height), light_(light) {
+    : ctx_(ctx), width_(width), height_(height), light_(light), queries_(ctx, 2) {
     target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
     readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -46,6 +80,9 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     createLayouts();
     subcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag");
     straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
+    // The raw draw: the same vertex shaders (so the same geometry) and the same blend state.
+    rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
+    rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat.frag");
 }
 
 StrokeRenderer::~StrokeRenderer() {
@@ -53,6 +90,8 @@ StrokeRenderer::~StrokeRenderer() {
     vkDestroyDescriptorPool(d, pool_, nullptr);
     vkDestroyPipeline(d, subcurvePipeline_, nullptr);
     vkDestroyPipeline(d, straightPipeline_, nullptr);
+    vkDestroyPipeline(d, rawSubcurvePipeline_, nullptr);
+    vkDestroyPipeline(d, rawStraightPipeline_, nullptr);
     vkDestroyPipelineLayout(d, layout_, nullptr);
     vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
     vkDestroySampler(d, sampler_, nullptr);
@@ -244,11 +283,24 @@ void StrokeRenderer::setQuads(const QuadBatch& batch) {
 }
 
 void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas) {
+    drawLayers(cmd, timer, canvas, false);
+    recordCopy(cmd, timer);
+}
+
+void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack) {
+    drawLayers(cmd, timer, canvas, true);
+    if (readBack) recordCopy(cmd, timer);
+}
+
+void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool raw) {
     using namespace gpu;
-    // The previous frame's copy must finish reading the canvas before this frame clears it.
+    // The previous frame's copy must finish reading the canvas, and a previous raw draw (which has
+    // no copy) finish writing it, before this frame clears it.
     pipelineBarrier(ctx_, cmd, {},
-                    {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE,
-                                  VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    {imageBarrier(target_.handle(),
+                                  VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT,
                                   VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)});
     // Host writes to the instance buffer happen before the submission, which makes them visible.
@@ -268,15 +320,20 @@ void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3
     StrokePush push{{l.x, l.y, l.z, light_.bumpStrength},
                     {light_.diffuse, light_.specular, light_.shininess, 0.f},
                     {float(width_), float(height_)}};
+    bool straight = batch_.kind == QuadKind::StraightStroke;
+    VkPipeline pipeline = raw ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
+                              : (straight ? straightPipeline_ : subcurvePipeline_);
+    uint32_t query = raw ? kRawQuery : kPaintingQuery;
     {
-        TimedPass t(ctx_, timer, cmd, "painting");
+        TimedPass t(ctx_, timer, cmd, raw ? "raw_draw" : "painting");
+        // The fragment count spans the whole rendering instance (the clear shades nothing).
+        queries_.begin(cmd, query);
         ctx_.fn().cmdBeginRendering(cmd, &rendering);
         VkViewport vp{0.f, 0.f, float(width_), float(height_), 0.f, 1.f};
         VkRect2D scissor{{0, 0}, {width_, height_}};
         vkCmdSetViewport(cmd, 0, 1, &vp);
         vkCmdSetScissor(cmd, 0, 1, &scissor);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                          batch_.kind == QuadKind::StraightStroke ? straightPipeline_ : subcurvePipeline_);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
@@ -284,28 +341,31 @@ void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3
         for (size_t layer = 0; layer + 1 < batch_.layerStart.size(); ++layer) {
             uint32_t first = batch_.layerStart[layer], count = batch_.layerStart[layer + 1] - first;
             if (count == 0) continue;
-            std::string name = "paint_layer" + std::to_string(layer);
+            std::string name = (raw ? "raw_layer" : "paint_layer") + std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
             vkCmdDraw(cmd, 4, count, 0, first);
         }
         ctx_.fn().cmdEndRendering(cmd);
+        queries_.end(cmd, query);
     }
-    {
-        TimedPass t(ctx_, timer, cmd, "readback");
-        pipelineBarrier(ctx_, cmd, {},
-                        {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
-                                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {width_, height_, 1};
-        vkCmdCopyImageToBuffer(cmd, target_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1,
-                               &region);
-        pipelineBarrier(ctx_, cmd,
-                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                                       VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
-    }
+}
+
+void StrokeRenderer::recordCopy(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+    using namespace gpu;
+    TimedPass t(ctx_, timer, cmd, "readback");
+    pipelineBarrier(ctx_, cmd, {},
+                    {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                                  VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                                  VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {width_, height_, 1};
+    vkCmdCopyImageToBuffer(cmd, target_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1,
+                           &region);
+    pipelineBarrier(ctx_, cmd,
+                    {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                   VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
 }
 
 cv::Mat StrokeRenderer::readback() const {

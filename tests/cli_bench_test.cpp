@@ -1,0 +1,87 @@
+// `impasto bench` run as a user would: a table on stdout, the JSON (the DESIGN.md timings schema per run plus
+// the benchmark's figures) and a chart per size; bad options are one-line usage errors.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/gpu_test.hpp"
+#include "support/run_cli.hpp"
+
+namespace impasto {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::freshDir;
+using testing::lineCount;
+using testing::readFile;
+using testing::runImpasto;
+
+std::string q(const fs::path& p) { return testing::quoted(p); }
+
+TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
+    const fs::path dir = freshDir("bench");
+    auto r = runImpasto("bench " + q(testing::photoPath("vtest.avi")) + " --known-motion " +
+                        q(testing::photoPath("fruits.jpg")) + " --size 160x120 --size 192x144 --frames 2 --warmup 1 " +
+                        "--peers off --quiet --json " + q(dir / "b.json") + " --svg " + q(dir / "b.svg"));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_NE(r.out.find("paint/raw"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
+    EXPECT_FALSE(j["device"].get<std::string>().empty());
+    ASSERT_EQ(j["runs"].size(), 8u) << "2 clips x 2 sizes x 2 styles";
+    for (const auto& run : j["runs"]) {
+        EXPECT_EQ(run["frames"].size(), 2u);
+        for (const char* stage : {"painting", "total"}) {
+            const double median = run["summary"]["median_ms"][stage], lo = run["summary"]["min_ms"][stage],
+                         hi = run["summary"]["max_ms"][stage];
+            EXPECT_GT(median, 0.0) << stage;
+            EXPECT_LE(lo, median);
+            EXPECT_GE(hi, median);
+        }
+        EXPECT_GT(run["strokes_per_frame"]["median"].get<double>(), 0.0);
+        EXPECT_GE(run["quads_per_frame"]["median"].get<double>(), run["strokes_per_frame"]["median"].get<double>());
+        EXPECT_GT(run["fragments_per_frame"]["median"].get<double>(),
+                  double(run["width"].get<int>() * run["height"].get<int>())) << "every pixel is shaded at least once";
+        EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
+        EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
+        EXPECT_GT(run["ms_per_megapixel"].get<double>(), 0.0);
+        EXPECT_GT(run["warping_error"].get<double>(), 0.0);
+        EXPECT_TRUE(run["peers"].empty());
+    }
+    for (const char* svg : {"b_160x120.svg", "b_192x144.svg"}) {
+        const std::string text = readFile(dir / svg);
+        EXPECT_EQ(text.rfind("<svg", 0), 0u) << svg;
+        EXPECT_NE(text.find("impressionist"), std::string::npos) << svg;
+    }
+}
+
+TEST(CliBench, PeersRunOnTheSameFrames) {
+    const fs::path dir = freshDir("bench_peers");
+    auto r = runImpasto("bench " + q(testing::photoPath("tree.avi")) + " --style curly --size 96x72 --frames 2 " +
+                        "--warmup 0 --peer-frames 2 --quiet --json " + q(dir / "b.json"));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
+    ASSERT_EQ(j["runs"].size(), 1u);
+    const auto& peers = j["runs"][0]["peers"];
+    ASSERT_EQ(peers.size(), 3u);
+    for (const auto& p : peers) {
+        if (p.contains("skipped")) continue;  // gmic may be missing on a machine without it
+        EXPECT_GT(p["ms_per_frame"].get<double>(), 0.0) << p.dump();
+        EXPECT_GT(p["times_slower_than_ours"].get<double>(), 0.0) << p.dump();
+        EXPECT_GT(p["warping_error"].get<double>(), 0.0) << p.dump();
+    }
+}
+
+TEST(CliBench, BadOptionsAreOneLineUsageErrors) {
+    const std::string clip = q(testing::photoPath("tree.avi"));
+    for (const std::string args : {" --size 0x0", " --style cubist", " --frames 0", " --peers maybe", " --warmup -1"}) {
+        auto r = runImpasto("bench " + clip + args);
+        EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
+        EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
+    }
+    auto missing = runImpasto("bench /no/such/clip.mp4");
+    EXPECT_EQ(missing.exitCode, 1) << missing.err;
+    EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace impasto

@@ -1,0 +1,147 @@
+// The raw draw (issue 5 item 2): the renderer's own quads drawn with a flat colour, to time what the
+// driver charges for the geometry alone, and the pipeline-statistics count of shaded fragments.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "frame/curly_painter.hpp"
+#include "frame/gpu_frame.hpp"
+#include "gpu/commands.hpp"
+#include "gpu/timestamps.hpp"
+#include "impasto/params.hpp"
+#include "paint/brushes.hpp"
+#include "paint/stroke_quads.hpp"
+#include "paint/stroke_renderer.hpp"
+#include "support/gpu_test.hpp"
+
+namespace impasto {
+namespace {
+
+using testing::GpuTest;
+
+constexpr uint32_t kW = 128, kH = 96;
+const glm::vec3 kWhite{1.f, 1.f, 1.f};
+
+// Everything one submission needs, as the painters hold it.
+struct Rig {
+    Rig(const gpu::Context& ctx, uint32_t w = kW, uint32_t h = kH, const CurlyParams& curly = {})
+        : recorder(ctx), timer(ctx, 8), renderer(ctx, w, h, makeBrushAtlas(std::max(1, curly.brushCount)), curly.light) {}
+    gpu::CommandRecorder recorder;
+    gpu::GpuTimer timer;
+    StrokeRenderer renderer;
+};
+
+// An axis-aligned subcurve quad covering exactly the pixels [x0, x1) x [y - hw, y + hw).
+QuadInstance subcurveQuad(float x0, float x1, float y, float hw) {
+    QuadInstance q{};
+    q.ends = {x0, y, x1, y};
+    q.normals = {0.f, 1.f, 0.f, 1.f};
+    q.arc = {0.f, x1 - x0, x1 - x0, hw};
+    q.colour = packColour({0.2f, 0.4f, 0.6f}, 1.f);
+    return q;
+}
+
+// A horizontal straight stroke from (x0, y) to (x1, y): its quad reaches radius + 1 px beyond the
+// line on every side (straight_stroke.vert), so it covers [x0 - r - 1, x1 + r + 1) x [y - r - 1, y + r + 1).
+QuadInstance straightQuad(float x0, float x1, float y, float radius) {
+    QuadInstance q{};
+    q.ends = {x0, y, x1, y};
+    q.arc = {0.f, 0.f, 0.f, radius};
+    q.colour = packColour({0.2f, 0.4f, 0.6f}, 1.f);
+    q.brush = kAntialiasedBrush;
+    return q;
+}
+
+// n disjoint quads of 20 x 10 pixels, one per layer, in a grid; each quad's footprint in *area.
+QuadBatch gridBatch(QuadKind kind, int n, size_t* area) {
+    QuadBatch b;
+    b.kind = kind;
+    b.layerStart.push_back(0);
+    for (int i = 0; i < n; ++i) {
+        float x = 8.f + 30.f * float(i % 4), y = 10.f + 20.f * float(i / 4);
+        b.quads.push_back(kind == QuadKind::Subcurve ? subcurveQuad(x, x + 20.f, y + 5.f, 5.f)
+                                                     : straightQuad(x + 5.f, x + 15.f, y + 5.f, 4.f));
+        b.layerStart.push_back(uint32_t(b.quads.size()));
+        b.strokesPerLayer.push_back(1);
+    }
+    *area = size_t(n) * 20 * 10;
+    return b;
+}
+
+// Draws the renderer's quads raw, reads the canvas back, and counts flat-coloured and canvas pixels.
+struct RawImage {
+    size_t flat = 0, canvas = 0, other = 0;
+    uint64_t fragments = 0;
+};
+RawImage drawRawAndRead(Rig& rig) {
+    VkCommandBuffer cmd = rig.recorder.begin();
+    rig.timer.reset(cmd);
+    rig.renderer.recordRaw(cmd, rig.timer, kWhite, /*readBack=*/true);
+    rig.recorder.submitAndWait("raw draw test");
+    cv::Mat img = rig.renderer.readback();
+    RawImage r;
+    const uint8_t* f = StrokeRenderer::kRawColour;
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x) {
+            cv::Vec4b p = img.at<cv::Vec4b>(y, x);
+            if (p == cv::Vec4b(f[0], f[1], f[2], f[3])) ++r.flat;
+            else if (p == cv::Vec4b(255, 255, 255, 255)) ++r.canvas;
+            else ++r.other;
+        }
+    r.fragments = rig.renderer.rawFragmentInvocations();
+    return r;
+}
+
+class RawDraw : public GpuTest, public ::testing::WithParamInterface<QuadKind> {};
+
+TEST_P(RawDraw, FlatColourExactlyUnderTheQuadsAndCountedFragments) {
+    Rig rig(ctx());
+    size_t area = 0;
+    rig.renderer.setQuads(gridBatch(GetParam(), 3, &area));
+    RawImage few = drawRawAndRead(rig);
+    EXPECT_EQ(few.flat, area) << "flat-coloured pixels";
+    EXPECT_EQ(few.canvas, size_t(kW) * kH - area) << "canvas pixels";
+    EXPECT_EQ(few.other, 0u);
+    EXPECT_GE(few.fragments, few.flat) << "fewer shaded fragments than covered pixels";
+
+    EXPECT_GT(rawDrawMs(rig.recorder, rig.timer, rig.renderer, kWhite), 0.0);
+    EXPECT_EQ(rig.renderer.rawFragmentInvocations(), few.fragments) << "same quads, another fragment count";
+
+    rig.renderer.setQuads(gridBatch(GetParam(), 12, &area));
+    RawImage many = drawRawAndRead(rig);
+    EXPECT_EQ(many.flat, area);
+    EXPECT_GT(many.fragments, few.fragments) << "more quads, no more fragments";
+    std::printf("%s: 3 quads %zu px, %llu fragments; 12 quads %zu px, %llu fragments\n",
+                GetParam() == QuadKind::Subcurve ? "subcurve" : "straight", few.flat,
+                (unsigned long long)few.fragments, many.flat, (unsigned long long)many.fragments);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothKinds, RawDraw, ::testing::Values(QuadKind::Subcurve, QuadKind::StraightStroke),
+                         [](const auto& info) { return info.param == QuadKind::Subcurve ? "Subcurve" : "Straight"; });
+
+// A real curly painting's quads: the painting counts its fragments, and the raw draw of the same
+// instance buffer runs and shades the same geometry.
+TEST_F(GpuTest, CurlyPaintingCountsFragmentsAndDrawsRaw) {
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
+    PaintParams p = defaultParams();
+    CurlyPainter painter(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    FrameResult painted = painter.paint(rgb);
+    EXPECT_GT(painted.fragments, uint64_t(rgb.total())) << "the painting covers the canvas at least once";
+
+    Rig rig(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p.curly);
+    QuadBatch batch = buildQuads(painted.strokes, int(p.curly.layers.size()), p.curly);
+    FrameResult again;
+    paintAndRead(rig.recorder, rig.timer, rig.renderer, batch, p.canvas, again);
+    EXPECT_EQ(again.fragments, painted.fragments);
+    double rawMs = rawDrawMs(rig.recorder, rig.timer, rig.renderer, p.canvas);
+    EXPECT_GT(rawMs, 0.0);
+    uint64_t raw = rig.renderer.rawFragmentInvocations();
+    EXPECT_GT(raw, 0u);
+    // Same vertex shaders, same quads: the rasterizer visits the same pixels.
+    EXPECT_EQ(raw, painted.fragments);
+    std::printf("fruits 320x240: %zu quads, painting %.2f ms, raw %.2f ms (validation on), %llu fragments\n",
+                batch.quads.size(), again.stagesMs["painting"], rawMs, (unsigned long long)raw);
+}
+
+}  // namespace
+}  // namespace impasto
