@@ -1,7 +1,7 @@
 // Vulkan faults (issue 7): running out of device memory is one clear line naming what was being
 // allocated, exit 1, no output file and an existing one untouched, validation-clean (nothing leaked at
-// device destruction). The budget (IMPASTO_GPU_MEMORY_BUDGET_MB) makes the driver's own out-of-memory
-// error happen on any device.
+// device destruction); a lost device is one line naming the stage. A budget (IMPASTO_GPU_MEMORY_BUDGET_MB)
+// and an injected loss (IMPASTO_FAULT_DEVICE_LOST_AT) make both happen on any device.
 #include <cstdlib>
 #include <fstream>
 
@@ -10,6 +10,7 @@
 #include "gpu/check.hpp"
 #include "gpu/context.hpp"
 #include "gpu/resources.hpp"
+#include "io/frame_source.hpp"
 #include "support/gpu_test.hpp"
 #include "support/run_cli.hpp"
 
@@ -60,6 +61,41 @@ TEST(OutOfMemory, ABadBudgetIsRefused) {
     EXPECT_EQ(r.exitCode, 1) << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << r.err;
     EXPECT_NE(r.err.find("IMPASTO_GPU_MEMORY_BUDGET_MB"), std::string::npos) << r.err;
+}
+
+// A lost device (injected: IMPASTO_FAULT_DEVICE_LOST_AT=N fails the N-th submission on) is one line
+// naming the stage, not a hang or a crash; a clip keeps the frames painted before it.
+TEST(DeviceLost, AStillFailsWithOneLineNamingTheStage) {
+    const fs::path dir = freshDir("lost_still");
+    ::setenv("IMPASTO_FAULT_DEVICE_LOST_AT", "1", 1);
+    auto r = runImpasto("paint " + q(testing::photoPath("fruits.jpg")) + " " + q(dir / "out.png") + " --size 160x120");
+    ::unsetenv("IMPASTO_FAULT_DEVICE_LOST_AT");
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("submitting to the GPU ("), std::string::npos) << "names the stage: " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.png"));
+}
+
+TEST(DeviceLost, AClipKeepsTheFramesPaintedBeforeIt) {
+    const fs::path dir = freshDir("lost_clip");
+    ::setenv("IMPASTO_FAULT_DEVICE_LOST_AT", "8", 1);
+    auto r = runImpasto("paint " + q(testing::photoPath("vtest.avi")) + " " + q(dir / "out.avi") +
+                        " --size 160x120 --frames 10 --quiet");
+    ::unsetenv("IMPASTO_FAULT_DEVICE_LOST_AT");
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << r.err;
+    const size_t at = r.err.find("wrote the ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    const int kept = std::atoi(r.err.c_str() + at + 10);
+    EXPECT_GE(kept, 1) << r.err;
+    EXPECT_LT(kept, 10) << r.err;
+    auto source = FrameSource::open((dir / "out.avi").string());
+    cv::Mat f;
+    int n = 0;
+    while (source->read(f)) ++n;
+    EXPECT_EQ(n, kept) << "the file holds exactly the frames the message counts";
 }
 
 // The ledger gives back what buffers and images free, so a long run does not drift into its budget.

@@ -1,5 +1,5 @@
-// Brush textures and bump mapping (Chen 2011 §3.3). The atlas holds per brush an alpha mask (R) and
-// a height map (G). Its u axis has three zones: [0, 1/4] the start cap, [1/4, 3/4] the body
+// Brush textures and bump mapping (Chen 2011 §3.3). The atlas holds per brush an alpha mask (R), a
+// height map (G) and the height map's baked differences (B, A). Its u axis has three zones: [0, 1/4] the start cap, [1/4, 3/4] the body
 // stretched over the whole stroke, [3/4, 1] the end cap.
 #ifndef IMPASTO_BRUSH_GLSL
 #define IMPASTO_BRUSH_GLSL
@@ -13,16 +13,13 @@ float brushU(float s, float strokeLength, float cap) {
 }
 
 // The paper's bump normal from the height differences of the neighbouring texels, in brush space
-// (x along the stroke, y across it, z out of the canvas). The neighbours are taken one texel apart
-// at the mip level the hardware samples, so minified strokes see smoothed relief, not aliasing.
+// (x along the stroke, y across it, z out of the canvas). The differences are baked per mip level
+// (B = left - right, A = bottom - top, one texel apart at that level; stroke_renderer.cpp), so minified
+// strokes see smoothed relief, not aliasing, and the relief costs one fetch.
+const float kSlopeScale = 2.0;  // must match stroke_renderer.cpp
 vec3 bumpNormal(vec3 uvw, float strength) {
-    float lod = max(textureQueryLod(brushes, uvw.xy).y, 0.0);
-    vec2 texel = exp2(lod) / vec2(textureSize(brushes, 0).xy);
-    float left = texture(brushes, uvw - vec3(texel.x, 0.0, 0.0)).g;
-    float right = texture(brushes, uvw + vec3(texel.x, 0.0, 0.0)).g;
-    float bottom = texture(brushes, uvw - vec3(0.0, texel.y, 0.0)).g;
-    float top = texture(brushes, uvw + vec3(0.0, texel.y, 0.0)).g;
-    return normalize(vec3((left - right) * strength, (bottom - top) * strength, 1.0));
+    vec2 slope = (texture(brushes, uvw).ba - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
+    return normalize(vec3(slope * (strength / 255.0), 1.0));
 }
 
 #endif

@@ -209,7 +209,16 @@ int runPaint(const PaintOptions& o) {
     };
     while ((o.frames == 0 || painted < o.frames) && nextFrame()) {
         cv::Mat rgb = fitted(frame, size);
-        FrameResult result = painter->paint(rgb);
+        FrameResult result;
+        try {
+            result = painter->paint(rgb);
+        } catch (const Error& e) {
+            // A fault mid-clip (a lost device, out of memory) keeps the frames painted so far, like a clip
+            // that breaks off.
+            if (painted == 0 || !sink || e.exitCode() != 1) throw;
+            brokeOff = e.what();
+            break;
+        }
         size_t strokeCount = params.style == Style::Impressionist ? result.impressionist.size() : result.strokes.size();
         cv::Mat out;
         cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);

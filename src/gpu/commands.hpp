@@ -29,6 +29,7 @@ private:
     VkCommandPool pool_ = VK_NULL_HANDLE;
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;
     VkFence fence_ = VK_NULL_HANDLE;
+    bool pending_ = false;  // a submission the fence will signal has not been waited for
 };
 
 // Brackets a region of commands with a VK_EXT_debug_utils label (RenderDoc and validation messages name it).

@@ -61,6 +61,17 @@ uint64_t FragmentQueries::result(uint32_t slot) const {
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                                const LightParams& light)
     : ctx_(ctx), width_(width), height_(height), light_(light), queries_(ctx, 2) {
+    try {
+        create(brushes);
+    } catch (...) {
+        destroyHandles();  // a constructor that throws runs no destructor: free the raw handles made so far
+        throw;
+    }
+}
+
+void StrokeRenderer::create(const BrushAtlas& brushes) {
+    const gpu::Context& ctx = ctx_;
+    const uint32_t width = width_, height = height_;
     target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
     readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -85,7 +96,9 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat.frag");
 }
 
-StrokeRenderer::~StrokeRenderer() {
+StrokeRenderer::~StrokeRenderer() { destroyHandles(); }
+
+void StrokeRenderer::destroyHandles() {
     VkDevice d = ctx_.device();
     vkDestroyDescriptorPool(d, pool_, nullptr);
     vkDestroyPipeline(d, subcurvePipeline_, nullptr);
@@ -121,10 +134,41 @@ std::vector<std::vector<uint8_t>> brushMips(const BrushAtlas& atlas) {
     return mips;
 }
 
+// The bump normal's height differences baked per mip level (one texel apart at that level, clamped at the
+// edges as the sampler clamps): B = left - right, A = bottom - top, each as 0.5 + kSlopeScale * difference.
+// The fragment shader then makes one fetch for the relief instead of four (on lavapipe the brush shader's
+// fetches are most of the painting's cost). Differences beyond +-0.5 / kSlopeScale clamp; the brushes'
+// steepest grooves stay well inside.
+constexpr float kSlopeScale = 2.0f;  // must match brush.glsl
+
+std::vector<uint8_t> withBumpSlopes(const std::vector<uint8_t>& rg, int w, int h, int layers) {
+    std::vector<uint8_t> rgba(size_t(layers) * w * h * 4);
+    const auto encode = [](int difference) {
+        return uint8_t(std::clamp(std::lround(127.5f + kSlopeScale * float(difference)), 0L, 255L));
+    };
+    for (int l = 0; l < layers; ++l)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const auto height = [&](int xx, int yy) {
+                    xx = std::clamp(xx, 0, w - 1), yy = std::clamp(yy, 0, h - 1);
+                    return int(rg[((size_t(l) * h + yy) * w + xx) * 2 + 1]);
+                };
+                uint8_t* t = &rgba[((size_t(l) * h + y) * w + x) * 4];
+                t[0] = rg[((size_t(l) * h + y) * w + x) * 2];
+                t[1] = uint8_t(height(x, y));
+                t[2] = encode(height(x - 1, y) - height(x + 1, y));
+                t[3] = encode(height(x, y - 1) - height(x, y + 1));
+            }
+    return rgba;
+}
+
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
     auto mips = brushMips(brushes);
+    for (size_t level = 0; level < mips.size(); ++level)
+        mips[level] = withBumpSlopes(mips[level], std::max(1, brushes.width >> level),
+                                     std::max(1, brushes.height >> level), brushes.count);
     brushAtlas_ = gpu::Image(ctx_, uint32_t(brushes.width), uint32_t(brushes.height), uint32_t(brushes.count),
-                             VK_FORMAT_R8G8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                             VK_FORMAT_R8G8B8A8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                              "brush atlas", uint32_t(mips.size()));
     size_t bytes = 0;
     for (auto& m : mips) bytes += m.size();

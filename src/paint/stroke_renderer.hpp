@@ -69,6 +69,8 @@ public:
     uint64_t rawFragmentInvocations() const { return queries_.result(kRawQuery); }
 
 private:
+    void create(const BrushAtlas& brushes);
+    void destroyHandles();  // every raw handle below; null ones are skipped by vkDestroy*
     void createLayouts();
     VkPipeline createPipeline(const char* vertex, const char* fragment);
     void uploadBrushes(const BrushAtlas& brushes);
