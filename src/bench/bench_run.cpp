@@ -30,7 +30,6 @@ StageStats statsOf(std::vector<double> v) {
 // `count` frames of the clip at `size`. A video shorter than that is looped, so every size and style
 // paints the same number of frames; a still or a one-frame clip repeats (a still "video").
 std::vector<cv::Mat> clipFrames(const BenchClip& clip, cv::Size size, int count) {
-    std::vector<cv::Mat> frames;
     if (!clip.knownMotionPhoto.empty()) return makeKnownMotionClip(clip.knownMotionPhoto, size, count).frames;
     auto source = FrameSource::open(clip.path);
     cv::Mat f;
@@ -41,6 +40,7 @@ std::vector<cv::Mat> clipFrames(const BenchClip& clip, cv::Size size, int count)
         all.push_back(g);
     }
     if (all.empty()) throw Error("bench: '" + clip.path + "' has no frames");
+    std::vector<cv::Mat> frames;
     for (int i = 0; i < count; ++i) frames.push_back(all[size_t(i) % all.size()]);
     return frames;
 }

@@ -82,12 +82,15 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     // 1. Edges and orientation on the GPU, while the CPU computes the flow.
     cv::Mat rgba;
     cv::cvtColor(rgb8, rgba, cv::COLOR_RGB2RGBA);
-    clipField_.upload(rgba);
-    orientField_.upload(rgba);
+    // Each GPU field runs only when something reads it: the edges when strokes are clipped, the orientation
+    // field for the pull-push fill (the thin-plate fill and a constant angle need neither passes nor readback).
+    if (ip.clip) clipField_.upload(rgba);
+    const bool gpuOrientation = !ip.constantAngle && ip.gradientFill == GradientFill::PullPush;
+    if (gpuOrientation) orientField_.upload(rgba);
     VkCommandBuffer cmd = recorder_.begin();
     timer_.reset(cmd);
-    clipField_.record(cmd, timer_);
-    orientField_.record(cmd, timer_);
+    if (ip.clip) clipField_.record(cmd, timer_);
+    if (gpuOrientation) orientField_.record(cmd, timer_);
     recorder_.submit("edges and orientation");
 
     auto t0 = FrameClock::now();
@@ -105,7 +108,8 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     t0 = FrameClock::now();
     ImpressionistShading shading;
     if (ip.clip) shading.magnitude = clipField_.magnitude();
-    TensorPyramid orientation = orientField_.pyramid();
+    TensorPyramid orientation;
+    if (gpuOrientation) orientation = orientField_.pyramid();
     result.stagesMs["readback"] += msSince(t0);
     t0 = FrameClock::now();
     shading.colourSource = impressionistColourSource(rgb8);
@@ -125,7 +129,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
 
     t0 = FrameClock::now();
     if (!ip.constantAngle) {
-        if (ip.gradientFill == GradientFill::PullPush) {
+        if (gpuOrientation) {
             shading.directions = directionsFromPyramid(orientation);
         } else {
             shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate);
