@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include "field/gpu_tensor_field.hpp"
+#include "frame/frame_input.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
 #include "support/gpu_test.hpp"
@@ -26,15 +27,15 @@ struct GpuField {
 };
 
 GpuField runGpu(gpu::Context& ctx, const cv::Mat& rgb, const FieldParams& params) {
-    GpuTensorField field(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), params,
+    FrameInput input(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
+    GpuTensorField field(ctx, input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
                          std::vector<uint32_t>(kCells.begin(), kCells.end()));
-    cv::Mat rgba;
-    cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
-    field.upload(rgba);
+    input.upload(rgb);
     gpu::CommandRecorder rec(ctx);
     gpu::GpuTimer timer(ctx, 16);
     VkCommandBuffer cmd = rec.begin();
     timer.reset(cmd);
+    input.recordUpload(cmd, timer);
     field.record(cmd, timer);
     rec.submitAndWait("tensor field test");
     return {field.pyramid(), field.detailMaps()};

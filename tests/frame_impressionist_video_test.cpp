@@ -11,7 +11,7 @@
 
 #include "eval/image_metrics.hpp"
 #include "eval/temporal_error.hpp"
-#include "frame/impressionist_painter.hpp"
+#include "frame/frame_painter.hpp"
 #include "impasto/config.hpp"
 #include "io/video_io.hpp"
 #include "support/gpu_test.hpp"
@@ -32,7 +32,9 @@ cv::Mat rgbOf(const FrameResult& r) {
 std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& frames, const PaintParams& p,
                               std::vector<std::vector<ImpressionistStroke>>* strokes = nullptr,
                               std::vector<FrameResult>* results = nullptr) {
-    ImpressionistPainter painter(ctx, uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
+    PaintParams impressionist = p;
+    impressionist.style = Style::Impressionist;
+    FramePainter painter(ctx, uint32_t(frames[0].cols), uint32_t(frames[0].rows), impressionist);
     std::vector<cv::Mat> out;
     for (const cv::Mat& f : frames) {
         FrameResult r = painter.paint(f);

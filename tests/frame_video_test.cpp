@@ -9,7 +9,7 @@
 
 #include "eval/image_metrics.hpp"
 #include "eval/temporal_error.hpp"
-#include "frame/curly_painter.hpp"
+#include "frame/frame_painter.hpp"
 #include "io/video_io.hpp"
 #include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"
@@ -27,7 +27,7 @@ cv::Mat rgbOf(const FrameResult& r) {
 
 std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& frames, PaintParams p,
                               std::vector<FrameResult>* results = nullptr) {
-    CurlyPainter painter(ctx, uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
+    FramePainter painter(ctx, uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
     std::vector<cv::Mat> out;
     for (const cv::Mat& f : frames) {
         FrameResult r = painter.paint(f);
@@ -180,7 +180,7 @@ TEST_F(GpuTest, StrokeCountStaysBounded) {
 TEST_F(GpuTest, TrackingLossKeepsAnchorsAndASceneChangeRepaints) {
     cv::Mat a = testing::loadPhoto("fruits.jpg", {320, 240}), grey(240, 320, CV_8UC3, cv::Scalar::all(128));
     cv::Mat other = testing::loadPhoto("baboon.jpg", {320, 240});
-    CurlyPainter painter(ctx(), 320, 240, defaultParams());
+    FramePainter painter(ctx(), 320, 240, defaultParams());
     FrameResult r0 = painter.paint(a);
     FrameResult r1 = painter.paint(a);
     EXPECT_EQ(r1.event, FrameEvent::Tracked);

@@ -2,10 +2,11 @@
 # Installs every Debian 12 package Impasto builds, runs and tests with. Safe to run again: when all
 # are present already it changes nothing and does not touch the network.
 set -euo pipefail
+# openimageio-tools: OpenImageIO's CMake package refers to its tools (iconvert...) and fails without them.
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
-  libglm-dev libopencv-dev libopenimageio-dev libcli11-dev nlohmann-json3-dev libgtest-dev
+  libglm-dev libopencv-dev libopenimageio-dev openimageio-tools libcli11-dev nlohmann-json3-dev libgtest-dev
   opencv-doc ffmpeg gmic
 )
 missing=()

@@ -4,7 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "frame/curly_painter.hpp"
+#include "frame/frame_input.hpp"
+#include "frame/frame_painter.hpp"
 #include "frame/gpu_frame.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
@@ -25,9 +26,20 @@ const glm::vec3 kWhite{1.f, 1.f, 1.f};
 // Everything one submission needs, as the painters hold it.
 struct Rig {
     Rig(const gpu::Context& ctx, uint32_t w = kW, uint32_t h = kH, const CurlyParams& curly = {})
-        : recorder(ctx), timer(ctx, 8), renderer(ctx, w, h, makeBrushAtlas(std::max(1, curly.brushCount)), curly.light) {}
+        : recorder(ctx),
+          timer(ctx, 8),
+          input(ctx, w, h, 1),
+          renderer(ctx, w, h, makeBrushAtlas(std::max(1, curly.brushCount)), curly.light, input.image()) {
+        // The frame image must be in its sampled layout whenever a stroke pass runs.
+        input.upload(cv::Mat(int(h), int(w), CV_8UC3, cv::Scalar::all(0)));
+        VkCommandBuffer cmd = recorder.begin();
+        timer.reset(cmd);
+        input.recordUpload(cmd, timer);
+        recorder.submitAndWait("frame upload");
+    }
     gpu::CommandRecorder recorder;
     gpu::GpuTimer timer;
+    FrameInput input;  // the renderer samples live colours from its image (unused here)
     StrokeRenderer renderer;
 };
 
@@ -124,14 +136,14 @@ INSTANTIATE_TEST_SUITE_P(BothKinds, RawDraw, ::testing::Values(QuadKind::Subcurv
 TEST_F(GpuTest, CurlyPaintingCountsFragmentsAndDrawsRaw) {
     cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
     PaintParams p = defaultParams();
-    CurlyPainter painter(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    FramePainter painter(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p);
     FrameResult painted = painter.paint(rgb);
     EXPECT_GT(painted.fragments, uint64_t(rgb.total())) << "the painting covers the canvas at least once";
 
     Rig rig(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p.curly);
     QuadBatch batch = buildQuads(painted.strokes, int(p.curly.layers.size()), p.curly);
     FrameResult again;
-    paintAndRead(rig.recorder, rig.timer, rig.renderer, batch, p.canvas, again);
+    paintAndRead(rig.recorder, rig.timer, rig.renderer, batch, p.canvas, false, again);
     EXPECT_EQ(again.fragments, painted.fragments);
     double rawMs = rawDrawMs(rig.recorder, rig.timer, rig.renderer, p.canvas);
     EXPECT_GT(rawMs, 0.0);

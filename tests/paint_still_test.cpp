@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "eval/image_metrics.hpp"
-#include "frame/curly_painter.hpp"
+#include "frame/frame_painter.hpp"
 #include "impasto/params.hpp"
 #include "support/gpu_test.hpp"
 
@@ -23,7 +23,7 @@ cv::Mat rgbOf(const FrameResult& r) {
 }
 
 FrameResult paint(gpu::Context& ctx, const cv::Mat& rgb, PaintParams p) {
-    CurlyPainter painter(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    FramePainter painter(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), p);
     return painter.paint(rgb);
 }
 

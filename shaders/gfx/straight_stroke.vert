@@ -3,6 +3,7 @@
 // Litwinowicz 1997 §3.A rendering: one quad per stroke around its clipped line, reaching the radius
 // beyond both (slightly extended) end points plus a pixel for the antialiased edge.
 #include "stroke_interface.glsl"
+#include "live_colour.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 
@@ -26,6 +27,11 @@ void main() {
     gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
     outLocal = vec2(s, o);
     outColour = unpackUnorm4x8(q.colour);
+    // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:
+    // dr, dg, db on the 0..255 scale and the intensity factor.
+    if (pc.shading.w > 0.5)
+        outColour.rgb = clamp((textureLod(frameColour, colourPoint(q.colourAt) / pc.viewport, 0.0).rgb * 255.0 + q.normals.xyz) *
+                                  q.normals.w, 0.0, 255.0) / 255.0;
     outShape = vec4(len, radius, extend, 0.0);
     outBrush = q.brush;
 }

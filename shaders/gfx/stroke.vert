@@ -3,6 +3,7 @@
 // Builds each subcurve quad from its two samples, their normals and the stroke width. Quads of one
 // stroke share the edge at each sample, so a curved stroke has no cracks.
 #include "stroke_interface.glsl"
+#include "live_colour.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 
@@ -25,6 +26,7 @@ void main() {
     vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);
     outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
     outColour = unpackUnorm4x8(q.colour);
+    if (pc.shading.w > 0.5) outColour.rgb = liveColour(colourPoint(q.colourAt), q.arc.w);
     outFrame = vec4(tangent, q.arc.z, q.cap);
     outBrush = q.brush;
 }

@@ -11,12 +11,12 @@ struct Quad {
     uint colour;   // packed RGBA8, alpha = opacity
     uint brush;    // layer of the brush atlas
     float cap;     // length of each end cap in pixels
-    float pad;
+    uint colourAt; // where a live colour is sampled: x | y << 16, in quarter pixels
 };
 
 layout(push_constant) uniform Push {
     vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
-    vec4 shading;   // diffuse, specular, shininess, unused
+    vec4 shading;   // diffuse, specular, shininess, live colour (1: sampled from the frame, 0: the quad's)
     vec2 viewport;  // target size in pixels
 } pc;
 

@@ -37,8 +37,9 @@ std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, u
     return levels;
 }
 
-GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
-                               std::vector<uint32_t> layerCellPx, bool readMagnitude)
+GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame, uint32_t width, uint32_t height,
+                               const FieldParams& params, std::vector<uint32_t> layerCellPx, bool readMagnitude,
+                               uint32_t slots)
     : ctx_(ctx),
       width_(width),
       height_(height),
@@ -63,13 +64,8 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
     const VkDeviceSize vec4 = 16;
     using gpu::MemoryUse;
-    upload_ = gpu::Buffer(ctx, pixels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload, "frame upload");
-    frame_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "frame");
     luma_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "luminance");
     blurTemp_ = gpu::Buffer(ctx, params.blurSigma > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device, "blur temp");
-    if (readMagnitude)
-        pixelReadback_ = gpu::Buffer(ctx, pixels * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
-                                     "pixel tensor readback");
     pixelTensor_ = gpu::Buffer(ctx, pixels * vec4, kStorage, MemoryUse::Device, "pixel tensors");
     baseSums_ = gpu::Buffer(ctx, VkDeviceSize(levels_[0].width) * levels_[0].height * vec4, kStorage,
                             MemoryUse::Device, "base region sums");
@@ -77,17 +73,24 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t
                              "layer region sums");
     raw_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (pulled)");
     filled_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (filled)");
-    pyramidReadback_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                   MemoryUse::Readback, "pyramid readback");
-    layerReadback_ = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4,
-                                 VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback, "layer sums readback");
+    for (uint32_t s = 0; s < std::max(1u, slots); ++s) {
+        Readback r;
+        r.pyramid = gpu::Buffer(ctx, pyramidEntries_ * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                "pyramid readback");
+        r.layers = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                               MemoryUse::Readback, "layer sums readback");
+        if (readMagnitude)
+            r.pixels = gpu::Buffer(ctx, pixels * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                   "pixel tensor readback");
+        readbacks_.push_back(std::move(r));
+    }
 
     auto set = [&](const gpu::ComputePipeline& p, std::initializer_list<const gpu::Buffer*> buffers) {
         VkDescriptorSet s = pool_.allocate(p.setLayout());
         gpu::writeBufferSet(ctx, s, buffers);
         return s;
     };
-    luminanceSet_ = set(luminance_, {&frame_, &luma_});
+    luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
     sobelSet_ = set(sobel_, {&luma_, &pixelTensor_});
@@ -99,24 +102,11 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t
     pushSet_ = set(push_, {&filled_});
 }
 
-void GpuTensorField::upload(const cv::Mat& rgba8) {
-    if (rgba8.type() != CV_8UC4 || uint32_t(rgba8.cols) != width_ || uint32_t(rgba8.rows) != height_)
-        throw Error("internal error: tensor field expects a " + std::to_string(width_) + "x" +
-                    std::to_string(height_) + " RGBA8 frame");
-    const size_t row = size_t(width_) * 4;
-    for (uint32_t y = 0; y < height_; ++y) std::memcpy(upload_.as<uint8_t>() + y * row, rgba8.ptr(int(y)), row);
-}
-
-void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
     using namespace gpu;
-    {
-        TimedPass t(ctx_, timer, cmd, "upload");
-        VkBufferCopy copy{0, 0, upload_.size()};
-        vkCmdCopyBuffer(cmd, upload_.handle(), frame_.handle(), 1, &copy);
-        pipelineBarrier(ctx_, cmd,
-                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT)});
-    }
+    const Readback& readback = readbacks_.at(slot);
+    // The previous frame's passes (the same scratch buffers, earlier in the queue) finish first.
+    computeToCompute(ctx_, cmd);
     {
         TimedPass t(ctx_, timer, cmd, "luminance");
         SizePush p{width_, height_};
@@ -183,13 +173,13 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
         pipelineBarrier(ctx_, cmd,
                         {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                                        VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT)});
-        VkBufferCopy pyramidCopy{0, 0, pyramidReadback_.size()};
-        vkCmdCopyBuffer(cmd, filled_.handle(), pyramidReadback_.handle(), 1, &pyramidCopy);
-        VkBufferCopy layerCopy{0, 0, layerReadback_.size()};
-        vkCmdCopyBuffer(cmd, layerSums_.handle(), layerReadback_.handle(), 1, &layerCopy);
+        VkBufferCopy pyramidCopy{0, 0, readback.pyramid.size()};
+        vkCmdCopyBuffer(cmd, filled_.handle(), readback.pyramid.handle(), 1, &pyramidCopy);
+        VkBufferCopy layerCopy{0, 0, readback.layers.size()};
+        vkCmdCopyBuffer(cmd, layerSums_.handle(), readback.layers.handle(), 1, &layerCopy);
         if (readMagnitude_) {
-            VkBufferCopy pixelCopy{0, 0, pixelReadback_.size()};
-            vkCmdCopyBuffer(cmd, pixelTensor_.handle(), pixelReadback_.handle(), 1, &pixelCopy);
+            VkBufferCopy pixelCopy{0, 0, readback.pixels.size()};
+            vkCmdCopyBuffer(cmd, pixelTensor_.handle(), readback.pixels.handle(), 1, &pixelCopy);
         }
         pipelineBarrier(ctx_, cmd,
                         {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
@@ -197,11 +187,11 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
     }
 }
 
-TensorPyramid GpuTensorField::pyramid() const {
+TensorPyramid GpuTensorField::pyramid(uint32_t slot) const {
     TensorPyramid out;
     out.imageWidth = int(width_);
     out.imageHeight = int(height_);
-    const float* data = pyramidReadback_.as<float>();
+    const float* data = readbacks_.at(slot).pyramid.as<float>();
     float regionPx = float(std::max(1, params_.regionPx));
     for (const PyramidLevelLayout& l : levels_) {
         TensorLevel level;
@@ -221,10 +211,10 @@ TensorPyramid GpuTensorField::pyramid() const {
     return out;
 }
 
-cv::Mat GpuTensorField::magnitude() const {
+cv::Mat GpuTensorField::magnitude(uint32_t slot) const {
     if (!readMagnitude_) throw Error("internal error: the tensor field was made without magnitude readback");
     cv::Mat out(int(height_), int(width_), CV_32F);
-    const float* data = pixelReadback_.as<float>();
+    const float* data = readbacks_.at(slot).pixels.as<float>();
     for (uint32_t y = 0; y < height_; ++y) {
         float* row = out.ptr<float>(int(y));
         for (uint32_t x = 0; x < width_; ++x) row[x] = data[4 * (size_t(y) * width_ + x) + 2];
@@ -232,9 +222,9 @@ cv::Mat GpuTensorField::magnitude() const {
     return out;
 }
 
-std::vector<DetailMap> GpuTensorField::detailMaps() const {
+std::vector<DetailMap> GpuTensorField::detailMaps(uint32_t slot) const {
     std::vector<DetailMap> maps;
-    const float* data = layerReadback_.as<float>();
+    const float* data = readbacks_.at(slot).layers.as<float>();
     for (const LayerRegions& l : layers_) {
         DetailMap m;
         m.width = int(l.regionsX);

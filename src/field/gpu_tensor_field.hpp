@@ -27,20 +27,21 @@ std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, u
 
 class GpuTensorField {
 public:
+    // frame: the packed RGBA8 frame (width x height) the passes read, filled before each record.
     // layerCellPx: region side of every painting layer, for the detail classes. readMagnitude: also
     // read back the per-pixel gradient magnitude P (the impressionist style clips strokes at its edges).
-    GpuTensorField(const gpu::Context& ctx, uint32_t width, uint32_t height, const FieldParams& params,
-                   std::vector<uint32_t> layerCellPx, bool readMagnitude = false);
+    // slots: frames in flight, each with its own readback buffers.
+    GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame, uint32_t width, uint32_t height,
+                   const FieldParams& params, std::vector<uint32_t> layerCellPx, bool readMagnitude = false,
+                   uint32_t slots = 1);
 
-    // Copies an RGBA8 frame (CV_8UC4, width x height) into the upload buffer.
-    void upload(const cv::Mat& rgba8);
-    // Records every pass, from the upload buffer to the readback buffers.
-    void record(VkCommandBuffer cmd, gpu::GpuTimer& timer);
-    // After the submission's fence.
-    TensorPyramid pyramid() const;
-    std::vector<DetailMap> detailMaps() const;
+    // Records every pass, from the frame buffer to the slot's readback buffers.
+    void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot = 0);
+    // After the fence of the submission that recorded the slot.
+    TensorPyramid pyramid(uint32_t slot = 0) const;
+    std::vector<DetailMap> detailMaps(uint32_t slot = 0) const;
     // The Sobel magnitude P of every pixel (CV_32F, luminance in [0, 1]); needs readMagnitude.
-    cv::Mat magnitude() const;
+    cv::Mat magnitude(uint32_t slot = 0) const;
 
     uint32_t width() const { return width_; }
     uint32_t height() const { return height_; }
@@ -50,6 +51,9 @@ private:
     struct LayerRegions {
         uint32_t cellPx, regionsX, regionsY, offset;
     };
+    struct Readback {
+        gpu::Buffer pyramid, layers, pixels;
+    };
 
     const gpu::Context& ctx_;
     uint32_t width_, height_;
@@ -58,8 +62,8 @@ private:
     std::vector<LayerRegions> layers_;
     uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
 
-    gpu::Buffer upload_, frame_, luma_, pixelTensor_, baseSums_, layerSums_, raw_, filled_;
-    gpu::Buffer pyramidReadback_, layerReadback_, blurTemp_, pixelReadback_;
+    gpu::Buffer luma_, pixelTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
+    std::vector<Readback> readbacks_;
     bool readMagnitude_;
     gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_;
     gpu::DescriptorPool pool_;

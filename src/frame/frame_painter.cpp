@@ -1,14 +1,62 @@
 #include "frame/frame_painter.hpp"
 
-#include "frame/curly_painter.hpp"
-#include "frame/impressionist_painter.hpp"
+#include "frame/curly_stages.hpp"
+#include "frame/gpu_frame.hpp"
+#include "frame/impressionist_stages.hpp"
+#include "paint/brushes.hpp"
 
 namespace impasto {
 
+std::unique_ptr<PaintStages> makePaintStages(const gpu::Context& ctx, const FrameInput& input,
+                                             const PaintParams& params, uint32_t slots) {
+    if (params.style == Style::Impressionist) return std::make_unique<ImpressionistStages>(ctx, input, params, slots);
+    return std::make_unique<CurlyStages>(ctx, input, params, slots);
+}
+
+std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, const FrameInput& input,
+                                                   const PaintParams& params, uint32_t slots) {
+    return std::make_unique<StrokeRenderer>(ctx, input.width(), input.height(),
+                                            makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light,
+                                            input.image(), slots);
+}
+
+FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params)
+    : ctx_(ctx),
+      params_(params),
+      recorder_(ctx),
+      timer_(ctx, 32),
+      input_(ctx, width, height, 1),
+      stages_(makePaintStages(ctx, input_, params, 1)),
+      renderer_(makeStrokeRenderer(ctx, input_, params, 1)) {}
+
+FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
+    auto start = FrameClock::now();
+    FrameResult result;
+    // 1. The analysis on the GPU; the CPU tracks meanwhile.
+    input_.upload(rgb8);
+    VkCommandBuffer cmd = recorder_.begin();
+    timer_.reset(cmd);
+    input_.recordUpload(cmd, timer_);
+    stages_->recordAnalysis(cmd, timer_, 0);
+    recorder_.submit("tensor field");
+    stages_->beginCpu(rgb8, result);
+    recorder_.wait("tensor field");
+    collectGpuTimes(timer_, result);
+
+    // 2. Strokes on the CPU, 3. painted on the GPU and read back.
+    QuadBatch batch = stages_->finishCpu(rgb8, 0, result);
+    for (size_t l = 0; l + 1 < batch.layerStart.size(); ++l)
+        result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
+    paintAndRead(recorder_, timer_, *renderer_, batch, params_.canvas, liveColour, result);
+    result.totalMs = msSince(start);
+    return result;
+}
+
+double FramePainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, *renderer_, params_.canvas); }
+
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
                                                const PaintParams& params) {
-    if (params.style == Style::Impressionist) return std::make_unique<ImpressionistPainter>(ctx, width, height, params);
-    return std::make_unique<CurlyPainter>(ctx, width, height, params);
+    return std::make_unique<FramePainter>(ctx, width, height, params);
 }
 
 }  // namespace impasto

@@ -1,5 +1,7 @@
 // What the command line, the benchmark and the tests drive: frames in, paintings out, whatever the
-// style. A still image is a video of one frame.
+// style, on Impasto's own device. A still image is a video of one frame. This is one of the two
+// hosts of PaintStages (the other is impasto::PostProcess, inside a host engine): it runs the
+// synchronous schedule, submitting and waiting itself.
 #pragma once
 
 #include <cstdint>
@@ -7,22 +9,39 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "frame/frame_input.hpp"
 #include "frame/frame_result.hpp"
+#include "frame/paint_stages.hpp"
+#include "gpu/commands.hpp"
 #include "gpu/context.hpp"
+#include "gpu/timestamps.hpp"
 #include "impasto/params.hpp"
+#include "paint/stroke_renderer.hpp"
 
 namespace impasto {
 
 class FramePainter {
 public:
-    virtual ~FramePainter() = default;
-    // The next frame (CV_8UC3 RGB of the painter's size).
-    virtual FrameResult paint(const cv::Mat& rgb8) = 0;
+    // Frames of width x height in params.style.
+    FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params);
+
+    // The next frame (CV_8UC3 RGB of the painter's size). liveColour: stroke colours sampled on the
+    // GPU, as a host engine's pipelined mode paints them, instead of the CPU's.
+    FrameResult paint(const cv::Mat& rgb8, bool liveColour = false);
     // The next paint() starts a new painting (as after a scene cut).
-    virtual void reset() = 0;
+    void reset() { stages_->reset(); }
     // The driver's own limit for the last frame (issue 5): its quads drawn again with a flat shader, in GPU
     // ms. Changes nothing the next paint() sees.
-    virtual double rawDrawMs() = 0;
+    double rawDrawMs();
+
+private:
+    const gpu::Context& ctx_;
+    PaintParams params_;
+    gpu::CommandRecorder recorder_;
+    gpu::GpuTimer timer_;
+    FrameInput input_;
+    std::unique_ptr<PaintStages> stages_;
+    std::unique_ptr<StrokeRenderer> renderer_;
 };
 
 // The painter of params.style for frames of width x height.

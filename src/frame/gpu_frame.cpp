@@ -5,19 +5,20 @@ namespace impasto {
 void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result) {
     for (auto& [pass, ms] : timer.results()) {
         result.passesMs[pass] += ms;
-        const char* stage = pass == "painting"                                ? "painting"
-                            : pass == "readback" || pass == "readback_field" ? "readback"
-                                                                              : "tensor_field";
+        const char* stage = pass == "painting"                                                 ? "painting"
+                            : pass == "readback" || pass == "readback_field" || pass == "output" ? "readback"
+                                                                                                 : "tensor_field";
         result.stagesMs[stage] += ms;
     }
 }
 
 void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
-                  const QuadBatch& batch, glm::vec3 canvas, FrameResult& result) {
+                  const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result) {
     renderer.setQuads(batch);
     VkCommandBuffer cmd = recorder.begin();
     timer.reset(cmd);
-    renderer.record(cmd, timer, canvas);
+    renderer.record(cmd, timer, canvas, 0, liveColour);
+    renderer.recordReadback(cmd, timer);
     recorder.submitAndWait("painting");
     collectGpuTimes(timer, result);
     result.fragments = renderer.fragmentInvocations();

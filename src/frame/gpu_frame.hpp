@@ -26,7 +26,7 @@ void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result);
 
 // Draws the batch over the canvas colour, waits, and reads the painting into result.painting.
 void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
-                  const QuadBatch& batch, glm::vec3 canvas, FrameResult& result);
+                  const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result);
 
 // The driver's own limit (issue 5): draws the quads the renderer already holds (from its last
 // setQuads) with the flat pipeline, waits, and returns the GPU milliseconds of the "raw_draw" pass.

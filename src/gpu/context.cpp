@@ -104,16 +104,23 @@ int typeScore(VkPhysicalDeviceType t) {
 
 uint64_t Context::validationMessageCount() { return gValidationMessages.load(); }
 
-Context::Context(const ContextOptions& options) {
-    validation_ = options.validation || envFlag("IMPASTO_VALIDATION");
-    uint64_t budget = options.memoryBudgetBytes;
+namespace {
+
+uint64_t memoryBudget(const ContextOptions& options) {
     if (const char* mb = std::getenv("IMPASTO_GPU_MEMORY_BUDGET_MB"); mb && *mb) {
         char* end = nullptr;
         const unsigned long long v = std::strtoull(mb, &end, 10);
         if (*end != '\0' || v == 0) throw Error(std::string("IMPASTO_GPU_MEMORY_BUDGET_MB='") + mb + "' is not a number of MiB > 0");
-        budget = uint64_t(v) << 20;
+        return uint64_t(v) << 20;
     }
-    ledger_ = std::make_unique<MemoryLedger>(budget);
+    return options.memoryBudgetBytes;
+}
+
+}  // namespace
+
+Context::Context(const ContextOptions& options) {
+    validation_ = options.validation || envFlag("IMPASTO_VALIDATION");
+    ledger_ = std::make_unique<MemoryLedger>(memoryBudget(options));
     createInstance();
     std::string wanted = options.device;
     if (wanted.empty())
@@ -122,7 +129,46 @@ Context::Context(const ContextOptions& options) {
     createDevice();
 }
 
+Context::Context(const HostDevice& host, const ContextOptions& options) : owned_(false) {
+    ledger_ = std::make_unique<MemoryLedger>(memoryBudget(options));
+    const auto need = [](bool ok, const char* what) {
+        if (!ok) throw Error(std::string("the host device description lacks ") + what);
+    };
+    need(host.instance, "the VkInstance");
+    need(host.physicalDevice, "the VkPhysicalDevice");
+    need(host.device, "the VkDevice");
+    need(host.queue, "the VkQueue");
+    need(host.getInstanceProcAddr && host.getDeviceProcAddr, "vkGetInstanceProcAddr / vkGetDeviceProcAddr");
+    if (host.apiVersion < VK_API_VERSION_1_2)
+        throw Error("the host device must be Vulkan 1.2 or later (apiVersion " + std::to_string(VK_API_VERSION_MAJOR(host.apiVersion)) +
+                    "." + std::to_string(VK_API_VERSION_MINOR(host.apiVersion)) + ")");
+    std::string missing;
+    if (!hasRequiredFeatures(host.enabledFeatures, &missing))
+        throw Error("the host device was created without " + missing + " (enable it in VkPhysicalDeviceVulkan13Features "
+                    "or its KHR feature struct)");
+    instance_ = host.instance;
+    physical_ = host.physicalDevice;
+    device_ = host.device;
+    queue_ = host.queue;
+    queueFamily_ = host.queueFamily;
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &n, nullptr);
+    std::vector<VkQueueFamilyProperties> families(n);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &n, families.data());
+    const VkQueueFlags graphicsCompute = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+    if (queueFamily_ >= n || (families[queueFamily_].queueFlags & graphicsCompute) != graphicsCompute)
+        throw Error("queue family " + std::to_string(queueFamily_) + " of the host device lacks graphics and compute");
+    if (families[queueFamily_].timestampValidBits == 0)
+        throw Error("queue family " + std::to_string(queueFamily_) + " of the host device has no timestamps");
+    readProperties();
+    apiVersion_ = std::min(host.apiVersion, uint32_t(VK_API_VERSION_1_3));
+    pipelineStatistics_ = host.enabledFeatures && host.enabledFeatures->features.pipelineStatisticsQuery;
+    // Debug labels stay off: whether the host enabled VK_EXT_debug_utils cannot be asked of its instance.
+    loadDeviceFunctions(host.getInstanceProcAddr, host.getDeviceProcAddr);
+}
+
 Context::~Context() {
+    if (!owned_) return;  // the host's handles are the host's
     if (device_) {
         vkDeviceWaitIdle(device_);
         vkDestroyDevice(device_, nullptr);
@@ -212,10 +258,13 @@ void Context::pickPhysicalDevice(const std::string& wanted) {
     }
     physical_ = devices[size_t(best)];
     usable(physical_, &queueFamily_);
+    readProperties();
+    apiVersion_ = std::min(properties_.apiVersion, uint32_t(VK_API_VERSION_1_3));
+}
+
+void Context::readProperties() {
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
-    apiVersion_ = std::min(properties_.apiVersion, uint32_t(VK_API_VERSION_1_3));
-
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(physical_, &props2);
@@ -229,7 +278,7 @@ void Context::createDevice() {
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
 
-    bool core13 = apiVersion_ >= VK_API_VERSION_1_3;
+    const bool core13 = apiVersion_ >= VK_API_VERSION_1_3;
     std::vector<const char*> extensions;
     if (!core13) {
         extensions.push_back(VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME);
@@ -245,6 +294,7 @@ void Context::createDevice() {
     VkPhysicalDeviceFeatures supported{};
     vkGetPhysicalDeviceFeatures(physical_, &supported);
     features.features.pipelineStatisticsQuery = supported.pipelineStatisticsQuery;
+    pipelineStatistics_ = supported.pipelineStatisticsQuery == VK_TRUE;
 
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;
@@ -254,9 +304,14 @@ void Context::createDevice() {
     check(vkCreateDevice(physical_, &info, nullptr, &device_), "creating the Vulkan device");
     vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
 
+    loadDeviceFunctions(vkGetInstanceProcAddr, vkGetDeviceProcAddr);
+}
+
+void Context::loadDeviceFunctions(PFN_vkGetInstanceProcAddr instanceProc, PFN_vkGetDeviceProcAddr deviceProc) {
+    const bool core13 = apiVersion_ >= VK_API_VERSION_1_3;
     auto load = [&](const char* core, const char* khr) {
-        PFN_vkVoidFunction f = core13 ? vkGetDeviceProcAddr(device_, core) : nullptr;
-        if (!f) f = vkGetDeviceProcAddr(device_, khr);
+        PFN_vkVoidFunction f = core13 ? deviceProc(device_, core) : nullptr;
+        if (!f) f = deviceProc(device_, khr);
         if (!f) throw Error(std::string("the Vulkan driver does not provide ") + core);
         return f;
     };
@@ -264,17 +319,46 @@ void Context::createDevice() {
         reinterpret_cast<PFN_vkCmdPipelineBarrier2>(load("vkCmdPipelineBarrier2", "vkCmdPipelineBarrier2KHR"));
     fn_.cmdWriteTimestamp2 =
         reinterpret_cast<PFN_vkCmdWriteTimestamp2>(load("vkCmdWriteTimestamp2", "vkCmdWriteTimestamp2KHR"));
+    fn_.cmdSetEvent2 = reinterpret_cast<PFN_vkCmdSetEvent2>(load("vkCmdSetEvent2", "vkCmdSetEvent2KHR"));
     fn_.cmdBeginRendering =
         reinterpret_cast<PFN_vkCmdBeginRendering>(load("vkCmdBeginRendering", "vkCmdBeginRenderingKHR"));
     fn_.cmdEndRendering = reinterpret_cast<PFN_vkCmdEndRendering>(load("vkCmdEndRendering", "vkCmdEndRenderingKHR"));
     if (debugUtils_) {
         fn_.cmdBeginLabel = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+            instanceProc(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
         fn_.cmdEndLabel = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+            instanceProc(instance_, "vkCmdEndDebugUtilsLabelEXT"));
         fn_.setObjectName = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
-            vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+            instanceProc(instance_, "vkSetDebugUtilsObjectNameEXT"));
     }
+}
+
+bool hasRequiredFeatures(const VkPhysicalDeviceFeatures2* enabled, std::string* missing) {
+    bool sync2 = false, dynamicRendering = false;
+    for (auto* s = enabled ? static_cast<const VkBaseInStructure*>(enabled->pNext) : nullptr; s; s = s->pNext) {
+        switch (s->sType) {
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES: {
+                auto* f = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(s);
+                sync2 |= f->synchronization2 == VK_TRUE;
+                dynamicRendering |= f->dynamicRendering == VK_TRUE;
+                break;
+            }
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES:
+                sync2 |= reinterpret_cast<const VkPhysicalDeviceSynchronization2Features*>(s)->synchronization2 == VK_TRUE;
+                break;
+            case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES:
+                dynamicRendering |=
+                    reinterpret_cast<const VkPhysicalDeviceDynamicRenderingFeatures*>(s)->dynamicRendering == VK_TRUE;
+                break;
+            default: break;
+        }
+    }
+    if (missing)
+        *missing = !enabled        ? "an enabledFeatures chain (synchronization2, dynamicRendering)"
+                   : !sync2        ? "the synchronization2 feature"
+                   : !dynamicRendering ? "the dynamicRendering feature"
+                                       : "";
+    return sync2 && dynamicRendering;
 }
 
 uint32_t Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const {

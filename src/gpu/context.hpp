@@ -1,5 +1,6 @@
-// The Vulkan instance, device and queue Impasto runs on (its own, in "own device" mode), the
-// validation canary, and the few device functions that are core in 1.3 but extensions in 1.2.
+// The Vulkan instance, device and queue Impasto runs on: its own ("own device" mode: the CLI, the
+// benchmark, the tests) or a host engine's, adopted and never destroyed; the validation canary; and the
+// few device functions that are core in 1.3 but extensions in 1.2.
 #pragma once
 
 #include <atomic>
@@ -33,10 +34,24 @@ private:
     std::atomic<uint64_t> used_{0};
 };
 
+// A host engine's device, adopted as it is (impasto::PostProcessDesc carries these).
+struct HostDevice {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    uint32_t queueFamily = 0;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t apiVersion = 0;
+    const VkPhysicalDeviceFeatures2* enabledFeatures = nullptr;
+    PFN_vkGetInstanceProcAddr getInstanceProcAddr = nullptr;
+    PFN_vkGetDeviceProcAddr getDeviceProcAddr = nullptr;
+};
+
 // Device-level entry points resolved for either Vulkan 1.3 core or the KHR extensions on 1.2.
 struct DeviceFunctions {
     PFN_vkCmdPipelineBarrier2 cmdPipelineBarrier2 = nullptr;
     PFN_vkCmdWriteTimestamp2 cmdWriteTimestamp2 = nullptr;
+    PFN_vkCmdSetEvent2 cmdSetEvent2 = nullptr;
     PFN_vkCmdBeginRendering cmdBeginRendering = nullptr;
     PFN_vkCmdEndRendering cmdEndRendering = nullptr;
     PFN_vkCmdBeginDebugUtilsLabelEXT cmdBeginLabel = nullptr;  // null without VK_EXT_debug_utils
@@ -47,6 +62,9 @@ struct DeviceFunctions {
 class Context {
 public:
     explicit Context(const ContextOptions& options = {});
+    // Adopts the host's device: checks it can run Impasto (throws Error naming what is missing) and
+    // destroys none of its handles. Validation is the host's: its layers and messenger see our calls.
+    explicit Context(const HostDevice& host, const ContextOptions& options = {});
     ~Context();
     Context(const Context&) = delete;
     Context& operator=(const Context&) = delete;
@@ -61,6 +79,9 @@ public:
     std::string deviceName() const { return properties_.deviceName; }
     std::string driverDescription() const { return driverInfo_; }
     bool validationEnabled() const { return validation_; }
+    bool ownsDevice() const { return owned_; }
+    // pipelineStatisticsQuery is enabled on the device (fragment counts for the benchmark).
+    bool pipelineStatistics() const { return pipelineStatistics_; }
 
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const;
     MemoryLedger& memoryLedger() const { return *ledger_; }
@@ -74,9 +95,13 @@ private:
     void createInstance();
     void pickPhysicalDevice(const std::string& wanted);
     void createDevice();
+    void readProperties();
+    void loadDeviceFunctions(PFN_vkGetInstanceProcAddr instanceProc, PFN_vkGetDeviceProcAddr deviceProc);
 
+    bool owned_ = true;
     bool validation_ = false;
     bool debugUtils_ = false;
+    bool pipelineStatistics_ = false;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
@@ -90,5 +115,8 @@ private:
     DeviceFunctions fn_;
     std::unique_ptr<MemoryLedger> ledger_;
 };
+
+// The chain's synchronization2 and dynamicRendering, whichever structs carry them (1.3 core or KHR).
+bool hasRequiredFeatures(const VkPhysicalDeviceFeatures2* enabled, std::string* missing);
 
 }  // namespace impasto::gpu

@@ -18,8 +18,10 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
     float cap = halfWidth;
     float length = samples.back().arcLength;
     uint32_t colour = packColour(s.colour, s.opacity);
+    // The anchor C0, where the CPU took the stroke's colour.
+    uint32_t colourAt = packColourPoint(s.controlPoints.empty() ? samples.front().position : s.controlPoints.front());
     auto quad = [&](glm::vec2 p0, glm::vec2 n0, float s0, glm::vec2 p1, glm::vec2 n1, float s1) {
-        out.push_back({{p0, p1}, {n0, n1}, {s0, s1, length, halfWidth}, colour, s.brush, cap, 0.f});
+        out.push_back({{p0, p1}, {n0, n1}, {s0, s1, length, halfWidth}, colour, s.brush, cap, colourAt});
     };
     const CurveSample& first = samples.front();
     const CurveSample& last = samples.back();
@@ -39,6 +41,11 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
 uint32_t packColour(glm::vec3 c, float opacity) {
     auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
     return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
+}
+
+uint32_t packColourPoint(glm::vec2 p) {
+    auto quarter = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 16383.75f) * 4.f)); };
+    return quarter(p.x) | quarter(p.y) << 16;
 }
 
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params) {

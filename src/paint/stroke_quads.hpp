@@ -20,7 +20,7 @@ struct QuadInstance {
     uint32_t colour;    // RGBA8
     uint32_t brush;
     float cap;
-    float pad;
+    uint32_t colourAt;  // where a live colour is sampled (packColourPoint)
 };
 static_assert(sizeof(QuadInstance) == 64);
 
@@ -44,5 +44,7 @@ QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const Curly
 
 // RGBA8 as the shaders unpack it (unpackUnorm4x8): colour in [0, 1], opacity as alpha.
 uint32_t packColour(glm::vec3 colour, float opacity);
+// A point in pixels as live_colour.glsl unpacks it: x | y << 16 in quarter pixels, clamped to 0..16383.75.
+uint32_t packColourPoint(glm::vec2 p);
 
 }  // namespace impasto

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "gpu/barriers.hpp"
+#include "gpu/blit.hpp"
 #include "gpu/check.hpp"
 #include "gpu/commands.hpp"
 
@@ -25,10 +26,7 @@ struct StrokePush {
 }  // namespace
 
 FragmentQueries::FragmentQueries(const gpu::Context& ctx, uint32_t slots) : ctx_(ctx), recorded_(slots, false) {
-    // gpu::Context enables pipelineStatisticsQuery exactly when the device supports it.
-    VkPhysicalDeviceFeatures features{};
-    vkGetPhysicalDeviceFeatures(ctx.physicalDevice(), &features);
-    if (!features.pipelineStatisticsQuery) return;
+    if (!ctx.pipelineStatistics()) return;
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
     info.queryCount = slots;
@@ -59,8 +57,14 @@ uint64_t FragmentQueries::result(uint32_t slot) const {
 }
 
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
-                               const LightParams& light)
-    : ctx_(ctx), width_(width), height_(height), light_(light), queries_(ctx, 2) {
+                               const LightParams& light, const gpu::Image& frameImage, uint32_t slots)
+    : ctx_(ctx),
+      width_(width),
+      height_(height),
+      light_(light),
+      frameImage_(frameImage),
+      slots_(std::max(1u, slots)),
+      queries_(ctx, 2 * std::max(1u, slots)) {
     try {
         create(brushes);
     } catch (...) {
@@ -74,8 +78,9 @@ void StrokeRenderer::create(const BrushAtlas& brushes) {
     const uint32_t width = width_, height = height_;
     target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
-    readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                            gpu::MemoryUse::Readback, "canvas readback");
+    if (ctx.ownsDevice())
+        readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                gpu::MemoryUse::Readback, "canvas readback");
 
     VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     s.magFilter = VK_FILTER_LINEAR;
@@ -205,11 +210,12 @@ void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
 
 void StrokeRenderer::createLayouts() {
     VkDevice d = ctx_.device();
-    VkDescriptorSetLayoutBinding bindings[2] = {
+    VkDescriptorSetLayoutBinding bindings[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 2;
+    setInfo.bindingCount = 3;
     setInfo.pBindings = bindings;
     gpu::check(vkCreateDescriptorSetLayout(d, &setInfo, nullptr, &setLayout_), "creating the stroke descriptor layout");
 
@@ -221,18 +227,21 @@ void StrokeRenderer::createLayouts() {
     layoutInfo.pPushConstantRanges = &range;
     gpu::check(vkCreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
 
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1},
-                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1}};
+    const uint32_t n = uint32_t(slots_.size());
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2 * n}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
+    poolInfo.maxSets = n;
     poolInfo.poolSizeCount = 2;
     poolInfo.pPoolSizes = sizes;
     gpu::check(vkCreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = pool_;
-    alloc.descriptorSetCount = 1;
-    alloc.pSetLayouts = &setLayout_;
-    gpu::check(vkAllocateDescriptorSets(d, &alloc, &set_), "allocating the stroke descriptor set");
+    for (Slot& slot : slots_) {
+        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        alloc.descriptorPool = pool_;
+        alloc.descriptorSetCount = 1;
+        alloc.pSetLayouts = &setLayout_;
+        gpu::check(vkAllocateDescriptorSets(d, &alloc, &slot.set), "allocating a stroke descriptor set");
+    }
 }
 
 VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment) {
@@ -298,51 +307,57 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
 }
 
 
-void StrokeRenderer::setQuads(const QuadBatch& batch) {
+void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
+    Slot& slot = slots_.at(slotIndex);
     VkDeviceSize bytes = std::max<VkDeviceSize>(sizeof(QuadInstance), batch.quads.size() * sizeof(QuadInstance));
-    if (!instances_ || instances_.size() < bytes) {
+    if (!slot.instances || slot.instances.size() < bytes) {
         // Grow by half again, so a slowly rising stroke count does not reallocate every frame.
-        instances_ = gpu::Buffer(ctx_, bytes + bytes / 2, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryUse::Upload,
-                                 "quad instances");
-        VkDescriptorBufferInfo bufferInfo{instances_.handle(), 0, VK_WHOLE_SIZE};
-        VkDescriptorImageInfo imageInfo{sampler_, brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-        writes[0].dstSet = set_;
-        writes[0].dstBinding = 0;
-        writes[0].descriptorCount = 1;
-        writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        slot.instances = gpu::Buffer(ctx_, bytes + bytes / 2, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                     gpu::MemoryUse::Upload, "quad instances");
+        VkDescriptorBufferInfo bufferInfo{slot.instances.handle(), 0, VK_WHOLE_SIZE};
+        VkDescriptorImageInfo brushInfo{sampler_, brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkDescriptorImageInfo frameInfo{sampler_, frameImage_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkWriteDescriptorSet writes[3];
+        for (uint32_t i = 0; i < 3; ++i) {
+            writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            writes[i].dstSet = slot.set;
+            writes[i].dstBinding = i;
+            writes[i].descriptorCount = 1;
+            writes[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        }
         writes[0].pBufferInfo = &bufferInfo;
-        writes[1].dstSet = set_;
-        writes[1].dstBinding = 1;
-        writes[1].descriptorCount = 1;
-        writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-        writes[1].pImageInfo = &imageInfo;
-        vkUpdateDescriptorSets(ctx_.device(), 2, writes, 0, nullptr);
+        writes[1].pImageInfo = &brushInfo;
+        writes[2].pImageInfo = &frameInfo;
+        vkUpdateDescriptorSets(ctx_.device(), 3, writes, 0, nullptr);
     }
     if (!batch.quads.empty())
-        std::memcpy(instances_.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
-    batch_.kind = batch.kind;
-    batch_.layerStart = batch.layerStart;
-    batch_.strokesPerLayer = batch.strokesPerLayer;
+        std::memcpy(slot.instances.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
+    slot.kind = batch.kind;
+    slot.layerStart = batch.layerStart;
 }
 
-void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas) {
-    drawLayers(cmd, timer, canvas, false);
-    recordCopy(cmd, timer);
+void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot,
+                            bool liveColour) {
+    drawLayers(cmd, timer, canvas, slot, false, liveColour);
 }
 
-void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack) {
-    drawLayers(cmd, timer, canvas, true);
-    if (readBack) recordCopy(cmd, timer);
+void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack,
+                               uint32_t slot) {
+    drawLayers(cmd, timer, canvas, slot, true, false);
+    if (readBack) recordReadback(cmd, timer);
 }
 
-void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool raw) {
+void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slotIndex,
+                                bool raw, bool liveColour) {
     using namespace gpu;
-    // The previous frame's copy must finish reading the canvas, and a previous raw draw (which has
-    // no copy) finish writing it, before this frame clears it.
+    const Slot& slot = slots_.at(slotIndex);
+    if (!slot.instances) throw Error("internal error: a stroke pass was recorded before its quads were set");
+    // The previous frame's copy or blit must finish reading the canvas, and a previous raw draw (which
+    // has no copy) finish writing it, before this frame clears it.
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(target_.handle(),
-                                  VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                  VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT |
+                                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                                   VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT,
@@ -362,12 +377,12 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
 
     glm::vec3 l = glm::normalize(light_.direction);
     StrokePush push{{l.x, l.y, l.z, light_.bumpStrength},
-                    {light_.diffuse, light_.specular, light_.shininess, 0.f},
+                    {light_.diffuse, light_.specular, light_.shininess, liveColour ? 1.f : 0.f},
                     {float(width_), float(height_)}};
-    bool straight = batch_.kind == QuadKind::StraightStroke;
+    bool straight = slot.kind == QuadKind::StraightStroke;
     VkPipeline pipeline = raw ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
                               : (straight ? straightPipeline_ : subcurvePipeline_);
-    uint32_t query = raw ? kRawQuery : kPaintingQuery;
+    uint32_t query = 2 * slotIndex + (raw ? 1 : 0);
     {
         TimedPass t(ctx_, timer, cmd, raw ? "raw_draw" : "painting");
         // The fragment count spans the whole rendering instance (the clear shades nothing).
@@ -378,12 +393,12 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         vkCmdSetViewport(cmd, 0, 1, &vp);
         vkCmdSetScissor(cmd, 0, 1, &scissor);
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slot.set, 0, nullptr);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
         // One instanced draw per layer, coarse to fine, so finer strokes land on top.
-        for (size_t layer = 0; layer + 1 < batch_.layerStart.size(); ++layer) {
-            uint32_t first = batch_.layerStart[layer], count = batch_.layerStart[layer + 1] - first;
+        for (size_t layer = 0; layer + 1 < slot.layerStart.size(); ++layer) {
+            uint32_t first = slot.layerStart[layer], count = slot.layerStart[layer + 1] - first;
             if (count == 0) continue;
             std::string name = (raw ? "raw_layer" : "paint_layer") + std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
@@ -394,14 +409,19 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     }
 }
 
-void StrokeRenderer::recordCopy(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+void StrokeRenderer::recordTargetForReading(VkCommandBuffer cmd, VkPipelineStageFlags2 stage) {
     using namespace gpu;
-    TimedPass t(ctx_, timer, cmd, "readback");
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                  VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
-                                  VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, stage,
+                                  VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+}
+
+void StrokeRenderer::recordReadback(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+    using namespace gpu;
+    if (!readback_) throw Error("internal error: a host engine's painting is blitted out, not read back");
+    TimedPass t(ctx_, timer, cmd, "readback");
+    recordTargetForReading(cmd, VK_PIPELINE_STAGE_2_COPY_BIT);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
@@ -410,6 +430,14 @@ void StrokeRenderer::recordCopy(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
     pipelineBarrier(ctx_, cmd,
                     {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                    VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
+}
+
+void StrokeRenderer::recordBlitTo(VkCommandBuffer cmd, gpu::GpuTimer& timer, const ImageRef& output,
+                                  VkImageLayout finalLayout) {
+    using namespace gpu;
+    TimedPass t(ctx_, timer, cmd, "output");
+    recordTargetForReading(cmd, VK_PIPELINE_STAGE_2_BLIT_BIT);
+    blitToHostImage(ctx_, cmd, target_.handle(), {width_, height_}, output, finalLayout);
 }
 
 cv::Mat StrokeRenderer::readback() const {

@@ -1,5 +1,8 @@
 // The stroke graphics pass: one instanced draw of quads per layer, coarse to fine, into an RGBA8
-// canvas, then a copy of the canvas for readback. Curly strokes come as subcurve quads with the
+// canvas, then the canvas copied out: to a readback buffer (own device) or blitted into a host
+// engine's image. Each frame in flight has its own instance buffer (the CPU fills the next while the
+// GPU may still draw the last). Colours come with the quads (the CPU sampled them) or, "live", are
+// sampled on the GPU from the frame image at each stroke's colour point. Curly strokes come as subcurve quads with the
 // bump-mapped brush atlas; impressionist strokes as one quad per straight stroke. The same quads
 // can also be drawn "raw" with a flat-colour fragment shader: what the driver charges for the
 // geometry alone (issue 5), and a pipeline-statistics query counts the fragments each draw shades.
@@ -16,6 +19,7 @@
 #include "gpu/resources.hpp"
 #include "gpu/timestamps.hpp"
 #include "impasto/params.hpp"
+#include "impasto/post_process.hpp"
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 
@@ -48,25 +52,34 @@ public:
     // What flat.frag writes (opaque magenta), as RGBA8 bytes in the canvas.
     static constexpr uint8_t kRawColour[4] = {255, 0, 255, 255};
 
+    // frameImage: the frame (RGBA8, SHADER_READ_ONLY_OPTIMAL whenever a draw runs) for live colours.
     StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
-                   const LightParams& light);
+                   const LightParams& light, const gpu::Image& frameImage, uint32_t slots = 1);
     ~StrokeRenderer();
     StrokeRenderer(const StrokeRenderer&) = delete;
     StrokeRenderer& operator=(const StrokeRenderer&) = delete;
 
-    // Copies the quads into the instance buffer (grown when needed, never shrunk).
-    void setQuads(const QuadBatch& batch);
-    // Clears to the canvas colour, draws every layer, copies the result to the readback buffer.
-    void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas);
+    // Copies the quads into the slot's instance buffer (grown when needed, never shrunk).
+    void setQuads(const QuadBatch& batch, uint32_t slot = 0);
+    // Clears to the canvas colour and draws every layer of the slot's quads; liveColour: colours from
+    // the frame image instead of the quads'.
+    void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot = 0,
+                bool liveColour = false);
     // The raw draw: clears to the canvas colour and draws the same quads, layer by layer, with the
     // flat pipeline under the timed pass "raw_draw". No copy to the host unless readBack (tests).
-    void recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack = false);
+    void recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack = false,
+                   uint32_t slot = 0);
+    // Copies the canvas to the readback buffer (timed pass "readback").
+    void recordReadback(VkCommandBuffer cmd, gpu::GpuTimer& timer);
+    // Blits the canvas into the host's image (scaled to its extent, converted to its format) and leaves
+    // that image in finalLayout, its writes available to every later command (timed pass "output").
+    void recordBlitTo(VkCommandBuffer cmd, gpu::GpuTimer& timer, const ImageRef& output, VkImageLayout finalLayout);
     // After the submission's fence: the painting, CV_8UC4 RGBA.
     cv::Mat readback() const;
     // After the fence: fragment shader invocations of the last record() / recordRaw() (0 when the
     // device cannot count them). On lavapipe this counts shaded lanes, 16 per touched 4x4 block.
-    uint64_t fragmentInvocations() const { return queries_.result(kPaintingQuery); }
-    uint64_t rawFragmentInvocations() const { return queries_.result(kRawQuery); }
+    uint64_t fragmentInvocations(uint32_t slot = 0) const { return queries_.result(2 * slot); }
+    uint64_t rawFragmentInvocations(uint32_t slot = 0) const { return queries_.result(2 * slot + 1); }
 
 private:
     void create(const BrushAtlas& brushes);
@@ -74,24 +87,31 @@ private:
     void createLayouts();
     VkPipeline createPipeline(const char* vertex, const char* fragment);
     void uploadBrushes(const BrushAtlas& brushes);
-    void drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool raw);
-    void recordCopy(VkCommandBuffer cmd, gpu::GpuTimer& timer);
+    void drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot, bool raw,
+                    bool liveColour);
+    void recordTargetForReading(VkCommandBuffer cmd, VkPipelineStageFlags2 stage);
 
-    static constexpr uint32_t kPaintingQuery = 0, kRawQuery = 1;
+    // What one frame in flight draws.
+    struct Slot {
+        gpu::Buffer instances;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+        QuadKind kind = QuadKind::Subcurve;
+        std::vector<uint32_t> layerStart;
+    };
 
     const gpu::Context& ctx_;
     uint32_t width_, height_;
     LightParams light_;
+    const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;
-    gpu::Buffer readback_, instances_;
-    QuadBatch batch_;
+    gpu::Buffer readback_;
+    std::vector<Slot> slots_;
     VkSampler sampler_ = VK_NULL_HANDLE;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
     VkPipeline rawSubcurvePipeline_ = VK_NULL_HANDLE, rawStraightPipeline_ = VK_NULL_HANDLE;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
     FragmentQueries queries_;
 };
 

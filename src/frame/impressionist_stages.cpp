@@ -1,4 +1,4 @@
-#include "frame/impressionist_painter.hpp"
+#include "frame/impressionist_stages.hpp"
 
 #include <cmath>
 
@@ -6,7 +6,6 @@
 
 #include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
-#include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_colour.hpp"
@@ -37,26 +36,34 @@ FieldParams orientationField(const ImpressionistParams& p) {
 
 }  // namespace
 
-ImpressionistPainter::ImpressionistPainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
-                                           const PaintParams& params)
-    : ctx_(ctx),
-      width_(width),
-      height_(height),
+ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params,
+                                         uint32_t slots)
+    : width_(input.width()),
+      height_(input.height()),
       params_(params),
-      recorder_(ctx),
-      timer_(ctx, 32),
-      clipField_(ctx, width, height, clippingField(params.impressionist), {}, true),
-      orientField_(ctx, width, height, orientationField(params.impressionist), {}),
-      renderer_(ctx, width, height, makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light),
+      clipField_(ctx, input.buffer(), width_, height_, clippingField(params.impressionist), {}, true, slots),
+      orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {}, false, slots),
       strokes_(params.impressionist, params.seed) {}
 
-void ImpressionistPainter::reset() {
+void ImpressionistStages::reset() {
     fresh_ = true;
     previousGrey_.release();
     lastHistogram_.release();
 }
 
-cv::Mat ImpressionistPainter::directionsFromPyramid(const TensorPyramid& pyramid) const {
+// Each GPU field runs only when something reads it: the edges when strokes are clipped, the orientation
+// field for the pull-push fill (the thin-plate fill and a constant angle need neither passes nor readback).
+bool ImpressionistStages::gpuOrientation() const {
+    const ImpressionistParams& ip = params_.impressionist;
+    return !ip.constantAngle && ip.gradientFill == GradientFill::PullPush;
+}
+
+void ImpressionistStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
+    if (params_.impressionist.clip) clipField_.record(cmd, timer, slot);
+    if (gpuOrientation()) orientField_.record(cmd, timer, slot);
+}
+
+cv::Mat ImpressionistStages::directionsFromPyramid(const TensorPyramid& pyramid) const {
     cv::Mat directions(int(height_), int(width_), CV_32FC2);
     for (int y = 0; y < int(height_); ++y) {
         auto* row = directions.ptr<cv::Vec2f>(y);
@@ -68,48 +75,32 @@ cv::Mat ImpressionistPainter::directionsFromPyramid(const TensorPyramid& pyramid
     return directions;
 }
 
-FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
-    auto start = FrameClock::now();
-    FrameResult result;
+void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.index = frameIndex_;
     // tensor_field: the GPU blur + Sobel (+ pull-push) passes for clipping and orientation; orientation,
     // clipping and colour: the CPU sampling per stroke (orientation includes the direction image).
     result.stagesMs = {{"tensor_field", 0}, {"flow", 0},   {"triangulation", 0}, {"orientation", 0},
                        {"clipping", 0},     {"colour", 0}, {"quads", 0},         {"painting", 0},
                        {"readback", 0}};
-    const ImpressionistParams& ip = params_.impressionist;
-
-    // 1. Edges and orientation on the GPU, while the CPU computes the flow.
-    cv::Mat rgba;
-    cv::cvtColor(rgb8, rgba, cv::COLOR_RGB2RGBA);
-    // Each GPU field runs only when something reads it: the edges when strokes are clipped, the orientation
-    // field for the pull-push fill (the thin-plate fill and a constant angle need neither passes nor readback).
-    if (ip.clip) clipField_.upload(rgba);
-    const bool gpuOrientation = !ip.constantAngle && ip.gradientFill == GradientFill::PullPush;
-    if (gpuOrientation) orientField_.upload(rgba);
-    VkCommandBuffer cmd = recorder_.begin();
-    timer_.reset(cmd);
-    if (ip.clip) clipField_.record(cmd, timer_);
-    if (gpuOrientation) orientField_.record(cmd, timer_);
-    recorder_.submit("edges and orientation");
-
     auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
-    cv::Mat grey = flowGrey(rgb8), flow, histogram;
-    if (coherent) histogram = SceneCutDetector::histogram(rgb8);
-    bool cut = !fresh_ && coherent &&
-               SceneCutDetector::distance(histogram, lastHistogram_) > params_.coherence.cutThreshold;
-    bool carry = !fresh_ && coherent && !cut && !previousGrey_.empty();
-    if (carry) flow = denseFlow(previousGrey_, grey, ip.flow);
+    grey_ = flowGrey(rgb8);
+    flow_.release();
+    histogram_.release();
+    if (coherent) histogram_ = SceneCutDetector::histogram(rgb8);
+    cut_ = !fresh_ && coherent && SceneCutDetector::distance(histogram_, lastHistogram_) > params_.coherence.cutThreshold;
+    carry_ = !fresh_ && coherent && !cut_ && !previousGrey_.empty();
+    if (carry_) flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
     result.stagesMs["flow"] += msSince(t0);
+}
 
-    recorder_.wait("edges and orientation");
-    collectGpuTimes(timer_, result);
-    t0 = FrameClock::now();
+QuadBatch ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
+    const ImpressionistParams& ip = params_.impressionist;
+    auto t0 = FrameClock::now();
     ImpressionistShading shading;
-    if (ip.clip) shading.magnitude = clipField_.magnitude();
+    if (ip.clip) shading.magnitude = clipField_.magnitude(slot);
     TensorPyramid orientation;
-    if (gpuOrientation) orientation = orientField_.pyramid();
+    if (gpuOrientation()) orientation = orientField_.pyramid(slot);
     result.stagesMs["readback"] += msSince(t0);
     t0 = FrameClock::now();
     shading.colourSource = impressionistColourSource(rgb8);
@@ -118,18 +109,18 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
     t0 = FrameClock::now();
     ImpressionistUpdateStats stats;
-    if (carry) {
+    if (carry_) {
         result.event = FrameEvent::Tracked;
-        stats = strokes_.moveAddDelete(flow);
+        stats = strokes_.moveAddDelete(flow_);
     } else {
-        result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
+        result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
         strokes_.place(rgb8.cols, rgb8.rows);
     }
     result.stagesMs["triangulation"] += msSince(t0);
 
     t0 = FrameClock::now();
     if (!ip.constantAngle) {
-        if (gpuOrientation) {
+        if (gpuOrientation()) {
             shading.directions = directionsFromPyramid(orientation);
         } else {
             shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate);
@@ -140,9 +131,10 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.stagesMs["orientation"] += stats.orientationMs;
     result.stagesMs["clipping"] += stats.clippingMs;
     result.stagesMs["colour"] += stats.colourMs;
-    if (coherent) lastHistogram_ = histogram;
-    previousGrey_ = grey;
+    if (params_.coherence.enabled) lastHistogram_ = histogram_;
+    previousGrey_ = grey_;
     fresh_ = false;
+    ++frameIndex_;
 
     // 3. One quad per stroke, in the display order (§3.A: a random order, new strokes spread in it).
     t0 = FrameClock::now();
@@ -155,12 +147,12 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
         glm::vec2 a, b;
         drawnEnds(s, ip, a, b);
         uint32_t brush = ip.brush == ImpressionistBrush::Textured ? s.id % brushes : kAntialiasedBrush;
-        batch.quads.push_back({{a, b}, glm::vec4(0.f), {0.f, 0.f, 0.f, s.radius}, packColour(s.colour, 1.f), brush,
-                               0.f, 0.f});
+        // The normals carry the stored colour perturbation, for colours sampled live on the GPU.
+        batch.quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},
+                               packColour(s.colour, 1.f), brush, 0.f, packColourPoint(s.centre)});
     }
     batch.layerStart = {0, uint32_t(batch.quads.size())};
     batch.strokesPerLayer = {uint32_t(strokes.size())};
-    result.quadsPerLayer = {uint32_t(batch.quads.size())};
     result.plan.strokesPerLayer = {int(strokes.size())};
     result.plan.bornStrokes = int(stats.added);
     result.plan.retiredDensity = int(stats.deleted);
@@ -168,12 +160,7 @@ FrameResult ImpressionistPainter::paint(const cv::Mat& rgb8) {
     result.impressionist = strokes;
     result.stagesMs["quads"] += msSince(t0);
 
-    paintAndRead(recorder_, timer_, renderer_, batch, params_.canvas, result);
-    result.totalMs = msSince(start);
-    ++frameIndex_;
-    return result;
+    return batch;
 }
-
-double ImpressionistPainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, renderer_, params_.canvas); }
 
 }  // namespace impasto

@@ -8,36 +8,35 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/gpu_tensor_field.hpp"
-#include "frame/frame_painter.hpp"
-#include "gpu/commands.hpp"
-#include "gpu/timestamps.hpp"
-#include "paint/stroke_renderer.hpp"
+#include "frame/paint_stages.hpp"
 #include "strokes/impressionist_coherence.hpp"
 
 namespace impasto {
 
-class ImpressionistPainter : public FramePainter {
+class ImpressionistStages : public PaintStages {
 public:
-    ImpressionistPainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params);
+    ImpressionistStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);
 
-    FrameResult paint(const cv::Mat& rgb8) override;
+    void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
+    // The optical flow from the last frame (and the scene-cut test).
+    void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
+    QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
     void reset() override;
-    double rawDrawMs() override;
 
 private:
     cv::Mat directionsFromPyramid(const TensorPyramid& pyramid) const;
+    bool gpuOrientation() const;
 
-    const gpu::Context& ctx_;
     uint32_t width_, height_;
     PaintParams params_;
-    gpu::CommandRecorder recorder_;
-    gpu::GpuTimer timer_;
     GpuTensorField clipField_, orientField_;
-    StrokeRenderer renderer_;
     ImpressionistStrokeSet strokes_;
     cv::Mat previousGrey_, lastHistogram_;
     int frameIndex_ = 0;
     bool fresh_ = true;
+    // Between beginCpu and finishCpu.
+    cv::Mat grey_, flow_, histogram_;
+    bool carry_ = false, cut_ = false;
 };
 
 }  // namespace impasto

@@ -1,0 +1,42 @@
+// Frames through the curly pipeline (Chen 2011 §3): tensor field on the GPU, feature tracking,
+// anchor warping and stroke tracing on the CPU; and what carries over from one frame to the next.
+// Created once per frame size; a still is a video of one frame.
+#pragma once
+
+#include <cstdint>
+
+#include <opencv2/core/mat.hpp>
+
+#include "field/gpu_tensor_field.hpp"
+#include "frame/paint_stages.hpp"
+#include "strokes/curly_evolution.hpp"
+#include "track/feature_tracker.hpp"
+
+namespace impasto {
+
+class CurlyStages : public PaintStages {
+public:
+    CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);
+
+    void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
+    // Tracks the frame's features against the last frame's.
+    void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
+    // The first frame, and every frame with coherence off or after a cut, is painted from scratch;
+    // later ones carry the strokes over.
+    QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
+    void reset() override;
+
+private:
+    PaintParams params_;
+    GpuTensorField field_;
+    FeatureTracker tracker_;
+    CurlyStrokeSet strokes_;
+    int frameIndex_ = 0;
+    bool fresh_ = true;
+    cv::Mat lastTrackedHistogram_;
+    // Between beginCpu and finishCpu.
+    FeatureMatches matches_;
+    cv::Mat histogram_;
+};
+
+}  // namespace impasto

@@ -1,0 +1,48 @@
+// One style's work on a frame, cut where the GPU hands over to the CPU and back, so that two hosts
+// drive the same code: the own-device painter (FramePainter: the CLI, the benchmark, the tests) and
+// a host engine's command buffers (impasto::PostProcess). A frame goes
+//   FrameInput fills the frame -> recordAnalysis -> (submit) beginCpu -> (the slot's fence) finishCpu
+//   -> StrokeRenderer draws the quads
+// and each frame in flight ("slot") has its own readback buffers.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include <opencv2/core/mat.hpp>
+#include <vulkan/vulkan.h>
+
+#include "frame/frame_input.hpp"
+#include "frame/frame_result.hpp"
+#include "gpu/context.hpp"
+#include "gpu/timestamps.hpp"
+#include "impasto/params.hpp"
+#include "paint/stroke_quads.hpp"
+#include "paint/stroke_renderer.hpp"
+
+namespace impasto {
+
+class PaintStages {
+public:
+    virtual ~PaintStages() = default;
+    // Records the GPU analysis (tensor field, edges) of the frame in the FrameInput's buffer, read back
+    // into the slot's buffers.
+    virtual void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) = 0;
+    // The CPU work that needs only the frame's pixels (CV_8UC3 RGB): feature tracking, optical flow.
+    // It may run while the GPU analyses. Sets result.index, the stage names and their CPU times.
+    virtual void beginCpu(const cv::Mat& rgb8, FrameResult& result) = 0;
+    // After the slot's analysis has finished: this frame's strokes, as quads for the stroke pass.
+    virtual QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) = 0;
+    // The next frame starts a new painting (as after a scene cut).
+    virtual void reset() = 0;
+};
+
+// The stages of params.style for frames of the input's size.
+std::unique_ptr<PaintStages> makePaintStages(const gpu::Context& ctx, const FrameInput& input,
+                                             const PaintParams& params, uint32_t slots);
+
+// The stroke pass for params (its brushes and light), sampling live colours from the input's image.
+std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, const FrameInput& input,
+                                                   const PaintParams& params, uint32_t slots);
+
+}  // namespace impasto
