@@ -104,5 +104,25 @@ TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
         EXPECT_TRUE(r.passesMs.count(pass)) << pass;
 }
 
+// Live colours (a host engine's pipelined mode samples stroke colours on the GPU from the frame) give
+// the same strokes the CPU's colours give, within the blur the two samplers differ by; for both styles.
+TEST_F(GpuTest, LiveGpuColoursMatchTheCpuColours) {
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
+    for (Style style : {Style::Curly, Style::Impressionist}) {
+        PaintParams p = defaultParams();
+        p.style = style;
+        FramePainter cpu(ctx(), 320, 240, p), live(ctx(), 320, 240, p);
+        FrameResult a = cpu.paint(rgb), b = live.paint(rgb, /*liveColour=*/true);
+        const char* name = style == Style::Curly ? "curly" : "impressionist";
+        EXPECT_EQ(a.strokes.size(), b.strokes.size()) << name;
+        EXPECT_EQ(a.impressionist.size(), b.impressionist.size()) << name;
+        const double mad = meanAbsoluteDifference(rgbOf(a), rgbOf(b));
+        EXPECT_GT(mad, 0.0) << name << ": the live colours were not used";
+        EXPECT_LE(meanDeltaE76AfterBlur(rgbOf(a), rgbOf(b), 4.0), 6.0) << name;
+        std::printf("%s: live against CPU colours, mean |difference| %.2f, dE76 after a 4 px blur %.2f\n", name, mad,
+                    meanDeltaE76AfterBlur(rgbOf(a), rgbOf(b), 4.0));
+    }
+}
+
 }  // namespace
 }  // namespace impasto
