@@ -85,7 +85,8 @@ set_target_properties(impasto_cli PROPERTIES OUTPUT_NAME impasto)
 target_link_libraries(impasto_cli PRIVATE impasto CLI11::CLI11)
 target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
 
-install(TARGETS impasto_cli RUNTIME DESTINATION bin)
+# libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.
+include(cmake/install.cmake)
 
 if(IMPASTO_BUILD_TESTS)
   enable_testing()

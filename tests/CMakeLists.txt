@@ -72,3 +72,51 @@ impasto_test(strokes_impressionist_coherence_test)
 # --- benchmark parts ---
 impasto_test(bench_parts_test)
 impasto_test(cli_bench_test)
+
+# --- install and consume (issue 6): `cmake --install` into a fresh prefix, then a host-engine build
+# with find_package(impasto) and one with pkg-config, the README's embedding example, and the
+# exported symbols of libimpasto.so (impasto:: only). Needs the whole build (libimpasto.so, the CLI). ---
+add_test(NAME InstallAndConsume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consume_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_COMMAND} "${CMAKE_GENERATOR}" ${CMAKE_CXX_COMPILER})
+set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300)
+
+# --- BEGIN post-process in a host engine (issue 6) ---
+# The test is the host: tests/support/host_engine.* owns the instance, device, queue, images and its
+# own validation messenger, and draws a lit cube (tests/shaders/host_object.*) over a video frame
+# before impasto::PostProcess paints it. Test names are prefixed "post_process." (ctest -R post).
+set(POST_SHADER_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/host_shaders)
+file(MAKE_DIRECTORY ${POST_SHADER_OUT})
+set(POST_SHADER_HEADERS)
+foreach(src IN ITEMS shaders/host_object.vert shaders/host_object.frag)
+  get_filename_component(base ${src} NAME)
+  string(REPLACE "." "_" var ${base})
+  set(out ${POST_SHADER_OUT}/${var}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.2 --vn spv_${var} --depfile ${out}.d -o ${out}
+            ${CMAKE_CURRENT_SOURCE_DIR}/${src}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src}
+    DEPFILE ${out}.d
+    COMMENT "glslang tests/${src}"
+    VERBATIM)
+  list(APPEND POST_SHADER_HEADERS ${out})
+endforeach()
+add_library(impasto_host_engine STATIC support/host_engine.cpp ${POST_SHADER_HEADERS})
+target_include_directories(impasto_host_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${POST_SHADER_OUT})
+target_link_libraries(impasto_host_engine PUBLIC Vulkan::Vulkan glm::glm ${OpenCV_LIBS})
+target_include_directories(impasto_host_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_options(impasto_host_engine PRIVATE ${IMPASTO_WARNINGS})
+
+# Linked like a real host: against libimpasto.so (only its exported API) where the build makes it.
+if(TARGET impasto_shared)
+  set(POST_IMPASTO_LIB impasto_shared)
+else()
+  set(POST_IMPASTO_LIB impasto)
+endif()
+add_executable(post_process_test post_process_test.cpp)
+target_link_libraries(post_process_test PRIVATE ${POST_IMPASTO_LIB} impasto_host_engine GTest::gtest_main)
+target_compile_options(post_process_test PRIVATE ${IMPASTO_WARNINGS})
+gtest_discover_tests(post_process_test DISCOVERY_TIMEOUT 60 TEST_PREFIX "post_process."
+                     PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1" TIMEOUT 300)
+# --- END post-process in a host engine (issue 6) ---

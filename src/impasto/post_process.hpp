@@ -49,11 +49,15 @@ enum class PaintStyle : uint32_t {
 // Where the CPU stages (tracking, warping, tracing) sit between the GPU analysis and the painting.
 enum class Latency : uint32_t {
     // One recordFrame() per frame and the host never waits: the strokes' shapes come from the newest
-    // frame whose analysis the GPU has finished (frame n-1 once the pipeline is full; never older than
-    // n - framesInFlight), their colours are sampled from frame n on the GPU.
+    // frame whose analysis the GPU has finished (frame n-1 on a GPU that keeps up, never older than
+    // n - framesInFlight), their colours are sampled on the GPU from frame n itself. Those colours are
+    // the frame's, without the running colour average the CPU keeps (colourSmoothing): a moving object
+    // keeps its colour, a noisy still shows its noise. Until the first analysis is back (at most
+    // framesInFlight frames) the input passes through unpainted.
     Pipelined = 0,
     // recordAnalysis(), then the host submits and waits for that command buffer, then recordPaint():
-    // shapes and colours both from frame n, at the cost of a GPU round trip inside the frame.
+    // shapes from frame n and colours sampled from it on the CPU (through the running colour average,
+    // exactly as the CLI paints), at the cost of a GPU round trip inside the frame.
     Synchronous = 1,
 };
 
@@ -95,10 +99,10 @@ struct ImageRef {
 
 // What the last record call did on the CPU.
 struct FrameStats {
-    bool painted = false;        // false: no analysis was back yet (the first frame), the input passed through
+    bool painted = false;        // false: no analysis was back yet (the first frames), the input passed through
     uint64_t shapeFrame = 0;     // the frame whose analysis shaped the strokes that were painted
     double cpuMs = 0;            // tracking + warping + tracing + quad upload inside the call
-    double recordMs = 0;         // the whole call, recording included
+    double recordMs = 0;         // the whole call, recording included (after recordPaint: both calls)
     uint32_t strokes = 0;
     uint32_t quads = 0;
 };
@@ -115,7 +119,6 @@ public:
     // Latency::Pipelined. frameIndex counts up by one per frame from 0. When it records frame n, the
     // host has waited for the command buffer of frame n - framesInFlight (the usual frames-in-flight
     // fence), so Impasto may reuse that frame's buffers. Command buffers are submitted in frame order.
-    // The first frame passes through unpainted (no analysis is back yet).
     Result recordFrame(VkCommandBuffer cmd, uint64_t frameIndex, const ImageRef& input, const ImageRef& output,
                        VkImageLayout outputFinalLayout);
 
