@@ -406,7 +406,9 @@ class PostProcess : public ::testing::Test {
 protected:
     void SetUp() override {
         before_ = validationMessageCount();
-        engine_ = std::make_unique<Engine>(true);
+        // Always validated, except for a measurement that asks for none (bench/embed_modes.sh).
+        const char* v = std::getenv("IMPASTO_VALIDATION");
+        engine_ = std::make_unique<Engine>(!(v && std::string(v) == "0"));
     }
     void TearDown() override {
         engine_.reset();  // destroying the device reports any object Impasto leaked
@@ -711,9 +713,10 @@ TEST_F(PostProcess, MeasuresRecordCostAt1024x768) {
         if (r.mode == "synchronous") std::snprintf(text, sizeof text, "%.1f", v);
         return std::string(text);
     };
-    std::printf("\nImpasto post-process, curly, 1024x768, %s, host validation + synchronization validation on; "
+    const char* v = std::getenv("IMPASTO_VALIDATION");
+    std::printf("\nImpasto post-process, curly, 1024x768, %s, host validation + synchronization validation %s; "
                 "median of %d frames after %d warm-up\n",
-                engine().deviceName().c_str(), kMeasured, kWarmUp);
+                engine().deviceName().c_str(), v && std::string(v) == "0" ? "off" : "on", kMeasured, kWarmUp);
     std::printf("recordMs / cpuMs: lastFrameStats() after the frame's last record call; analysis call: recordAnalysis alone;\n"
                 "period: start of one frame's recording to the next; record->fence: start of recording to its (last) fence\n"
                 "signalled; round trip: scene + recordAnalysis + submit + wait; paint: recordPaint + submit + wait.\n");
