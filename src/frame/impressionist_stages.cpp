@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "frame/gpu_frame.hpp"
@@ -65,13 +66,16 @@ void ImpressionistStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& tim
 
 cv::Mat ImpressionistStages::directionsFromPyramid(const TensorPyramid& pyramid) const {
     cv::Mat directions(int(height_), int(width_), CV_32FC2);
-    for (int y = 0; y < int(height_); ++y) {
-        auto* row = directions.ptr<cv::Vec2f>(y);
-        for (int x = 0; x < int(width_); ++x) {
-            glm::vec2 d = pyramid.strokeDirection(0, {float(x) + 0.5f, float(y) + 0.5f});
-            row[x] = {d.x, d.y};
+    // Rows are independent: split them over the cores (the same values however they are split).
+    cv::parallel_for_(cv::Range(0, int(height_)), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            auto* row = directions.ptr<cv::Vec2f>(y);
+            for (int x = 0; x < int(width_); ++x) {
+                glm::vec2 d = pyramid.strokeDirection(0, {float(x) + 0.5f, float(y) + 0.5f});
+                row[x] = {d.x, d.y};
+            }
         }
-    }
+    });
     return directions;
 }
 
