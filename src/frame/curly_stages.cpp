@@ -64,7 +64,7 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.stagesMs["tracking"] += msSince(t0);
 }
 
-QuadBatch CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
+const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     auto t0 = FrameClock::now();
     result.field = field_.pyramid(slot);
     result.detail = field_.detailMaps(slot);
@@ -102,9 +102,9 @@ QuadBatch CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult
 
     t0 = FrameClock::now();
     result.strokes = strokes_.drawable();
-    QuadBatch batch = buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly);
+    buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly, batch_);
     result.stagesMs["tracing"] += msSince(t0);
-    return batch;
+    return batch_;
 }
 
 }  // namespace impasto

@@ -23,7 +23,7 @@ public:
     void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
     // The first frame, and every frame with coherence off or after a cut, is painted from scratch;
     // later ones carry the strokes over.
-    QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
+    const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
     void reset() override;
 
 private:
@@ -34,6 +34,7 @@ private:
     int frameIndex_ = 0;
     bool fresh_ = true;
     cv::Mat lastTrackedHistogram_;
+    QuadBatch batch_;
     // Between beginCpu and finishCpu.
     FeatureMatches matches_;
     cv::Mat histogram_;

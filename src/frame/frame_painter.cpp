@@ -44,7 +44,7 @@ FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
     collectGpuTimes(timer_, result);
 
     // 2. Strokes on the CPU, 3. painted on the GPU and read back.
-    QuadBatch batch = stages_->finishCpu(rgb8, 0, result);
+    const QuadBatch& batch = stages_->finishCpu(rgb8, 0, result);
     for (size_t l = 0; l + 1 < batch.layerStart.size(); ++l)
         result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
     paintAndRead(recorder_, timer_, *renderer_, batch, params_.canvas, liveColour, result);

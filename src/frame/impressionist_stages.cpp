@@ -98,7 +98,7 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.stagesMs["flow"] += msSince(t0);
 }
 
-QuadBatch ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
+const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     const ImpressionistParams& ip = params_.impressionist;
     auto t0 = FrameClock::now();
     ImpressionistShading shading;
@@ -142,8 +142,9 @@ QuadBatch ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fra
 
     // 3. One quad per stroke, in the display order (§3.A: a random order, new strokes spread in it).
     t0 = FrameClock::now();
-    QuadBatch batch;
+    QuadBatch& batch = batch_;
     batch.kind = QuadKind::StraightStroke;
+    batch.quads.clear();
     const auto& strokes = strokes_.strokes();
     batch.quads.reserve(strokes.size());
     const uint32_t brushes = uint32_t(std::max(1, params_.curly.brushCount));
@@ -164,7 +165,7 @@ QuadBatch ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fra
     result.impressionist = strokes;
     result.stagesMs["quads"] += msSince(t0);
 
-    return batch;
+    return batch_;
 }
 
 }  // namespace impasto

@@ -20,7 +20,7 @@ public:
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
     // The optical flow from the last frame (and the scene-cut test).
     void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
-    QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
+    const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
     void reset() override;
 
 private:
@@ -34,6 +34,7 @@ private:
     cv::Mat previousGrey_, lastHistogram_;
     int frameIndex_ = 0;
     bool fresh_ = true;
+    QuadBatch batch_;
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;
     bool carry_ = false, cut_ = false;

@@ -31,8 +31,9 @@ public:
     // The CPU work that needs only the frame's pixels (CV_8UC3 RGB): feature tracking, optical flow.
     // It may run while the GPU analyses. Sets result.index, the stage names and their CPU times.
     virtual void beginCpu(const cv::Mat& rgb8, FrameResult& result) = 0;
-    // After the slot's analysis has finished: this frame's strokes, as quads for the stroke pass.
-    virtual QuadBatch finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) = 0;
+    // After the slot's analysis has finished: this frame's strokes, as quads for the stroke pass (the
+    // stages' own batch, refilled each frame so its storage is reused: valid until the next call).
+    virtual const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) = 0;
     // The next frame starts a new painting (as after a scene cut).
     virtual void reset() = 0;
 };

@@ -50,6 +50,13 @@ uint32_t packColourPoint(glm::vec2 p) {
 
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params) {
     QuadBatch batch;
+    buildQuads(strokes, layers, params, batch);
+    return batch;
+}
+
+void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& batch) {
+    batch.kind = QuadKind::Subcurve;
+    batch.quads.clear();
     batch.layerStart.assign(size_t(layers) + 1, 0);
     batch.strokesPerLayer.assign(size_t(layers), 0);
     for (int layer = 0; layer < layers; ++layer) {
@@ -64,7 +71,6 @@ QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const Curly
         }
     }
     batch.layerStart[size_t(layers)] = uint32_t(batch.quads.size());
-    return batch;
 }
 
 }  // namespace impasto

@@ -41,6 +41,8 @@ struct QuadBatch {
 // Samples every stroke's spline (fixed or adaptive tessellation) and emits its quads, layer by layer
 // in the strokes' order. `layers` is the number of painting layers.
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params);
+// The same into `out`, reusing its storage (a painter refills one batch every frame).
+void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& out);
 
 // RGBA8 as the shaders unpack it (unpackUnorm4x8): colour in [0, 1], opacity as alpha.
 uint32_t packColour(glm::vec3 colour, float opacity);
