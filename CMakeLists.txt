@@ -86,7 +86,7 @@ target_link_libraries(impasto_cli PRIVATE impasto CLI11::CLI11)
 target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
 
 # libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.
-include(cmake/install.cmake)
+include(src/impasto/package/install.cmake)
 
 if(IMPASTO_BUILD_TESTS)
   enable_testing()
