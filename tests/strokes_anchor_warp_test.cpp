@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
@@ -196,4 +199,214 @@ TEST(StrokesAnchorWarp, FewMatchesTranslateOrKeep) {
     FeatureMatches broken = one;
     broken.current.clear();
     EXPECT_THROW(warpAnchors(anchors, broken), Error);
+}
+
+namespace {
+
+// The warp as first written: k nearest by growing rings of a grid, then every triple of them tried
+// (Chen 2011 §3.2.3 with the fallbacks). warpAnchors finds its answers with far less work and must
+// give the very same floats, so this is kept here as the reference.
+class ReferenceGrid {
+public:
+    explicit ReferenceGrid(const std::vector<glm::vec2>& points) : points_(points) {
+        glm::vec2 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+        for (const glm::vec2& p : points) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        origin_ = lo;
+        const glm::vec2 extent = glm::max(hi - lo, glm::vec2(1.f));
+        cell_ = std::max(1.f, std::sqrt(extent.x * extent.y * 2.f / float(points.size())));
+        width_ = int(extent.x / cell_) + 1;
+        height_ = int(extent.y / cell_) + 1;
+        cells_.resize(size_t(width_) * size_t(height_));
+        for (size_t i = 0; i < points.size(); ++i)
+            cells_[size_t(cellY(points[i].y) * width_ + cellX(points[i].x))].push_back(int(i));
+    }
+
+    int nearest(glm::vec2 q, int k, std::vector<int>& out) const {
+        std::vector<float> dist(static_cast<size_t>(k));
+        out.assign(size_t(k), -1);
+        int found = 0;
+        const int qx = int(std::floor((q.x - origin_.x) / cell_)), qy = int(std::floor((q.y - origin_.y) / cell_));
+        const int dx = qx < 0 ? -qx : (qx >= width_ ? qx - width_ + 1 : 0);
+        const int dy = qy < 0 ? -qy : (qy >= height_ ? qy - height_ + 1 : 0);
+        const int lastRing = std::max({std::abs(qx), std::abs(qx - width_ + 1), std::abs(qy), std::abs(qy - height_ + 1)});
+        for (int r = std::max(dx, dy); r <= lastRing; ++r) {
+            const float reach = float(r - 1) * cell_;
+            if (found == k && dist[size_t(k - 1)] <= reach * reach && r > 0) break;
+            for (int y = qy - r; y <= qy + r; ++y) {
+                if (y < 0 || y >= height_) continue;
+                const bool edgeRow = y == qy - r || y == qy + r;
+                for (int x = qx - r; x <= qx + r; x += (edgeRow || r == 0) ? 1 : 2 * r) {
+                    if (x < 0 || x >= width_) continue;
+                    for (int i : cells_[size_t(y * width_ + x)]) {
+                        const glm::vec2 d = points_[size_t(i)] - q;
+                        const float dd = d.x * d.x + d.y * d.y;
+                        if (found == k && dd >= dist[size_t(k - 1)]) continue;
+                        int pos = found < k ? found++ : k - 1;
+                        while (pos > 0 && dist[size_t(pos - 1)] > dd) {
+                            dist[size_t(pos)] = dist[size_t(pos - 1)];
+                            out[size_t(pos)] = out[size_t(pos - 1)];
+                            --pos;
+                        }
+                        dist[size_t(pos)] = dd;
+                        out[size_t(pos)] = i;
+                    }
+                }
+            }
+        }
+        return found;
+    }
+
+private:
+    int cellX(float x) const { return std::clamp(int((x - origin_.x) / cell_), 0, width_ - 1); }
+    int cellY(float y) const { return std::clamp(int((y - origin_.y) / cell_), 0, height_ - 1); }
+    const std::vector<glm::vec2>& points_;
+    glm::vec2 origin_{0.f};
+    float cell_ = 1.f;
+    int width_ = 1, height_ = 1;
+    std::vector<std::vector<int>> cells_;
+};
+
+double referenceMedian(std::vector<double> v) {
+    const size_t n = v.size(), mid = n / 2;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(mid), v.end());
+    if (n % 2) return v[mid];
+    const double upper = v[mid];
+    return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + std::ptrdiff_t(mid)));
+}
+
+std::vector<glm::vec2> referenceWarp(const std::vector<glm::vec2>& anchors, const FeatureMatches& m, WarpStats& s,
+                                     const WarpParams& params = {}) {
+    const int matches = int(m.previous.size());
+    const ReferenceGrid grid(m.previous);
+    const int k = std::min(params.neighbours, matches);
+    std::vector<int> nb;
+    std::vector<glm::vec2> out;
+    struct Tri {
+        int a = -1, b = -1, c = -1;
+        glm::dvec3 uvw{0.0};
+        double lowest = -std::numeric_limits<double>::infinity();
+    };
+    for (const glm::vec2& anchor : anchors) {
+        const glm::dvec2 p(anchor);
+        const int found = grid.nearest(anchor, k, nb);
+        const auto prev = [&](int q) { return glm::dvec2(m.previous[size_t(nb[size_t(q)])]); };
+        const auto cur = [&](int q) { return glm::dvec2(m.current[size_t(nb[size_t(q)])]); };
+        const auto tryTriangle = [&](int a, int b, int c) {
+            Tri t;
+            if (nearlyDegenerate(prev(a), prev(b), prev(c), params.degenerateAreaFraction)) return t;
+            const auto uvw = barycentric(p, prev(a), prev(b), prev(c));
+            if (!uvw) return t;
+            return Tri{a, b, c, *uvw, std::min({uvw->x, uvw->y, uvw->z})};
+        };
+        Tri best = tryTriangle(0, 1, 2);
+        if (best.a < 0 || best.lowest < 0.0) {
+            Tri outside = best, inside;
+            int insideRank = std::numeric_limits<int>::max();
+            for (int a = 0; a < found; ++a)
+                for (int b = a + 1; b < found; ++b)
+                    for (int c = b + 1; c < found; ++c) {
+                        const Tri t = tryTriangle(a, b, c);
+                        if (t.a < 0) continue;
+                        if (t.lowest >= 0.0 && a + b + c < insideRank) {
+                            inside = t;
+                            insideRank = a + b + c;
+                        } else if (t.lowest > outside.lowest) {
+                            outside = t;
+                        }
+                    }
+            best = inside.a >= 0 ? inside : outside;
+        }
+        if (best.a >= 0 && best.lowest >= double(params.minBarycentric)) {
+            out.push_back(glm::vec2(best.uvw.x * cur(best.a) + best.uvw.y * cur(best.b) + best.uvw.z * cur(best.c)));
+            ++s.warped;
+            continue;
+        }
+        glm::dvec2 c0(0.0), c1(0.0);
+        for (int q = 0; q < found; ++q) {
+            c0 += prev(q);
+            c1 += cur(q);
+        }
+        c0 /= double(found);
+        c1 /= double(found);
+        double re = 0.0, im = 0.0, norm = 0.0;
+        for (int q = 0; q < found; ++q) {
+            const glm::dvec2 z = prev(q) - c0, w = cur(q) - c1;
+            re += z.x * w.x + z.y * w.y;
+            im += z.x * w.y - z.y * w.x;
+            norm += z.x * z.x + z.y * z.y;
+        }
+        if (norm >= 1e-9) {
+            re /= norm;
+            im /= norm;
+            const glm::dvec2 d = p - c0;
+            out.push_back(glm::vec2(c1 + glm::dvec2(re * d.x - im * d.y, im * d.x + re * d.y)));
+            ++s.fallbackSimilarity;
+            continue;
+        }
+        std::vector<double> xs, ys;
+        for (int q = 0; q < found; ++q) {
+            xs.push_back(cur(q).x - prev(q).x);
+            ys.push_back(cur(q).y - prev(q).y);
+        }
+        out.push_back(glm::vec2(p + glm::dvec2(referenceMedian(xs), referenceMedian(ys))));
+        ++s.fallbackTranslation;
+    }
+    return out;
+}
+
+bool sameBits(glm::vec2 a, glm::vec2 b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST(StrokesAnchorWarp, SameFloatsAsTryingEveryTriangle) {
+    // Matches spread like tracked corners, clustered, on an integer lattice (exact distance ties),
+    // with duplicates and collinear runs; anchors everywhere, many of them (the fast lookup and the
+    // threads), consecutive repeats (a stroke's anchor and first control point), inside and outside.
+    std::mt19937 rng(2011);
+    std::uniform_real_distribution<float> unit(0.f, 1.f);
+    for (int round = 0; round < 12; ++round) {
+        FeatureMatches m;
+        const int n = 3 + int(rng() % 140);
+        for (int i = 0; i < n; ++i) {
+            glm::vec2 p;
+            switch (round % 4) {
+                case 0: p = {unit(rng) * 1024.f, unit(rng) * 768.f}; break;
+                case 1: p = {400.f + unit(rng) * 200.f, 300.f + unit(rng) * 150.f}; break;
+                case 2: p = {float(rng() % 12) * 64.f, float(rng() % 9) * 64.f}; break;
+                default: p = i % 3 ? glm::vec2(float(i) * 7.f, 100.f + float(i % 5)) : glm::vec2(unit(rng) * 900.f, unit(rng) * 700.f);
+            }
+            m.previous.push_back(p);
+            m.current.push_back(p + glm::vec2(3.f * unit(rng) - 1.f, 2.f * unit(rng) - 1.f) + 0.01f * p);
+        }
+        if (n > 10) {
+            m.previous[5] = m.previous[4];  // a duplicate feature
+            m.current[5] = m.current[4] + glm::vec2(0.5f);
+        }
+        std::vector<glm::vec2> anchors;
+        const int count = round % 3 == 0 ? 500 : 12000;
+        for (int i = 0; i < count; ++i) {
+            glm::vec2 a = round % 4 == 2 && i % 2 ? glm::vec2(float(rng() % 33) * 32.f, float(rng() % 25) * 32.f)
+                                                  : glm::vec2(unit(rng) * 1200.f - 80.f, unit(rng) * 900.f - 60.f);
+            anchors.push_back(a);
+            if (i % 5 == 0) anchors.push_back(a);
+        }
+        WarpParams params;
+        params.neighbours = round % 5 == 4 ? 5 : round % 5 == 3 ? 12 : 8;
+        WarpStats fast, slow;
+        const auto got = warpAnchors(anchors, m, &fast, params);
+        const auto want = referenceWarp(anchors, m, slow, params);
+        ASSERT_EQ(got.size(), want.size());
+        int differ = 0;
+        for (size_t i = 0; i < got.size(); ++i)
+            if (!sameBits(got[i], want[i]) && differ++ < 3)
+                ADD_FAILURE() << "round " << round << " anchor " << anchors[i].x << "," << anchors[i].y << ": "
+                              << got[i].x << "," << got[i].y << " vs " << want[i].x << "," << want[i].y;
+        EXPECT_EQ(differ, 0) << "round " << round;
+        EXPECT_EQ(fast.warped, slow.warped);
+        EXPECT_EQ(fast.fallbackSimilarity, slow.fallbackSimilarity);
+        EXPECT_EQ(fast.fallbackTranslation, slow.fallbackTranslation);
+    }
 }

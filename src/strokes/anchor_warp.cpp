@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <mutex>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/curly_parallel.hpp"
 
 namespace impasto {
 namespace {
@@ -100,6 +104,118 @@ private:
     std::vector<int> order_;
 };
 
+// The same k nearest matches as PointGrid::nearest, found faster for the many queries of one warp.
+// A grid of small cells over the queries keeps for each cell the only matches that can be among the
+// k + 1 nearest of a point in it: those within d + 2h of its centre, d the centre's (k+1)-th nearest
+// distance and h the cell's half-diagonal (plus a margin). A query ranks those by the squared
+// distance PointGrid computes. The k nearest by that distance are the ones PointGrid returns
+// unless two of the k + 1 nearest are (nearly) tied: then PointGrid's visiting order, or where its
+// ring search stops, may decide between them, so such a query asks PointGrid itself.
+class CandidateGrid {
+public:
+    CandidateGrid(const std::vector<glm::vec2>& points, const std::vector<glm::vec2>& queries, int k) : k_(k) {
+        const size_t n = points.size();
+        glm::vec2 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+        for (const glm::vec2& q : queries)
+            if (std::isfinite(q.x) && std::isfinite(q.y)) {
+                lo = glm::min(lo, q);
+                hi = glm::max(hi, q);
+            }
+        if (!(lo.x <= hi.x) || n == 0) return;
+        glm::vec2 mlo(std::numeric_limits<float>::max()), mhi(std::numeric_limits<float>::lowest());
+        for (const glm::vec2& p : points) {
+            mlo = glm::min(mlo, p);
+            mhi = glm::max(mhi, p);
+        }
+        // Cells of about half the matches' spacing: few candidates per cell, few cells to fill.
+        const glm::vec2 mext = glm::max(mhi - mlo, glm::vec2(1.f));
+        const float spacing = std::sqrt(mext.x * mext.y / float(n));
+        const glm::vec2 extent = glm::max(hi - lo, glm::vec2(1.f));
+        cell_ = std::max({4.f, 0.5f * spacing, std::sqrt(extent.x * extent.y / 4096.f)});
+        origin_ = lo;
+        width_ = int(extent.x / cell_) + 1;
+        height_ = int(extent.y / cell_) + 1;
+        const size_t kk = std::min(size_t(k) + 1, n);
+        const float reach = 2.f * 0.70711f * cell_;
+        start_.assign(size_t(width_) * size_t(height_) + 1, 0);
+        std::vector<float> d(n), sorted(n);
+        std::vector<std::pair<float, int>> near;
+        for (int cy = 0; cy < height_; ++cy)
+            for (int cx = 0; cx < width_; ++cx) {
+                const glm::vec2 c = origin_ + (glm::vec2(float(cx), float(cy)) + 0.5f) * cell_;
+                for (size_t i = 0; i < n; ++i) {
+                    const glm::vec2 v = points[i] - c;
+                    d[i] = v.x * v.x + v.y * v.y;
+                }
+                std::copy(d.begin(), d.end(), sorted.begin());
+                std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(kk - 1), sorted.end());
+                const float radius = (std::sqrt(sorted[kk - 1]) + reach) * 1.001f + 1.f;
+                const float r2 = radius * radius;
+                near.clear();
+                for (size_t i = 0; i < n; ++i)
+                    if (d[i] <= r2) near.emplace_back(d[i], int(i));
+                std::sort(near.begin(), near.end());
+                for (const auto& [dc, i] : near) {
+                    x_.push_back(points[size_t(i)].x);
+                    y_.push_back(points[size_t(i)].y);
+                    fromCentre_.push_back(std::sqrt(dc));
+                    index_.push_back(i);
+                }
+                start_[size_t(cy) * size_t(width_) + size_t(cx) + 1] = int(index_.size());
+            }
+        ready_ = true;
+    }
+
+    // The k nearest of q into out, nearest first; false where PointGrid must answer.
+    bool nearest(glm::vec2 q, std::array<int, kMaxNeighbours>& out) const {
+        if (!ready_ || !(std::isfinite(q.x) && std::isfinite(q.y))) return false;
+        const int cx = int((q.x - origin_.x) / cell_), cy = int((q.y - origin_.y) / cell_);
+        if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_) return false;
+        const int c = cy * width_ + cx;
+        const int begin = start_[size_t(c)], end = start_[size_t(c) + 1];
+        const int want = std::min(k_ + 1, end - begin);
+        // Candidates come nearest to the cell's centre first; one further than `offset` plus the
+        // (k+1)-th distance so far, by a wide margin, cannot be among the k + 1 nearest of q.
+        const glm::vec2 centre = origin_ + (glm::vec2(float(cx), float(cy)) + 0.5f) * cell_;
+        const float offset = glm::length(q - centre) * 1.001f + 0.01f;
+        std::array<float, kMaxNeighbours + 1> dist;
+        std::array<int, kMaxNeighbours + 1> idx;
+        int found = 0;
+        for (int s = begin; s < end; ++s) {
+            if (found == want) {
+                const float gap = fromCentre_[size_t(s)] - offset;
+                if (gap > 0.f && gap * gap > dist[size_t(want - 1)] * 1.001f + 0.01f) break;
+            }
+            const float dx = x_[size_t(s)] - q.x, dy = y_[size_t(s)] - q.y;
+            const float d = dx * dx + dy * dy;
+            if (found == want && d >= dist[size_t(want - 1)]) continue;
+            int pos = found < want ? found++ : want - 1;
+            while (pos > 0 && dist[size_t(pos - 1)] > d) {
+                dist[size_t(pos)] = dist[size_t(pos - 1)];
+                idx[size_t(pos)] = idx[size_t(pos - 1)];
+                --pos;
+            }
+            dist[size_t(pos)] = d;
+            idx[size_t(pos)] = index_[size_t(s)];
+        }
+        if (found < k_) return false;
+        for (int i = 0; i + 1 < found; ++i)
+            if (dist[size_t(i + 1)] - dist[size_t(i)] <= 1e-4f * dist[size_t(i + 1)] + 1e-2f) return false;
+        std::copy(idx.begin(), idx.begin() + k_, out.begin());
+        return true;
+    }
+
+private:
+    int k_;
+    bool ready_ = false;
+    glm::vec2 origin_{0.f};
+    float cell_ = 1.f;
+    int width_ = 0, height_ = 0;
+    std::vector<int> start_;  // candidates of cell c: [start_[c], start_[c + 1])
+    std::vector<float> x_, y_, fromCentre_;  // candidates: position and distance from their cell's centre
+    std::vector<int> index_;
+};
+
 double medianOf(std::vector<double> v) {
     const size_t n = v.size(), mid = n / 2;
     std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(mid), v.end());
@@ -151,6 +267,198 @@ struct Triangle {
     double minCoordinate = -std::numeric_limits<double>::infinity();
 };
 
+// Anchors from this count on are looked up through a CandidateGrid.
+constexpr size_t kAnchorsForCandidateGrid = 2048;
+
+// Anchors below this count are warped on the calling thread alone; threads take them in chunks.
+constexpr size_t kAnchorsPerThread = 4096;
+constexpr size_t kAnchorsPerChunk = 2048;
+
+// Index of the pair q < r of neighbours: pairs ordered by r, then q (independent of the count).
+constexpr int pairIndex(int q, int r) { return r * (r - 1) / 2 + q; }
+constexpr size_t kMaxPairs = size_t(pairIndex(0, kMaxNeighbours));
+
+// The triples a < b < c of the first n neighbours in order of rank sum a + b + c, ties in the order
+// of three nested loops over a, then b, then c (`lex`: the position in that loop order), with the
+// indices of their pairs (b, c) and (a, c).
+struct TripleOrder {
+    struct Entry {
+        uint8_t a, b, c;
+        uint16_t lex;
+        uint16_t bc, ac;
+    };
+    std::vector<Entry> byRank;
+};
+
+// Built on first use for each count, once (thread-safe).
+const TripleOrder& triplesOf(int n) {
+    static std::array<TripleOrder, kMaxNeighbours + 1> all;
+    static std::array<std::once_flag, kMaxNeighbours + 1> built;
+    const size_t count = size_t(std::clamp(n, 0, kMaxNeighbours));
+    std::call_once(built[count], [count] {
+        std::vector<TripleOrder::Entry>& e = all[count].byRank;
+        for (int a = 0; a < int(count); ++a)
+            for (int b = a + 1; b < int(count); ++b)
+                for (int c = b + 1; c < int(count); ++c)
+                    e.push_back({uint8_t(a), uint8_t(b), uint8_t(c), uint16_t(e.size()), uint16_t(pairIndex(b, c)),
+                                 uint16_t(pairIndex(a, c))});
+        std::stable_sort(e.begin(), e.end(), [](const TripleOrder::Entry& x, const TripleOrder::Entry& y) {
+            return x.a + x.b + x.c < y.a + y.b + y.c;
+        });
+    });
+    return all[count];
+}
+
+// Moves anchors one at a time (Chen 2011 §3.2.3). Among the triangles of an anchor's k nearest
+// matches that are not degenerate it picks: the three nearest when they contain it; else the
+// containing one of least rank sum (the first in loop order a < b < c on ties); else the one that
+// extrapolates least (largest smallest coordinate, the first in loop order on ties).
+//
+// One pass over the triangles by rank sum finds that, stopping at the first containing one. Eq.
+// 10-12 share their terms: with D = P_q - P_r for a pair q < r of neighbours and E = P - P_r,
+// N(q, r) = D.y E.x - D.x E.y is u's numerator for the pair (b, c) and minus v's for (a, c); det T
+// and the differences D depend only on the neighbours and are kept while consecutive anchors (the
+// points of one stroke) share them; the degeneracy test (three square roots) runs only for a
+// triangle that would be picked. Every rounding step is the one barycentric() takes (a sign flip
+// or swapped operands are exact), so the warp is the one trying every triangle gives, bit for bit.
+class AnchorWarper {
+public:
+    AnchorWarper(const FeatureMatches& m, const PointGrid& grid, const CandidateGrid* candidates, int k,
+                 const WarpParams& params)
+        : m_(m), grid_(grid), candidates_(candidates), k_(k), params_(params) {
+        const size_t triples = triplesOf(k).byRank.size();
+        det_.resize(triples);
+        degenerate_.resize(triples);
+    }
+
+    glm::vec2 warp(glm::vec2 anchor, WarpStats& s) {
+        // A stroke's anchor is usually its first control point too: the same point, the same answer.
+        if (hasLast_ && std::memcmp(&anchor, &lastAnchor_, sizeof anchor) == 0) {
+            ++(s.*lastKind_);
+            return lastWarped_;
+        }
+        hasLast_ = true;
+        lastAnchor_ = anchor;
+        lastWarped_ = warpNew(anchor, lastKind_);
+        ++(s.*lastKind_);
+        return lastWarped_;
+    }
+
+private:
+    glm::vec2 warpNew(glm::vec2 anchor, int WarpStats::*& kind) {
+        const glm::dvec2 p(anchor);
+        std::array<int, kMaxNeighbours> nb{};
+        const int found = candidates_ && candidates_->nearest(anchor, nb) ? k_ : grid_.nearest(anchor, k_, nb);
+        if (found != found_ || !std::equal(nb.begin(), nb.begin() + found, nb_.begin())) prepare(nb, found);
+        const Triangle best = found >= 3 ? pick(p) : Triangle{};
+        if (best.a >= 0 && best.minCoordinate >= double(params_.minBarycentric)) {
+            // Eq. 7-9 in the current frame: P' = u P1' + v P2' + w P3'.
+            kind = &WarpStats::warped;
+            return glm::vec2(best.uvw.x * cur_[size_t(best.a)] + best.uvw.y * cur_[size_t(best.b)] +
+                             best.uvw.z * cur_[size_t(best.c)]);
+        }
+        // Far outside every usable triangle (§3.2.3: warping outside only works close to the
+        // neighbours): a similarity fitted to all k neighbours extrapolates with 4 parameters, not 6.
+        if (const auto q = similarityWarp(p, m_, nb.data(), found)) {
+            kind = &WarpStats::fallbackSimilarity;
+            return glm::vec2(*q);
+        }
+        // The neighbours coincide: only their shift is known.
+        kind = &WarpStats::fallbackTranslation;
+        return glm::vec2(p + medianDisplacement(m_, nb.data(), found));
+    }
+
+    enum : uint8_t { kUnknown = 0, kDegenerate = 1, kProper = 2 };
+
+    void prepare(const std::array<int, kMaxNeighbours>& nb, int found) {
+        nb_ = nb;
+        found_ = found;
+        for (int q = 0; q < found; ++q) {
+            prev_[size_t(q)] = glm::dvec2(m_.previous[size_t(nb[size_t(q)])]);
+            cur_[size_t(q)] = glm::dvec2(m_.current[size_t(nb[size_t(q)])]);
+        }
+        for (int r = 1, i = 0; r < found; ++r)  // i = pairIndex(q, r)
+            for (int q = 0; q < r; ++q, ++i) {
+                dx_[size_t(i)] = prev_[size_t(q)].x - prev_[size_t(r)].x;
+                dy_[size_t(i)] = prev_[size_t(q)].y - prev_[size_t(r)].y;
+            }
+        order_ = &triplesOf(found);
+        const TripleOrder::Entry* entries = order_->byRank.data();
+        const size_t triples = order_->byRank.size();
+        double* det = det_.data();
+        for (size_t t = 0; t < triples; ++t) {
+            const TripleOrder::Entry& e = entries[t];
+            // Eq. 12: (x1 - x3)(y2 - y3) - (x2 - x3)(y1 - y3).
+            det[t] = dx_[e.ac] * dy_[e.bc] - dx_[e.bc] * dy_[e.ac];
+        }
+        std::fill(degenerate_.begin(), degenerate_.begin() + std::ptrdiff_t(triples), uint8_t(kUnknown));
+    }
+
+    bool degenerate(size_t t, const TripleOrder::Entry& e) {
+        if (degenerate_[t] == kUnknown)
+            degenerate_[t] = nearlyDegenerate(prev_[e.a], prev_[e.b], prev_[e.c], params_.degenerateAreaFraction)
+                                 ? kDegenerate
+                                 : kProper;
+        return degenerate_[t] == kDegenerate;
+    }
+
+    Triangle pick(glm::dvec2 p) {
+        std::array<double, kMaxNeighbours> ex{}, ey{};
+        for (int q = 0; q < found_; ++q) {
+            ex[size_t(q)] = p.x - prev_[size_t(q)].x;
+            ey[size_t(q)] = p.y - prev_[size_t(q)].y;
+        }
+        std::array<double, kMaxPairs> num;  // only the pairs of found_ neighbours are read
+        for (int r = 1, i = 0; r < found_; ++r)  // i = pairIndex(q, r)
+            for (int q = 0; q < r; ++q, ++i)
+                num[size_t(i)] = dy_[size_t(i)] * ex[size_t(r)] - dx_[size_t(i)] * ey[size_t(r)];
+        const TripleOrder::Entry* order = order_->byRank.data();
+        const size_t triples = order_->byRank.size();
+        Triangle outside;
+        int outsideLex = std::numeric_limits<int>::max();
+        const double* dets = det_.data();
+        for (size_t t = 0; t < triples; ++t) {
+            const double det = dets[t];
+            if (det == 0.0) continue;
+            const TripleOrder::Entry& e = order[t];
+            // Eq. 10, 11 and u + v + w = 1. All three, then one test: whether the coordinates could
+            // matter depends on the data, so early outs per coordinate would mostly be mispredicted
+            // branches.
+            const double v = -(num[e.ac] / det);
+            const double u = num[e.bc] / det;
+            const double w = 1.0 - u - v;
+            const double lowest = std::min({u, v, w});
+            // Outside triangles only ever raise the bar, and a containing one clears it (its lowest
+            // coordinate is >= 0 > any outside one's).
+            if (!(lowest > outside.minCoordinate) &&
+                !(outside.a >= 0 && lowest == outside.minCoordinate && e.lex < outsideLex))
+                continue;
+            if (degenerate(t, e)) continue;
+            // Containing P, and of the least rank sum so far: the first such in loop order.
+            if (lowest >= 0.0) return {e.a, e.b, e.c, {u, v, w}, lowest};
+            outside = {e.a, e.b, e.c, {u, v, w}, lowest};
+            outsideLex = e.lex;
+        }
+        return outside;
+    }
+
+    const FeatureMatches& m_;
+    const PointGrid& grid_;
+    const CandidateGrid* candidates_;
+    const int k_;
+    const WarpParams& params_;
+    bool hasLast_ = false;
+    glm::vec2 lastAnchor_{0.f}, lastWarped_{0.f};
+    int WarpStats::*lastKind_ = &WarpStats::warped;
+    int found_ = -1;
+    const TripleOrder* order_ = nullptr;  // triplesOf(found_)
+    std::array<int, kMaxNeighbours> nb_{};
+    std::array<glm::dvec2, kMaxNeighbours> prev_{}, cur_{};
+    std::array<double, kMaxPairs> dx_{}, dy_{};  // P_q - P_r of the pair q < r of nb_
+    std::vector<double> det_;                     // det T of each triple of nb_, by rank sum
+    std::vector<uint8_t> degenerate_;
+};
+
 }  // namespace
 
 std::optional<glm::dvec3> barycentric(glm::dvec2 p, glm::dvec2 p1, glm::dvec2 p2, glm::dvec2 p3) {
@@ -196,61 +504,25 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
 
     const PointGrid grid(m.previous);
     const int k = std::min(params.neighbours, matches);
-    std::array<int, kMaxNeighbours> nb{};
-    std::vector<glm::vec2> out;
-    out.reserve(anchors.size());
-    for (const glm::vec2& anchor : anchors) {
-        const glm::dvec2 p(anchor);
-        const int found = grid.nearest(anchor, k, nb);
-        const auto prev = [&](int q) { return glm::dvec2(m.previous[size_t(nb[size_t(q)])]); };
-        const auto cur = [&](int q) { return glm::dvec2(m.current[size_t(nb[size_t(q)])]); };
-        const auto tryTriangle = [&](int a, int b, int c) -> Triangle {
-            Triangle t;
-            if (nearlyDegenerate(prev(a), prev(b), prev(c), params.degenerateAreaFraction)) return t;
-            const auto uvw = barycentric(p, prev(a), prev(b), prev(c));
-            if (!uvw) return t;
-            t = {a, b, c, *uvw, std::min({uvw->x, uvw->y, uvw->z})};
-            return t;
-        };
-
-        // Chen 2011 §3.2.3: the three nearest matches, when they form a proper triangle around P.
-        Triangle best = tryTriangle(0, 1, 2);
-        if (best.a < 0 || best.minCoordinate < 0.0) {
-            // Otherwise another triple of the k nearest: one containing P (interpolation keeps match
-            // noise from being amplified), the nearest such; failing that, the least extrapolating one.
-            Triangle outside = best, inside;
-            int insideRank = std::numeric_limits<int>::max();
-            for (int a = 0; a < found; ++a)
-                for (int b = a + 1; b < found; ++b)
-                    for (int c = b + 1; c < found; ++c) {
-                        const Triangle t = tryTriangle(a, b, c);
-                        if (t.a < 0) continue;
-                        if (t.minCoordinate >= 0.0 && a + b + c < insideRank) {
-                            inside = t;
-                            insideRank = a + b + c;
-                        } else if (t.minCoordinate > outside.minCoordinate) {
-                            outside = t;
-                        }
-                    }
-            best = inside.a >= 0 ? inside : outside;
-        }
-
-        if (best.a >= 0 && best.minCoordinate >= double(params.minBarycentric)) {
-            // Eq. 7-9 in the current frame: P' = u P1' + v P2' + w P3'.
-            out.push_back(glm::vec2(best.uvw.x * cur(best.a) + best.uvw.y * cur(best.b) + best.uvw.z * cur(best.c)));
-            ++s.warped;
-            continue;
-        }
-        // Far outside every usable triangle (§3.2.3: warping outside only works close to the
-        // neighbours): a similarity fitted to all k neighbours extrapolates with 4 parameters, not 6.
-        if (const auto q = similarityWarp(p, m, nb.data(), found)) {
-            out.push_back(glm::vec2(*q));
-            ++s.fallbackSimilarity;
-            continue;
-        }
-        // The neighbours coincide: only their shift is known.
-        out.push_back(glm::vec2(p + medianDisplacement(m, nb.data(), found)));
-        ++s.fallbackTranslation;
+    // Worth building for many queries only.
+    std::optional<CandidateGrid> fast;
+    if (anchors.size() >= kAnchorsForCandidateGrid) fast.emplace(m.previous, anchors, k);
+    std::vector<glm::vec2> out(anchors.size());
+    // Every anchor is moved on its own, so the work splits into chunks that the threads take as they
+    // come free (a thread the system holds up delays no fixed share); each chunk writes its own
+    // slots and counts, so the result never depends on the threads.
+    const size_t chunks = (anchors.size() + kAnchorsPerChunk - 1) / kAnchorsPerChunk;
+    std::vector<WarpStats> chunkStats(chunks);
+    forEachTask(chunks, workerCount(anchors.size(), kAnchorsPerThread), [&](size_t chunk) {
+        AnchorWarper warper(m, grid, fast ? &*fast : nullptr, k, params);
+        const size_t end = std::min(anchors.size(), (chunk + 1) * kAnchorsPerChunk);
+        for (size_t i = chunk * kAnchorsPerChunk; i < end; ++i) out[i] = warper.warp(anchors[i], chunkStats[chunk]);
+    });
+    for (const WarpStats& c : chunkStats) {
+        s.warped += c.warped;
+        s.fallbackSimilarity += c.fallbackSimilarity;
+        s.fallbackTranslation += c.fallbackTranslation;
+        s.kept += c.kept;
     }
     return out;
 }

@@ -1,6 +1,7 @@
 #include "strokes/bspline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -35,6 +36,21 @@ glm::vec2 evalAround(const glm::vec2* p, float t) {
     return p[1] + w0 * (p[0] - p[1]) + w2 * (p[2] - p[1]) + w3 * (p[3] - p[1]);
 }
 
+// The weights evalAround uses at t = j / k, for every k of the dense pass: the same float
+// operations on the same t, done once.
+struct Weights {
+    float w0, w2, w3;
+};
+
+Weights weightsAt(float t) {
+    float s = 1.f - t, t2 = t * t, t3 = t2 * t;
+    return {s * s * s / 6.f, (-3.f * t3 + 3.f * t2 + 3.f * t + 1.f) / 6.f, t3 / 6.f};
+}
+
+glm::vec2 evalWeighted(const glm::vec2* p, const Weights& w) {
+    return p[1] + w.w0 * (p[0] - p[1]) + w.w2 * (p[2] - p[1]) + w.w3 * (p[3] - p[1]);
+}
+
 glm::vec2 derivAt(const glm::vec2* p, float t) {
     float s = 1.f - t, t2 = t * t;
     return 0.5f * (-s * s * p[0] + (3.f * t2 - 4.f * t) * p[1] + (-3.f * t2 + 2.f * t + 1.f) * p[2] +
@@ -65,11 +81,11 @@ glm::vec2 unitOr(glm::vec2 d, bool& ok) {
     return ok ? d / len : glm::vec2(1.f, 0.f);
 }
 
-float distanceToSegment(glm::vec2 p, glm::vec2 a, glm::vec2 b) {
-    glm::vec2 ab = b - a;
-    float len2 = glm::dot(ab, ab);
+// Squared distance from p to the segment a, a + ab (len2 = |ab|^2).
+float squaredDistanceToSegment(glm::vec2 p, glm::vec2 a, glm::vec2 ab, float len2) {
     float t = len2 > 0.f ? std::clamp(glm::dot(p - a, ab) / len2, 0.f, 1.f) : 0.f;
-    return glm::length(p - (a + t * ab));
+    const glm::vec2 d = p - (a + t * ab);
+    return glm::dot(d, d);
 }
 
 struct DenseSample {
@@ -79,10 +95,30 @@ struct DenseSample {
     float t;
 };
 
+// t = j / k and its weights for every k of the dense pass.
+struct DenseWeights {
+    std::array<std::array<float, kMaxDensePerSegment>, kMaxDensePerSegment + 1> t{};
+    std::array<std::array<Weights, kMaxDensePerSegment>, kMaxDensePerSegment + 1> w{};
+};
+
+const DenseWeights& denseWeights() {
+    static const DenseWeights table = [] {
+        DenseWeights d;
+        for (int k = 1; k <= kMaxDensePerSegment; ++k)
+            for (int j = 0; j < k; ++j) {
+                d.t[size_t(k)][size_t(j)] = float(j) / float(k);
+                d.w[size_t(k)][size_t(j)] = weightsAt(d.t[size_t(k)][size_t(j)]);
+            }
+        return d;
+    }();
+    return table;
+}
+
 struct Scratch {
     std::vector<glm::vec2> padded;
     std::vector<DenseSample> dense;
     std::vector<std::pair<int, int>> stack;
+    std::vector<CurveSample> samples;  // for the overloads that return a fresh vector
 };
 
 Scratch& scratch() {
@@ -150,9 +186,10 @@ void sampleFixed(const std::vector<glm::vec2>& controls, std::vector<CurveSample
 }
 
 std::vector<CurveSample> sampleFixed(const std::vector<glm::vec2>& controls) {
-    std::vector<CurveSample> out;
-    sampleFixed(controls, out);
-    return out;
+    // Sampled into reused scratch, then copied once: one allocation of the exact size.
+    std::vector<CurveSample>& samples = scratch().samples;
+    sampleFixed(controls, samples);
+    return {samples.begin(), samples.end()};
 }
 
 void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, float maxLengthPx,
@@ -174,9 +211,10 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
         const glm::vec2* p = sc.padded.data() + s;
         float hull = glm::length(p[1] - p[0]) + glm::length(p[2] - p[1]) + glm::length(p[3] - p[2]);
         int k = std::clamp(int(std::ceil(hull / (3.f * kDenseSpacingPx))), 2, kMaxDensePerSegment);
+        const DenseWeights& table = denseWeights();
         for (int j = 0; j < k; ++j) {
-            float t = float(j) / float(k);
-            glm::vec2 x = evalAround(p, t);
+            const float t = table.t[size_t(k)][size_t(j)];
+            glm::vec2 x = evalWeighted(p, table.w[size_t(k)][size_t(j)]);
             if (!dense.empty()) arc += glm::length(x - dense.back().position);
             dense.push_back({x, arc, s, t});
         }
@@ -211,10 +249,18 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
             if (glm::dot(chord, chord) > maxLen2) {
                 split = (a + b) / 2;
             } else {
-                float worst = tolerancePx;
+                // The farthest sample beyond the tolerance, first on ties. A square root only where
+                // the squared distance could beat the farthest so far: sqrt is monotone, so a squared
+                // distance not above the one behind `worst` (or well below the tolerance's square)
+                // never gives a larger distance.
+                float worst = tolerancePx, worstSq = tolerancePx > 0.f ? tolerancePx * tolerancePx * 0.999f : -1.f;
+                const glm::vec2 ab = pb - pa;
+                const float len2 = glm::dot(ab, ab);
                 for (int i = a + 1; i < b; ++i) {
-                    float d = distanceToSegment(dense[size_t(i)].position, pa, pb);
-                    if (d > worst) worst = d, split = i;
+                    const float dSq = squaredDistanceToSegment(dense[size_t(i)].position, pa, ab, len2);
+                    if (!(dSq > worstSq)) continue;
+                    const float d = std::sqrt(dSq);
+                    if (d > worst) worst = d, worstSq = dSq, split = i;
                 }
             }
         }
@@ -229,9 +275,10 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
 
 std::vector<CurveSample> sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx,
                                         float maxLengthPx) {
-    std::vector<CurveSample> out;
-    sampleAdaptive(controls, tolerancePx, maxLengthPx, out);
-    return out;
+    // Sampled into reused scratch, then copied once: one allocation of the exact size.
+    std::vector<CurveSample>& samples = scratch().samples;
+    sampleAdaptive(controls, tolerancePx, maxLengthPx, samples);
+    return {samples.begin(), samples.end()};
 }
 
 }  // namespace impasto

@@ -33,10 +33,14 @@ CoverageGrid::CoverageGrid(int imageWidth, int imageHeight, float cellPx, float 
     height_ = int(centreY_.size());
     marks_.assign(size_t(width_) * size_t(height_), 0);
     layerMarked_.assign(size_t(layerWidth_) * size_t(layerHeight_), 0);
-    layerTotal_.assign(layerMarked_.size(), 0);
-    for (int y = 0; y < height_; ++y)
-        for (int x = 0; x < width_; ++x)
-            ++layerTotal_[size_t(layerOfY_[size_t(y)]) * size_t(layerWidth_) + size_t(layerOfX_[size_t(x)])];
+    // Coverage cells per layer cell: the product of the counts along each axis.
+    std::vector<uint32_t> perColumn(size_t(layerWidth_), 0), perRow(size_t(layerHeight_), 0);
+    for (int x = 0; x < width_; ++x) ++perColumn[size_t(layerOfX_[size_t(x)])];
+    for (int y = 0; y < height_; ++y) ++perRow[size_t(layerOfY_[size_t(y)])];
+    layerTotal_.resize(layerMarked_.size());
+    for (int ly = 0; ly < layerHeight_; ++ly)
+        for (int lx = 0; lx < layerWidth_; ++lx)
+            layerTotal_[size_t(ly) * size_t(layerWidth_) + size_t(lx)] = perRow[size_t(ly)] * perColumn[size_t(lx)];
 }
 
 bool CoverageGrid::markedAt(glm::vec2 px) const {

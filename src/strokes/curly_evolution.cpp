@@ -5,9 +5,11 @@
 #include <numeric>
 
 #include <glm/geometric.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "strokes/bspline.hpp"
 #include "strokes/coverage_grid.hpp"
+#include "strokes/curly_parallel.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/grid_anchors.hpp"
 #include "strokes/reference_image.hpp"
@@ -90,6 +92,218 @@ void resetStats(PlanStats& st, size_t layers) {
     st.controlPointsPerLayer.assign(layers, 0);
 }
 
+// makeReference (reference_image.hpp), step for step, into buffers that keep their memory from one
+// call to the next. A buffer some other Mat still shares is let go first, never written.
+cv::Mat referenceInto(const cv::Mat& rgb8, float sigma, cv::Mat& rgb, cv::Mat& blurred, cv::Mat& out) {
+    if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4) return makeReference(rgb8, sigma);  // its error
+    auto own = [](cv::Mat& m) {
+        if (m.u && m.u->refcount > 1) m.release();
+    };
+    own(rgb);
+    own(blurred);
+    own(out);
+    const cv::Mat* source = &rgb8;
+    if (rgb8.type() == CV_8UC4) {
+        cv::cvtColor(rgb8, rgb, cv::COLOR_RGBA2RGB);
+        source = &rgb;
+    }
+    if (sigma > 0.f) {
+        cv::GaussianBlur(*source, blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
+        source = &blurred;
+    }
+    source->convertTo(out, CV_32FC3);
+    return out;
+}
+
+// What one layer's evolution leaves: its strokes in draw order and its counts. The strokes born
+// this frame come last, from `firstBorn` on, and have no id yet: ids are handed out layer by layer
+// afterwards, in the order a pass over the layers one after another gives them.
+struct LayerOutcome {
+    std::vector<LiveStroke> strokes;
+    size_t firstBorn = 0;
+    PlanStats stats;
+};
+
+struct LayerContext {
+    const CurlyParams& curly;
+    const CoherenceParams& coherence;
+    uint64_t seed;
+    const CurlyFrame& frame;
+    bool fresh;
+};
+
+// One layer of CurlyStrokeSet::evolve, with its reference image (makeReference). Layers share
+// nothing but read-only inputs: each has its own coverage grid and spacing index, and writes only
+// its own strokes and counts, so the layers of a frame can be evolved at the same time.
+LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
+                         const cv::Mat& reference) {
+    const CurlyParams& curly = ctx.curly;
+    const CoherenceParams& coherence = ctx.coherence;
+    const uint64_t seed = ctx.seed;
+    const CurlyFrame& frame = ctx.frame;
+    const bool fresh = ctx.fresh;
+    LayerOutcome result;
+    PlanStats& st = result.stats;
+    resetStats(st, curly.layers.size());
+    std::vector<LiveStroke>& next = result.strokes;
+    next.reserve(carried.size() + 64);
+
+    const int width = frame.rgb8.cols, height = frame.rgb8.rows;
+    const float fadeStep = coherence.fadeFrames > 0 ? 1.f / float(coherence.fadeFrames) : 1.f;
+    std::vector<CurveSample> line;  // reused for every stroke
+    const LayerParams& layer = curly.layers[li];
+    const int layerIndex = int(li);
+    const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
+    const TraceRegion region{map, layer.minDetail};
+    const float radius = paintedRadius(layer.widthPx);
+    CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
+    SpacingIndex spacing(width, height, coherence.minAnchorSpacing * layer.cellPx);
+
+    auto trace = [&](glm::vec2 anchor, const TraceHint& hint = {}) {
+        TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, hint);
+        ++st.stopReasons[size_t(t.reason)];
+        return t;
+    };
+    // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
+    auto markPainted = [&](const Stroke& s) {
+        strokeCentreLine(s.controlPoints, curly, line);
+        painted.markPolyline(line, radius);
+    };
+    auto born = [&](glm::vec2 anchor, float opacity) {
+        TraceResult t = trace(anchor);
+        LiveStroke s;
+        s.anchor = anchor;
+        s.stroke.layer = layerIndex;
+        s.stroke.controlPoints = std::move(t.controlPoints);
+        s.stroke.colour = t.colour;
+        s.stroke.widthPx = layer.widthPx;
+        s.stroke.opacity = opacity;
+        markPainted(s.stroke);
+        spacing.insert(anchor);
+        next.push_back(std::move(s));
+    };
+
+    // 1. The strokes this layer carries from the previous frame. Older strokes win the
+    //    density contest, so decide in age order; the draw order stays as it was.
+    std::vector<size_t> byAge(carried.size());
+    std::iota(byAge.begin(), byAge.end(), size_t(0));
+    std::stable_sort(byAge.begin(), byAge.end(),
+                     [&](size_t a, size_t b) { return carried[a]->age > carried[b]->age; });
+    std::vector<char> keep(carried.size(), 0);
+    const int gridCols = std::max(1, int(std::ceil(float(width) / layer.cellPx)));
+    const int gridRows = std::max(1, int(std::ceil(float(height) / layer.cellPx)));
+    auto cellX = [&](glm::vec2 p) { return std::clamp(int(p.x / layer.cellPx), 0, gridCols - 1); };
+    auto cellY = [&](glm::vec2 p) { return std::clamp(int(p.y / layer.cellPx), 0, gridRows - 1); };
+    for (size_t index : byAge) {
+        LiveStroke* s = carried[index];
+        auto retire = [&] {
+            s->retiring = true;
+            s->stroke.opacity -= fadeStep;
+        };
+        if (s->retiring) {
+            s->stroke.opacity -= fadeStep;
+        } else if (!inside(s->anchor, width, height)) {
+            s->stroke.opacity = 0.f;  // out of view: nothing to fade
+            ++st.retiredOutOfFrame;
+        } else if (map && layer.minDetail != DetailClass::Textureless &&
+                   map->magnitudeAt(s->anchor) < kDetailHysteresis * detailThreshold(curly.field, layer.minDetail)) {
+            // The detail it painted is gone: a finer layer yields to the coarser one below. The
+            // hysteresis keeps strokes on regions that hover at the class boundary as they move.
+            retire();
+            ++st.retiredDetail;
+        } else if (spacing.near(s->anchor) ||
+                   (s->age >= kSettledAge && painted.markedAt(s->anchor) &&
+                    painted.layerCellPainted(cellX(s->anchor), cellY(s->anchor)) >= kRetirePaintedShare)) {
+            // Density control (Chen 2011 §3.2.3): it crowds an older stroke, or older strokes already
+            // paint its region, as the still planner would have skipped it (§3.3).
+            retire();
+            ++st.retiredDensity;
+        } else {
+            // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
+            // when the old shape no longer fits this frame. One that still does (its colour still
+            // matches along it, it stays in its region) keeps the form the warp gave it, and only
+            // grows where the fresh trace reaches further: blending it would let sensor noise and
+            // the field's small changes make it wobble.
+            glm::vec2 start = s->anchor;
+            if (coherence.boilPx > 0.f) {
+                StrokeRng boil = StrokeRng::stream(seed, kBoilStream, (uint64_t(s->stroke.id) << 24) ^ uint64_t(frame.index));
+                start += glm::vec2(2.f * boil.uniform01() - 1.f, 2.f * boil.uniform01() - 1.f) * coherence.boilPx;
+                start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
+            }
+            const glm::vec3 colour = s->stroke.colour * 255.f;
+            const float tolerance = layer.colourThreshold * (1.f + coherence.stopHysteresis);
+            const auto& cp = s->stroke.controlPoints;
+            const float carriedLength = polylineLength(cp);
+            TraceHint hint;
+            hint.heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
+            hint.carriedSteps = int(std::lround(carriedLength / layer.stepPx));
+            hint.hysteresis = coherence.stopHysteresis;
+            hint.colour = &colour;
+            TraceResult t = trace(start, hint);
+            if (coherence.boilPx > 0.f || !stillFits(cp, colour, tolerance, layer.colourSpace, reference, region)) {
+                s->stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence.reshapeWeight,
+                                                      coherence.reshapeTolerance * layer.widthPx);
+                ++st.reshapedStrokes;
+            } else {
+                const float freshLength = polylineLength(t.controlPoints);
+                if (freshLength > carriedLength + 1.f)
+                    s->stroke.controlPoints = extendShape(
+                        cp, t.controlPoints,
+                        carriedLength + (1.f - coherence.reshapeWeight) * (freshLength - carriedLength));
+            }
+            const glm::vec3 anchorColour = sampleReference(reference, s->anchor) / 255.f;
+            // A running colour: sensor noise averages out, real changes come through in a few frames.
+            s->stroke.colour += (anchorColour - s->stroke.colour) * coherence.colourSmoothing;
+            s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
+            ++s->age;
+            markPainted(s->stroke);
+            spacing.insert(s->anchor);
+            ++st.carriedStrokes;
+        }
+        keep[index] = s->stroke.opacity > 0.f;
+    }
+    for (size_t i = 0; i < carried.size(); ++i)
+        if (keep[i]) next.push_back(std::move(*carried[i]));
+    result.firstBorn = next.size();
+
+    // Regions of the layer's grid that hold the anchor of a stroke carried over.
+    std::vector<char> occupied(size_t(gridCols) * size_t(gridRows), 0);
+    for (const LiveStroke& s : next)
+        if (s.stroke.layer == layerIndex && !s.retiring)
+            occupied[size_t(cellY(s.anchor)) * size_t(gridCols) + size_t(cellX(s.anchor))] = 1;
+
+    // 2. New strokes where the layer's grid anchors are not painted yet. In the coarse layer they
+    //    fill holes, so they appear at once; finer ones land on paint and fade in.
+    const float newOpacity = fresh || li == 0 ? 1.f : fadeStep;
+    std::vector<GridAnchor> anchors = gridAnchors(width, height, layer, map, curly.anchorJitter, seed, layerIndex);
+    st.anchorsPerLayer[li] = int(anchors.size());
+    for (const GridAnchor& a : anchors) {
+        // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
+        // without gets a new stroke unless the layer's strokes already paint it.
+        if (occupied[size_t(a.cellY) * size_t(gridCols) + size_t(a.cellX)]) continue;
+        if (painted.layerCellPainted(a.cellX, a.cellY) >= (fresh ? kSkipPaintedShare : kBirthPaintedShare)) {
+            ++st.skippedPaintedPerLayer[li];
+            continue;
+        }
+        if (spacing.near(a.position)) continue;
+        born(a.position, newOpacity);
+        if (!fresh) ++st.bornStrokes;
+    }
+    // 3. No canvas may show through (DESIGN "Coverage"): a coarse stroke from every hole. Marks are
+    //    never removed, so one raster pass closes them all; each stroke marks at least its own cell.
+    if (li == 0) {
+        for (int y = 0; y < painted.height(); ++y)
+            for (int x = 0; x < painted.width(); ++x) {
+                if (painted.marked(x, y)) continue;
+                born(painted.centre(x, y), 1.f);
+                painted.mark(x, y);
+                ++st.gapFillStrokes;
+            }
+        st.coarseCoverageComplete = painted.complete();
+    }
+    return result;
+}
+
 }  // namespace
 
 CurlyStrokeSet::CurlyStrokeSet(const CurlyParams& curly, const CoherenceParams& coherence, uint64_t seed)
@@ -138,168 +352,55 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
         live_.clear();
         return;
     }
-    const int width = frame.rgb8.cols, height = frame.rgb8.rows;
-    const float fadeStep = coherence_.fadeFrames > 0 ? 1.f / float(coherence_.fadeFrames) : 1.f;
-    std::vector<CurveSample> line;  // reused for every stroke
+    std::vector<std::vector<LiveStroke*>> carried(layerCount);
+    for (LiveStroke& s : live_)
+        if (s.stroke.layer >= 0 && size_t(s.stroke.layer) < layerCount) carried[size_t(s.stroke.layer)].push_back(&s);
+
+    // The reference images first, one after another (OpenCV spreads each blur over the cores
+    // itself), into the buffers of the frame before.
+    buffers_.rgb.resize(layerCount);
+    buffers_.blurred.resize(layerCount);
+    buffers_.reference.resize(layerCount);
+    std::vector<cv::Mat> references(layerCount);
+    for (size_t li = 0; li < layerCount; ++li)
+        references[li] = referenceInto(frame.rgb8, curly_.layers[li].blurSigma, buffers_.rgb[li], buffers_.blurred[li],
+                                       buffers_.reference[li]);
+    // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
+    // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
+    const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};
+    std::vector<LayerOutcome> layers(layerCount);
+    forEachTask(layerCount, workerCount(layerCount, 1),
+                [&](size_t li) { layers[li] = evolveLayer(ctx, li, carried[li], references[li]); });
+
     std::vector<LiveStroke> next;
-    next.reserve(live_.size() + 64);
-
+    size_t total = 0;
+    for (const LayerOutcome& l : layers) total += l.strokes.size();
+    next.reserve(total);
     for (size_t li = 0; li < layerCount; ++li) {
-        const LayerParams& layer = curly_.layers[li];
-        const int layerIndex = int(li);
-        const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
-        const cv::Mat reference = makeReference(frame.rgb8, layer.blurSigma);
-        const TraceRegion region{map, layer.minDetail};
-        const float radius = paintedRadius(layer.widthPx);
-        CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
-        SpacingIndex spacing(width, height, coherence_.minAnchorSpacing * layer.cellPx);
-
-        auto trace = [&](glm::vec2 anchor, const TraceHint& hint = {}) {
-            TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, hint);
-            ++st.stopReasons[size_t(t.reason)];
-            return t;
-        };
-        // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
-        auto markPainted = [&](const Stroke& s) {
-            strokeCentreLine(s.controlPoints, curly_, line);
-            painted.markPolyline(line, radius);
-        };
-        auto born = [&](glm::vec2 anchor, float opacity) {
-            TraceResult t = trace(anchor);
-            LiveStroke s;
-            s.anchor = anchor;
-            s.stroke.id = nextId_++;
-            s.stroke.layer = layerIndex;
-            s.stroke.controlPoints = std::move(t.controlPoints);
-            s.stroke.colour = t.colour;
-            s.stroke.widthPx = layer.widthPx;
-            s.stroke.brush = curly_.brushCount > 0
-                                 ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
-                                 : 0u;
-            s.stroke.opacity = opacity;
-            markPainted(s.stroke);
-            spacing.insert(anchor);
+        LayerOutcome& l = layers[li];
+        for (size_t i = 0; i < l.strokes.size(); ++i) {
+            LiveStroke& s = l.strokes[i];
+            if (i >= l.firstBorn) {
+                // Ids in birth order, layer by layer, as painting the layers one after another gives.
+                s.stroke.id = nextId_++;
+                s.stroke.brush = curly_.brushCount > 0
+                                     ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
+                                     : 0u;
+            }
             next.push_back(std::move(s));
-        };
-
-        // 1. The strokes this layer carries from the previous frame. Older strokes win the
-        //    density contest, so decide in age order; the draw order stays as it was.
-        std::vector<LiveStroke*> carried;
-        for (LiveStroke& s : live_)
-            if (s.stroke.layer == layerIndex) carried.push_back(&s);
-        std::vector<LiveStroke*> byAge = carried;
-        std::stable_sort(byAge.begin(), byAge.end(),
-                         [](const LiveStroke* a, const LiveStroke* b) { return a->age > b->age; });
-        std::vector<char> keep(live_.size(), 0);
-        const int gridCols = std::max(1, int(std::ceil(float(width) / layer.cellPx)));
-        const int gridRows = std::max(1, int(std::ceil(float(height) / layer.cellPx)));
-        auto cellX = [&](glm::vec2 p) { return std::clamp(int(p.x / layer.cellPx), 0, gridCols - 1); };
-        auto cellY = [&](glm::vec2 p) { return std::clamp(int(p.y / layer.cellPx), 0, gridRows - 1); };
-        for (LiveStroke* s : byAge) {
-            auto retire = [&] {
-                s->retiring = true;
-                s->stroke.opacity -= fadeStep;
-            };
-            if (s->retiring) {
-                s->stroke.opacity -= fadeStep;
-            } else if (!inside(s->anchor, width, height)) {
-                s->stroke.opacity = 0.f;  // out of view: nothing to fade
-                ++st.retiredOutOfFrame;
-            } else if (map && layer.minDetail != DetailClass::Textureless &&
-                       map->magnitudeAt(s->anchor) < kDetailHysteresis * detailThreshold(curly_.field, layer.minDetail)) {
-                // The detail it painted is gone: a finer layer yields to the coarser one below. The
-                // hysteresis keeps strokes on regions that hover at the class boundary as they move.
-                retire();
-                ++st.retiredDetail;
-            } else if (spacing.near(s->anchor) ||
-                       (s->age >= kSettledAge && painted.markedAt(s->anchor) &&
-                        painted.layerCellPainted(cellX(s->anchor), cellY(s->anchor)) >= kRetirePaintedShare)) {
-                // Density control (Chen 2011 §3.2.3): it crowds an older stroke, or older strokes already
-                // paint its region, as the still planner would have skipped it (§3.3).
-                retire();
-                ++st.retiredDensity;
-            } else {
-                // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
-                // when the old shape no longer fits this frame. One that still does (its colour still
-                // matches along it, it stays in its region) keeps the form the warp gave it, and only
-                // grows where the fresh trace reaches further: blending it would let sensor noise and
-                // the field's small changes make it wobble.
-                glm::vec2 start = s->anchor;
-                if (coherence_.boilPx > 0.f) {
-                    StrokeRng boil = StrokeRng::stream(seed_, kBoilStream, (uint64_t(s->stroke.id) << 24) ^ uint64_t(frame.index));
-                    start += glm::vec2(2.f * boil.uniform01() - 1.f, 2.f * boil.uniform01() - 1.f) * coherence_.boilPx;
-                    start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
-                }
-                const glm::vec3 colour = s->stroke.colour * 255.f;
-                const float tolerance = layer.colourThreshold * (1.f + coherence_.stopHysteresis);
-                const auto& cp = s->stroke.controlPoints;
-                const float carriedLength = polylineLength(cp);
-                TraceHint hint;
-                hint.heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
-                hint.carriedSteps = int(std::lround(carriedLength / layer.stepPx));
-                hint.hysteresis = coherence_.stopHysteresis;
-                hint.colour = &colour;
-                TraceResult t = trace(start, hint);
-                if (coherence_.boilPx > 0.f || !stillFits(cp, colour, tolerance, layer.colourSpace, reference, region)) {
-                    s->stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
-                                                          coherence_.reshapeTolerance * layer.widthPx);
-                    ++st.reshapedStrokes;
-                } else {
-                    const float freshLength = polylineLength(t.controlPoints);
-                    if (freshLength > carriedLength + 1.f)
-                        s->stroke.controlPoints = extendShape(
-                            cp, t.controlPoints,
-                            carriedLength + (1.f - coherence_.reshapeWeight) * (freshLength - carriedLength));
-                }
-                const glm::vec3 anchorColour = sampleReference(reference, s->anchor) / 255.f;
-                // A running colour: sensor noise averages out, real changes come through in a few frames.
-                s->stroke.colour += (anchorColour - s->stroke.colour) * coherence_.colourSmoothing;
-                s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
-                ++s->age;
-                markPainted(s->stroke);
-                spacing.insert(s->anchor);
-                ++st.carriedStrokes;
-            }
-            keep[size_t(s - live_.data())] = s->stroke.opacity > 0.f;
         }
-        for (LiveStroke* s : carried)
-            if (keep[size_t(s - live_.data())]) next.push_back(std::move(*s));
-
-        // Regions of the layer's grid that hold the anchor of a stroke carried over.
-        std::vector<char> occupied(size_t(gridCols) * size_t(gridRows), 0);
-        for (const LiveStroke& s : next)
-            if (s.stroke.layer == layerIndex && !s.retiring)
-                occupied[size_t(cellY(s.anchor)) * size_t(gridCols) + size_t(cellX(s.anchor))] = 1;
-
-        // 2. New strokes where the layer's grid anchors are not painted yet. In the coarse layer they
-        //    fill holes, so they appear at once; finer ones land on paint and fade in.
-        const float newOpacity = fresh || li == 0 ? 1.f : fadeStep;
-        std::vector<GridAnchor> anchors = gridAnchors(width, height, layer, map, curly_.anchorJitter, seed_, layerIndex);
-        st.anchorsPerLayer[li] = int(anchors.size());
-        for (const GridAnchor& a : anchors) {
-            // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
-            // without gets a new stroke unless the layer's strokes already paint it.
-            if (occupied[size_t(a.cellY) * size_t(gridCols) + size_t(a.cellX)]) continue;
-            if (painted.layerCellPainted(a.cellX, a.cellY) >= (fresh ? kSkipPaintedShare : kBirthPaintedShare)) {
-                ++st.skippedPaintedPerLayer[li];
-                continue;
-            }
-            if (spacing.near(a.position)) continue;
-            born(a.position, newOpacity);
-            if (!fresh) ++st.bornStrokes;
-        }
-        // 3. No canvas may show through (DESIGN "Coverage"): a coarse stroke from every hole. Marks are
-        //    never removed, so one raster pass closes them all; each stroke marks at least its own cell.
-        if (li == 0) {
-            for (int y = 0; y < painted.height(); ++y)
-                for (int x = 0; x < painted.width(); ++x) {
-                    if (painted.marked(x, y)) continue;
-                    born(painted.centre(x, y), 1.f);
-                    painted.mark(x, y);
-                    ++st.gapFillStrokes;
-                }
-            st.coarseCoverageComplete = painted.complete();
-        }
+        const PlanStats& ls = l.stats;
+        st.anchorsPerLayer[li] = ls.anchorsPerLayer[li];
+        st.skippedPaintedPerLayer[li] = ls.skippedPaintedPerLayer[li];
+        st.gapFillStrokes += ls.gapFillStrokes;
+        for (size_t r = 0; r < st.stopReasons.size(); ++r) st.stopReasons[r] += ls.stopReasons[r];
+        if (li == 0) st.coarseCoverageComplete = ls.coarseCoverageComplete;
+        st.carriedStrokes += ls.carriedStrokes;
+        st.reshapedStrokes += ls.reshapedStrokes;
+        st.bornStrokes += ls.bornStrokes;
+        st.retiredOutOfFrame += ls.retiredOutOfFrame;
+        st.retiredDensity += ls.retiredDensity;
+        st.retiredDetail += ls.retiredDetail;
     }
     for (const LiveStroke& s : next) {
         ++st.strokesPerLayer[size_t(s.stroke.layer)];

@@ -51,6 +51,17 @@ public:
     std::vector<Stroke> drawable() const;
 
 private:
+    // Image buffers kept from frame to frame (each layer's blurred reference), so that a video does
+    // not allocate and fault in tens of megabytes per frame. A copy of the set starts without them.
+    struct FrameBuffers {
+        std::vector<cv::Mat> rgb, blurred, reference;  // per layer
+        FrameBuffers() = default;
+        FrameBuffers(const FrameBuffers&) {}
+        FrameBuffers& operator=(const FrameBuffers&) { return *this; }
+        FrameBuffers(FrameBuffers&&) = default;
+        FrameBuffers& operator=(FrameBuffers&&) = default;
+    };
+
     void evolve(const CurlyFrame& frame, bool fresh, PlanStats& stats);
 
     CurlyParams curly_;
@@ -58,6 +69,7 @@ private:
     uint64_t seed_;
     uint32_t nextId_ = 0;
     std::vector<LiveStroke> live_;
+    FrameBuffers buffers_;
 };
 
 }  // namespace impasto

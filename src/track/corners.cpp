@@ -68,27 +68,42 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
 
     cv::Mat response;
     cv::cornerHarris(grey8, response, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
-    // Strength = sqrt(R) where R > 0 (see corners.hpp); edges and flat areas (R <= 0) get 0.
-    cv::max(response, 0.0, response);
-    cv::sqrt(response, response);
+    // Strength = sqrt(R) where R > 0 (see corners.hpp); edges and flat areas (R <= 0) get 0. The square
+    // root and max(., 0) are monotone, so the strongest strength, the 3x3 maxima and the threshold test
+    // are decided on R itself: the root is taken only for the few pixels near the threshold, with the
+    // very comparisons a strength image would make.
+    const auto strengthOf = [](float r) { return std::sqrt(std::max(r, 0.f)); };
     const cv::Rect inner(kBorderPx, kBorderPx, grey8.cols - 2 * kBorderPx, grey8.rows - 2 * kBorderPx);
-    double maxValue = 0.0;
-    cv::minMaxLoc(response(inner), nullptr, &maxValue);
+    float maxResponse = 0.f;
+    for (int y = inner.y; y < inner.y + inner.height; ++y) {
+        const float* r = response.ptr<float>(y);
+        float rowMax = 0.f;
+        for (int x = inner.x; x < inner.x + inner.width; ++x) rowMax = std::max(rowMax, r[x]);
+        maxResponse = std::max(maxResponse, rowMax);
+    }
+    const float maxValue = strengthOf(maxResponse);
     // A flat frame has no corners at all (and relative thresholds of zero would take every pixel).
-    if (!(maxValue > 0.0)) return out;
-    out.maxStrength = float(maxValue);
+    if (!(maxValue > 0.f)) return out;
+    out.maxStrength = maxValue;
     out.threshold = params.fraction * out.maxStrength;
 
     // Chen 2011 Fig. 6: corner threshold relative to the strongest corner; only 3x3 local maxima,
-    // so one physical corner gives one point rather than a blob of strong pixels.
-    cv::Mat localMax;
-    cv::dilate(response, localMax, cv::Mat());
+    // so one physical corner gives one point rather than a blob of strong pixels. Below `lowest` the
+    // root is surely under the threshold (the factor is far wider than the root's rounding).
+    const float lowest = out.threshold > 0.f ? out.threshold * out.threshold * 0.999f : 0.f;
     std::vector<Candidate> candidates;
     for (int y = inner.y; y < inner.y + inner.height; ++y) {
+        const float* above = response.ptr<float>(y - 1);
         const float* r = response.ptr<float>(y);
-        const float* m = localMax.ptr<float>(y);
-        for (int x = inner.x; x < inner.x + inner.width; ++x)
-            if (r[x] > 0.f && r[x] >= out.threshold && r[x] >= m[x]) candidates.push_back({r[x], x, y});
+        const float* below = response.ptr<float>(y + 1);
+        for (int x = inner.x; x < inner.x + inner.width; ++x) {
+            if (!(r[x] >= lowest)) continue;
+            const float strength = strengthOf(r[x]);
+            if (!(strength > 0.f && strength >= out.threshold)) continue;
+            const float neighbourhood = std::max({above[x - 1], above[x], above[x + 1], r[x - 1], r[x], r[x + 1],
+                                                  below[x - 1], below[x], below[x + 1]});
+            if (strength >= strengthOf(neighbourhood)) candidates.push_back({strength, x, y});
+        }
     }
 
     const std::vector<Candidate> kept = spacedStrongest(std::move(candidates), grey8.cols, grey8.rows, params);

@@ -1,0 +1,137 @@
+// Splitting independent CPU work of the curly stages (anchors to warp, layers to trace) across the
+// machine's cores. Each task writes only its own results, and callers combine them in task order,
+// so the outcome is the same on any number of threads and under any scheduling.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdlib>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace impasto {
+
+// Threads the curly CPU stages may use: the cores (at most 8), or IMPASTO_CPU_THREADS when set
+// (1 runs everything on the calling thread; the results are the same either way).
+inline size_t cpuThreads() {
+    static const size_t threads = [] {
+        if (const char* v = std::getenv("IMPASTO_CPU_THREADS")) {
+            const long n = std::strtol(v, nullptr, 10);
+            if (n >= 1) return size_t(std::min(n, 64L));
+        }
+        return std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
+    }();
+    return threads;
+}
+
+// Threads worth starting for `items` pieces of work when each thread should get at least
+// `minPerThread` of them: 1 .. cpuThreads().
+inline size_t workerCount(size_t items, size_t minPerThread) {
+    return std::clamp<size_t>(minPerThread ? items / minPerThread : items, 1, cpuThreads());
+}
+
+namespace detail {
+
+// Worker threads that live as long as the process, so that each frame's parallel work neither
+// starts threads nor gives their memory (allocator arenas, scratch buffers) back and faults it in
+// again. Jobs are run in the order they are queued.
+class WorkerPool {
+public:
+    static WorkerPool& instance() {
+        // Never destroyed: its threads sleep on the queue until the process ends.
+        static WorkerPool* pool = new WorkerPool(cpuThreads() > 1 ? cpuThreads() - 1 : 0);
+        return *pool;
+    }
+
+    size_t size() const { return threads_.size(); }
+    static bool onWorker() { return worker(); }
+
+    void submit(std::function<void()> job) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            jobs_.push_back(std::move(job));
+        }
+        wake_.notify_one();
+    }
+
+private:
+    explicit WorkerPool(size_t n) {
+        for (size_t i = 0; i < n; ++i)
+            threads_.emplace_back([this] {
+                worker() = true;
+                for (;;) {
+                    std::function<void()> job;
+                    {
+                        std::unique_lock<std::mutex> lock(mutex_);
+                        wake_.wait(lock, [this] { return !jobs_.empty(); });
+                        job = std::move(jobs_.front());
+                        jobs_.pop_front();
+                    }
+                    job();
+                }
+            });
+        for (std::thread& t : threads_) t.detach();
+    }
+
+    static bool& worker() {
+        static thread_local bool flag = false;
+        return flag;
+    }
+
+    std::mutex mutex_;
+    std::condition_variable wake_;
+    std::deque<std::function<void()>> jobs_;
+    std::vector<std::thread> threads_;
+};
+
+}  // namespace detail
+
+// Calls fn(i) once for each i in [0, count), on up to `threads` threads (the calling one and pool
+// workers), each taking the next unclaimed i in increasing order; returns when all are done. Put
+// the longest tasks first. The first exception thrown (lowest i) is rethrown here. Called from a
+// task itself, it runs everything on that thread.
+template <class Fn>
+void forEachTask(size_t count, size_t threads, Fn&& fn) {
+    detail::WorkerPool* pool = detail::WorkerPool::onWorker() ? nullptr : &detail::WorkerPool::instance();
+    threads = std::max<size_t>(1, std::min({threads, count, pool ? pool->size() + 1 : size_t(1)}));
+    if (threads == 1) {
+        for (size_t i = 0; i < count; ++i) fn(i);
+        return;
+    }
+    std::atomic<size_t> next{0};
+    std::vector<std::exception_ptr> errors(count);
+    auto run = [&] {
+        for (size_t i; (i = next.fetch_add(1)) < count;) {
+            try {
+                fn(i);
+            } catch (...) {
+                errors[i] = std::current_exception();
+            }
+        }
+    };
+    // The helpers signal when done; this frame's state must outlive every one of them.
+    std::mutex mutex;
+    std::condition_variable finished;
+    size_t helping = threads - 1;
+    for (size_t t = 1; t < threads; ++t)
+        pool->submit([&] {
+            run();
+            std::lock_guard<std::mutex> lock(mutex);
+            if (--helping == 0) finished.notify_one();
+        });
+    run();
+    {
+        std::unique_lock<std::mutex> lock(mutex);
+        finished.wait(lock, [&] { return helping == 0; });
+    }
+    for (const std::exception_ptr& e : errors)
+        if (e) std::rethrow_exception(e);
+}
+
+}  // namespace impasto
