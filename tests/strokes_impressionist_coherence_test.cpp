@@ -1,5 +1,6 @@
 // Litwinowicz 1997 §3.C: strokes ride the flow; Delaunay adds and deletes keep the density steady.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -123,8 +124,10 @@ TEST(ImpressionistCoherence, FlowBelowTheNoiseLevelLeavesCentresStill) {
         EXPECT_EQ(s.centre.x, before.at(s.id).x);
         EXPECT_EQ(s.centre.y, before.at(s.id).y);
     }
-    // The same flow taken as measured (flowNoisePx 0) moves every centre and makes the area rule add strokes.
+    // The same flow taken as measured (flowNoisePx 0) moves every centre and makes the paper's area rule add
+    // strokes (the grid's own triangles sit exactly at its bound; the default gap bound has some slack).
     params.flowNoisePx = 0.f;
+    params.coverRadiusPx = 0.f;
     ImpressionistStrokeSet raw(params, 5);
     raw.restart(frame);
     EXPECT_GT(raw.advance(frame, flow).added, 0u);
@@ -160,7 +163,8 @@ TEST(ImpressionistCoherence, DisplayOrderKeepsOldStrokesAndSpreadsNewOnes) {
     set.restart(frame);
     std::vector<uint32_t> before;
     for (const auto& s : set.strokes()) before.push_back(s.id);
-    const ImpressionistUpdateStats st = set.advance(frame, zoomFlow(w, h, 1.04f));
+    // A zoom that stretches the grid's gaps (1.41 px) past coverRadiusPx (1.55 px): the whole grid splits.
+    const ImpressionistUpdateStats st = set.advance(frame, zoomFlow(w, h, 1.15f));
     ASSERT_GT(st.added, 500u);
     std::map<uint32_t, size_t> oldRank;
     for (size_t i = 0; i < before.size(); ++i) oldRank[before[i]] = i;
@@ -239,6 +243,9 @@ TEST(ImpressionistCoherence, MovingPhotoClipTimingsAndCounts) {
     ImpressionistParams params;
     params.gradientFill = GradientFill::PullPush;
     ImpressionistStrokeSet set(params, 1);
+    // The gap rule lets the zooming grid spread until its gaps (spacing / sqrt 2) reach coverRadiusPx
+    // before it splits, so the count may follow the content down to this before strokes are added.
+    const double spreadFloor = 76800.0 * std::pow(params.spacingPx / std::sqrt(2.0) / params.coverRadiusPx, 2.0);
     cv::Mat prev = frameAt(0);
     set.restart(prev);
     std::printf("frame  strokes  added  deleted  out  flow_ms  tri_add_del_ms  orient_ms  clip_ms  colour_ms\n");
@@ -253,7 +260,7 @@ TEST(ImpressionistCoherence, MovingPhotoClipTimingsAndCounts) {
                     st.deleted, st.movedOut, fms, st.triangulateMs, st.orientationMs, st.clippingMs, st.colourMs);
         flowMs.push_back(fms), triMs.push_back(st.triangulateMs), orientMs.push_back(st.orientationMs),
             clipMs.push_back(st.clippingMs);
-        EXPECT_GT(set.strokes().size(), 70000u);
+        EXPECT_GT(double(set.strokes().size()), spreadFloor);
         EXPECT_LT(set.strokes().size(), 160000u);
         prev = cur;
     }
@@ -263,4 +270,182 @@ TEST(ImpressionistCoherence, MovingPhotoClipTimingsAndCounts) {
     };
     std::printf("median ms at 640x480: flow %.1f, triangulation+add+delete %.1f, orientation %.1f, clipping %.1f\n",
                 median(flowMs), median(triMs), median(orientMs), median(clipMs));
+}
+
+// The deletion that mirrors the split rule needs, per stroke, what its removal would leave: the ear cutting
+// must agree with re-triangulating the points without it, and refineMesh must flag exactly the strokes whose
+// cavity stays within the scaled bound.
+TEST(ImpressionistCoherence, RemovalCostIsTheRetriangulatedCavity) {
+    const int w = 40, h = 40;
+    cv::RNG rng(7);
+    std::vector<glm::vec2> pts;
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 20; ++x)
+            if (rng.uniform(0.f, 1.f) < 0.8f)
+                pts.push_back({(float(x) + 0.5f) * 2.f + rng.uniform(-0.7f, 0.7f), (float(y) + 0.5f) * 2.f + rng.uniform(-0.7f, 0.7f)});
+    // No refinement: a huge area bound (guards only at the corners) and a huge radius bound.
+    RefineRules rules;
+    rules.maxArea = 1e6f;
+    rules.maxRadius = 1e3f;
+    rules.redundantFraction = 0.5f;
+    using Tri = std::array<std::pair<float, float>, 3>;
+    const auto triangles = [&](const std::vector<glm::vec2>& p) {
+        cv::Subdiv2D subdiv(cv::Rect(-1, -1, w + 3, h + 3));
+        for (cv::Point2f c : {cv::Point2f(0, 0), cv::Point2f(float(w), 0), cv::Point2f(float(w), float(h)), cv::Point2f(0, float(h))})
+            subdiv.insert(c);
+        for (const glm::vec2& q : p) subdiv.insert(cv::Point2f(q.x, q.y));
+        std::vector<cv::Vec6f> list;
+        subdiv.getTriangleList(list);
+        std::set<Tri> out;
+        for (const cv::Vec6f& t : list) {
+            Tri k{{{t[0], t[1]}, {t[2], t[3]}, {t[4], t[5]}}};
+            bool inside = true;
+            for (const auto& [x, y] : k) inside &= x >= 0.f && y >= 0.f && x <= float(w) && y <= float(h);
+            if (!inside) continue;
+            std::sort(k.begin(), k.end());
+            out.insert(k);
+        }
+        return out;
+    };
+    const auto areaOf = [](const Tri& t) {
+        return 0.5f * std::abs((t[1].first - t[0].first) * (t[2].second - t[0].second) -
+                               (t[2].first - t[0].first) * (t[1].second - t[0].second));
+    };
+    const auto radiusOf = [&](const Tri& t) {
+        const auto d = [](std::pair<float, float> a, std::pair<float, float> b) { return std::hypot(a.first - b.first, a.second - b.second); };
+        return d(t[0], t[1]) * d(t[1], t[2]) * d(t[2], t[0]) / (4.f * areaOf(t));
+    };
+    const std::set<Tri> all = triangles(pts);
+    std::vector<float> radii;  // the cavity's largest circumradius, per checked point
+    std::vector<size_t> checked;
+    for (size_t i = 0; i < pts.size(); i += 3) {
+        if (pts[i].x < 4.f || pts[i].y < 4.f || pts[i].x > w - 4.f || pts[i].y > h - 4.f) continue;  // away from the corners' fans
+        std::vector<glm::vec2> without = pts;
+        without.erase(without.begin() + std::ptrdiff_t(i));
+        float area = 0.f, radius = 0.f;
+        std::set<std::pair<float, float>> corners;
+        for (const Tri& t : triangles(without))
+            if (!all.count(t)) {
+                area = std::max(area, areaOf(t));
+                radius = std::max(radius, radiusOf(t));
+                corners.insert(t.begin(), t.end());
+            }
+        // The ring: the cavity's corners, in order around the removed point (the star is star-shaped from it).
+        std::vector<glm::vec2> ring;
+        for (const auto& [x, y] : corners) ring.push_back({x, y});
+        std::sort(ring.begin(), ring.end(), [&](glm::vec2 a, glm::vec2 b) {
+            return std::atan2(a.y - pts[i].y, a.x - pts[i].x) < std::atan2(b.y - pts[i].y, b.x - pts[i].x);
+        });
+        const RemovalCost cost = removalCost(pts[i], ring);
+        EXPECT_NEAR(cost.maxArea, area, 1e-3f) << "point " << i;
+        EXPECT_NEAR(cost.maxStrokeRadius, radius, 1e-3f) << "point " << i;
+        EXPECT_EQ(cost.maxBorderArea, 0.f);
+        radii.push_back(radius);
+        checked.push_back(i);
+    }
+    ASSERT_GT(checked.size(), 60u);
+    // refineMesh's flags, for a radius bound no triangle exceeds (nothing is added) and a removal bound that
+    // some cavities meet and some do not.
+    float widest = 0.f;
+    for (const Tri& t : all) {
+        bool corner = false;
+        for (const auto& [x, y] : t) corner |= (x == 0.f || x == float(w)) && (y == 0.f || y == float(h));
+        if (!corner) widest = std::max(widest, radiusOf(t));
+    }
+    std::vector<float> sorted = radii;
+    std::sort(sorted.begin(), sorted.end());
+    const float threshold = sorted[sorted.size() / 3] + 1e-4f;
+    rules.maxRadius = 1.01f * widest;
+    ASSERT_LT(threshold, rules.maxRadius);
+    rules.redundantFraction = threshold / rules.maxRadius;
+    const DelaunayRefinement mesh = refineMesh(pts, w, h, rules);
+    ASSERT_TRUE(mesh.added.empty());
+    ASSERT_EQ(mesh.removable.size(), pts.size());
+    int removable = 0;
+    for (size_t k = 0; k < checked.size(); ++k) {
+        EXPECT_EQ(bool(mesh.removable[checked[k]]), radii[k] <= rules.redundantFraction * rules.maxRadius)
+            << "point " << checked[k];
+        removable += mesh.removable[checked[k]];
+    }
+    EXPECT_GT(removable, 0);
+    EXPECT_LT(size_t(removable), checked.size());
+}
+
+namespace {
+
+// The stroke count, step by step, of a set driven for `steps` frames by synthetic flow that disorders and
+// squeezes the centres the way video does: sub-pixel jitter everywhere (uniform in +-0.15 px per axis: on
+// its own it rarely clears the 0.2 px dead zone, added to the motions below it scatters them), a soft-edged "walker" 24 px
+// across pacing back and forth at 1.5 px per frame (it sweeps up the centres ahead of it and leaves a
+// trail behind), and the whole frame breathing: a zoom about the centre that expands by up to ~10% and
+// compresses back, period 60 frames.
+std::vector<size_t> noisyFlowCounts(const ImpressionistParams& params, int w, int h, int steps, uint64_t seed,
+                                    ImpressionistStrokeSet* out = nullptr) {
+    ImpressionistStrokeSet set(params, seed);
+    set.place(w, h);
+    cv::RNG rng(seed);
+    cv::Mat flow(h, w, CV_32FC2);
+    float walkerX = float(w) / 2.f;
+    std::vector<size_t> counts{set.strokes().size()};
+    for (int t = 0; t < steps; ++t) {
+        rng.fill(flow, cv::RNG::UNIFORM, cv::Scalar(-0.15, -0.15), cv::Scalar(0.15, 0.15));
+        const float v = std::sin(float(t) * 2.f * float(M_PI) / 80.f) >= 0.f ? 1.5f : -1.5f;
+        const float zoom = 0.01f * std::sin(float(t) * 2.f * float(M_PI) / 60.f);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float px = float(x) + 0.5f - float(w) / 2.f, py = float(y) + 0.5f - float(h) / 2.f;
+                const float inside = std::clamp((12.f - std::hypot(float(x) + 0.5f - walkerX, py)) / 5.f, 0.f, 1.f);
+                cv::Vec2f& d = flow.at<cv::Vec2f>(y, x);
+                d[0] += v * inside + zoom * px;
+                d[1] += zoom * py;
+            }
+        walkerX += v;
+        set.moveAddDelete(flow);
+        counts.push_back(set.strokes().size());
+    }
+    if (out) *out = std::move(set);
+    return counts;
+}
+
+double meanOf(const std::vector<size_t>& v, size_t from, size_t to) {
+    double sum = 0;
+    for (size_t i = from; i < to; ++i) sum += double(v[i]);
+    return sum / double(to - from);
+}
+
+}  // namespace
+
+// The soak bar (issue 7): over a long clip the count must level off, not creep. Under the paper's rules
+// alone (area bound 2 px², closeness 0.25 px) every stretch splits the grid, whose triangles sit exactly at
+// the bound, and a stirred region needs ~1.6x the grid's density to keep all its triangles that small,
+// while no compression short of a collapse deletes anything: the count ratchets up. The default rules
+// (params.hpp: coverRadiusPx, redundantFraction) bound the gaps instead and delete what the mesh does not
+// need, so the count settles a little above the grid's, the frame stays covered, and ids stay unique.
+TEST(ImpressionistCoherence, NoisyCompressingFlowKeepsTheCountBounded) {
+    const int w = 64, h = 48, steps = 300;
+    ImpressionistParams params;
+    ASSERT_GT(params.redundantFraction, 0.f);
+    for (uint64_t seed : {1u, 2u}) {
+        ImpressionistStrokeSet set(params, seed);
+        const std::vector<size_t> counts = noisyFlowCounts(params, w, h, steps, seed, &set);
+        const double first = double(counts.front());
+        const double early = meanOf(counts, 100, 200), late = meanOf(counts, 200, counts.size());
+        const size_t most = *std::max_element(counts.begin(), counts.end());
+        std::printf("seed %llu: %zu strokes at first, mean %.0f over steps 100-199, %.0f over 200-300, most %zu\n",
+                    (unsigned long long)seed, counts.front(), early, late, most);
+        EXPECT_LE(double(most), 1.5 * first) << "seed " << seed;
+        EXPECT_LE(late, 1.06 * early) << "the count creeps (seed " << seed << ")";
+        EXPECT_TRUE(noEmptyCell(set.strokes(), w, h)) << "seed " << seed;
+        std::set<uint32_t> ids;
+        for (const auto& s : set.strokes()) ids.insert(s.id);
+        EXPECT_EQ(ids.size(), set.strokes().size());
+    }
+    // The same flow under the paper's rules alone piles strokes up well past that (2.9x here).
+    ImpressionistParams paper = params;
+    paper.coverRadiusPx = 0.f;
+    paper.redundantFraction = 0.f;
+    const std::vector<size_t> counts = noisyFlowCounts(paper, w, h, steps, 1);
+    std::printf("paper's rules: mean %.0f over steps 100-199, %.0f over 200-300, most %zu\n", meanOf(counts, 100, 200),
+                meanOf(counts, 200, counts.size()), *std::max_element(counts.begin(), counts.end()));
+    EXPECT_GT(double(*std::max_element(counts.begin(), counts.end())), 2.0 * double(counts.front()));
 }

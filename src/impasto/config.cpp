@@ -315,6 +315,8 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     r.readEnum("brush", kBrushes, m.brush);
     r.read("maxTriangleAreaPx2", m.maxTriangleAreaPx2);
     r.read("closenessPx", m.closenessPx);
+    r.read("coverRadiusPx", m.coverRadiusPx);
+    r.read("redundantFraction", m.redundantFraction);
     r.readEnum("flow", kFlowMethods, m.flow);
     r.read("flowNoisePx", m.flowNoisePx);
     r.read("colourFollow", m.colourFollow);
@@ -338,6 +340,8 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     require(m.endExtendPx >= 0.f, r.keyPath("endExtendPx"), ">= 0");
     require(m.maxTriangleAreaPx2 >= 0.25f, r.keyPath("maxTriangleAreaPx2"), ">= 0.25");
     require(m.closenessPx >= 0.f, r.keyPath("closenessPx"), ">= 0");
+    require(m.coverRadiusPx == 0.f || m.coverRadiusPx >= 0.5f, r.keyPath("coverRadiusPx"), "0 (off) or >= 0.5");
+    require(m.redundantFraction >= 0.f && m.redundantFraction < 1.f, r.keyPath("redundantFraction"), "in [0, 1)");
     require(m.flowNoisePx >= 0.f && m.flowNoisePx <= 2.f, r.keyPath("flowNoisePx"), "in [0, 2]");
     require(m.colourFollow >= 0.f && m.colourFollow <= 255.f, r.keyPath("colourFollow"), "in [0, 255]");
     require(m.angleFollowDeg >= 0.f && m.angleFollowDeg <= 90.f, r.keyPath("angleFollowDeg"), "in [0, 90]");
@@ -368,6 +372,8 @@ json impressionistToJson(const ImpressionistParams& m) {
                 {"brush", nameOf(kBrushes, m.brush)},
                 {"maxTriangleAreaPx2", m.maxTriangleAreaPx2},
                 {"closenessPx", m.closenessPx},
+                {"coverRadiusPx", m.coverRadiusPx},
+                {"redundantFraction", m.redundantFraction},
                 {"flow", nameOf(kFlowMethods, m.flow)},
                 {"flowNoisePx", m.flowNoisePx},
                 {"colourFollow", m.colourFollow},
@@ -494,6 +500,7 @@ PaintParams plate6Preset() {
     p.impressionist.radiusMax = 8.f;
     p.impressionist.spacingPx = 4.f;
     p.impressionist.maxTriangleAreaPx2 = 8.f;
+    p.impressionist.coverRadiusPx = 3.1f;  // the gap bound grows with the spacing too (1.55 px at spacing 2)
     p.impressionist.closenessPx = 0.5f;
     return p;
 }
@@ -504,6 +511,8 @@ PaintParams plate5Preset() {
     PaintParams p = impressionistPreset();
     p.impressionist.gradientFill = GradientFill::ThinPlate;
     p.impressionist.flowNoisePx = 0.f;   // every displacement as the flow gives it
+    p.impressionist.coverRadiusPx = 0.f;      // new strokes by the area bound alone
+    p.impressionist.redundantFraction = 0.f;  // deletion by the closeness test alone
     p.impressionist.colourFollow = 0.f;  // colours and directions re-sampled every frame, as the paper does
     p.impressionist.angleFollowDeg = 0.f;
     p.impressionist.clipFollowPx = 0.f;

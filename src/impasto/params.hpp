@@ -121,8 +121,28 @@ struct ImpressionistParams {
                                       // magnitude); true = stop only after passing a magnitude peak
     float endExtendPx = 1.0f;         // §3.A: drawn this far past the clipped end points
     ImpressionistBrush brush = ImpressionistBrush::Antialiased;
-    float maxTriangleAreaPx2 = 2.0f;  // §3.C: Delaunay triangles larger than this get new strokes
+    float maxTriangleAreaPx2 = 2.0f;  // §3.C: Delaunay triangles larger than this get new strokes (all of
+                                      // them if coverRadiusPx is 0, else those along the frame sides)
     float closenessPx = 0.25f;        // §3.C: of two strokes closer than this, the one further back goes
+    // Not in the paper (0 = the area rule everywhere, as in the plate5 preset): new strokes go where a
+    // triangle of three stroke centres has a circumcircle wider than this radius, i.e. where a pixel lies
+    // further than this from every centre (the area rule stays for the triangles along the frame sides,
+    // whose guard vertices are not strokes). The paper's bound of 2 px² is exactly the area of the initial
+    // grid's own triangles, and a disordered set of centres needs ~1.6x the grid's density before every
+    // triangle is that small (area is a loose proxy for coverage: thin slivers count like fat gaps), so
+    // wherever the flow's noise or a passing object stirs the centres the area rule adds strokes that
+    // nothing takes out again: over a long clip the count creeps region by region (vtest.avi at 320x240:
+    // 19,200 -> 48,862 in 900 frames). Bounding the gap itself keeps coverage tighter than the area rule
+    // did (the grid's gap is spacing / sqrt 2 = 1.41 px; on vtest.avi the area rule left gaps up to
+    // 1.66 px) at ~1.1-1.25x the grid's density; a stretching grid spreads by up to this / 1.41 before
+    // it splits, instead of doubling at once.
+    float coverRadiusPx = 1.55f;
+    // Not in the paper (0 = off, as in plate5): the converse of the split rule. A stroke whose removal
+    // alone would leave every re-triangulated triangle around it within this fraction of its bound
+    // (circumradius <= this x coverRadiusPx, area <= this² x maxTriangleAreaPx2) is not needed and goes,
+    // back of the display order first. Below 1 no deletion makes a triangle the split rule would split
+    // again (no add/delete churn), and the grid is never thinned.
+    float redundantFraction = 0.85f;
     FlowMethod flow = FlowMethod::DisFast;
     // Not in the paper, which had a smooth model-based flow: DIS on real video moves static pixels by a
     // few tenths of a pixel of noise. Centres taking those steps random-walk, open gaps the area rule

@@ -86,7 +86,11 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
 
     std::vector<glm::vec2> centres(old.size());
     for (size_t i = 0; i < old.size(); ++i) centres[i] = old[i].centre;
-    const DelaunayRefinement mesh = refineByArea(centres, width_, height_, params_.maxTriangleAreaPx2);
+    RefineRules rules;
+    rules.maxArea = params_.maxTriangleAreaPx2;
+    rules.maxRadius = params_.coverRadiusPx;
+    rules.redundantFraction = params_.redundantFraction;
+    const DelaunayRefinement mesh = refineMesh(centres, width_, height_, rules);
     stats.refineRounds = mesh.rounds;
 
     // §3.C: new strokes get fresh ids and perturbations, are shuffled among themselves and spread
@@ -124,10 +128,43 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         rep[size_t(b)] = a;
     }
 
+    // Beyond the paper (params.hpp, redundantFraction): the converse of the split rule. A stroke the mesh
+    // does not need goes: one whose removal alone would leave every re-triangulated triangle in its place
+    // within redundantFraction (< 1) of the bound that applies to it (refineMesh works that out). Without
+    // it only the closeness test deletes, and centres that a passing object or the flow's noise spread
+    // out and the split rule filled in stay that dense for good once the region is still again; their new
+    // neighbours land >= 1.2 px away, far beyond 0.25 px. No triangle beyond the bound appears, so
+    // coverage holds and the next frame does not split it again (no add/delete churn); the initial grid
+    // is never thinned. From the back of the display order forward, as the closeness test prefers; a
+    // stroke next to one deleted this frame (by either test) waits for the next frame, its star having
+    // changed.
+    std::vector<char> pruned;
+    if (!mesh.removable.empty()) {
+        pruned.assign(n + m, 0);
+        std::vector<int> degree(n + m + 1, 0);
+        for (auto [a, b] : mesh.edges) ++degree[size_t(a) + 1], ++degree[size_t(b) + 1];
+        std::partial_sum(degree.begin(), degree.end(), degree.begin());
+        std::vector<int> adjacency(size_t(degree.back()));
+        std::vector<int> fill(degree.begin(), degree.end() - 1);
+        for (auto [a, b] : mesh.edges) adjacency[size_t(fill[size_t(a)]++)] = b, adjacency[size_t(fill[size_t(b)]++)] = a;
+        std::vector<char> blocked(n + m, 0);
+        const auto blockAround = [&](int i) {
+            blocked[size_t(i)] = 1;
+            for (int k = degree[size_t(i)]; k < degree[size_t(i) + 1]; ++k) blocked[size_t(adjacency[size_t(k)])] = 1;
+        };
+        for (size_t i = 0; i < n + m; ++i)
+            if (rep[i] != int(i)) blockAround(int(i));
+        for (int i : display) {  // back to front
+            if (blocked[size_t(i)] || !mesh.removable[size_t(i)]) continue;
+            pruned[size_t(i)] = 1;
+            blockAround(i);
+        }
+    }
+
     std::vector<ImpressionistStroke> next;
     next.reserve(n + m);
     for (int i : display) {
-        if (rep[size_t(i)] != i) {
+        if (rep[size_t(i)] != i || (!pruned.empty() && pruned[size_t(i)])) {
             ++stats.deleted;
             continue;
         }

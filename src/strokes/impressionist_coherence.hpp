@@ -1,7 +1,8 @@
 // Frame-to-frame coherence of the impressionist style (Litwinowicz 1997 §3.C): strokes ride the dense
 // optical flow; a Delaunay triangulation of their centres (plus the image corners) adds strokes where
-// they grew sparse and deletes them where they piled up; new strokes are spread through the old drawing
-// order. The CPU keeps this list; colour, orientation and clipping are re-sampled every frame.
+// they grew sparse and deletes them where they piled up (beyond the paper, by default: sparse means a gap
+// wider than coverRadiusPx, and a stroke the mesh does not need goes too); new strokes are spread through
+// the old drawing order. The CPU keeps this list; colour, orientation and clipping are re-sampled every frame.
 #pragma once
 
 #include <cstddef>
@@ -18,8 +19,8 @@ namespace impasto {
 
 struct ImpressionistUpdateStats {
     size_t movedOut = 0;  // pushed out of the frame by the flow
-    size_t added = 0;     // new strokes from the area bound
-    size_t deleted = 0;   // closer than closenessPx to a stroke in front of them
+    size_t added = 0;     // new strokes from the split rule (area bound, coverRadiusPx)
+    size_t deleted = 0;   // closer than closenessPx to a stroke in front of them, or not needed (redundantFraction)
     int refineRounds = 0;
     double triangulateMs = 0.0;  // move + Delaunay + add + delete + reorder
     double orientationMs = 0.0;

@@ -1,7 +1,7 @@
 // The Delaunay bookkeeping of Litwinowicz 1997 §3.C: triangulate the stroke centres plus the image
 // corners (and guard vertices along the frame sides), refine until no triangle is larger than the area
-// bound, and list the edges whose end
-// points are strokes (for the closeness test).
+// bound (or, beyond the paper, no gap between strokes wider than a radius), list the edges whose end
+// points are strokes (for the closeness test), and say which strokes the mesh does not need.
 #pragma once
 
 #include <utility>
@@ -17,16 +17,50 @@ struct DelaunayRefinement {
     // points at one position give a zero-length edge between them.
     std::vector<std::pair<int, int>> edges;
     int rounds = 0;  // refinement rounds that added something
+    // Per point (indexed as in edges), when RefineRules::redundantFraction > 0: 1 where removing that
+    // point alone would leave every re-triangulated triangle in its place within redundantFraction of
+    // the bound that applies to it (RefineRules), so the point is not needed for coverage. 0 for points
+    // on the hull, on a corner or guard vertex, or sharing a vertex with another point.
+    std::vector<char> removable;
+};
+
+// When a triangle of the mesh is too large and gets a new vertex.
+struct RefineRules {
+    // §3.C: the paper's bound on triangle areas. For every triangle when maxRadius is 0; otherwise only for
+    // the triangles touching a corner or guard vertex of the frame (those are not strokes, so a triangle's
+    // circle says nothing about how far its area lies from the nearest stroke).
+    float maxArea = 2.f;
+    // Beyond the paper (0 = off): the bound on the circumradius of a triangle of three strokes, i.e. on
+    // the radius of the largest circle free of stroke centres, how far a pixel can lie from every centre.
+    float maxRadius = 0.f;
+    // > 0: also work out DelaunayRefinement::removable, for bounds scaled by this (radii by it, areas by
+    // its square).
+    float redundantFraction = 0.f;
+    int maxRounds = 64;
 };
 
 // §3.C ("subdivided so that there are no triangles with an area larger than maximum supplied area"):
-// each round puts a vertex at the circumcentre (pulled onto the frame border when outside) of every triangle larger
-// than maxArea; Delaunay insertion
-// re-triangulates only around the new vertex, so the next round checks only triangles touching the
-// round's new vertices. Points must lie in [0, width] x [0, height].
+// each round puts a vertex at the circumcentre (pulled onto the frame border when outside) of every
+// triangle too large by `rules`; Delaunay insertion re-triangulates only around the new vertex, so the next
+// round checks only triangles touching the round's new vertices. Points must lie in [0, width] x [0, height].
 // Points go into cv::Subdiv2D in Morton order: its point location walks from the last triangle, so
 // spatially sorted input is ~20x faster than the drawing order.
+DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, int height, const RefineRules& rules);
+
+// The paper's rule alone: refineMesh with only the area bound.
 DelaunayRefinement refineByArea(const std::vector<glm::vec2>& points, int width, int height, float maxArea,
                                 int maxRounds = 64);
+
+// What removing one vertex would leave: the triangles of the Delaunay triangulation of the cavity, whose
+// corners are the vertex's neighbours `ring` in order around it (after Devillers 1999: repeatedly cut the
+// convex ear whose circumcircle has the greatest power |centre - o|² - R² with respect to the removed
+// vertex `centre`, i.e. the circle that reaches least far past it, which holds no other vertex of the ring).
+struct RemovalCost {
+    float maxArea;           // the largest of those triangles
+    float maxStrokeRadius;   // the largest circumradius among those whose three corners are strokes
+    float maxBorderArea;     // the largest among those with a corner that is not a stroke (0 if none)
+};
+// ringIsStroke: per ring vertex, empty = all strokes. All +infinity when the ring has no convex ear.
+RemovalCost removalCost(glm::vec2 centre, const std::vector<glm::vec2>& ring, const std::vector<char>& ringIsStroke = {});
 
 }  // namespace impasto
