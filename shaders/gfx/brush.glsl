@@ -5,6 +5,7 @@
 #define IMPASTO_BRUSH_GLSL
 
 layout(binding = 1) uniform sampler2DArray brushes;
+const ivec2 kBrushAtlasSize = ivec2(256, 64);  // texels of one brush, u x v: must match brushes.hpp
 
 float brushU(float s, float strokeLength, float cap) {
     if (s < 0.0) return 0.25 * (1.0 + s / cap);
@@ -15,10 +16,10 @@ float brushU(float s, float strokeLength, float cap) {
 // The paper's bump normal from the height differences of the neighbouring texels, in brush space
 // (x along the stroke, y across it, z out of the canvas). The differences are baked per mip level
 // (B = left - right, A = bottom - top, one texel apart at that level; stroke_renderer.cpp), so minified
-// strokes see smoothed relief, not aliasing, and the relief costs one fetch.
+// strokes see smoothed relief, not aliasing, and the relief costs one fetch of one level.
 const float kSlopeScale = 2.0;  // must match stroke_renderer.cpp
-vec3 bumpNormal(vec3 uvw, float strength) {
-    vec2 slope = (texture(brushes, uvw).ba - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
+vec3 bumpNormal(vec3 uvw, float level, float strength) {
+    vec2 slope = (textureLod(brushes, uvw, level).ba - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
     return normalize(vec3(slope * (strength / 255.0), 1.0));
 }
 

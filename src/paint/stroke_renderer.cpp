@@ -1,6 +1,7 @@
 #include "paint/stroke_renderer.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@ constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
 struct StrokePush {
     float light[4];
     float shading[4];
+    float halfway[4];
     float viewport[2];
 };
 
@@ -376,8 +378,10 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     rendering.pColorAttachments = &attachment;
 
     glm::vec3 l = glm::normalize(light_.direction);
+    glm::vec3 h = glm::normalize(l + glm::vec3(0.f, 0.f, 1.f));
     StrokePush push{{l.x, l.y, l.z, light_.bumpStrength},
                     {light_.diffuse, light_.specular, light_.shininess, liveColour ? 1.f : 0.f},
+                    {h.x, h.y, h.z, std::pow(h.z, light_.shininess)},
                     {float(width_), float(height_)}};
     bool straight = slot.kind == QuadKind::StraightStroke;
     VkPipeline pipeline = raw ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
