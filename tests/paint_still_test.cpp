@@ -79,8 +79,8 @@ TEST_F(GpuTest, FixedTessellationDrawsFourQuadsPerSegment) {
     p.curly.tessellation = Tessellation::Fixed;
     FrameResult fixed = paint(ctx(), rgb, p);
     size_t expected = 0;
-    for (const Stroke& s : fixed.strokes)  // 4(n+2) subcurves for C0..Cn plus two caps; a lone C0 is one dab
-        expected += s.controlPoints.size() == 1 ? 3 : 4 * (s.controlPoints.size() + 1) + 2;
+    // 4(n+2) subcurves for C0..Cn, the first and last reaching on into the caps; a lone C0 is one dab
+    for (const Stroke& s : fixed.strokes) expected += s.controlPoints.size() == 1 ? 1 : 4 * (s.controlPoints.size() + 1);
     size_t quads = 0;
     for (uint32_t q : fixed.quadsPerLayer) quads += q;
     EXPECT_EQ(quads, expected);

@@ -25,15 +25,22 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
     };
     const CurveSample& first = samples.front();
     const CurveSample& last = samples.back();
-    quad(first.position - first.tangent * cap, across(first.tangent), -cap, first.position, across(first.tangent),
-         0.f);
+    // The end caps are not quads of their own: the first and last pieces reach on along the end
+    // tangents by the cap's length (s < 0 and s > length map to the caps' zones of the brush). Each
+    // quad costs the driver a setup and the blocks along its edges, so two fewer per stroke is a
+    // third or more of a short stroke's quads.
+    const glm::vec2 start = first.position - first.tangent * cap, end = last.position + last.tangent * cap;
+    if (samples.size() == 1) {
+        quad(start, across(first.tangent), -cap, end, across(last.tangent), length + cap);
+        return;
+    }
     for (size_t i = 0; i + 1 < samples.size(); ++i) {
         const CurveSample& a = samples[i];
         const CurveSample& b = samples[i + 1];
-        quad(a.position, across(a.tangent), a.arcLength, b.position, across(b.tangent), b.arcLength);
+        const bool isFirst = i == 0, isLast = i + 2 == samples.size();
+        quad(isFirst ? start : a.position, across(a.tangent), isFirst ? -cap : a.arcLength, isLast ? end : b.position,
+             across(b.tangent), isLast ? length + cap : b.arcLength);
     }
-    quad(last.position, across(last.tangent), length, last.position + last.tangent * cap, across(last.tangent),
-         length + cap);
 }
 
 }  // namespace
