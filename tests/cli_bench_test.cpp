@@ -43,6 +43,12 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
                   double(run["width"].get<int>() * run["height"].get<int>())) << "every pixel is shaded at least once";
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
         EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
+        if (run["style"] == "curly") {  // the cheapest textured brush on the same quads
+            EXPECT_GT(run["mask_draw_ms"].get<double>(), 0.0);
+            EXPECT_GT(run["mask_vs_raw"].get<double>(), 0.0);
+        } else {
+            EXPECT_FALSE(run.contains("mask_draw_ms")) << "straight strokes have no brush to fetch";
+        }
         EXPECT_GT(run["ms_per_megapixel"].get<double>(), 0.0);
         EXPECT_GT(run["warping_error"].get<double>(), 0.0);
         EXPECT_TRUE(run["peers"].empty());

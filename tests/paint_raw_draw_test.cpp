@@ -1,5 +1,6 @@
 // The raw draw (issue 5 item 2): the renderer's own quads drawn with a flat colour, to time what the
-// driver charges for the geometry alone, and the pipeline-statistics count of shaded fragments.
+// driver charges for the geometry alone, and the pipeline-statistics count of shaded fragments; and
+// the mask-only draw, the cheapest textured brush on the same quads.
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include "frame/gpu_frame.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
+#include "impasto/error.hpp"
 #include "impasto/params.hpp"
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
@@ -153,6 +155,29 @@ TEST_F(GpuTest, CurlyPaintingCountsFragmentsAndDrawsRaw) {
     EXPECT_EQ(raw, painted.fragments);
     std::printf("fruits 320x240: %zu quads, painting %.2f ms, raw %.2f ms (validation on), %llu fragments\n",
                 batch.quads.size(), again.stagesMs["painting"], rawMs, (unsigned long long)raw);
+
+    // The mask-only draw of the same quads runs (validation-clean, as every GPU test), and the painter
+    // that drew them measures it too.
+    EXPECT_GT(diagnosticDrawMs(rig.recorder, rig.timer, rig.renderer, p.canvas, DiagnosticDraw::MaskOnly), 0.0);
+    EXPECT_GT(painter.maskDrawMs(), 0.0);
+}
+
+// The mask-only draw is the curly brush without its relief: it has no meaning for straight strokes
+// and says so, and the impressionist painter does not run it.
+TEST_F(GpuTest, MaskOnlyDrawIsForCurlyQuadsOnly) {
+    Rig rig(ctx());
+    size_t area = 0;
+    rig.renderer.setQuads(gridBatch(QuadKind::StraightStroke, 3, &area));
+    VkCommandBuffer cmd = rig.recorder.begin();
+    EXPECT_THROW(rig.renderer.recordDiagnostic(cmd, rig.timer, kWhite, DiagnosticDraw::MaskOnly), Error);
+    rig.recorder.submitAndWait("nothing");
+
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {96, 72});
+    PaintParams p = defaultParams();
+    p.style = Style::Impressionist;
+    FramePainter painter(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    painter.paint(rgb);
+    EXPECT_EQ(painter.maskDrawMs(), 0.0);
 }
 
 }  // namespace

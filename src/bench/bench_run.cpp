@@ -91,7 +91,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     p.style = style;
     auto painter = makeFramePainter(ctx, uint32_t(size.width), uint32_t(size.height), p);
     std::map<std::string, std::vector<double>> stages;
-    std::vector<double> strokes, quads, fragments, raw, painting;
+    std::vector<double> strokes, quads, fragments, raw, mask, painting;
     std::vector<std::vector<double>> perLayer;
     for (size_t i = 0; i < frames.size(); ++i) {
         FrameResult r = painter->paint(frames[i]);
@@ -110,6 +110,8 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
         fragments.push_back(double(r.fragments));
         // The driver's own limit: the same instance buffer again, with a flat shader.
         raw.push_back(painter->rawDrawMs());
+        // And the cheapest textured brush: what one brush fetch costs, and what the relief costs on top.
+        if (style == Style::Curly) mask.push_back(painter->maskDrawMs());
         painting.push_back(r.stagesMs.count("painting") ? r.stagesMs.at("painting") : 0.0);
 
         FrameTiming t;
@@ -130,6 +132,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     run.quadsPerStroke = run.strokes.median > 0 ? run.quads.median / run.strokes.median : 0;
     run.rawDrawMs = median(raw);
     run.paintingVsRaw = run.rawDrawMs > 0 ? median(painting) / run.rawDrawMs : 0;
+    run.maskDrawMs = mask.empty() ? 0 : median(mask);
     const double total = run.stages["total"].median;
     run.msPerMegapixel = total / (double(size.area()) / 1e6);
     run.msPer10kStrokes = run.strokes.median > 0 ? total / (run.strokes.median / 1e4) : 0;
@@ -210,6 +213,10 @@ nlohmann::json benchJson(const gpu::Context& ctx, const std::vector<BenchRun>& r
         j["quads_per_stroke"] = r.quadsPerStroke;
         j["raw_draw_ms"] = r.rawDrawMs;
         j["painting_vs_raw"] = r.paintingVsRaw;
+        if (r.maskDrawMs > 0) {
+            j["mask_draw_ms"] = r.maskDrawMs;
+            j["mask_vs_raw"] = r.rawDrawMs > 0 ? r.maskDrawMs / r.rawDrawMs : 0;
+        }
         j["ms_per_megapixel"] = r.msPerMegapixel;
         j["ms_per_10k_strokes"] = r.msPer10kStrokes;
         j["warping_error"] = r.warpingError;
@@ -269,6 +276,12 @@ std::string benchTable(const std::vector<BenchRun>& runs) {
                 stages += line;
             }
         t << stages << "\n";
+        if (r.maskDrawMs > 0 && r.rawDrawMs > 0) {
+            std::snprintf(line, sizeof line,
+                          "    mask-only draw (brush mask, no relief or light): %.1f ms = %.2fx raw; painting = %.2fx it\n",
+                          r.maskDrawMs, r.maskDrawMs / r.rawDrawMs, at("painting") / r.maskDrawMs);
+            t << line;
+        }
         for (const PeerFigures& p : r.peers) {
             if (!p.skipped.empty())
                 std::snprintf(line, sizeof line, "    peer %-22s skipped: %s\n", p.name.c_str(), p.skipped.c_str());

@@ -54,6 +54,11 @@ FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
 
 double FramePainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, *renderer_, params_.canvas); }
 
+double FramePainter::maskDrawMs() {
+    if (params_.style != Style::Curly) return 0;
+    return diagnosticDrawMs(recorder_, timer_, *renderer_, params_.canvas, DiagnosticDraw::MaskOnly);
+}
+
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
                                                const PaintParams& params) {
     return std::make_unique<FramePainter>(ctx, width, height, params);

@@ -33,6 +33,9 @@ public:
     // The driver's own limit for the last frame (issue 5): its quads drawn again with a flat shader, in GPU
     // ms. Changes nothing the next paint() sees.
     double rawDrawMs();
+    // The cheapest textured brush for the last frame's curly quads (issue 5): the same quads with the
+    // brush mask alone, no relief or light, in GPU ms; 0 for the impressionist style.
+    double maskDrawMs();
 
 private:
     const gpu::Context& ctx_;

@@ -27,15 +27,21 @@ void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRe
     result.stagesMs["readback"] += msSince(t0);
 }
 
-double rawDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer, glm::vec3 canvas) {
+double diagnosticDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                        glm::vec3 canvas, DiagnosticDraw draw) {
+    const bool raw = draw == DiagnosticDraw::Raw;
     VkCommandBuffer cmd = recorder.begin();
     timer.reset(cmd);
-    renderer.recordRaw(cmd, timer, canvas);
-    recorder.submitAndWait("raw draw");
+    renderer.recordDiagnostic(cmd, timer, canvas, draw);
+    recorder.submitAndWait(raw ? "raw draw" : "mask-only draw");
     double ms = 0;
     for (auto& [pass, passMs] : timer.results())
-        if (pass == "raw_draw") ms += passMs;
+        if (pass == (raw ? "raw_draw" : "mask_draw")) ms += passMs;
     return ms;
+}
+
+double rawDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer, glm::vec3 canvas) {
+    return diagnosticDrawMs(recorder, timer, renderer, canvas, DiagnosticDraw::Raw);
 }
 
 }  // namespace impasto

@@ -32,5 +32,8 @@ void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRe
 // setQuads) with the flat pipeline, waits, and returns the GPU milliseconds of the "raw_draw" pass.
 // The count of fragments it shaded is then renderer.rawFragmentInvocations().
 double rawDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer, glm::vec3 canvas);
+// Either diagnostic draw of those quads (StrokeRenderer::recordDiagnostic), in GPU milliseconds.
+double diagnosticDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                        glm::vec3 canvas, DiagnosticDraw draw);
 
 }  // namespace impasto

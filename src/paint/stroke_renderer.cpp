@@ -66,7 +66,7 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
       light_(light),
       frameImage_(frameImage),
       slots_(std::max(1u, slots)),
-      queries_(ctx, 2 * std::max(1u, slots)) {
+      queries_(ctx, kDraws * std::max(1u, slots)) {
     try {
         create(brushes);
     } catch (...) {
@@ -101,6 +101,7 @@ void StrokeRenderer::create(const BrushAtlas& brushes) {
     // The raw draw: the same vertex shaders (so the same geometry) and the same blend state.
     rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
     rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat.frag");
+    maskSubcurvePipeline_ = createPipeline("stroke.vert", "mask.frag");
 }
 
 StrokeRenderer::~StrokeRenderer() { destroyHandles(); }
@@ -112,6 +113,7 @@ void StrokeRenderer::destroyHandles() {
     vkDestroyPipeline(d, straightPipeline_, nullptr);
     vkDestroyPipeline(d, rawSubcurvePipeline_, nullptr);
     vkDestroyPipeline(d, rawStraightPipeline_, nullptr);
+    vkDestroyPipeline(d, maskSubcurvePipeline_, nullptr);
     vkDestroyPipelineLayout(d, layout_, nullptr);
     vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
     vkDestroySampler(d, sampler_, nullptr);
@@ -340,17 +342,24 @@ void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
 
 void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot,
                             bool liveColour) {
-    drawLayers(cmd, timer, canvas, slot, false, liveColour);
+    drawLayers(cmd, timer, canvas, slot, Draw::Painting, liveColour);
 }
 
 void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack,
                                uint32_t slot) {
-    drawLayers(cmd, timer, canvas, slot, true, false);
+    drawLayers(cmd, timer, canvas, slot, Draw::Raw, false);
     if (readBack) recordReadback(cmd, timer);
 }
 
+void StrokeRenderer::recordDiagnostic(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, DiagnosticDraw draw,
+                                      uint32_t slot) {
+    if (draw == DiagnosticDraw::MaskOnly && slots_.at(slot).kind == QuadKind::StraightStroke)
+        throw Error("internal error: the mask-only draw is for curly quads; straight strokes have no brush to fetch");
+    drawLayers(cmd, timer, canvas, slot, draw == DiagnosticDraw::Raw ? Draw::Raw : Draw::MaskOnly, false);
+}
+
 void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slotIndex,
-                                bool raw, bool liveColour) {
+                                Draw draw, bool liveColour) {
     using namespace gpu;
     const Slot& slot = slots_.at(slotIndex);
     if (!slot.instances) throw Error("internal error: a stroke pass was recorded before its quads were set");
@@ -384,11 +393,13 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
                     {h.x, h.y, h.z, std::pow(h.z, light_.shininess)},
                     {float(width_), float(height_)}};
     bool straight = slot.kind == QuadKind::StraightStroke;
-    VkPipeline pipeline = raw ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
-                              : (straight ? straightPipeline_ : subcurvePipeline_);
-    uint32_t query = 2 * slotIndex + (raw ? 1 : 0);
+    VkPipeline pipeline = draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
+                          : draw == Draw::MaskOnly ? maskSubcurvePipeline_
+                                                   : (straight ? straightPipeline_ : subcurvePipeline_);
+    const char* pass = draw == Draw::Raw ? "raw_draw" : draw == Draw::MaskOnly ? "mask_draw" : "painting";
+    uint32_t query = kDraws * slotIndex + uint32_t(draw);
     {
-        TimedPass t(ctx_, timer, cmd, raw ? "raw_draw" : "painting");
+        TimedPass t(ctx_, timer, cmd, pass);
         // The fragment count spans the whole rendering instance (the clear shades nothing).
         queries_.begin(cmd, query);
         ctx_.fn().cmdBeginRendering(cmd, &rendering);
@@ -404,7 +415,8 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         for (size_t layer = 0; layer + 1 < slot.layerStart.size(); ++layer) {
             uint32_t first = slot.layerStart[layer], count = slot.layerStart[layer + 1] - first;
             if (count == 0) continue;
-            std::string name = (raw ? "raw_layer" : "paint_layer") + std::to_string(layer);
+            std::string name = (draw == Draw::Painting ? "paint_layer" : draw == Draw::Raw ? "raw_layer" : "mask_layer") +
+                               std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
             vkCmdDraw(cmd, 4, count, 0, first);
         }

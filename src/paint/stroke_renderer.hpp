@@ -47,6 +47,12 @@ private:
     std::vector<bool> recorded_;
 };
 
+// The diagnostic draws (issue 5): the slot's quads again with another fragment shader. Raw: a flat
+// colour (flat.frag), what the driver charges for the geometry alone. MaskOnly, subcurve quads only:
+// the brush's alpha mask and the quad's colour, without relief or light (mask.frag), the cheapest
+// textured brush.
+enum class DiagnosticDraw { Raw, MaskOnly };
+
 class StrokeRenderer {
 public:
     // What flat.frag writes (opaque magenta), as RGBA8 bytes in the canvas.
@@ -69,6 +75,10 @@ public:
     // flat pipeline under the timed pass "raw_draw". No copy to the host unless readBack (tests).
     void recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack = false,
                    uint32_t slot = 0);
+    // A diagnostic draw under the timed pass "raw_draw" or "mask_draw"; MaskOnly throws for straight
+    // strokes, which have no brush texture to fetch.
+    void recordDiagnostic(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, DiagnosticDraw draw,
+                          uint32_t slot = 0);
     // Copies the canvas to the readback buffer (timed pass "readback").
     void recordReadback(VkCommandBuffer cmd, gpu::GpuTimer& timer);
     // Blits the canvas into the host's image (scaled to its extent, converted to its format) and leaves
@@ -78,8 +88,8 @@ public:
     cv::Mat readback() const;
     // After the fence: fragment shader invocations of the last record() / recordRaw() (0 when the
     // device cannot count them). On lavapipe this counts shaded lanes, 16 per touched 4x4 block.
-    uint64_t fragmentInvocations(uint32_t slot = 0) const { return queries_.result(2 * slot); }
-    uint64_t rawFragmentInvocations(uint32_t slot = 0) const { return queries_.result(2 * slot + 1); }
+    uint64_t fragmentInvocations(uint32_t slot = 0) const { return queries_.result(kDraws * slot); }
+    uint64_t rawFragmentInvocations(uint32_t slot = 0) const { return queries_.result(kDraws * slot + 1); }
 
 private:
     void create(const BrushAtlas& brushes);
@@ -87,7 +97,10 @@ private:
     void createLayouts();
     VkPipeline createPipeline(const char* vertex, const char* fragment);
     void uploadBrushes(const BrushAtlas& brushes);
-    void drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot, bool raw,
+    // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
+    enum class Draw { Painting, Raw, MaskOnly };
+    static constexpr uint32_t kDraws = 3;  // fragment queries per slot, one for each Draw
+    void drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot, Draw draw,
                     bool liveColour);
     void recordTargetForReading(VkCommandBuffer cmd, VkPipelineStageFlags2 stage);
 
@@ -111,6 +124,7 @@ private:
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
     VkPipeline rawSubcurvePipeline_ = VK_NULL_HANDLE, rawStraightPipeline_ = VK_NULL_HANDLE;
+    VkPipeline maskSubcurvePipeline_ = VK_NULL_HANDLE;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     FragmentQueries queries_;
 };
