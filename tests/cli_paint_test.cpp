@@ -25,7 +25,7 @@ using testing::readFile;
 using testing::runImpasto;
 
 std::string q(const fs::path& p) { return testing::quoted(p); }
-const std::string kFruits = "'" + testing::photoPath("fruits.jpg") + "'";
+const std::string kFruits = q(testing::photoPath("fruits.jpg"));
 
 // Nothing but the named files in the folder: no temporary or partial output anywhere.
 void expectOnly(const fs::path& dir, std::set<std::string> names) {
@@ -160,7 +160,8 @@ TEST(CliPaint, SizesBeyondTheDeviceLimitAreRefusedWithTheLimit) {
 
 TEST(CliPaint, UsageErrorsExitTwoWithOneLine) {
     fs::path dir = freshDir("usage");
-    std::string out = " " + q(dir / "o.png");
+    std::string out = " ";  // appended, not " " + q(...): GCC 12's false -Wrestrict, bug 105329
+    out += q(dir / "o.png");
     expectOneLineError(runImpasto("paint " + kFruits + out + " --size 0x0"), 2, "--size");
     expectOneLineError(runImpasto("paint " + kFruits + out + " --size -3x4"), 2, "--size");
     expectOneLineError(runImpasto("paint " + kFruits + out + " --size bigxsmall"), 2, "--size");

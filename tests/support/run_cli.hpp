@@ -15,7 +15,13 @@ struct CliRun {
 CliRun runImpasto(const std::string& args);
 
 // A path in single quotes for the shell command line runImpasto() builds.
-inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+// (Appended rather than "'" + ... + "'": GCC 12 warns falsely of an overlapping memcpy there, bug 105329.)
+inline std::string quoted(const std::filesystem::path& p) {
+    std::string q(1, '\'');
+    q += p.string();
+    q += '\'';
+    return q;
+}
 
 // A fresh empty folder for one test.
 std::filesystem::path freshDir(const std::string& name);
