@@ -39,10 +39,10 @@ std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& fra
     for (const cv::Mat& f : frames) {
         FrameResult r = painter.paint(f);
         out.push_back(rgbOf(r));
-        if (strokes) strokes->push_back(r.impressionist);
+        if (strokes) strokes->push_back(*r.impressionist);
         if (results) {
             r.painting.release();
-            r.impressionist.clear();
+            r.impressionist.reset();
             results->push_back(std::move(r));
         }
     }

@@ -115,7 +115,7 @@ TEST_F(GpuTest, LiveGpuColoursMatchTheCpuColours) {
         FrameResult a = cpu.paint(rgb), b = live.paint(rgb, /*liveColour=*/true);
         const char* name = style == Style::Curly ? "curly" : "impressionist";
         EXPECT_EQ(a.strokes.size(), b.strokes.size()) << name;
-        EXPECT_EQ(a.impressionist.size(), b.impressionist.size()) << name;
+        EXPECT_EQ(a.strokeCount(), b.strokeCount()) << name;
         const double mad = meanAbsoluteDifference(rgbOf(a), rgbOf(b));
         EXPECT_GT(mad, 0.0) << name << ": the live colours were not used";
         EXPECT_LE(meanDeltaE76AfterBlur(rgbOf(a), rgbOf(b), 4.0), 6.0) << name;

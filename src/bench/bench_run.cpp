@@ -45,7 +45,7 @@ std::vector<cv::Mat> clipFrames(const BenchClip& clip, cv::Size size, int count)
     return frames;
 }
 
-size_t strokeCount(const FrameResult& r) { return r.impressionist.empty() ? r.strokes.size() : r.impressionist.size(); }
+size_t strokeCount(const FrameResult& r) { return r.strokeCount(); }
 
 cv::Mat rgbOf(const cv::Mat& rgba) {
     cv::Mat rgb;

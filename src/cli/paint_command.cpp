@@ -102,9 +102,10 @@ void writeImpressionistDebugViews(const std::string& dir, const cv::Mat& rgb, co
                                   const ImpressionistParams& p) {
     if (r.index != 0) return;
     writeDebugPng(dir, "edges", drawEdgeMagnitude(clippingMagnitude(impressionistIntensity(rgb), p.clipBlurSigma)));
-    writeDebugPng(dir, "strokes_unclipped", drawImpressionistStrokes(rgb, r.impressionist, false, 24));
-    writeDebugPng(dir, "strokes_clipped", drawImpressionistStrokes(rgb, r.impressionist, true, 24));
-    writeDebugPng(dir, "orientation_field", drawImpressionistHeadings(rgb, r.impressionist, 40));
+    if (!r.impressionist) throw Error("internal error: an impressionist frame without its strokes");
+    writeDebugPng(dir, "strokes_unclipped", drawImpressionistStrokes(rgb, *r.impressionist, false, 24));
+    writeDebugPng(dir, "strokes_clipped", drawImpressionistStrokes(rgb, *r.impressionist, true, 24));
+    writeDebugPng(dir, "orientation_field", drawImpressionistHeadings(rgb, *r.impressionist, 40));
 }
 
 std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
@@ -219,13 +220,13 @@ int runPaint(const PaintOptions& o) {
             brokeOff = e.what();
             break;
         }
-        size_t strokeCount = params.style == Style::Impressionist ? result.impressionist.size() : result.strokes.size();
+        size_t strokeCount = result.strokeCount();
         cv::Mat out;
         cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
         if (sink) sink->write(out);
         else still = out;
         if (!o.dumpStrokes.empty()) {
-            if (params.style == Style::Impressionist) writeStrokeDump(o.dumpStrokes, painted, result.impressionist);
+            if (result.impressionist) writeStrokeDump(o.dumpStrokes, painted, *result.impressionist);
             else writeStrokeDump(o.dumpStrokes, painted, result.strokes);
         }
         if (!o.timings.empty())

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,10 @@ struct FrameResult {
     std::vector<glm::vec2> anchorsBefore, anchorsAfter;  // stroke anchors before and after warping
     cv::Mat painting;  // CV_8UC4 RGBA
     std::vector<Stroke> strokes;                      // curly
-    std::vector<ImpressionistStroke> impressionist;   // impressionist, in display order
+    // Impressionist, in display order; null for curly. Shared with the painter, which refills the same
+    // buffer the next frame unless a caller still holds this one: a fresh copy of every stroke each
+    // frame cost ~100 ms of page faults at 1440x1050 (387k strokes).
+    std::shared_ptr<const std::vector<ImpressionistStroke>> impressionist;
     TensorPyramid field;
     std::vector<DetailMap> detail;
     PlanStats plan;
@@ -42,6 +46,9 @@ struct FrameResult {
     std::map<std::string, double> stagesMs;  // DESIGN.md stage names: tensor_field, tracing, painting, ...
     std::map<std::string, double> passesMs;  // every timed GPU pass by its debug-label name
     double totalMs = 0;
+
+    // The strokes painted, of either style.
+    size_t strokeCount() const { return impressionist ? impressionist->size() : strokes.size(); }
 };
 
 }  // namespace impasto

@@ -146,7 +146,9 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     batch.kind = QuadKind::StraightStroke;
     batch.quads.clear();
     const auto& strokes = strokes_.strokes();
-    batch.quads.reserve(strokes.size());
+    // With room to grow, so that a count creeping up by a few strokes a frame does not reallocate (and
+    // fault in) the whole buffer every frame.
+    if (batch.quads.capacity() < strokes.size()) batch.quads.reserve(strokes.size() + strokes.size() / 8);
     const uint32_t brushes = uint32_t(std::max(1, params_.curly.brushCount));
     for (const ImpressionistStroke& s : strokes) {
         glm::vec2 a, b;
@@ -162,7 +164,12 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     result.plan.bornStrokes = int(stats.added);
     result.plan.retiredDensity = int(stats.deleted);
     result.plan.retiredOutOfFrame = int(stats.movedOut);
-    result.impressionist = strokes;
+    if (!published_ || published_.use_count() > 1)
+        published_ = std::make_shared<std::vector<ImpressionistStroke>>();
+    // Into the capacity of an earlier frame's, with room to grow likewise.
+    if (published_->capacity() < strokes.size()) published_->reserve(strokes.size() + strokes.size() / 8);
+    published_->assign(strokes.begin(), strokes.end());
+    result.impressionist = published_;
     result.stagesMs["quads"] += msSince(t0);
 
     return batch_;

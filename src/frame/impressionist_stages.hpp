@@ -35,6 +35,7 @@ private:
     int frameIndex_ = 0;
     bool fresh_ = true;
     QuadBatch batch_;
+    std::shared_ptr<std::vector<ImpressionistStroke>> published_;  // FrameResult::impressionist
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;
     bool carry_ = false, cut_ = false;

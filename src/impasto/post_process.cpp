@@ -149,7 +149,7 @@ struct PostProcess::Impl {
         shaped = frame;
         renderer->setQuads(quads, slot);
         stats.cpuMs = msSince(t0);
-        strokes = uint32_t(style() == Style::Impressionist ? result.impressionist.size() : result.strokes.size());
+        strokes = uint32_t(result.strokeCount());
     }
 
     Style style() const { return params.style; }
