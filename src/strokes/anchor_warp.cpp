@@ -19,6 +19,20 @@ namespace {
 
 constexpr int kMaxNeighbours = 32;
 
+// Puts point i at squared distance d into the nearest-first lists dist/idx, which hold `found` of at
+// most k entries: dropped when k are held and it is no nearer than the last.
+void insertNearest(float d, int i, int k, int& found, float* dist, int* idx) {
+    if (found == k && d >= dist[k - 1]) return;
+    int pos = found < k ? found++ : k - 1;
+    while (pos > 0 && dist[pos - 1] > d) {
+        dist[pos] = dist[pos - 1];
+        idx[pos] = idx[pos - 1];
+        --pos;
+    }
+    dist[pos] = d;
+    idx[pos] = i;
+}
+
 // Uniform grid over the previous-frame matches, built once per warp: k-nearest queries by growing
 // square rings of cells (as fast as a k-d tree here, ~0.2 us per query, and far simpler).
 class PointGrid {
@@ -68,7 +82,7 @@ public:
                     for (int s = start_[size_t(c)]; s < start_[size_t(c) + 1]; ++s) {
                         const int i = order_[size_t(s)];
                         const glm::vec2 d = points_[size_t(i)] - q;
-                        insert(d.x * d.x + d.y * d.y, i, k, found, dist, out);
+                        insertNearest(d.x * d.x + d.y * d.y, i, k, found, dist.data(), out.data());
                     }
                 }
             }
@@ -78,19 +92,6 @@ public:
 
 private:
     static float sq(float v) { return v * v; }
-
-    static void insert(float d, int i, int k, int& found, std::array<float, kMaxNeighbours>& dist,
-                       std::array<int, kMaxNeighbours>& idx) {
-        if (found == k && d >= dist[size_t(k - 1)]) return;
-        int pos = found < k ? found++ : k - 1;
-        while (pos > 0 && dist[size_t(pos - 1)] > d) {
-            dist[size_t(pos)] = dist[size_t(pos - 1)];
-            idx[size_t(pos)] = idx[size_t(pos - 1)];
-            --pos;
-        }
-        dist[size_t(pos)] = d;
-        idx[size_t(pos)] = i;
-    }
 
     int cellX(float x) const { return std::clamp(int((x - origin_.x) / cell_), 0, width_ - 1); }
     int cellY(float y) const { return std::clamp(int((y - origin_.y) / cell_), 0, height_ - 1); }
@@ -187,16 +188,7 @@ public:
                 if (gap > 0.f && gap * gap > dist[size_t(want - 1)] * 1.001f + 0.01f) break;
             }
             const float dx = x_[size_t(s)] - q.x, dy = y_[size_t(s)] - q.y;
-            const float d = dx * dx + dy * dy;
-            if (found == want && d >= dist[size_t(want - 1)]) continue;
-            int pos = found < want ? found++ : want - 1;
-            while (pos > 0 && dist[size_t(pos - 1)] > d) {
-                dist[size_t(pos)] = dist[size_t(pos - 1)];
-                idx[size_t(pos)] = idx[size_t(pos - 1)];
-                --pos;
-            }
-            dist[size_t(pos)] = d;
-            idx[size_t(pos)] = index_[size_t(s)];
+            insertNearest(dx * dx + dy * dy, index_[size_t(s)], want, found, dist.data(), idx.data());
         }
         if (found < k_) return false;
         for (int i = 0; i + 1 < found; ++i)
