@@ -5,7 +5,6 @@
 #include <numeric>
 
 #include <glm/geometric.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "strokes/bspline.hpp"
 #include "strokes/coverage_grid.hpp"
@@ -90,29 +89,6 @@ void resetStats(PlanStats& st, size_t layers) {
     st.skippedPaintedPerLayer.assign(layers, 0);
     st.strokesPerLayer.assign(layers, 0);
     st.controlPointsPerLayer.assign(layers, 0);
-}
-
-// makeReference (reference_image.hpp), step for step, into buffers that keep their memory from one
-// call to the next. A buffer some other Mat still shares is let go first, never written.
-cv::Mat referenceInto(const cv::Mat& rgb8, float sigma, cv::Mat& rgb, cv::Mat& blurred, cv::Mat& out) {
-    if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4) return makeReference(rgb8, sigma);  // its error
-    auto own = [](cv::Mat& m) {
-        if (m.u && m.u->refcount > 1) m.release();
-    };
-    own(rgb);
-    own(blurred);
-    own(out);
-    const cv::Mat* source = &rgb8;
-    if (rgb8.type() == CV_8UC4) {
-        cv::cvtColor(rgb8, rgb, cv::COLOR_RGBA2RGB);
-        source = &rgb;
-    }
-    if (sigma > 0.f) {
-        cv::GaussianBlur(*source, blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
-        source = &blurred;
-    }
-    source->convertTo(out, CV_32FC3);
-    return out;
 }
 
 // What one layer's evolution leaves: its strokes in draw order and its counts. The strokes born
@@ -358,13 +334,10 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
 
     // The reference images first, one after another (OpenCV spreads each blur over the cores
     // itself), into the buffers of the frame before.
-    buffers_.rgb.resize(layerCount);
-    buffers_.blurred.resize(layerCount);
-    buffers_.reference.resize(layerCount);
+    referenceBuffers_.resize(layerCount);
     std::vector<cv::Mat> references(layerCount);
     for (size_t li = 0; li < layerCount; ++li)
-        references[li] = referenceInto(frame.rgb8, curly_.layers[li].blurSigma, buffers_.rgb[li], buffers_.blurred[li],
-                                       buffers_.reference[li]);
+        references[li] = makeReference(frame.rgb8, curly_.layers[li].blurSigma, referenceBuffers_[li]);
     // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
     // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};

@@ -13,6 +13,7 @@
 #include "field/tensor_pyramid.hpp"
 #include "impasto/params.hpp"
 #include "strokes/curly_planner.hpp"
+#include "strokes/reference_image.hpp"
 #include "strokes/stroke.hpp"
 
 namespace impasto {
@@ -51,16 +52,9 @@ public:
     std::vector<Stroke> drawable() const;
 
 private:
-    // Image buffers kept from frame to frame (each layer's blurred reference), so that a video does
-    // not allocate and fault in tens of megabytes per frame. A copy of the set starts without them.
-    struct FrameBuffers {
-        std::vector<cv::Mat> rgb, blurred, reference;  // per layer
-        FrameBuffers() = default;
-        FrameBuffers(const FrameBuffers&) {}
-        FrameBuffers& operator=(const FrameBuffers&) { return *this; }
-        FrameBuffers(FrameBuffers&&) = default;
-        FrameBuffers& operator=(FrameBuffers&&) = default;
-    };
+    // Each layer's reference image buffers, kept from frame to frame so that a video does not allocate
+    // and fault in tens of megabytes per frame (a copy of the set shares them until it writes; see
+    // makeReference).
 
     void evolve(const CurlyFrame& frame, bool fresh, PlanStats& stats);
 
@@ -69,7 +63,7 @@ private:
     uint64_t seed_;
     uint32_t nextId_ = 0;
     std::vector<LiveStroke> live_;
-    FrameBuffers buffers_;
+    std::vector<ReferenceBuffers> referenceBuffers_;
 };
 
 }  // namespace impasto

@@ -11,22 +11,26 @@
 namespace impasto {
 
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma) {
-    cv::Mat rgb;
-    if (rgb8.type() == CV_8UC3) {
-        rgb = rgb8;
-    } else if (rgb8.type() == CV_8UC4) {
-        cv::cvtColor(rgb8, rgb, cv::COLOR_RGBA2RGB);
-    } else {
+    ReferenceBuffers buffers;
+    return makeReference(rgb8, sigma, buffers);
+}
+
+cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
+    if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
         throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
+    for (cv::Mat* m : {&buffers.rgb, &buffers.blurred, &buffers.out})
+        if (m->u && m->u->refcount > 1) m->release();
+    const cv::Mat* source = &rgb8;
+    if (rgb8.type() == CV_8UC4) {
+        cv::cvtColor(rgb8, buffers.rgb, cv::COLOR_RGBA2RGB);
+        source = &buffers.rgb;
     }
-    cv::Mat blurred;
-    if (sigma > 0.f)
-        cv::GaussianBlur(rgb, blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
-    else
-        blurred = rgb;
-    cv::Mat out;
-    blurred.convertTo(out, CV_32FC3);
-    return out;
+    if (sigma > 0.f) {
+        cv::GaussianBlur(*source, buffers.blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
+        source = &buffers.blurred;
+    }
+    source->convertTo(buffers.out, CV_32FC3);
+    return buffers.out;
 }
 
 glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px) {

@@ -14,6 +14,14 @@ namespace impasto {
 // on 8-bit data, where OpenCV's Gaussian is bit-exact on every platform.
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma);
 
+// The same, into buffers kept from one call to the next (a video's layers), so that each frame does
+// not allocate and fault in its images again; returns `buffers.out`. A buffer some other Mat still
+// shares is let go first, never written.
+struct ReferenceBuffers {
+    cv::Mat rgb, blurred, out;
+};
+cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
+
 // Bilinear colour at px (origin at the top-left corner of pixel 0,0; pixel centres at i + 0.5),
 // clamped to the border. `reference` is CV_32FC3.
 glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px);
