@@ -98,6 +98,33 @@ TEST(TrackCorners, ThresholdIsTheFractionOfTheStrongestCorner) {
     EXPECT_EQ(detectHarrisCorners(img, p).points.size(), 12u);
 }
 
+TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {
+    for (const cv::Size size : {cv::Size(1024, 768), cv::Size(97, 61)}) {
+        const cv::Mat grey = loadGrey("graf1.png", size);
+        if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+        cv::Mat expected;
+        cv::cornerHarris(grey, expected, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
+        CornerBuffers buffers;
+        const cv::Mat& response = harrisResponse(grey, buffers);
+        ASSERT_EQ(response.size(), grey.size());
+        ASSERT_EQ(response.type(), CV_32F);
+        double largest = 0;
+        cv::minMaxLoc(cv::abs(expected), nullptr, &largest);
+        ASSERT_GT(largest, 0.0);
+        const cv::Rect inner(kHarrisReach, kHarrisReach, grey.cols - 2 * kHarrisReach, grey.rows - 2 * kHarrisReach);
+        double worst = 0;
+        cv::minMaxLoc(cv::abs(response(inner) - expected(inner)), nullptr, &worst);
+        EXPECT_LE(worst, 1e-5 * largest) << size;
+        // The border is left at 0, and a second frame into the same buffers gives the same response.
+        EXPECT_EQ(response.at<float>(0, 0), 0.f);
+        EXPECT_EQ(response.at<float>(grey.rows - 1, grey.cols - kHarrisReach), 0.f);
+        const cv::Mat first = response.clone();
+        harrisResponse(cv::Mat(grey.size(), CV_8UC1, cv::Scalar(7)), buffers);
+        EXPECT_EQ(cv::countNonZero(buffers.response), 0);
+        EXPECT_EQ(cv::norm(harrisResponse(grey, buffers), first, cv::NORM_INF), 0.0);
+    }
+}
+
 TEST(TrackCorners, SpacingAndCountAreHonouredStrongestFirst) {
     const cv::Mat grey = loadGrey("graf1.png", {1024, 768});
     if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";

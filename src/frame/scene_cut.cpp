@@ -7,10 +7,19 @@
 namespace impasto {
 
 cv::Mat SceneCutDetector::histogram(const cv::Mat& rgb8) {
-    // A 160-px wide copy is plenty for a colour histogram and costs well under a millisecond.
-    double scale = std::min(1.0, 160.0 / std::max(1, rgb8.cols));
+    // A copy about 160 px wide is plenty for a colour histogram. It is shrunk by a whole factor (the
+    // mean of each f x f block; the last < f columns and rows are left out): OpenCV's area resize has
+    // a fast path for that, while a fractional factor costs more than the feature tracking itself
+    // (29M instructions at 1024x768).
+    const int factor = std::max(1, std::min(rgb8.cols / 160, rgb8.rows));
     cv::Mat small, hsv, hist;
-    cv::resize(rgb8, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    if (factor > 1) {
+        const cv::Size blocks(rgb8.cols / factor, rgb8.rows / factor);
+        cv::resize(rgb8(cv::Rect(0, 0, blocks.width * factor, blocks.height * factor)), small, blocks, 0, 0,
+                   cv::INTER_AREA);
+    } else {
+        small = rgb8;
+    }
     cv::cvtColor(small, hsv, cv::COLOR_RGB2HSV);
     const int channels[] = {0, 1};
     const int bins[] = {30, 16};

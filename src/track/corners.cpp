@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <opencv2/imgproc.hpp>
 
@@ -13,6 +14,7 @@ namespace {
 // The Harris window and its derivative aperture reach 2 px; responses closer to the border are
 // shaped by the reflected padding rather than by the image, so no corner is taken there.
 constexpr int kBorderPx = 4;
+static_assert(kBorderPx > kHarrisReach, "a corner's 3x3 neighbourhood must have its response");
 // Half-size of the cornerSubPix window; kept below the spacing so neighbours do not pull each other.
 constexpr int kSubpixelHalfWindow = 3;
 
@@ -61,13 +63,112 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
 
 }  // namespace
 
+// The derivative products and their sums over the window are integers below 2^24 (|Sobel| <= 1020,
+// nine products <= 9.4e6), so float holds them exactly; only R is rounded. One pass over the rows,
+// in float so that it vectorises on any x86-64, without cv::cornerHarris's three full-frame float
+// temporaries (Dx, Dy and the products: 20 MB at 1024x768, allocated and faulted in every frame),
+// and with no border handling: corners are only taken kBorderPx > kHarrisReach from the border,
+// where the reflected padding would shape the response.
+const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
+    if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("corners: the frame must be a non-empty 8-bit grey image");
+    cv::Mat& response = buffers.response;
+    const int w = grey8.cols, h = grey8.rows;
+    response.create(h, w, CV_32F);
+    if (w <= 2 * kHarrisReach || h <= 2 * kHarrisReach) {
+        response.setTo(0.f);
+        return response;
+    }
+    // Only the border is not written below (the buffer is reused from frame to frame).
+    for (int y = 0; y < h; ++y) {
+        float* r = response.ptr<float>(y);
+        if (y < kHarrisReach || y >= h - kHarrisReach) std::fill(r, r + w, 0.f);
+        std::fill(r, r + kHarrisReach, 0.f);
+        std::fill(r + w - kHarrisReach, r + w, 0.f);
+    }
+    // cornerHarris scales the Sobel by 1 / (2^(aperture-1) * block * 255) for 8-bit input; the
+    // products by its square.
+    const double sobelScale = 1.0 / (4.0 * kHarrisBlockSize * 255.0);
+    const float productScale = float(sobelScale * sobelScale), k = float(kHarrisK);
+    // Rings of three rows: per image row its horizontal difference and smoothing (the two halves of
+    // the separable Sobel), per row of the response the products xx, xy, yy; and one row of their
+    // vertical sums. Each loop reads and writes whole float rows, so the compiler vectorises it.
+    const size_t stride = size_t(w);
+    std::vector<float>& rows = buffers.rows;
+    rows.assign(stride * 19, 0.f);
+    float* const grey = rows.data();
+    auto difference = [&](int y) { return rows.data() + (1 + size_t(y % 3)) * stride; };
+    auto smoothing = [&](int y) { return rows.data() + (4 + size_t(y % 3)) * stride; };
+    auto products = [&](int y) { return rows.data() + (7 + 3 * size_t(y % 3)) * stride; };
+    auto fillHalves = [&](int y) {
+        const uint8_t* __restrict source = grey8.ptr<uint8_t>(y);
+        float* __restrict g = grey;
+        for (int x = 0; x < w; ++x) g[x] = float(source[x]);
+        float* __restrict d = difference(y);
+        float* __restrict m = smoothing(y);
+        for (int x = 1; x < w - 1; ++x) {
+            d[x] = g[x + 1] - g[x - 1];
+            m[x] = g[x - 1] + 2.f * g[x] + g[x + 1];
+        }
+    };
+    auto fillProducts = [&](int y) {
+        const float* __restrict d0 = difference(y - 1);
+        const float* __restrict d1 = difference(y);
+        const float* __restrict d2 = difference(y + 1);
+        const float* __restrict m0 = smoothing(y - 1);
+        const float* __restrict m2 = smoothing(y + 1);
+        float* __restrict xx = products(y);
+        float* __restrict xy = xx + stride;
+        float* __restrict yy = xy + stride;
+        for (int x = 1; x < w - 1; ++x) {
+            const float dx = d0[x] + 2.f * d1[x] + d2[x];
+            const float dy = m2[x] - m0[x];
+            xx[x] = dx * dx;
+            xy[x] = dx * dy;
+            yy[x] = dy * dy;
+        }
+    };
+    fillHalves(0);
+    fillHalves(1);
+    fillHalves(2);
+    fillProducts(1);
+    fillHalves(3);
+    fillProducts(2);
+    float* sums = rows.data() + 16 * stride;  // vertical sums of xx, xy, yy
+    for (int y = kHarrisReach; y < h - kHarrisReach; ++y) {
+        fillHalves(y + 2);
+        fillProducts(y + 1);
+        for (int c = 0; c < 3; ++c) {
+            const float* p0 = products(y - 1) + size_t(c) * stride;
+            const float* p1 = products(y) + size_t(c) * stride;
+            const float* p2 = products(y + 1) + size_t(c) * stride;
+            float* s = sums + size_t(c) * stride;
+            for (int x = 1; x < w - 1; ++x) s[x] = p0[x] + p1[x] + p2[x];
+        }
+        const float* sxx = sums;
+        const float* sxy = sums + stride;
+        const float* syy = sums + 2 * stride;
+        float* r = response.ptr<float>(y);
+        for (int x = kHarrisReach; x < w - kHarrisReach; ++x) {
+            const float a = (sxx[x - 1] + sxx[x] + sxx[x + 1]) * productScale;
+            const float b = (sxy[x - 1] + sxy[x] + sxy[x + 1]) * productScale;
+            const float c = (syy[x - 1] + syy[x] + syy[x + 1]) * productScale;
+            r[x] = a * c - b * b - k * (a + c) * (a + c);
+        }
+    }
+    return response;
+}
+
 Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
+    CornerBuffers buffers;
+    return detectHarrisCorners(grey8, params, buffers);
+}
+
+Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params, CornerBuffers& buffers) {
     if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("corners: the frame must be a non-empty 8-bit grey image");
     Corners out;
     if (grey8.cols <= 2 * kBorderPx || grey8.rows <= 2 * kBorderPx || params.maxCorners <= 0) return out;
 
-    cv::Mat response;
-    cv::cornerHarris(grey8, response, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
+    const cv::Mat& response = harrisResponse(grey8, buffers);
     // Strength = sqrt(R) where R > 0 (see corners.hpp); edges and flat areas (R <= 0) get 0. The square
     // root and max(., 0) are monotone, so the strongest strength, the 3x3 maxima and the threshold test
     // are decided on R itself: the root is taken only for the few pixels near the threshold, with the

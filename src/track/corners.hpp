@@ -32,8 +32,22 @@ struct Corners {
     float threshold = 0.f;            // fraction x maxStrength
 };
 
+// What detection needs per frame, kept by a caller that detects in every frame of a video so that
+// the response image is not allocated (and faulted in) again each time.
+struct CornerBuffers {
+    cv::Mat response;           // CV_32F Harris response
+    std::vector<float> rows;  // derivative products of three rows and their sums
+};
+
+// The Harris response R = det M - k tr^2 M of cv::cornerHarris(grey8, kHarrisBlockSize,
+// kHarrisApertureSize, kHarrisK) up to rounding, at every pixel whose window and derivatives stay
+// inside the image: kHarrisReach from each side; the border is 0. Into buffers.response (CV_32F).
+inline constexpr int kHarrisReach = 2;  // the 3x3 Sobel's pixel plus the 3x3 window's
+const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers);
+
 // grey8: CV_8UC1. Local maxima (3x3) at or above the threshold, chosen strongest first with the
 // spacing rule, at most maxCorners. A flat frame gives none.
 Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params);
+Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params, CornerBuffers& buffers);
 
 }  // namespace impasto

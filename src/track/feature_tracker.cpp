@@ -49,7 +49,7 @@ void FeatureTracker::reset() {
 FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
     FrameState s;
     s.size = grey8.size();
-    s.corners = detectHarrisCorners(grey8, cornerParams(params_)).points;
+    s.corners = detectHarrisCorners(grey8, cornerParams(params_), cornerBuffers_).points;
     if (params_.kind == TrackerKind::Sift) {
         if (s.corners.empty()) return s;
         // Chen 2011 §3.2.2: SIFT gradient histograms at the Harris corners. Upright (angle 0) and at a

@@ -55,6 +55,7 @@ private:
 
     TrackerParams params_;
     cv::Ptr<cv::SIFT> sift_;
+    CornerBuffers cornerBuffers_;
     bool hasPrevious_ = false;
     FrameState previous_;
 };
