@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -11,6 +12,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "impasto/error.hpp"
+#include "paint/stroke_quads.hpp"
+#include "strokes/curly_evolution.hpp"
 #include "strokes/curly_planner.hpp"
 
 using namespace impasto;
@@ -270,6 +274,46 @@ TEST_F(PlannerOnFruits, FixedTessellationAlsoCovers) {
     PlanStats s;
     planCurlyStrokes(rgb, field.pyramid, field.detail, params, 3, &s);
     EXPECT_TRUE(s.coarseCoverageComplete);
+}
+
+TEST_F(PlannerOnFruits, KeptCentreLinesAreTheSplinesOwnSamples) {
+    CurlyStrokeSet set(params, CoherenceParams{}, 7);
+    const CurlyFrame frame{rgb, field.pyramid, field.detail, 0};
+    set.restart(frame);
+    const int layers = int(params.layers.size());
+    for (int step = 0; step < 3; ++step) {
+        const std::vector<Stroke> drawn = set.drawable();
+        const auto lines = set.centreLines();
+        ASSERT_EQ(lines.size(), drawn.size());
+        ASSERT_FALSE(drawn.empty());
+        std::vector<CurveSample> expected;
+        for (size_t i = 0; i < drawn.size(); ++i) {
+            strokeCentreLine(drawn[i].controlPoints, params, expected);
+            ASSERT_EQ(lines[i]->size(), expected.size()) << "stroke " << i << " of step " << step;
+            for (size_t k = 0; k < expected.size(); ++k) {
+                EXPECT_EQ((*lines[i])[k].position, expected[k].position);
+                EXPECT_EQ((*lines[i])[k].tangent, expected[k].tangent);
+                EXPECT_EQ((*lines[i])[k].arcLength, expected[k].arcLength);
+            }
+        }
+        // The quads cut from the kept lines are the ones sampling afresh gives, byte for byte.
+        QuadBatch given, sampled;
+        buildQuads(drawn, layers, params, given, &lines);
+        buildQuads(drawn, layers, params, sampled);
+        ASSERT_EQ(given.quads.size(), sampled.quads.size());
+        EXPECT_EQ(std::memcmp(given.quads.data(), sampled.quads.data(), given.quads.size() * sizeof(QuadInstance)), 0);
+        EXPECT_EQ(given.layerStart, sampled.layerStart);
+
+        // The next frame: everything moved 6 px right and 4 down (some strokes leave or retire).
+        std::vector<glm::vec2> points = set.trackedPoints();
+        for (glm::vec2& p : points) p += glm::vec2(6.f, 4.f);
+        set.moveInto(points);
+        for (const auto* line : set.centreLines()) EXPECT_TRUE(line->empty());  // they sampled the old points
+        set.advance({rgb, field.pyramid, field.detail, step + 1});
+    }
+    const std::vector<const std::vector<CurveSample>*> tooFew;
+    QuadBatch batch;
+    EXPECT_THROW(buildQuads(set.drawable(), layers, params, batch, &tooFew), Error);
 }
 
 TEST(Planner, SyntheticHalfTexturedImage) {

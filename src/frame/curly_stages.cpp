@@ -102,7 +102,8 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
 
     t0 = FrameClock::now();
     result.strokes = strokes_.drawable();
-    buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly, batch_);
+    const auto centreLines = strokes_.centreLines();
+    buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly, batch_, &centreLines);
     result.stagesMs["tracing"] += msSince(t0);
     return batch_;
 }

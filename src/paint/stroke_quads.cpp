@@ -5,7 +5,9 @@
 
 #include <glm/geometric.hpp>
 
+#include "impasto/error.hpp"
 #include "strokes/bspline.hpp"
+#include "strokes/curly_planner.hpp"
 
 namespace impasto {
 namespace {
@@ -61,19 +63,27 @@ QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const Curly
     return batch;
 }
 
-void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& batch) {
+void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& batch,
+                const std::vector<const std::vector<CurveSample>*>* centreLines) {
+    if (centreLines && centreLines->size() != strokes.size())
+        throw Error("quads: " + std::to_string(centreLines->size()) + " centre lines for " +
+                    std::to_string(strokes.size()) + " strokes");
     batch.kind = QuadKind::Subcurve;
     batch.quads.clear();
     batch.layerStart.assign(size_t(layers) + 1, 0);
     batch.strokesPerLayer.assign(size_t(layers), 0);
+    std::vector<CurveSample> sampled;  // reused for every stroke sampled here
     for (int layer = 0; layer < layers; ++layer) {
         batch.layerStart[size_t(layer)] = uint32_t(batch.quads.size());
-        for (const Stroke& s : strokes) {
+        for (size_t i = 0; i < strokes.size(); ++i) {
+            const Stroke& s = strokes[i];
             if (s.layer != layer) continue;
-            auto samples = params.tessellation == Tessellation::Fixed
-                               ? sampleFixed(s.controlPoints)
-                               : sampleAdaptive(s.controlPoints, params.adaptiveTolerancePx, params.adaptiveMaxLengthPx);
-            appendStroke(s, samples, batch.quads);
+            const std::vector<CurveSample>* known = centreLines ? (*centreLines)[i] : nullptr;
+            if (!known || known->empty()) {
+                strokeCentreLine(s.controlPoints, params, sampled);
+                known = &sampled;
+            }
+            appendStroke(s, *known, batch.quads);
             ++batch.strokesPerLayer[size_t(layer)];
         }
     }

@@ -8,6 +8,7 @@
 #include <glm/vec4.hpp>
 
 #include "impasto/params.hpp"
+#include "strokes/bspline.hpp"
 #include "strokes/stroke.hpp"
 
 namespace impasto {
@@ -41,8 +42,12 @@ struct QuadBatch {
 // Samples every stroke's spline (fixed or adaptive tessellation) and emits its quads, layer by layer
 // in the strokes' order. `layers` is the number of painting layers.
 QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params);
-// The same into `out`, reusing its storage (a painter refills one batch every frame).
-void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& out);
+// The same into `out`, reusing its storage (a painter refills one batch every frame). centreLines, if
+// given, holds per stroke its centre line as strokeCentreLine samples it with these params (the
+// stroke set keeps them from coverage marking), so that the quads need not sample it again; a null
+// or empty entry is sampled here.
+void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& out,
+                const std::vector<const std::vector<CurveSample>*>* centreLines = nullptr);
 
 // RGBA8 as the shaders unpack it (unpackUnorm4x8): colour in [0, 1], opacity as alpha.
 uint32_t packColour(glm::vec3 colour, float opacity);

@@ -126,7 +126,6 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
 
     const int width = frame.rgb8.cols, height = frame.rgb8.rows;
     const float fadeStep = coherence.fadeFrames > 0 ? 1.f / float(coherence.fadeFrames) : 1.f;
-    std::vector<CurveSample> line;  // reused for every stroke
     const LayerParams& layer = curly.layers[li];
     const int layerIndex = int(li);
     const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
@@ -141,9 +140,9 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         return t;
     };
     // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
-    auto markPainted = [&](const Stroke& s) {
-        strokeCentreLine(s.controlPoints, curly, line);
-        painted.markPolyline(line, radius);
+    auto markPainted = [&](LiveStroke& s) {
+        strokeCentreLine(s.stroke.controlPoints, curly, s.centreLine);
+        painted.markPolyline(s.centreLine, radius);
     };
     auto born = [&](glm::vec2 anchor, float opacity) {
         TraceResult t = trace(anchor);
@@ -154,7 +153,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         s.stroke.colour = t.colour;
         s.stroke.widthPx = layer.widthPx;
         s.stroke.opacity = opacity;
-        markPainted(s.stroke);
+        markPainted(s);
         spacing.insert(anchor);
         next.push_back(std::move(s));
     };
@@ -175,9 +174,11 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         auto retire = [&] {
             s->retiring = true;
             s->stroke.opacity -= fadeStep;
+            strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);
         };
         if (s->retiring) {
             s->stroke.opacity -= fadeStep;
+            strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);  // still drawn, where the warp moved it
         } else if (!inside(s->anchor, width, height)) {
             s->stroke.opacity = 0.f;  // out of view: nothing to fade
             ++st.retiredOutOfFrame;
@@ -232,7 +233,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             s->stroke.colour += (anchorColour - s->stroke.colour) * coherence.colourSmoothing;
             s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
             ++s->age;
-            markPainted(s->stroke);
+            markPainted(*s);
             spacing.insert(s->anchor);
             ++st.carriedStrokes;
         }
@@ -306,6 +307,7 @@ std::vector<glm::vec2> CurlyStrokeSet::trackedPoints() const {
 }
 
 void CurlyStrokeSet::moveInto(const std::vector<glm::vec2>& moved) {
+    for (LiveStroke& s : live_) s.centreLine.clear();  // keeps its storage for the next evolve
     size_t i = 0;
     for (LiveStroke& s : live_) {
         if (i + 1 + s.stroke.controlPoints.size() > moved.size()) return;
@@ -319,6 +321,13 @@ std::vector<Stroke> CurlyStrokeSet::drawable() const {
     out.reserve(live_.size());
     for (const LiveStroke& s : live_) out.push_back(s.stroke);
     return out;
+}
+
+std::vector<const std::vector<CurveSample>*> CurlyStrokeSet::centreLines() const {
+    std::vector<const std::vector<CurveSample>*> lines;
+    lines.reserve(live_.size());
+    for (const LiveStroke& s : live_) lines.push_back(&s.centreLine);
+    return lines;
 }
 
 void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) {

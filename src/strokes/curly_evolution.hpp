@@ -11,6 +11,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/tensor_pyramid.hpp"
+#include "strokes/bspline.hpp"
 #include "impasto/params.hpp"
 #include "strokes/curly_planner.hpp"
 #include "strokes/reference_image.hpp"
@@ -23,6 +24,9 @@ struct LiveStroke {
     glm::vec2 anchor{0.f};    // where tracking puts the stroke; C0 is traced from here (plus any boil)
     int age = 0;              // frames since the stroke was born
     bool retiring = false;    // fading out: no longer traced, gone when its opacity reaches 0
+    // The sampled centre line of stroke.controlPoints (strokeCentreLine) as this frame evolved them:
+    // coverage marking needs it, and the quads are cut from the same samples.
+    std::vector<CurveSample> centreLine;
 };
 
 struct CurlyFrame {
@@ -50,6 +54,9 @@ public:
 
     const std::vector<LiveStroke>& live() const { return live_; }
     std::vector<Stroke> drawable() const;
+    // The centre line of each stroke of drawable(), in its order, for buildQuads; each is valid
+    // until the set next changes (moveInto() empties them, as the points they sample moved).
+    std::vector<const std::vector<CurveSample>*> centreLines() const;
 
 private:
     // Each layer's reference image buffers, kept from frame to frame so that a video does not allocate
