@@ -1,5 +1,6 @@
 // The tensor field compute passes (Chen 2011 §3.1) against the plain CPU reference, on real
 // photos and on synthetic images whose answer is known.
+#include <chrono>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 
 #include "field/gpu_tensor_field.hpp"
 #include "frame/frame_input.hpp"
+#include "gpu/barriers.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
 #include "support/gpu_test.hpp"
@@ -83,6 +85,62 @@ TEST_P(FieldOnPhoto, GpuMatchesTheCpuReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, FieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));
+
+// The timed passes must account for the submission. lavapipe takes a timestamp when llvmpipe next
+// flushes the scene it was binned into; once anything has been drawn (as a painter has, from its
+// first frame on) a compute pass's begin stamp was taken after the pass ran, and the tensor field's
+// passes read ~7 ms of a 60-90 ms submission at 1024x768 — unless the timer flushes at each stamp.
+TEST_F(GpuTest, TimedPassesAccountForTheWholeSubmission) {
+    if (ctx().properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU)
+        GTEST_SKIP() << "a GPU has submission costs outside the passes; the check is for CPU drivers";
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg");
+    cv::resize(rgb, rgb, cv::Size(1024, 768), 0, 0, cv::INTER_AREA);
+    FrameInput input(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
+    GpuTensorField field(ctx(), input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), FieldParams{},
+                         std::vector<uint32_t>(kCells.begin(), kCells.end()));
+    gpu::Image canvas(ctx(), 64, 64, 1, VK_FORMAT_R8G8B8A8_UNORM, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, "canvas");
+    input.upload(rgb);
+    gpu::CommandRecorder rec(ctx());
+    gpu::GpuTimer timer(ctx(), 16);
+    for (int run = 0; run < 2; ++run) {  // the first run also pays for first-use costs
+        VkCommandBuffer cmd = rec.begin();
+        timer.reset(cmd);
+        // A cleared canvas first, as a painter's previous frame leaves llvmpipe binning.
+        gpu::pipelineBarrier(ctx(), cmd, {},
+                             {gpu::imageBarrier(canvas.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                                VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                                VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                                                VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                                                VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)});
+        VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+        attachment.imageView = canvas.view();
+        attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+        rendering.renderArea = {{0, 0}, {64, 64}};
+        rendering.layerCount = 1;
+        rendering.colorAttachmentCount = 1;
+        rendering.pColorAttachments = &attachment;
+        ctx().fn().cmdBeginRendering(cmd, &rendering);
+        ctx().fn().cmdEndRendering(cmd);
+        input.recordUpload(cmd, timer);
+        field.record(cmd, timer);
+        const auto start = std::chrono::steady_clock::now();
+        rec.submitAndWait("timestamp accounting test");
+        const double wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (run == 0) continue;
+        double timedMs = 0;
+        for (const auto& [name, ms] : timer.results()) {
+            timedMs += ms;
+            if (name == "sobel_tensor" || name == "region_sum") {
+                EXPECT_GT(ms, 0.02 * wallMs) << name;
+            }
+        }
+        EXPECT_GE(timedMs, 0.6 * wallMs) << "timed " << timedMs << " ms of a " << wallMs << " ms submission";
+        EXPECT_LE(timedMs, 1.01 * wallMs + 0.5);
+    }
+}
 
 TEST_F(GpuTest, LargeFlatRegionGetsNoHoles) {
     // Left two thirds flat grey, right third a real photo: the flat part has no edge at all.

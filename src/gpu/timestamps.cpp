@@ -17,6 +17,7 @@ GpuTimer::GpuTimer(const Context& ctx, uint32_t maxPasses) : ctx_(ctx), capacity
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, families.data());
     uint32_t bits = families[ctx.queueFamily()].timestampValidBits;
     validMask_ = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+    settleEachStamp_ = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
 }
 
 GpuTimer::~GpuTimer() { vkDestroyQueryPool(ctx_.device(), pool_, nullptr); }
@@ -30,12 +31,18 @@ uint32_t GpuTimer::begin(VkCommandBuffer cmd, const char* name) {
     if (names_.size() >= capacity_) throw Error("internal error: more GPU passes than timestamp slots");
     uint32_t pass = uint32_t(names_.size());
     names_.emplace_back(name);
-    ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_, 2 * pass);
+    stamp(cmd, 2 * pass);
     return pass;
 }
 
-void GpuTimer::end(VkCommandBuffer cmd, uint32_t pass) {
-    ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_, 2 * pass + 1);
+void GpuTimer::end(VkCommandBuffer cmd, uint32_t pass) { stamp(cmd, 2 * pass + 1); }
+
+void GpuTimer::stamp(VkCommandBuffer cmd, uint32_t query) {
+    ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_, query);
+    // An execution dependency only (no memory is made visible), so that the CPU driver takes the time here.
+    if (settleEachStamp_)
+        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
+                             0, nullptr, 0, nullptr);
 }
 
 std::vector<std::pair<std::string, double>> GpuTimer::results() const {

@@ -1,5 +1,12 @@
 // GPU timestamps around named passes, read back after the fence (Granite's habit): 64-bit results,
 // tick differences masked to timestampValidBits, converted with timestampPeriod.
+//
+// On a CPU driver each timestamp is followed by an execution barrier. lavapipe hands a timestamp to
+// llvmpipe's current scene, which takes the time when that scene is next flushed, not where the
+// timestamp stands: a compute dispatch runs at once, so the begin stamp of its pass was taken after
+// it and the pass read ~0 (the tensor field's passes summed to 7 ms while the submission took 60-90
+// ms at 1024x768). A barrier flushes there and then. A GPU needs no such thing, and a barrier would
+// serialise its work, so it gets none.
 #pragma once
 
 #include <string>
@@ -27,11 +34,14 @@ public:
     std::vector<std::pair<std::string, double>> results() const;
 
 private:
+    void stamp(VkCommandBuffer cmd, uint32_t query);
+
     const Context& ctx_;
     VkQueryPool pool_ = VK_NULL_HANDLE;
     uint32_t capacity_;
     std::vector<std::string> names_;
     uint64_t validMask_;
+    bool settleEachStamp_;  // a CPU driver: see the top of this file
 };
 
 // A named pass: a debug label plus a timestamp pair, the same name in both.
