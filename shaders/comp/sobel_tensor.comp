@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Chen 2011 §3.1: the gradient operator (eq. 1-2), magnitude and angle (eq. 3-4), the tensor
-// (eq. 5) and the magnitude threshold. Borders clamp to the nearest pixel.
+// Chen 2011 §3.1: the gradient operator (eq. 1-2), magnitude (eq. 3), the tensor (eq. 4-5) and the
+// magnitude threshold. Borders clamp to the nearest pixel.
 #include "common.glsl"
 
 layout(std430, binding = 0) readonly buffer Luma { float luma[]; };
@@ -23,8 +23,10 @@ void main() {
     float gy = I(x - 1, y + 1) + 2.0 * I(x, y + 1) + I(x + 1, y + 1) - I(x - 1, y - 1) - 2.0 * I(x, y - 1) -
                I(x + 1, y - 1);
     float P = sqrt(gx * gx + gy * gy);
-    float theta = atan(gy, gx);
     bool strong = P > pc.threshold;
-    vec2 t = strong ? P * vec2(cos(2.0 * theta), sin(2.0 * theta)) : vec2(0.0);
+    // Eq. 5, P (cos 2θ, sin 2θ) with θ = atan(gy, gx) (eq. 4), without the angle: cos θ = gx / P and
+    // sin θ = gy / P turn the double-angle formulas into (gx² - gy², 2 gx gy) / P. The same tensor, and
+    // atan, cos and sin were most of what this pass cost a CPU driver per pixel.
+    vec2 t = strong ? vec2(gx * gx - gy * gy, 2.0 * gx * gy) / P : vec2(0.0);
     pixelTensor[uint(y) * pc.width + uint(x)] = vec4(t, P, strong ? 1.0 : 0.0);
 }
