@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "impasto/error.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/reference_image.hpp"
 
@@ -210,6 +211,23 @@ TEST(ReferenceImage, BilinearAtPixelCentres) {
     EXPECT_NEAR(sampleReference(m, {-3.f, 0.5f}).r, 0.f, 1e-4f);  // clamped
     cv::Mat rgb8(4, 4, CV_8UC3, cv::Scalar(10, 20, 30));
     cv::Mat ref = makeReference(rgb8, 2.f);
-    ASSERT_EQ(ref.type(), CV_32FC3);
+    ASSERT_EQ(ref.type(), CV_8UC3);  // 8-bit blurs round to whole levels: floats would add nothing
     EXPECT_NEAR(sampleReference(ref, {2, 2}).g, 20.f, 1e-4f);
+}
+
+// makeReference's 8-bit references and float ones (the tests') sample alike.
+TEST(ReferenceImage, EightBitSamplesAsFloat) {
+    cv::Mat rgb8(7, 9, CV_8UC3);
+    cv::randu(rgb8, 0, 256);
+    cv::Mat rgbF;
+    rgb8.convertTo(rgbF, CV_32FC3);
+    for (glm::vec2 p : {glm::vec2(0.f), glm::vec2(0.5f), glm::vec2(3.3f, 4.7f), glm::vec2(8.9f, 6.2f),
+                        glm::vec2(-2.f, 9.f), glm::vec2(4.5f, 0.1f)}) {
+        const glm::vec3 f = sampleReference(rgbF, p);
+        const glm::vec3 v = sampleReference(rgb8, p);
+        EXPECT_EQ(v.r, f.r) << p.x << "," << p.y;
+        EXPECT_EQ(v.g, f.g) << p.x << "," << p.y;
+        EXPECT_EQ(v.b, f.b) << p.x << "," << p.y;
+    }
+    EXPECT_THROW(sampleReference(cv::Mat(2, 2, CV_8UC4), {1.f, 1.f}), Error);
 }

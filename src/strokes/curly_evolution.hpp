@@ -59,10 +59,6 @@ public:
     std::vector<const std::vector<CurveSample>*> centreLines() const;
 
 private:
-    // Each layer's reference image buffers, kept from frame to frame so that a video does not allocate
-    // and fault in tens of megabytes per frame (a copy of the set shares them until it writes; see
-    // makeReference).
-
     void evolve(const CurlyFrame& frame, bool fresh, PlanStats& stats);
 
     CurlyParams curly_;
@@ -70,6 +66,9 @@ private:
     uint64_t seed_;
     uint32_t nextId_ = 0;
     std::vector<LiveStroke> live_;
+    // Each layer's reference image buffers, kept from frame to frame so that a video does not allocate
+    // and fault in megabytes per frame (a copy of the set shares them until it writes; see
+    // makeReference).
     std::vector<ReferenceBuffers> referenceBuffers_;
 };
 

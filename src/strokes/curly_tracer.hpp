@@ -48,7 +48,8 @@ struct TraceHint {
 };
 
 // Traces from `anchor` (pixels; the anchor's own region is not checked). `reference` is the
-// layer's CV_32FC3 RGB 0..255 image, already blurred with layer.blurSigma (makeReference), and
+// layer's CV_8UC3 RGB image (or CV_32FC3 in 0..255), already blurred with layer.blurSigma
+// (makeReference), and
 // gives the image bounds. Each step moves layer.stepPx along pyramid.strokeDirection at
 // layer.fieldLevel, signed to turn by less than 90 degrees (the first step follows hint.heading
 // when it is non-zero — a carried stroke keeps its way — else the sign the field returns, so

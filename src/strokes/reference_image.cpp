@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <glm/geometric.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
@@ -18,34 +20,53 @@ cv::Mat makeReference(const cv::Mat& rgb8, float sigma) {
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
     if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
         throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
-    for (cv::Mat* m : {&buffers.rgb, &buffers.blurred, &buffers.out})
+    for (cv::Mat* m : {&buffers.rgb, &buffers.out})
         if (m->u && m->u->refcount > 1) m->release();
     const cv::Mat* source = &rgb8;
     if (rgb8.type() == CV_8UC4) {
         cv::cvtColor(rgb8, buffers.rgb, cv::COLOR_RGBA2RGB);
         source = &buffers.rgb;
     }
-    if (sigma > 0.f) {
-        cv::GaussianBlur(*source, buffers.blurred, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
-        source = &buffers.blurred;
-    }
-    source->convertTo(buffers.out, CV_32FC3);
+    if (sigma > 0.f)
+        cv::GaussianBlur(*source, buffers.out, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
+    else
+        source->copyTo(buffers.out);  // the caller's frame may change; the reference must not
     return buffers.out;
 }
 
-glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px) {
+namespace {
+
+// sampleReference for one pixel type: the type switch stays outside the arithmetic, which is the
+// same for every type (8-bit channels become floats before any maths), so results agree exactly.
+template <class Channel, int kChannels>
+glm::vec3 bilinear(const cv::Mat& reference, glm::vec2 px) {
     const int w = reference.cols, h = reference.rows;
     float fx = std::clamp(px.x - 0.5f, 0.f, float(w - 1));
     float fy = std::clamp(px.y - 0.5f, 0.f, float(h - 1));
     int x0 = int(fx), y0 = int(fy);
     int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
     float tx = fx - float(x0), ty = fy - float(y0);
-    const auto* r0 = reference.ptr<cv::Vec3f>(y0);
-    const auto* r1 = reference.ptr<cv::Vec3f>(y1);
-    auto v = [](const cv::Vec3f& c) { return glm::vec3(c[0], c[1], c[2]); };
-    glm::vec3 top = v(r0[x0]) + tx * (v(r0[x1]) - v(r0[x0]));
-    glm::vec3 bottom = v(r1[x0]) + tx * (v(r1[x1]) - v(r1[x0]));
+    const Channel* r0 = reference.ptr<Channel>(y0);
+    const Channel* r1 = reference.ptr<Channel>(y1);
+    auto v = [](const Channel* row, int x) {
+        const Channel* c = row + size_t(x) * kChannels;
+        return glm::vec3(float(c[0]), float(c[1]), float(c[2]));
+    };
+    glm::vec3 top = v(r0, x0) + tx * (v(r0, x1) - v(r0, x0));
+    glm::vec3 bottom = v(r1, x0) + tx * (v(r1, x1) - v(r1, x0));
     return top + ty * (bottom - top);
+}
+
+}  // namespace
+
+glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px) {
+    switch (reference.type()) {
+        case CV_8UC3: return bilinear<uint8_t, 3>(reference, px);
+        case CV_32FC3: return bilinear<float, 3>(reference, px);
+        default:
+            throw Error("stroke reference: sampleReference expects CV_8UC3 or CV_32FC3, not " +
+                        cv::typeToString(reference.type()));
+    }
 }
 
 namespace {

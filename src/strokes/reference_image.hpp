@@ -9,21 +9,24 @@
 
 namespace impasto {
 
-// CV_32FC3 RGB in 0..255 from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px
-// (Hertzmann 1998: each layer paints a blurred reference; sigma <= 0: no blur). The blur runs
-// on 8-bit data, where OpenCV's Gaussian is bit-exact on every platform.
+// CV_8UC3 RGB from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px (Hertzmann 1998:
+// each layer paints a blurred reference; sigma <= 0: no blur). The blur runs on 8-bit data, where
+// OpenCV's Gaussian is bit-exact on every platform and already rounds to whole levels, so a float
+// copy would sample the same values at four times the memory (and cost a conversion per frame).
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma);
 
 // The same, into buffers kept from one call to the next (a video's layers), so that each frame does
 // not allocate and fault in its images again; returns `buffers.out`. A buffer some other Mat still
 // shares is let go first, never written.
 struct ReferenceBuffers {
-    cv::Mat rgb, blurred, out;
+    cv::Mat rgb, out;
 };
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
 
 // Bilinear colour at px (origin at the top-left corner of pixel 0,0; pixel centres at i + 0.5),
-// clamped to the border. `reference` is CV_32FC3.
+// clamped to the border, as RGB floats in 0..255. `reference` is CV_8UC3 RGB (makeReference) or
+// CV_32FC3 RGB in 0..255; both give the same result for the same values. Throws impasto::Error for
+// any other type.
 glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px);
 
 // Colour difference on the 0..255 scale of LayerParams::colourThreshold (Chen 2011 §3.3 allows RGB
