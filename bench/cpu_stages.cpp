@@ -1,0 +1,120 @@
+// The curly style's CPU stages alone — tracking, warping, tracing and the quads — on raw RGB frames,
+// with the tensor field made by the CPU reference (tests/support) instead of the GPU, so that no
+// Vulkan driver runs and `valgrind --tool=callgrind` can count instructions: on a shared 2-core
+// machine wall time is too noisy to judge a change by, and lavapipe does not run under valgrind.
+// Only frames 1.. are measured (frame 0 paints from scratch); callgrind counts from the first of
+// them on (CALLGRIND_START_INSTRUMENTATION; run it with --instr-atstart=no).
+//   impasto_cpu_stages FRAMES.rgb WIDTH HEIGHT [FRAMES]     (bench/cpu_stages.sh makes FRAMES.rgb)
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else  // without valgrind's headers (apt-get install valgrind) the counts cover the whole run
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
+#include "frame/scene_cut.hpp"
+#include "impasto/params.hpp"
+#include "paint/stroke_quads.hpp"
+#include "strokes/anchor_warp.hpp"
+#include "strokes/curly_evolution.hpp"
+#include "support/tensor_field_reference.hpp"
+#include "track/feature_tracker.hpp"
+
+using namespace impasto;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 4) {
+        std::fprintf(stderr, "usage: %s FRAMES.rgb WIDTH HEIGHT [FRAMES]\n", argv[0]);
+        return 2;
+    }
+    const int width = std::atoi(argv[2]), height = std::atoi(argv[3]);
+    const int wanted = argc > 4 ? std::atoi(argv[4]) : 12;
+    if (width < 16 || height < 16 || wanted < 2) {
+        std::fprintf(stderr, "impasto_cpu_stages: need WIDTH, HEIGHT >= 16 and at least 2 frames\n");
+        return 2;
+    }
+    std::ifstream in(argv[1], std::ios::binary);
+    if (!in) {
+        std::fprintf(stderr, "impasto_cpu_stages: cannot read %s\n", argv[1]);
+        return 1;
+    }
+    std::vector<cv::Mat> frames;
+    for (int i = 0; i < wanted; ++i) {
+        cv::Mat rgb(height, width, CV_8UC3);
+        if (!in.read(reinterpret_cast<char*>(rgb.data), std::streamsize(rgb.total() * 3))) break;
+        frames.push_back(rgb);
+    }
+    if (frames.size() < 2) {
+        std::fprintf(stderr, "impasto_cpu_stages: %s holds fewer than 2 frames of %dx%d RGB\n", argv[1], width, height);
+        return 1;
+    }
+
+    const PaintParams params = defaultParams();
+    std::vector<int> cells;
+    for (const LayerParams& l : params.curly.layers) cells.push_back(int(std::max(1.f, std::round(l.cellPx))));
+    std::fprintf(stderr, "making the tensor fields of %zu frames on the CPU...\n", frames.size());
+    std::vector<reference::ReferenceField> fields;
+    for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
+
+    // The stages as CurlyStages runs them (src/frame/curly_stages.cpp), timed the same way.
+    FeatureTracker tracker(params.tracker);
+    CurlyStrokeSet strokes(params.curly, params.coherence, params.seed);
+    QuadBatch batch;
+    std::map<std::string, std::vector<double>> ms;
+    for (size_t i = 0; i < frames.size(); ++i) {
+        if (i == 1) CALLGRIND_START_INSTRUMENTATION;
+        const CurlyFrame frame{frames[i], fields[i].pyramid, fields[i].detail, int(i)};
+        auto t = Clock::now();
+        cv::Mat grey;
+        cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
+        const FeatureMatches matches = tracker.track(grey);
+        const cv::Mat histogram = SceneCutDetector::histogram(frames[i]);
+        const double tracking = msSince(t);
+        t = Clock::now();
+        if (i > 0) strokes.moveInto(warpAnchors(strokes.trackedPoints(), matches));
+        const double warping = msSince(t);
+        t = Clock::now();
+        if (i == 0)
+            strokes.restart(frame);
+        else
+            strokes.advance(frame);
+        const std::vector<Stroke> drawn = strokes.drawable();
+        const auto lines = strokes.centreLines();
+        buildQuads(drawn, int(params.curly.layers.size()), params.curly, batch, &lines);
+        const double tracing = msSince(t);
+        if (i == 0) continue;
+        ms["tracking"].push_back(tracking);
+        ms["warping"].push_back(warping);
+        ms["tracing"].push_back(tracing);
+        ms["cpu_stages"].push_back(tracking + warping + tracing);
+        std::printf("frame %zu: %zu strokes, %zu quads, %zu matches | tracking %.1f warping %.1f tracing %.1f ms\n", i,
+                    drawn.size(), batch.quads.size(), matches.current.size(), tracking, warping, tracing);
+    }
+    CALLGRIND_STOP_INSTRUMENTATION;
+    std::printf("median ms over %zu frames:", ms["tracking"].size());
+    for (const auto& [stage, v] : ms) std::printf(" %s %.1f", stage.c_str(), median(v));
+    std::printf("\n");
+    return 0;
+}
