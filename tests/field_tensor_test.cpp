@@ -142,6 +142,45 @@ TEST_F(GpuTest, TimedPassesAccountForTheWholeSubmission) {
     }
 }
 
+// The luminance blur before the gradient (the impressionist style's edges and orientation): the
+// per-pixel magnitude after a GPU blur against luminance, a Gaussian of the same radius (3 sigma,
+// clamped border) and the Sobel on the CPU.
+TEST_F(GpuTest, BlurredMagnitudeMatchesTheCpu) {
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {203, 151});  // odd: partial workgroups and borders
+    for (float sigma : {1.5f, 5.5f}) {
+        FieldParams params;
+        params.blurSigma = sigma;
+        FrameInput input(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
+        GpuTensorField field(ctx(), input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
+                             std::vector<uint32_t>(kCells.begin(), kCells.end()), true);
+        input.upload(rgb);
+        gpu::CommandRecorder rec(ctx());
+        gpu::GpuTimer timer(ctx(), 16);
+        VkCommandBuffer cmd = rec.begin();
+        timer.reset(cmd);
+        input.recordUpload(cmd, timer);
+        field.record(cmd, timer);
+        rec.submitAndWait("blurred magnitude test");
+        const cv::Mat gpu = field.magnitude();
+
+        cv::Mat rgbF, luma, blurred, gx, gy, expected;
+        rgb.convertTo(rgbF, CV_32FC3, 1.0 / 255.0);
+        cv::transform(rgbF, luma, cv::Matx13f(0.299f, 0.587f, 0.114f));
+        const int radius = int(std::ceil(3.f * sigma));
+        cv::Mat kernel(2 * radius + 1, 1, CV_64F);
+        for (int i = -radius; i <= radius; ++i) kernel.at<double>(i + radius) = std::exp(-0.5 * i * i / (sigma * sigma));
+        kernel /= cv::sum(kernel)[0];
+        cv::sepFilter2D(luma, blurred, CV_32F, kernel, kernel, {-1, -1}, 0, cv::BORDER_REPLICATE);
+        cv::Sobel(blurred, gx, CV_32F, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+        cv::Sobel(blurred, gy, CV_32F, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+        cv::magnitude(gx, gy, expected);
+        ASSERT_EQ(gpu.size(), expected.size());
+        double worst = 0;
+        cv::minMaxLoc(cv::abs(gpu - expected), nullptr, &worst);
+        EXPECT_LT(worst, 2e-4) << "sigma " << sigma;
+    }
+}
+
 TEST_F(GpuTest, LargeFlatRegionGetsNoHoles) {
     // Left two thirds flat grey, right third a real photo: the flat part has no edge at all.
     cv::Mat photo = testing::loadPhoto("baboon.jpg", {200, 480});

@@ -13,12 +13,22 @@ void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (p.x >= int(pc.width) || p.y >= int(pc.height)) return;
     ivec2 step = pc.vertical != 0u ? ivec2(0, 1) : ivec2(1, 0);
+    // The weights exp(-i^2 / (2 sigma^2)) by recurrence: from tap i to i + 1 the weight is multiplied
+    // by a^(2i + 1), a = exp(-1 / (2 sigma^2)), and that ratio by a^2 per tap. Three exp() per pixel
+    // instead of one per tap, which a CPU driver pays a polynomial for (the orientation blur has ~35
+    // taps); float's relative drift over the taps (~1e-6) cancels in the normalisation.
+    float inv2s2 = 0.5 / (pc.sigma * pc.sigma);
+    float r = float(pc.radius);
+    float k = exp(-r * r * inv2s2);
+    float ratio = exp((2.0 * r - 1.0) * inv2s2);
+    float ratioStep = exp(-2.0 * inv2s2);
     float sum = 0.0, weight = 0.0;
     for (int i = -pc.radius; i <= pc.radius; ++i) {
         ivec2 q = clamp(p + i * step, ivec2(0), ivec2(int(pc.width) - 1, int(pc.height) - 1));
-        float k = exp(-0.5 * float(i * i) / (pc.sigma * pc.sigma));
         sum += k * source[uint(q.y) * pc.width + uint(q.x)];
         weight += k;
+        k *= ratio;
+        ratio *= ratioStep;
     }
     target[uint(p.y) * pc.width + uint(p.x)] = sum / weight;
 }

@@ -11,8 +11,8 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/tensor_pyramid.hpp"
-#include "strokes/bspline.hpp"
 #include "impasto/params.hpp"
+#include "strokes/bspline.hpp"
 #include "strokes/curly_planner.hpp"
 #include "strokes/reference_image.hpp"
 #include "strokes/stroke.hpp"
