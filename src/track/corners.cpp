@@ -11,8 +11,8 @@
 namespace impasto {
 namespace {
 
-// The Harris window and its derivative aperture reach 2 px; responses closer to the border are
-// shaped by the reflected padding rather than by the image, so no corner is taken there.
+// The Harris window and its derivative aperture reach kHarrisReach px; nearer the border there is no
+// response of the image's own (harrisResponse leaves it 0), so no corner is taken there.
 constexpr int kBorderPx = 4;
 static_assert(kBorderPx > kHarrisReach, "a corner's 3x3 neighbourhood must have its response");
 // Half-size of the cornerSubPix window; kept below the spacing so neighbours do not pull each other.
@@ -91,10 +91,12 @@ const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
     const float productScale = float(sobelScale * sobelScale), k = float(kHarrisK);
     // Rings of three rows: per image row its horizontal difference and smoothing (the two halves of
     // the separable Sobel), per row of the response the products xx, xy, yy; and one row of their
-    // vertical sums. Each loop reads and writes whole float rows, so the compiler vectorises it.
+    // vertical sums. Each loop reads and writes whole float rows, so the compiler vectorises it. Every
+    // entry is written before it is read (columns 0 and w - 1 of the derived rows are never read), so
+    // the kept buffer needs no clearing.
     const size_t stride = size_t(w);
     std::vector<float>& rows = buffers.rows;
-    rows.assign(stride * 19, 0.f);
+    rows.resize(stride * 19);
     float* const grey = rows.data();
     auto difference = [&](int y) { return rows.data() + (1 + size_t(y % 3)) * stride; };
     auto smoothing = [&](int y) { return rows.data() + (4 + size_t(y % 3)) * stride; };

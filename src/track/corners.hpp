@@ -35,8 +35,8 @@ struct Corners {
 // What detection needs per frame, kept by a caller that detects in every frame of a video so that
 // the response image is not allocated (and faulted in) again each time.
 struct CornerBuffers {
-    cv::Mat response;           // CV_32F Harris response
-    std::vector<float> rows;  // derivative products of three rows and their sums
+    cv::Mat response;         // CV_32F Harris response
+    std::vector<float> rows;  // rings of rows: the Sobel halves, the derivative products and their sums
 };
 
 // The Harris response R = det M - k tr^2 M of cv::cornerHarris(grey8, kHarrisBlockSize,
