@@ -77,6 +77,7 @@ impasto_test(strokes_impressionist_stroke_test)
 impasto_test(strokes_impressionist_clipping_test)
 impasto_test(strokes_impressionist_orientation_test)
 impasto_test(strokes_impressionist_coherence_test)
+impasto_test(strokes_delaunay_mesh_test)
 
 # --- benchmark parts ---
 impasto_test(bench_parts_test)

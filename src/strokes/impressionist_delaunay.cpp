@@ -1,18 +1,18 @@
 #include "strokes/impressionist_delaunay.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
-#include <unordered_set>
+#include <utility>
 
 #include <glm/vec2.hpp>
 #include <glm/ext/vector_double2.hpp>
 #include <glm/geometric.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/delaunay_mesh.hpp"
 
 namespace impasto {
 
@@ -27,13 +27,21 @@ uint32_t spreadBits(uint32_t v) {
     return v;
 }
 
+// A well-mixed 64-bit hash of v (splitmix64's finaliser).
+uint64_t splitMix(uint64_t v) {
+    v += 0x9E3779B97F4A7C15ull;
+    v = (v ^ (v >> 30)) * 0xBF58476D1CE4E5B9ull;
+    v = (v ^ (v >> 27)) * 0x94D049BB133111EBull;
+    return v ^ (v >> 31);
+}
+
 // Z-order key on a 1/4 px lattice (16 bits per axis covers 16k px).
 uint32_t mortonKey(glm::vec2 p) {
     const auto q = [](float v) { return uint32_t(std::clamp(v * 4.f, 0.f, 65535.f)); };
     return spreadBits(q(p.x)) | (spreadBits(q(p.y)) << 1);
 }
 
-float triangleArea(cv::Point2f a, cv::Point2f b, cv::Point2f c) {
+float triangleArea(glm::vec2 a, glm::vec2 b, glm::vec2 c) {
     return 0.5f * std::abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
 }
 
@@ -41,32 +49,19 @@ float triangleArea(cv::Point2f a, cv::Point2f b, cv::Point2f c) {
 // inserts circumcentres: they fall far from every vertex, so refinement yields well-shaped triangles near
 // the area bound instead of the crowded slivers repeated centroid splits make along the frame border.
 // A near-degenerate triangle (circumcentre far away) falls back to its centroid.
-cv::Point2f steinerPoint(cv::Point2f a, cv::Point2f b, cv::Point2f c, int width, int height) {
-    const cv::Point2f centroid = (a + b + c) / 3.f;
+glm::vec2 steinerPoint(glm::vec2 a, glm::vec2 b, glm::vec2 c, int width, int height) {
+    const glm::vec2 centroid = (a + b + c) / 3.f;
     const double bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
     const double d = 2.0 * (bx * cy - by * cx);
     if (std::abs(d) < 1e-9) return centroid;
     const double b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
-    const cv::Point2f cc(float(a.x + (cy * b2 - by * c2) / d), float(a.y + (bx * c2 - cx * b2) / d));
+    const glm::vec2 cc(float(a.x + (cy * b2 - by * c2) / d), float(a.y + (bx * c2 - cx * b2) / d));
     // Outside the frame: Ruppert-style, split the frame border instead (the circumcentre pulled onto it),
     // so the border gets its own vertices rather than slivers fanning out from the corners.
     const float far = 4.f * std::sqrt(float(b2 + c2));
     if (std::abs(cc.x - centroid.x) > far || std::abs(cc.y - centroid.y) > far) return centroid;
     return {std::clamp(cc.x, 0.f, float(width) - 1e-3f), std::clamp(cc.y, 0.f, float(height) - 1e-3f)};
 }
-
-// Subdiv2D numbers the three outer "infinite" vertices 1-3 (0 is unused); real points start at 4.
-constexpr int kFirstReal = 4;
-
-// Subdiv2D with its vertex and edge arrays sized up front: one allocation each per frame instead of a
-// doubling chain of ever larger ones, which leaves a long clip's heap fragmented (resident memory creeps).
-class SizedSubdiv : public cv::Subdiv2D {
-public:
-    SizedSubdiv(cv::Rect rect, size_t vertices) : cv::Subdiv2D(rect) {
-        vtx.reserve(vertices + 8);
-        qedges.reserve(3 * vertices + 16);  // a planar triangulation has < 3 V edges
-    }
-};
 
 double cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
 
@@ -138,135 +133,95 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     const int n = int(points.size());
     // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
     const float guardStep = std::max(1.f, std::sqrt(2.f * maxArea));
-    SizedSubdiv subdiv(cv::Rect(-1, -1, width + 3, height + 3),
-                       size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8);
-    std::vector<int> owner;  // vertex id -> point index (n + k for added[k]), -1 for corners and outer ones
-    const auto own = [&](int vertex, int index) {
-        if (vertex >= int(owner.size())) owner.resize(size_t(vertex) + 1, -1);
-        owner[size_t(vertex)] = index;
+    DelaunayMesh mesh(float(width), float(height),
+                      size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8);
+    // Per vertex: its point index (n + k for added[k]), or -1 for the corners and guards.
+    std::vector<int> owner(DelaunayMesh::kCorners, -1);
+    owner.reserve(size_t(n) + size_t(n) / 10);
+    const auto insert = [&](glm::vec2 p) {
+        const DelaunayMesh::Insertion ins = mesh.insert(p);
+        if (!ins.existed) owner.push_back(-1);
+        return ins;
     };
 
     // §3.C: the corners make the triangulation cover the whole frame even when the flow pulled the
-    // strokes away from its border. Triangle [Shewchuk96] always has the convex hull's edges; Subdiv2D
-    // does not: it triangulates inside three far "outer" vertices, and a long hull edge (a whole side of
-    // the frame) has a circumcircle that swallows one of them, so the strip between the side and the
-    // strokes is covered by outer triangles that the area test never sees. Guard vertices along the
-    // sides, a stroke spacing apart, make those hull triangles small and real. Like the corners they
-    // are not strokes.
-    const auto guardSide = [&](cv::Point2f from, cv::Point2f to) {
-        const float len = float(cv::norm(to - from));
-        const int steps = std::max(1, int(std::ceil(len / guardStep)));
-        for (int k = 0; k < steps; ++k) own(subdiv.insert(from + (to - from) * (float(k) / float(steps))), -1);
+    // strokes away from its border; the mesh starts from them. Guard vertices along the sides, a stroke
+    // spacing apart, keep the triangles along the frame small, so that a strip between a side and the
+    // strokes is split by the area test into pieces a stroke's size, not into long fans from the
+    // corners. Like the corners they are not strokes.
+    const auto guardSide = [&](glm::vec2 from, glm::vec2 to) {
+        const int steps = std::max(1, int(std::ceil(glm::distance(from, to) / guardStep)));
+        for (int k = 1; k < steps; ++k) insert(from + (to - from) * (float(k) / float(steps)));
     };
-    const cv::Point2f c00{0.f, 0.f}, c10{float(width), 0.f}, c11{float(width), float(height)}, c01{0.f, float(height)};
+    const glm::vec2 c00{0.f, 0.f}, c10{float(width), 0.f}, c11{float(width), float(height)}, c01{0.f, float(height)};
     guardSide(c00, c10);
     guardSide(c10, c11);
     guardSide(c11, c01);
     guardSide(c01, c00);
-    std::vector<int> order(static_cast<size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::vector<uint32_t> keys(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) keys[size_t(i)] = mortonKey(points[size_t(i)]);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return keys[size_t(a)] < keys[size_t(b)]; });
-    for (int i : order) {
-        const glm::vec2 p = points[size_t(i)];
-        const int v = subdiv.insert(cv::Point2f(p.x, p.y));
-        if (v < int(owner.size()) && owner[size_t(v)] != -1) {
-            result.edges.emplace_back(owner[size_t(v)], i);  // same position: a zero-length edge
-        } else if (v < int(owner.size()) && owner[size_t(v)] == -1 && v >= kFirstReal) {
-            continue;  // on a corner or guard: no vertex of its own; the closeness test cannot see it
-        } else {
-            own(v, i);
-        }
+    // Insertion order: a biased randomised order (after Amenta, Choi, Rote 2003) of three rounds, 1/64,
+    // 7/64 and 7/8 of the points by a hash of their index, each in Morton order. Morton order alone keeps
+    // the walks short but grows the mesh from one corner, so each point lands in the long triangles
+    // between that front and the far sides and takes ~10 flips (1.2 G instructions a frame at 200k
+    // strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh costs 0.85 G.
+    // Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
+    std::vector<std::pair<uint64_t, int>> order(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        const int round = std::min(2, std::countr_zero(splitMix(uint64_t(i)) | (uint64_t(1) << 24)) / 3);
+        order[size_t(i)] = {(uint64_t(2 - round) << 32) | mortonKey(points[size_t(i)]), i};
     }
-
-    const auto isReal = [&](int v) { return v >= kFirstReal; };
-    cv::Point2f pa, pb, pc;
-    // One triangle: the left face of edge e. Returns false for faces touching the outer vertices.
-    const auto faceOf = [&](int e, int& a, int& b, int& c) {
-        const int e2 = subdiv.getEdge(e, cv::Subdiv2D::NEXT_AROUND_LEFT);
-        a = subdiv.edgeOrg(e, &pa);
-        b = subdiv.edgeOrg(e2, &pb);
-        c = subdiv.edgeDst(e2, &pc);
-        return isReal(a) && isReal(b) && isReal(c);
-    };
+    std::sort(order.begin(), order.end());
+    for (const auto& [key, i] : order) {
+        const DelaunayMesh::Insertion ins = insert(points[size_t(i)]);
+        if (!ins.existed) {
+            owner[size_t(ins.vertex)] = i;
+        } else if (owner[size_t(ins.vertex)] >= 0) {
+            result.edges.emplace_back(owner[size_t(ins.vertex)], i);  // same position: a zero-length edge
+        }
+        // else on a corner or guard: no vertex of its own; the closeness test cannot see it
+    }
 
     // Strokes are the vertices with an owner; corners and guards are not.
-    const auto isStroke = [&](int v) { return v < int(owner.size()) && owner[size_t(v)] >= 0; };
-    // The split test of one face (a, b, c) at (pa, pb, pc): its area (the paper), or, for a face of three
-    // strokes when maxRadius is set, the radius of its circumcircle, which holds no stroke centre.
-    const auto tooLarge = [&](int a, int b, int c) {
+    const auto isStroke = [&](int v) { return owner[size_t(v)] >= 0; };
+    // The split test of triangle t: its area (the paper), or, for a face of three strokes when maxRadius
+    // is set, the radius of its circumcircle, which holds no stroke centre. If so, its Steiner point.
+    const auto split = [&](int t, std::vector<glm::vec2>& out) {
+        const int a = mesh.origin(3 * t), b = mesh.origin(3 * t + 1), c = mesh.origin(3 * t + 2);
+        const glm::vec2 pa = mesh.position(a), pb = mesh.position(b), pc = mesh.position(c);
         const float area = triangleArea(pa, pb, pc);
-        if (maxRadius <= 0.f || !isStroke(a) || !isStroke(b) || !isStroke(c)) return area > maxArea;
-        const cv::Point2f ab = pb - pa, bc = pc - pb, ca = pa - pc;
-        // R = |ab| |bc| |ca| / (4 area), compared squared; a flat face has no circle of its own.
-        return area > 1e-6f && ab.dot(ab) * bc.dot(bc) * ca.dot(ca) > 16.f * area * area * maxRadius * maxRadius;
+        bool large;
+        if (maxRadius <= 0.f || !isStroke(a) || !isStroke(b) || !isStroke(c)) {
+            large = area > maxArea;
+        } else {
+            const glm::vec2 ab = pb - pa, bc = pc - pb, ca = pa - pc;
+            // R = |ab| |bc| |ca| / (4 area), compared squared; a flat face has no circle of its own.
+            large = area > 1e-6f &&
+                    glm::dot(ab, ab) * glm::dot(bc, bc) * glm::dot(ca, ca) > 16.f * area * area * maxRadius * maxRadius;
+        }
+        if (large) out.push_back(steinerPoint(pa, pb, pc, width, height));
     };
 
-    std::vector<int> leading;
-    subdiv.getLeadingEdgeList(leading);
-    std::vector<cv::Point2f> centroids;
-    for (int e : leading) {
-        int a, b, c;
-        if (faceOf(e, a, b, c) && tooLarge(a, b, c)) centroids.push_back(steinerPoint(pa, pb, pc, width, height));
-    }
-    for (int round = 0; round < rules.maxRounds && !centroids.empty(); ++round) {
+    std::vector<glm::vec2> steiner;
+    mesh.takeChanged();
+    for (int t = 0; t < mesh.triangleCount(); ++t) split(t, steiner);
+    for (int round = 0; round < rules.maxRounds && !steiner.empty(); ++round) {
         ++result.rounds;
-        std::vector<int> fresh;
-        for (const cv::Point2f& p : centroids) {
-            const int v = subdiv.insert(p);
-            if (v < int(owner.size()) && (owner[size_t(v)] != -1 || v < kFirstReal)) continue;  // existed already
-            if (v < int(owner.size()) && owner[size_t(v)] == -1 && v >= kFirstReal) continue;
-            own(v, n + int(result.added.size()));
-            result.added.push_back({p.x, p.y});
-            fresh.push_back(v);
+        for (const glm::vec2& p : steiner) {
+            const DelaunayMesh::Insertion ins = insert(p);
+            if (ins.existed) continue;
+            owner[size_t(ins.vertex)] = n + int(result.added.size());
+            result.added.push_back(p);
         }
-        // Only triangles around this round's vertices can be new (Delaunay insertion re-triangulates the
-        // cavity as a star around the inserted point).
-        centroids.clear();
-        std::unordered_set<uint64_t> seen;
-        bool stale = false;
-        for (int v : fresh) {
-            int e0 = 0;
-            subdiv.getVertex(v, &e0);
-            if (subdiv.edgeOrg(e0) != v) {
-                stale = true;  // Subdiv2D's edge of v was flipped away by a later insertion of this round
-                continue;
-            }
-            int e = e0;
-            do {
-                int a, b, c;
-                if (faceOf(e, a, b, c) && tooLarge(a, b, c)) {
-                    int ids[3] = {a, b, c};
-                    std::sort(ids, ids + 3);
-                    const uint64_t key = (uint64_t(ids[0]) << 42) | (uint64_t(ids[1]) << 21) | uint64_t(ids[2]);
-                    if (seen.insert(key).second) centroids.push_back(steinerPoint(pa, pb, pc, width, height));
-                }
-                e = subdiv.getEdge(e, cv::Subdiv2D::NEXT_AROUND_ORG);
-            } while (e != e0);
-        }
-        if (stale) {  // then look at every face
-            centroids.clear();
-            subdiv.getLeadingEdgeList(leading);
-            for (int e : leading) {
-                int a, b, c;
-                if (faceOf(e, a, b, c) && tooLarge(a, b, c)) centroids.push_back(steinerPoint(pa, pb, pc, width, height));
-            }
-        }
+        // Only triangles this round made can be new, and each has one of its vertices as a corner.
+        steiner.clear();
+        for (int t : mesh.takeChanged()) split(t, steiner);
     }
 
     // The edge list for the closeness test: each triangle's edges between two strokes. Interior edges
     // come twice; the second visit finds the pair already resolved.
-    subdiv.getLeadingEdgeList(leading);
-    for (int e : leading) {
-        int ids[3];
-        if (!faceOf(e, ids[0], ids[1], ids[2])) continue;
-        for (int k = 0; k < 3; ++k) {
-            const int a = ids[k], b = ids[(k + 1) % 3];
-            const int oa = a < int(owner.size()) ? owner[size_t(a)] : -1;
-            const int ob = b < int(owner.size()) ? owner[size_t(b)] : -1;
-            if (oa >= 0 && ob >= 0) result.edges.emplace_back(oa, ob);
-        }
+    const int halfEdges = 3 * mesh.triangleCount();
+    for (int h = 0; h < halfEdges; ++h) {
+        const int oa = owner[size_t(mesh.origin(h))], ob = owner[size_t(mesh.origin(DelaunayMesh::next(h)))];
+        if (oa >= 0 && ob >= 0) result.edges.emplace_back(oa, ob);
     }
 
     // What removing each stroke alone would leave behind (the deletion that mirrors the split rule): it is
@@ -280,38 +235,26 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
         const double meanBound = maxRadius > 0.f ? std::max(1.2990381 * double(radiusBound) * double(radiusBound), double(areaBound))
                                                  : double(areaBound);
         result.removable.assign(size_t(n) + result.added.size(), 0);
-        // One live edge out of each vertex (Subdiv2D's own per-vertex edge can go stale when an edge flip
-        // moves that edge elsewhere), then around it.
-        std::vector<int> outEdge(owner.size(), -1);
-        for (int e : leading) {
-            for (int d : {e, subdiv.symEdge(e)}) {
-                const int o = subdiv.edgeOrg(d);
-                if (o >= 0 && o < int(outEdge.size())) outEdge[size_t(o)] = d;
-            }
-        }
+        std::vector<int> outEdge(owner.size(), -1);  // one half-edge out of each vertex
+        for (int h = 0; h < halfEdges; ++h) outEdge[size_t(mesh.origin(h))] = h;
         std::vector<glm::vec2> ring;
         std::vector<char> ringIsStroke;
-        for (int v = kFirstReal; v < int(owner.size()); ++v) {
+        for (int v = DelaunayMesh::kCorners; v < int(owner.size()); ++v) {
             const int index = owner[size_t(v)];
             const int e0 = outEdge[size_t(v)];
             if (index < 0 || e0 < 0) continue;
-            cv::Point2f org;
-            subdiv.edgeOrg(e0, &org);
+            const glm::vec2 org = mesh.position(v);
             ring.clear();
             ringIsStroke.clear();
+            // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
             bool closed = true;
             int e = e0;
             do {
-                cv::Point2f q;
-                const int w = subdiv.edgeDst(e, &q);
-                if (!isReal(w)) {
-                    closed = false;  // on the hull: the outer vertices are not part of the mesh
-                    break;
-                }
-                ring.push_back({q.x, q.y});
+                const int w = mesh.origin(DelaunayMesh::next(e));
+                ring.push_back(mesh.position(w));
                 ringIsStroke.push_back(isStroke(w));
-                e = subdiv.getEdge(e, cv::Subdiv2D::NEXT_AROUND_ORG);
-                if (subdiv.edgeOrg(e) != v) {
+                e = mesh.twin(DelaunayMesh::prev(e));
+                if (e < 0) {
                     closed = false;
                     break;
                 }

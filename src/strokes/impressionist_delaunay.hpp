@@ -43,8 +43,8 @@ struct RefineRules {
 // each round puts a vertex at the circumcentre (pulled onto the frame border when outside) of every
 // triangle too large by `rules`; Delaunay insertion re-triangulates only around the new vertex, so the next
 // round checks only triangles touching the round's new vertices. Points must lie in [0, width] x [0, height].
-// Points go into cv::Subdiv2D in Morton order: its point location walks from the last triangle, so
-// spatially sorted input is ~20x faster than the drawing order.
+// Points go into the DelaunayMesh in Morton order: its point location walks from the last triangle, so
+// spatially sorted input costs a few steps a point. Points on one 1/65536 px lattice site share a vertex.
 DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, int height, const RefineRules& rules);
 
 // The paper's rule alone: refineMesh with only the area bound.

@@ -1,0 +1,83 @@
+// An incremental Delaunay triangulation of a rectangle, for the stroke bookkeeping of Litwinowicz 1997
+// §3.C (impressionist_delaunay.hpp): points go in one at a time (Lawson's flips), each found by a walk
+// from the triangle of the point before, so spatially sorted input costs O(1) per point.
+//
+// Why our own and not cv::Subdiv2D: Subdiv2D spends ~12k instructions on an insertion (its quad-edge
+// records and float predicates), ~75% of the impressionist frame's bookkeeping at 200k strokes; and it
+// triangulates inside three far "outer" vertices instead of the frame. This mesh starts from the
+// frame's two triangles, so every triangle is a real one and the frame's sides are its boundary.
+//
+// Robust by construction: positions are snapped to a 1/65536 px lattice (finer than a float's step
+// beyond 128 px, so most positions are taken exactly) and the orientation and in-circle tests are
+// exact integer arithmetic (64 and 128 bits), so near-collinear or cocircular points (the initial
+// 2-px grid is all cocircular quads) can never make the walk or the flips disagree with themselves.
+// Two points on one lattice site are one vertex.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+namespace impasto {
+
+class DelaunayMesh {
+public:
+    // The rectangle [0, width] x [0, height], as two triangles over its corners, which are vertices
+    // 0 (0, 0), 1 (width, 0), 2 (width, height) and 3 (0, height). Room is reserved for `vertices`.
+    DelaunayMesh(float width, float height, size_t vertices = 0);
+
+    static constexpr int kCorners = 4;
+    static constexpr float kLatticePerPx = 65536.f;
+    static constexpr float kMaxSidePx = 16384.f;  // sites below 2^30: the in-circle test fits 128 bits
+
+    struct Insertion {
+        int vertex;    // the new vertex, or the one already on p's lattice site
+        bool existed;  // p fell on an existing vertex: nothing changed
+    };
+    // p must lie in the rectangle (throws otherwise).
+    Insertion insert(glm::vec2 p);
+
+    int vertexCount() const { return int(position_.size()); }
+    int triangleCount() const { return int(corner_.size() / 3); }
+    // The position a vertex was inserted with (not its lattice site).
+    glm::vec2 position(int vertex) const { return position_[size_t(vertex)]; }
+
+    // Half-edges: triangle t has 3t, 3t+1, 3t+2, positively oriented ((b - a) x (c - a) > 0: counter-
+    // clockwise with y up, clockwise on screen); half-edge h runs from origin(h) to origin(next(h)).
+    int origin(int halfEdge) const { return corner_[size_t(halfEdge)]; }
+    // The same edge seen from the neighbouring triangle, or -1 on the rectangle's boundary.
+    int twin(int halfEdge) const { return twin_[size_t(halfEdge)]; }
+    static int next(int halfEdge) { return halfEdge % 3 == 2 ? halfEdge - 2 : halfEdge + 1; }
+    static int prev(int halfEdge) { return halfEdge % 3 == 0 ? halfEdge + 2 : halfEdge - 1; }
+
+    // The triangles written (made or changed) since the last call, each once. Every triangle an
+    // insertion makes has the new point as a corner, so after a batch of insertions these are all the
+    // triangles that can be new.
+    std::vector<int> takeChanged();
+
+private:
+    struct Site {
+        int64_t x, y;
+    };
+
+    int locate(Site p) const;
+    void setTriangle(int t, int a, int b, int c);  // its twins become -1 until linked
+    void touch(int t);                             // lists t in changed_ once per epoch
+    void link(int a, int b);
+    void legalize(int halfEdge);
+    int addTriangle();
+
+    int64_t width_, height_;                 // in lattice units
+    std::vector<glm::vec2> position_;        // per vertex
+    std::vector<Site> site_;                 // per vertex
+    std::vector<int> corner_;                // per half-edge: its origin vertex
+    std::vector<int> twin_;                  // per half-edge
+    std::vector<uint32_t> stamp_;            // per triangle: the epoch it was last listed in changed_
+    std::vector<int> changed_;
+    uint32_t epoch_ = 1;
+    int last_ = 0;                           // where the next walk starts
+    std::vector<int> flips_;                 // legalize's work list, kept between insertions
+};
+
+}  // namespace impasto
