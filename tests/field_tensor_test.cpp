@@ -28,10 +28,11 @@ struct GpuField {
     std::vector<DetailMap> detail;
 };
 
-GpuField runGpu(gpu::Context& ctx, const cv::Mat& rgb, const FieldParams& params) {
+GpuField runGpu(gpu::Context& ctx, const cv::Mat& rgb, const FieldParams& params,
+                const std::vector<int>& cells = kCells) {
     FrameInput input(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
     GpuTensorField field(ctx, input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
-                         std::vector<uint32_t>(kCells.begin(), kCells.end()));
+                         std::vector<uint32_t>(cells.begin(), cells.end()));
     input.upload(rgb);
     gpu::CommandRecorder rec(ctx);
     gpu::GpuTimer timer(ctx, 16);
@@ -55,11 +56,11 @@ class FieldOnPhoto : public GpuTest, public ::testing::WithParamInterface<const 
 // so a pixel sitting exactly at the magnitude threshold may land on the other side and nudge its
 // region. We ask that 99.5% of the regions of every level agree within 1e-3 and that 99.5% of
 // the finest stroke directions agree within 1 degree; detail magnitudes within 1e-4.
-TEST_P(FieldOnPhoto, GpuMatchesTheCpuReference) {
-    cv::Mat rgb = testing::loadPhoto(GetParam());
+// Asserts the GPU field of rgb against the CPU reference, within the tolerance above.
+void expectMatchesReference(gpu::Context& ctx, const cv::Mat& rgb, const std::vector<int>& cells) {
     FieldParams params;
-    GpuField gpuField = runGpu(ctx(), rgb, params);
-    auto ref = reference::computeTensorField(rgb, params, kCells);
+    GpuField gpuField = runGpu(ctx, rgb, params, cells);
+    auto ref = reference::computeTensorField(rgb, params, cells);
 
     ASSERT_EQ(gpuField.pyramid.levels.size(), ref.pyramid.levels.size());
     for (size_t k = 0; k < ref.pyramid.levels.size(); ++k) {
@@ -82,6 +83,20 @@ TEST_P(FieldOnPhoto, GpuMatchesTheCpuReference) {
         for (size_t i = 0; i < ref.detail[l].meanMagnitude.size(); ++i)
             EXPECT_NEAR(gpuField.detail[l].meanMagnitude[i], ref.detail[l].meanMagnitude[i], 1e-4) << "layer " << l;
     }
+}
+
+TEST_P(FieldOnPhoto, GpuMatchesTheCpuReference) { expectMatchesReference(ctx(), testing::loadPhoto(GetParam()), kCells); }
+
+// Region sums come from 2 x 2 block sums when every region side is even, and from the pixels
+// otherwise; odd frame sides leave half-empty blocks along the right and bottom, whose partial
+// regions must still sum exactly their own pixels.
+TEST_F(GpuTest, OddSidesAndOddCellsMatchTheCpuReference) {
+    const cv::Mat photo = testing::loadPhoto("fruits.jpg");
+    const cv::Mat odd = photo(cv::Rect(0, 0, photo.cols - 1, photo.rows - 3)).clone();
+    ASSERT_EQ(odd.cols % 2, 1);
+    ASSERT_EQ(odd.rows % 2, 1);
+    expectMatchesReference(ctx(), odd, kCells);              // blocks, partial ones at two sides
+    expectMatchesReference(ctx(), odd, {20, 13, 6});         // an odd layer: the pixels themselves
 }
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, FieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));

@@ -15,7 +15,9 @@ constexpr VkBufferUsageFlags kStorage =
 uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 struct SizePush { uint32_t width, height; };
-struct SobelPush { uint32_t width, height; float threshold; };
+struct SobelPush { uint32_t width, height; float threshold; uint32_t writePixels, writeBlocks; };
+constexpr uint32_t kBlurRun = 8;   // outputs per invocation: must match gaussian_blur.comp's kRun
+constexpr uint32_t kSobelRun = 8;  // rows per invocation (of two columns): must match sobel_tensor.comp's
 struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
 struct BasePush { uint32_t regionsX, regionsY; };
@@ -48,7 +50,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
       readMagnitude_(readMagnitude),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
       blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
-      sobel_(ctx, "sobel_tensor.comp", 2, sizeof(SobelPush)),
+      sobel_(ctx, "sobel_tensor.comp", 3, sizeof(SobelPush)),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
@@ -61,12 +63,18 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
         layerEntries_ += layers_.back().regionsX * layers_.back().regionsY;
     }
     pyramidEntries_ = levels_.back().offset + 1;
+    // Region sums from the 2 x 2 block sums when every region is whole blocks (the default sides are).
+    blockSums_ = std::max(1, params.regionPx) % 2 == 0;
+    for (const LayerRegions& l : layers_) blockSums_ = blockSums_ && l.cellPx % 2 == 0;
+    writePixels_ = readMagnitude || !blockSums_;
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
+    const VkDeviceSize blocks = VkDeviceSize(divUp(width, 2)) * divUp(height, 2);
     const VkDeviceSize vec4 = 16;
     using gpu::MemoryUse;
     luma_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "luminance");
     blurTemp_ = gpu::Buffer(ctx, params.blurSigma > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device, "blur temp");
-    pixelTensor_ = gpu::Buffer(ctx, pixels * vec4, kStorage, MemoryUse::Device, "pixel tensors");
+    pixelTensor_ = gpu::Buffer(ctx, writePixels_ ? pixels * vec4 : vec4, kStorage, MemoryUse::Device, "pixel tensors");
+    blockTensor_ = gpu::Buffer(ctx, blockSums_ ? blocks * vec4 : vec4, kStorage, MemoryUse::Device, "2x2 block tensors");
     baseSums_ = gpu::Buffer(ctx, VkDeviceSize(levels_[0].width) * levels_[0].height * vec4, kStorage,
                             MemoryUse::Device, "base region sums");
     layerSums_ = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4, kStorage, MemoryUse::Device,
@@ -93,9 +101,10 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
-    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_});
-    baseSumSet_ = set(regionSum_, {&pixelTensor_, &baseSums_});
-    layerSumSet_ = set(regionSum_, {&pixelTensor_, &layerSums_});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_});
+    const gpu::Buffer& summed = blockSums_ ? blockTensor_ : pixelTensor_;
+    baseSumSet_ = set(regionSum_, {&summed, &baseSums_});
+    layerSumSet_ = set(regionSum_, {&summed, &layerSums_});
     baseSet_ = set(base_, {&baseSums_, &raw_});
     fillSet_ = set(fill_, {&raw_, &filled_});
     pullSet_ = set(pull_, {&filled_, &raw_});
@@ -116,27 +125,31 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     if (params_.blurSigma > 0.f) {
         TimedPass t(ctx_, timer, cmd, "gaussian_blur");
         int32_t radius = int32_t(std::ceil(3.f * params_.blurSigma));
+        // Each invocation makes kBlurRun outputs along the blur's direction (gaussian_blur.comp).
         BlurPush h{width_, height_, radius, params_.blurSigma, 0};
-        blur_.dispatch(cmd, blurHSet_, &h, width_, height_);
+        blur_.dispatch(cmd, blurHSet_, &h, (width_ + kBlurRun - 1) / kBlurRun, height_);
         computeToCompute(ctx_, cmd);
         BlurPush v{width_, height_, radius, params_.blurSigma, 1};
-        blur_.dispatch(cmd, blurVSet_, &v, width_, height_);
+        blur_.dispatch(cmd, blurVSet_, &v, width_, (height_ + kBlurRun - 1) / kBlurRun);
         computeToCompute(ctx_, cmd);
     }
     {
         TimedPass t(ctx_, timer, cmd, "sobel_tensor");
-        SobelPush p{width_, height_, params_.edgeThreshold};
-        sobel_.dispatch(cmd, sobelSet_, &p, width_, height_);
+        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_};
+        sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, 2), divUp(height_, kSobelRun));
         computeToCompute(ctx_, cmd);
     }
     {
         TimedPass t(ctx_, timer, cmd, "region_sum");
         const PyramidLevelLayout& l0 = levels_[0];
-        RegionPush p{width_, height_, uint32_t(std::max(1, params_.regionPx)), l0.width, l0.height, 0};
+        // Over the 2 x 2 blocks, a region of side c is c / 2 blocks; the blocks along the right and
+        // bottom sides hold only the pixels there are, so partial regions sum the same pixels.
+        const uint32_t scale = blockSums_ ? 2 : 1, w = divUp(width_, scale), h = divUp(height_, scale);
+        RegionPush p{w, h, uint32_t(std::max(1, params_.regionPx)) / scale, l0.width, l0.height, 0};
         regionSum_.dispatch(cmd, baseSumSet_, &p, l0.width, l0.height);
         // Every layer's regions share one buffer, each dispatch writing its own range.
         for (const LayerRegions& l : layers_) {
-            RegionPush lp{width_, height_, l.cellPx, l.regionsX, l.regionsY, l.offset};
+            RegionPush lp{w, h, l.cellPx / scale, l.regionsX, l.regionsY, l.offset};
             regionSum_.dispatch(cmd, layerSumSet_, &lp, l.regionsX, l.regionsY);
         }
         computeToCompute(ctx_, cmd);

@@ -62,9 +62,11 @@ private:
     std::vector<LayerRegions> layers_;
     uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
 
-    gpu::Buffer luma_, pixelTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
+    gpu::Buffer luma_, pixelTensor_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
     std::vector<Readback> readbacks_;
     bool readMagnitude_;
+    bool blockSums_ = false;   // regions summed from 2 x 2 block sums (every region side even)
+    bool writePixels_ = true;  // the per-pixel tensors are kept (read back, or summed directly)
     gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_;
     gpu::DescriptorPool pool_;
     VkDescriptorSet luminanceSet_, blurHSet_, blurVSet_, sobelSet_, baseSumSet_, layerSumSet_, baseSet_, fillSet_,
