@@ -219,6 +219,7 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     // The edge list for the closeness test: each triangle's edges between two strokes. Interior edges
     // come twice; the second visit finds the pair already resolved.
     const int halfEdges = 3 * mesh.triangleCount();
+    result.edges.reserve(result.edges.size() + size_t(halfEdges));  // ~1.4 M at 200k strokes: no regrowth
     for (int h = 0; h < halfEdges; ++h) {
         const int oa = owner[size_t(mesh.origin(h))], ob = owner[size_t(mesh.origin(DelaunayMesh::next(h)))];
         if (oa >= 0 && ob >= 0) result.edges.emplace_back(oa, ob);
