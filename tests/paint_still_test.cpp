@@ -106,6 +106,23 @@ TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
 
 // Live colours (a host engine's pipelined mode samples stroke colours on the GPU from the frame) give
 // the same strokes the CPU's colours give, within the blur the two samplers differ by; for both styles.
+// A whole shininess is raised by squaring (stroke.frag's kWholeShininess), any other by pow(): the
+// two must light the strokes alike, and the highlight must follow the exponent.
+TEST_F(GpuTest, WholeShininessLightsAsPowDoes) {
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
+    PaintParams p = defaultParams();
+    p.curly.light.specular = 0.6f;  // a highlight strong enough to see every level of it
+    const auto paintWith = [&](float shininess) {
+        p.curly.light.shininess = shininess;
+        return rgbOf(paint(ctx(), rgb, p));
+    };
+    const cv::Mat squared = paintWith(24.f), powered = paintWith(24.0001f), broader = paintWith(5.f);
+    EXPECT_LE(cv::norm(squared, powered, cv::NORM_INF), 2.0);
+    EXPECT_GT(meanAbsoluteDifference(squared, broader), 0.5) << "the exponent did not change the highlight";
+    // 5 = 101b takes two of the squarings, 24 = 11000b two others: each against pow() too.
+    EXPECT_LE(cv::norm(broader, paintWith(5.0001f), cv::NORM_INF), 2.0);
+}
+
 TEST_F(GpuTest, LiveGpuColoursMatchTheCpuColours) {
     cv::Mat rgb = testing::loadPhoto("fruits.jpg", {320, 240});
     for (Style style : {Style::Curly, Style::Impressionist}) {

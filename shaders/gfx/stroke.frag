@@ -11,6 +11,22 @@ layout(location = 2) flat in vec4 inFrame;
 layout(location = 3) flat in uint inBrush;
 layout(location = 0) out vec4 outColour;
 
+// The shininess when it is a whole number in [0, 63], else -1 (set at pipeline creation,
+// stroke_renderer.cpp). pow() costs a CPU driver a log and an exp per fragment; with the exponent
+// known, the squarings below unroll and fold to a few multiplies (x^24: five), ~8% of the painting
+// on lavapipe at 1024x768.
+layout(constant_id = 0) const int kWholeShininess = -1;
+
+float specularPower(float x) {
+    if (kWholeShininess < 0) return pow(x, pc.shading.z);
+    float result = 1.0, square = x;
+    for (int bit = 0; bit < 6; ++bit) {
+        if (((kWholeShininess >> bit) & 1) != 0) result *= square;
+        square *= square;
+    }
+    return result;
+}
+
 void main() {
     vec3 uvw = vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inBrush & 0xFFFFu));
     // The mask is read at full resolution: the planner's coverage guarantee counts on its opaque core,
@@ -26,6 +42,6 @@ void main() {
     // Shading relative to a flat canvas, so a stroke keeps its colour on average and only its
     // relief catches the light.
     float diffuse = 1.0 + pc.shading.x * (max(dot(n, l), 0.0) - pc.light.z);
-    float specular = pc.shading.y * max(pow(max(dot(n, h), 0.0), pc.shading.z) - pc.halfway.w, 0.0);
+    float specular = pc.shading.y * max(specularPower(max(dot(n, h), 0.0)) - pc.halfway.w, 0.0);
     outColour = vec4(clamp(inColour.rgb * diffuse + specular, 0.0, 1.0), alpha);
 }

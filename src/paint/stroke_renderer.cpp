@@ -252,9 +252,17 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
     VkDevice d = ctx_.device();
     VkShaderModule vert = gpu::createShaderModule(ctx_, vertex);
     VkShaderModule frag = gpu::createShaderModule(ctx_, fragment);
+    // stroke.frag's kWholeShininess (constant 0): a whole shininess in [0, 63] is raised by squaring
+    // rather than pow(). Fragment shaders without the constant ignore it.
+    const float shininess = light_.shininess;
+    const int32_t wholeShininess =
+        shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1;
+    const VkSpecializationMapEntry entry{0, 0, sizeof(int32_t)};
+    const VkSpecializationInfo specialization{1, &entry, sizeof(int32_t), &wholeShininess};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",
+         &specialization}};
 
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
