@@ -55,8 +55,9 @@ QuadInstance subcurveQuad(float x0, float x1, float y, float hw) {
     return q;
 }
 
-// A horizontal straight stroke from (x0, y) to (x1, y): its quad reaches radius + 1 px beyond the
-// line on every side (straight_stroke.vert), so it covers [x0 - r - 1, x1 + r + 1) x [y - r - 1, y + r + 1).
+// A horizontal antialiased straight stroke from (x0, y) to (x1, y): its quad reaches radius + 0.5 px
+// beyond the line on every side (straight_stroke.vert), so it covers [x0 - r - 0.5, x1 + r + 0.5) x
+// [y - r - 0.5, y + r + 0.5).
 QuadInstance straightQuad(float x0, float x1, float y, float radius) {
     QuadInstance q{};
     q.ends = {x0, y, x1, y};
@@ -74,7 +75,7 @@ QuadBatch gridBatch(QuadKind kind, int n, size_t* area) {
     for (int i = 0; i < n; ++i) {
         float x = 8.f + 30.f * float(i % 4), y = 10.f + 20.f * float(i / 4);
         b.quads.push_back(kind == QuadKind::Subcurve ? subcurveQuad(x, x + 20.f, y + 5.f, 5.f)
-                                                     : straightQuad(x + 5.f, x + 15.f, y + 5.f, 4.f));
+                                                     : straightQuad(x + 5.f, x + 15.f, y + 5.f, 4.5f));
         b.layerStart.push_back(uint32_t(b.quads.size()));
         b.strokesPerLayer.push_back(1);
     }

@@ -11,8 +11,6 @@ layout(location = 2) flat in vec4 inShape;
 layout(location = 3) flat in uint inBrush;
 layout(location = 0) out vec4 outColour;
 
-const uint kAntialiased = 0xFFFFFFFFu;
-
 void main() {
     float len = inShape.x, radius = inShape.y, extend = inShape.z;
     vec3 colour = inColour.rgb;

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Litwinowicz 1997 §3.A rendering: one quad per stroke around its clipped line, reaching the radius
-// beyond both (slightly extended) end points plus a pixel for the antialiased edge.
+// beyond both (slightly extended) end points, plus half a pixel for the antialiased edge.
 #include "stroke_interface.glsl"
 #include "live_colour.glsl"
 
@@ -19,7 +19,11 @@ void main() {
     float len = length(b - a);
     vec2 t = len > 1e-6 ? (b - a) / len : vec2(1.0, 0.0);
     vec2 n = vec2(-t.y, t.x);
-    float reach = radius + extend + 1.0, side = radius + 1.0;
+    // Just the pixels the fragment shader can keep: the antialiased line's alpha is 0 from radius + 0.5
+    // off the extended line on, and a brush texture spans radius + extend along and radius across
+    // (straight_stroke.frag). On a CPU driver every fragment is paid for, kept or discarded.
+    float margin = q.brush == kAntialiased ? 0.5 : 0.0;
+    float reach = radius + extend + margin, side = radius + margin;
     // Triangle strip: 0 = (end 1, left), 1 = (end 1, right), 2 = (end 2, left), 3 = (end 2, right).
     float s = (gl_VertexIndex >> 1) == 0 ? -reach : len + reach;
     float o = (gl_VertexIndex & 1) == 0 ? -side : side;

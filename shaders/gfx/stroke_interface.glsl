@@ -14,6 +14,10 @@ struct Quad {
     uint colourAt; // where a live colour is sampled: x | y << 16, in quarter pixels
 };
 
+// Quad::brush of a straight stroke drawn as an antialiased line rather than with a brush texture
+// (kAntialiasedBrush in src/paint/stroke_quads.hpp).
+const uint kAntialiased = 0xFFFFFFFFu;
+
 layout(push_constant) uniform Push {
     vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
     vec4 shading;   // diffuse, specular, shininess, live colour (1: sampled from the frame, 0: the quad's)
