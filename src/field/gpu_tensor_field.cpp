@@ -127,10 +127,10 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
         int32_t radius = int32_t(std::ceil(3.f * params_.blurSigma));
         // Each invocation makes kBlurRun outputs along the blur's direction (gaussian_blur.comp).
         BlurPush h{width_, height_, radius, params_.blurSigma, 0};
-        blur_.dispatch(cmd, blurHSet_, &h, (width_ + kBlurRun - 1) / kBlurRun, height_);
+        blur_.dispatch(cmd, blurHSet_, &h, divUp(width_, kBlurRun), height_);
         computeToCompute(ctx_, cmd);
         BlurPush v{width_, height_, radius, params_.blurSigma, 1};
-        blur_.dispatch(cmd, blurVSet_, &v, width_, (height_ + kBlurRun - 1) / kBlurRun);
+        blur_.dispatch(cmd, blurVSet_, &v, width_, divUp(height_, kBlurRun));
         computeToCompute(ctx_, cmd);
     }
     {
