@@ -23,6 +23,7 @@
 #endif
 
 #include "frame/scene_cut.hpp"
+#include "impasto/heap_tuning.hpp"
 #include "impasto/params.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/anchor_warp.hpp"
@@ -45,6 +46,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    keepFreedBlocksInHeap();  // as the impasto command does, so that the stage times compare
     if (argc < 4) {
         std::fprintf(stderr, "usage: %s FRAMES.rgb WIDTH HEIGHT [FRAMES]\n", argv[0]);
         return 2;

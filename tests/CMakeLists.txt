@@ -17,6 +17,13 @@ target_compile_options(impasto_cpu_stages PRIVATE ${IMPASTO_WARNINGS})
 target_link_options(impasto_cpu_stages PRIVATE -Wl,--as-needed)
 add_test(NAME bench.cpu_stages COMMAND bash ${CMAKE_SOURCE_DIR}/bench/cpu_stages.sh ${CMAKE_BINARY_DIR} 160x120 3)
 set_tests_properties(bench.cpu_stages PROPERTIES PASS_REGULAR_EXPRESSION "median ms over 2 frames: cpu_stages [0-9.]+")
+# The same for the impressionist bookkeeping (bench/impressionist_mesh.sh).
+add_executable(impasto_impressionist_mesh ${CMAKE_SOURCE_DIR}/bench/impressionist_mesh.cpp)
+target_link_libraries(impasto_impressionist_mesh PRIVATE impasto_test_support)
+target_compile_options(impasto_impressionist_mesh PRIVATE ${IMPASTO_WARNINGS})
+target_link_options(impasto_impressionist_mesh PRIVATE -Wl,--as-needed)
+add_test(NAME bench.impressionist_mesh COMMAND bash ${CMAKE_SOURCE_DIR}/bench/impressionist_mesh.sh ${CMAKE_BINARY_DIR} 160x120 3)
+set_tests_properties(bench.impressionist_mesh PROPERTIES PASS_REGULAR_EXPRESSION "median ms over 2 frames: triangulation [0-9.]+")
 
 # One executable per test file: impasto_test(strokes_bspline_test) builds strokes_bspline_test.cpp.
 # Every test runs with Vulkan validation and synchronization validation on (IMPASTO_VALIDATION=1).

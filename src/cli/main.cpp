@@ -3,8 +3,6 @@
 #include <cstdio>
 #include <exception>
 
-#include <malloc.h>
-
 #include <CLI/CLI.hpp>
 
 #include "cli/bench_command.hpp"
@@ -12,16 +10,10 @@
 #include "cli/eval_command.hpp"
 #include "cli/paint_command.hpp"
 #include "impasto/error.hpp"
+#include "impasto/heap_tuning.hpp"
 
 int main(int argc, char** argv) {
-    // A video's per-frame buffers are large (at 1024x768 the impressionist style's 200k strokes, their
-    // mesh and its 1.4 M edges are ~70 MB) and come and go every frame. glibc serves blocks that large
-    // with mmap and unmaps them on free, so each frame faulted its memory in again page by page: half
-    // the time of the impressionist bookkeeping on this machine (moveAddDelete 315 -> 155 ms). From the
-    // heap, never trimmed, a freed block serves the next frame. The resident size stays at the peak,
-    // which a painting run reaches on its first frames anyway.
-    mallopt(M_MMAP_MAX, 0);
-    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    impasto::keepFreedBlocksInHeap();  // each frame's large buffers are reused, not faulted in again
     CLI::App app{"Impasto paints images with brush strokes that follow the forms "
                  "(Chen, Turk, MacIntyre 2011; Litwinowicz 1997), on any Vulkan device."};
     app.require_subcommand(1);
