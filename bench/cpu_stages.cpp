@@ -23,6 +23,7 @@
 #endif
 
 #include "frame/scene_cut.hpp"
+#include "raw_frames.hpp"
 #include "impasto/heap_tuning.hpp"
 #include "impasto/params.hpp"
 #include "paint/stroke_quads.hpp"
@@ -47,31 +48,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
     keepFreedBlocksInHeap();  // as the impasto command does, so that the stage times compare
-    if (argc < 4) {
-        std::fprintf(stderr, "usage: %s FRAMES.rgb WIDTH HEIGHT [FRAMES]\n", argv[0]);
-        return 2;
-    }
-    const int width = std::atoi(argv[2]), height = std::atoi(argv[3]);
-    const int wanted = argc > 4 ? std::atoi(argv[4]) : 12;
-    if (width < 16 || height < 16 || wanted < 2) {
-        std::fprintf(stderr, "impasto_cpu_stages: need WIDTH, HEIGHT >= 16 and at least 2 frames\n");
-        return 2;
-    }
-    std::ifstream in(argv[1], std::ios::binary);
-    if (!in) {
-        std::fprintf(stderr, "impasto_cpu_stages: cannot read %s\n", argv[1]);
-        return 1;
-    }
-    std::vector<cv::Mat> frames;
-    for (int i = 0; i < wanted; ++i) {
-        cv::Mat rgb(height, width, CV_8UC3);
-        if (!in.read(reinterpret_cast<char*>(rgb.data), std::streamsize(rgb.total() * 3))) break;
-        frames.push_back(rgb);
-    }
-    if (frames.size() < 2) {
-        std::fprintf(stderr, "impasto_cpu_stages: %s holds fewer than 2 frames of %dx%d RGB\n", argv[1], width, height);
-        return 1;
-    }
+    const std::vector<cv::Mat> frames = bench::readRawFrames(argc, argv, "impasto_cpu_stages", 12);
 
     const PaintParams params = defaultParams();
     std::vector<int> cells;

@@ -6,22 +6,9 @@
 #   bench/cpu_stages.sh [BUILD_DIR] [SIZE] [FRAMES] [--callgrind]
 #   e.g. bench/cpu_stages.sh build/release 1024x768 12 --callgrind
 set -euo pipefail
-build=${1:-build/release}
-size=${2:-1024x768}
-frames=${3:-12}
-mode=${4:-}
-clip=/usr/share/doc/opencv-doc/examples/data/vtest.avi
-tool="$build/tests/impasto_cpu_stages"
-[[ -x "$tool" ]] || { echo "cpu_stages: $tool is missing: build the tests first (cmake --build --preset release)" >&2; exit 1; }
-[[ "$size" =~ ^([0-9]+)x([0-9]+)$ ]] || { echo "cpu_stages: size must be WxH, not $size" >&2; exit 2; }
-w=${BASH_REMATCH[1]}
-h=${BASH_REMATCH[2]}
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-# The frames as the bench sees them: area-resized RGB.
-ffmpeg -loglevel error -i "$clip" -vf "scale=$w:$h:flags=area" -frames:v "$frames" -f rawvideo -pix_fmt rgb24 "$out/frames.rgb"
+source "$(dirname "$0")/raw_clip.sh"
+raw_clip cpu_stages impasto_cpu_stages 12 "$@"
 if [[ "$mode" == --callgrind ]]; then
-  command -v valgrind >/dev/null || { echo "cpu_stages: valgrind is not installed (apt-get install valgrind)" >&2; exit 1; }
   IMPASTO_CPU_THREADS=1 OPENCV_FOR_THREADS_NUM=1 valgrind --tool=callgrind --instr-atstart=no \
     --callgrind-out-file="$out/callgrind.out" "$tool" "$out/frames.rgb" "$w" "$h" "$frames" 2>&1 | grep -E "refs|median"
   callgrind_annotate --inclusive=yes "$out/callgrind.out" 2>/dev/null |

@@ -18,6 +18,7 @@
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
 
+#include "raw_frames.hpp"
 #include "impasto/heap_tuning.hpp"
 #include "impasto/params.hpp"
 #include "strokes/impressionist_coherence.hpp"
@@ -27,32 +28,7 @@ using namespace impasto;
 
 int main(int argc, char** argv) {
     keepFreedBlocksInHeap();  // as the impasto command does, so that the stage times compare
-    if (argc < 4) {
-        std::fprintf(stderr, "usage: %s FRAMES.rgb WIDTH HEIGHT [FRAMES]\n", argv[0]);
-        return 2;
-    }
-    const int width = std::atoi(argv[2]), height = std::atoi(argv[3]);
-    const int wanted = argc > 4 ? std::atoi(argv[4]) : 8;
-    if (width < 16 || height < 16 || wanted < 2) {
-        std::fprintf(stderr, "impasto_impressionist_mesh: need WIDTH, HEIGHT >= 16 and at least 2 frames\n");
-        return 2;
-    }
-    std::ifstream in(argv[1], std::ios::binary);
-    if (!in) {
-        std::fprintf(stderr, "impasto_impressionist_mesh: cannot read %s\n", argv[1]);
-        return 1;
-    }
-    std::vector<cv::Mat> frames;
-    for (int i = 0; i < wanted; ++i) {
-        cv::Mat rgb(height, width, CV_8UC3);
-        if (!in.read(reinterpret_cast<char*>(rgb.data), std::streamsize(rgb.total() * 3))) break;
-        frames.push_back(rgb);
-    }
-    if (frames.size() < 2) {
-        std::fprintf(stderr, "impasto_impressionist_mesh: %s holds fewer than 2 frames of %dx%d RGB\n", argv[1], width,
-                     height);
-        return 1;
-    }
+    const std::vector<cv::Mat> frames = bench::readRawFrames(argc, argv, "impasto_impressionist_mesh", 8);
 
     const ImpressionistParams params = defaultParams().impressionist;
     ImpressionistStrokeSet strokes(params, defaultParams().seed);

@@ -9,21 +9,19 @@ target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FI
 target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
 
-# Not a test: the curly CPU stages without a Vulkan driver, for callgrind (bench/cpu_stages.sh). Linked
-# as needed, so that it does not load libraries (imgcodecs, videoio) valgrind cannot run.
-add_executable(impasto_cpu_stages ${CMAKE_SOURCE_DIR}/bench/cpu_stages.cpp)
-target_link_libraries(impasto_cpu_stages PRIVATE impasto_test_support)
-target_compile_options(impasto_cpu_stages PRIVATE ${IMPASTO_WARNINGS})
-target_link_options(impasto_cpu_stages PRIVATE -Wl,--as-needed)
-add_test(NAME bench.cpu_stages COMMAND bash ${CMAKE_SOURCE_DIR}/bench/cpu_stages.sh ${CMAKE_BINARY_DIR} 160x120 3)
-set_tests_properties(bench.cpu_stages PROPERTIES PASS_REGULAR_EXPRESSION "median ms over 2 frames: cpu_stages [0-9.]+")
-# The same for the impressionist bookkeeping (bench/impressionist_mesh.sh).
-add_executable(impasto_impressionist_mesh ${CMAKE_SOURCE_DIR}/bench/impressionist_mesh.cpp)
-target_link_libraries(impasto_impressionist_mesh PRIVATE impasto_test_support)
-target_compile_options(impasto_impressionist_mesh PRIVATE ${IMPASTO_WARNINGS})
-target_link_options(impasto_impressionist_mesh PRIVATE -Wl,--as-needed)
-add_test(NAME bench.impressionist_mesh COMMAND bash ${CMAKE_SOURCE_DIR}/bench/impressionist_mesh.sh ${CMAKE_BINARY_DIR} 160x120 3)
-set_tests_properties(bench.impressionist_mesh PROPERTIES PASS_REGULAR_EXPRESSION "median ms over 2 frames: triangulation [0-9.]+")
+# Not tests: the CPU bench tools, which run without a Vulkan driver for callgrind (bench/cpu_stages.sh:
+# the curly CPU stages; bench/impressionist_mesh.sh: the impressionist bookkeeping). Linked as needed, so
+# that they do not load libraries (imgcodecs, videoio) valgrind cannot run. A ctest runs each script small.
+function(impasto_cpu_bench name tool stage)
+  add_executable(${tool} ${CMAKE_SOURCE_DIR}/bench/${name}.cpp)
+  target_link_libraries(${tool} PRIVATE impasto_test_support)
+  target_compile_options(${tool} PRIVATE ${IMPASTO_WARNINGS})
+  target_link_options(${tool} PRIVATE -Wl,--as-needed)
+  add_test(NAME bench.${name} COMMAND bash ${CMAKE_SOURCE_DIR}/bench/${name}.sh ${CMAKE_BINARY_DIR} 160x120 3)
+  set_tests_properties(bench.${name} PROPERTIES PASS_REGULAR_EXPRESSION "median ms over 2 frames: ${stage} [0-9.]+")
+endfunction()
+impasto_cpu_bench(cpu_stages impasto_cpu_stages cpu_stages)
+impasto_cpu_bench(impressionist_mesh impasto_impressionist_mesh triangulation)
 
 # One executable per test file: impasto_test(strokes_bspline_test) builds strokes_bspline_test.cpp.
 # Every test runs with Vulkan validation and synchronization validation on (IMPASTO_VALIDATION=1).
