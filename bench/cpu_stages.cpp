@@ -8,22 +8,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
-#if __has_include(<valgrind/callgrind.h>)
-#include <valgrind/callgrind.h>
-#else  // without valgrind's headers (apt-get install valgrind) the counts cover the whole run
-#define CALLGRIND_START_INSTRUMENTATION
-#define CALLGRIND_STOP_INSTRUMENTATION
-#endif
 
+#include "cpu_bench.hpp"
 #include "frame/scene_cut.hpp"
-#include "raw_frames.hpp"
 #include "impasto/heap_tuning.hpp"
 #include "impasto/params.hpp"
 #include "paint/stroke_quads.hpp"

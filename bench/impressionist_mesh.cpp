@@ -5,20 +5,10 @@
 // bookkeeping alone (CALLGRIND_START/STOP_INSTRUMENTATION around it; run with --instr-atstart=no).
 //   impasto_impressionist_mesh FRAMES.rgb WIDTH HEIGHT [FRAMES]   (bench/impressionist_mesh.sh makes FRAMES.rgb)
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <vector>
 
-#if __has_include(<valgrind/callgrind.h>)
-#include <valgrind/callgrind.h>
-#else  // without valgrind's headers (apt-get install valgrind) the counts cover the whole run
-#define CALLGRIND_START_INSTRUMENTATION
-#define CALLGRIND_STOP_INSTRUMENTATION
-#endif
-
-#include "raw_frames.hpp"
+#include "cpu_bench.hpp"
 #include "impasto/heap_tuning.hpp"
 #include "impasto/params.hpp"
 #include "strokes/impressionist_coherence.hpp"

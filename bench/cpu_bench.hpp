@@ -1,6 +1,5 @@
-// The arguments and input of the CPU bench tools (cpu_stages, impressionist_mesh): FRAMES.rgb WIDTH HEIGHT
-// [FRAMES], the raw RGB frames bench/raw_clip.sh writes. On bad arguments or input, one line on stderr
-// and exit code 2 (usage) or 1 (input).
+// What the CPU bench tools (cpu_stages, impressionist_mesh) share: callgrind's start and stop, and their
+// arguments and input, FRAMES.rgb WIDTH HEIGHT [FRAMES], the raw RGB frames bench/cpu_bench.sh writes.
 #pragma once
 
 #include <cstdio>
@@ -9,9 +8,16 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else  // without valgrind's headers (apt-get install valgrind) the counts cover the whole run
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
 
 namespace impasto::bench {
 
+// The frames; on bad arguments or input, one line on stderr and exit code 2 (usage) or 1 (input).
 inline std::vector<cv::Mat> readRawFrames(int argc, char** argv, const char* tool, int defaultFrames) {
     if (argc < 4) {
         std::fprintf(stderr, "usage: %s FRAMES.rgb WIDTH HEIGHT [FRAMES]\n", tool);
