@@ -44,12 +44,14 @@ TEST(CoverageGrid, CellsAndCentresFollowTheImage) {
 
 TEST(CoverageGrid, MarkSegmentMatchesBruteForce) {
     StrokeRng rng(42);
-    for (int trial = 0; trial < 300; ++trial) {
+    for (int trial = 0; trial < 600; ++trial) {
         CoverageGrid g(97, 73, 2.f, 10.f);
         glm::vec2 a{rng.uniform01() * 120.f - 10.f, rng.uniform01() * 90.f - 10.f};
         glm::vec2 b = trial % 7 == 0 ? a : glm::vec2(rng.uniform01() * 120.f - 10.f, rng.uniform01() * 90.f - 10.f);
+        if (trial % 3 == 2) b = a + glm::vec2(rng.uniform01() - 0.5f, rng.uniform01() - 0.5f) * 16.f;  // a stroke's step
         if (trial % 5 == 0) b.y = a.y;  // horizontal
         if (trial % 5 == 1) b.x = a.x;  // vertical
+        if (trial % 11 == 3) b = a + glm::vec2(1e-4f, 20.f);  // all but vertical
         float r = 0.5f + rng.uniform01() * 12.f;
         g.markSegment(a, b, r);
         for (int y = 0; y < g.height(); ++y)

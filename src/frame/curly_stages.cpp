@@ -54,7 +54,8 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     auto t0 = FrameClock::now();
     matches_ = {};
     histogram_.release();
-    if (params_.coherence.enabled) {
+    const bool coherent = params_.coherence.enabled;
+    if (coherent) {
         cv::Mat grey;
         cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
         matches_ = tracker_.track(grey);
@@ -62,6 +63,25 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     }
     result.matches = int(matches_.current.size());
     result.stagesMs["tracking"] += msSince(t0);
+
+    // From scratch, or carried over (Chen 2011 §3.2-3.4): known before the tensor field is, so the
+    // anchors move while the GPU still works on it.
+    const bool cut = !fresh_ && coherent &&
+                     SceneCutDetector::distance(histogram_, lastTrackedHistogram_) > params_.coherence.cutThreshold;
+    lost_ = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
+    restart_ = fresh_ || !coherent || cut;
+    result.event = fresh_      ? FrameEvent::First
+                   : cut       ? FrameEvent::Cut
+                   : restart_  ? FrameEvent::Repainted
+                   : lost_     ? FrameEvent::Lost
+                               : FrameEvent::Tracked;
+    if (!restart_ && !lost_) {
+        t0 = FrameClock::now();
+        for (const LiveStroke& s : strokes_.live()) result.anchorsBefore.push_back(s.anchor);
+        strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches_));
+        for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
+        result.stagesMs["warping"] += msSince(t0);
+    }
 }
 
 const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
@@ -70,32 +90,15 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
     result.detail = field_.detailMaps(slot);
     result.stagesMs["readback"] += msSince(t0);
 
-    // Strokes: from scratch, or carried over (Chen 2011 §3.2-3.4).
     CurlyFrame frame{rgb8, result.field, result.detail, frameIndex_};
-    const bool coherent = params_.coherence.enabled;
-    bool cut = !fresh_ && coherent &&
-               SceneCutDetector::distance(histogram_, lastTrackedHistogram_) > params_.coherence.cutThreshold;
-    bool lost = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
-    if (fresh_ || !coherent || cut) {
-        result.event = fresh_ ? FrameEvent::First : cut ? FrameEvent::Cut : FrameEvent::Repainted;
-        t0 = FrameClock::now();
+    t0 = FrameClock::now();
+    if (restart_)
         strokes_.restart(frame, &result.plan);
-        result.stagesMs["tracing"] += msSince(t0);
-    } else {
-        result.event = lost ? FrameEvent::Lost : FrameEvent::Tracked;
-        t0 = FrameClock::now();
-        if (!lost) {
-            for (const LiveStroke& s : strokes_.live()) result.anchorsBefore.push_back(s.anchor);
-            strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches_));
-            for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
-        }
-        result.stagesMs["warping"] += msSince(t0);
-        t0 = FrameClock::now();
+    else
         strokes_.advance(frame, &result.plan);
-        result.stagesMs["tracing"] += msSince(t0);
-    }
+    result.stagesMs["tracing"] += msSince(t0);
     // While tracking is lost the last tracked frame stays the reference for spotting a new scene.
-    if (coherent && !lost) lastTrackedHistogram_ = histogram_;
+    if (params_.coherence.enabled && !lost_) lastTrackedHistogram_ = histogram_;
     result.featureMatches = std::move(matches_);
     fresh_ = false;
     ++frameIndex_;

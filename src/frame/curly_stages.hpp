@@ -19,7 +19,9 @@ public:
     CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);
 
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
-    // Tracks the frame's features against the last frame's.
+    // Tracks the frame's features against the last frame's and, unless the frame is painted from
+    // scratch or tracking is lost, moves the strokes' anchors with them: none of it needs the
+    // tensor field, so it runs while the GPU computes that.
     void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
     // The first frame, and every frame with coherence off or after a cut, is painted from scratch;
     // later ones carry the strokes over.
@@ -38,6 +40,7 @@ private:
     // Between beginCpu and finishCpu.
     FeatureMatches matches_;
     cv::Mat histogram_;
+    bool restart_ = true, lost_ = false;
 };
 
 }  // namespace impasto

@@ -28,8 +28,9 @@ public:
     // Records the GPU analysis (tensor field, edges) of the frame in the FrameInput's buffer, read back
     // into the slot's buffers.
     virtual void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) = 0;
-    // The CPU work that needs only the frame's pixels (CV_8UC3 RGB): feature tracking, optical flow.
-    // It may run while the GPU analyses. Sets result.index, the stage names and their CPU times.
+    // The CPU work that needs only the frame's pixels (CV_8UC3 RGB) and the frame before: feature
+    // tracking and the anchor warp, optical flow. It may run while the GPU analyses. Sets
+    // result.index, the stage names and their CPU times.
     virtual void beginCpu(const cv::Mat& rgb8, FrameResult& result) = 0;
     // After the slot's analysis has finished: this frame's strokes, as quads for the stroke pass (the
     // stages' own batch, refilled each frame so its storage is reused: valid until the next call).
