@@ -37,6 +37,7 @@ set(SHADER_SOURCES
   shaders/comp/pyramid_pull.comp
   shaders/comp/pyramid_push.comp
   shaders/gfx/stroke.vert
+  shaders/gfx/stroke_core.vert
   shaders/gfx/stroke.frag
   shaders/gfx/straight_stroke.vert
   shaders/gfx/straight_stroke.frag

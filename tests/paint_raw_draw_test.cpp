@@ -1,9 +1,14 @@
 // The raw draw (issue 5 item 2): the renderer's own quads drawn with a flat colour, to time what the
 // driver charges for the geometry alone, and the pipeline-statistics count of shaded fragments; and
 // the mask-only draw, the cheapest textured brush on the same quads.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "frame/frame_input.hpp"
 #include "frame/frame_painter.hpp"
@@ -15,6 +20,8 @@
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 #include "paint/stroke_renderer.hpp"
+#include "strokes/rng.hpp"
+#include "strokes/stroke.hpp"
 #include "support/gpu_test.hpp"
 
 namespace impasto {
@@ -27,11 +34,13 @@ const glm::vec3 kWhite{1.f, 1.f, 1.f};
 
 // Everything one submission needs, as the painters hold it.
 struct Rig {
-    Rig(const gpu::Context& ctx, uint32_t w = kW, uint32_t h = kH, const CurlyParams& curly = {})
+    Rig(const gpu::Context& ctx, uint32_t w = kW, uint32_t h = kH, const CurlyParams& curly = {},
+        bool opaqueCores = true)
         : recorder(ctx),
           timer(ctx, 8),
           input(ctx, w, h, 1),
-          renderer(ctx, w, h, makeBrushAtlas(std::max(1, curly.brushCount)), curly.light, input.image()) {
+          renderer(ctx, w, h, makeBrushAtlas(std::max(1, curly.brushCount)), curly.light, input.image(), 1,
+                   opaqueCores) {
         // The frame image must be in its sampled layout whenever a stroke pass runs.
         input.upload(cv::Mat(int(h), int(w), CV_8UC3, cv::Scalar::all(0)));
         VkCommandBuffer cmd = recorder.begin();
@@ -161,6 +170,59 @@ TEST_F(GpuTest, CurlyPaintingCountsFragmentsAndDrawsRaw) {
     // that drew them measures it too.
     EXPECT_GT(diagnosticDrawMs(rig.recorder, rig.timer, rig.renderer, p.canvas, DiagnosticDraw::MaskOnly), 0.0);
     EXPECT_GT(painter.maskDrawMs(), 0.0);
+}
+
+// The opaque-core pass (stroke_core.vert) hides fragments that later opaque paint replaces whole,
+// so the painting must be the one that shades every fragment, to the bit: on a photo's strokes (long
+// curved ones, caps, fading ones) and on quads made to trip it up: sharp bends whose quads fold over
+// each other, strokes shorter than their caps, a faded stroke over an opaque one, and quads under
+// and over each other in every order.
+TEST_F(GpuTest, OpaqueCoresPaintWhatEveryFragmentPaints) {
+    const auto paintBoth = [&](const QuadBatch& batch, uint32_t w, uint32_t h, const PaintParams& p) {
+        Rig cores(ctx(), w, h, p.curly, true), every(ctx(), w, h, p.curly, false);
+        FrameResult a, b;
+        paintAndRead(cores.recorder, cores.timer, cores.renderer, batch, p.canvas, false, a);
+        paintAndRead(every.recorder, every.timer, every.renderer, batch, p.canvas, false, b);
+        EXPECT_EQ(a.fragments, b.fragments);
+        return std::pair{a.painting, b.painting};
+    };
+    PaintParams p = defaultParams();
+    cv::Mat rgb = testing::loadPhoto("fruits.jpg", {480, 360});
+    FramePainter painter(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    FrameResult painted = painter.paint(rgb);
+    const QuadBatch photo = buildQuads(painted.strokes, int(p.curly.layers.size()), p.curly);
+    ASSERT_GT(photo.quads.size(), 1000u);
+    auto [withCores, shadedAll] = paintBoth(photo, uint32_t(rgb.cols), uint32_t(rgb.rows), p);
+    EXPECT_EQ(cv::norm(withCores, shadedAll, cv::NORM_INF), 0.0) << "fruits 480x360";
+
+    // Zig-zags (a turn of up to 170 degrees at every control point), short and long, wide and thin,
+    // opaque and faded, crossing each other.
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+        std::vector<Stroke> strokes;
+        StrokeRng rng(seed);
+        for (int i = 0; i < 80; ++i) {
+            Stroke s;
+            s.id = uint32_t(i);
+            s.layer = i % 3;
+            s.widthPx = 3.f + 25.f * rng.uniform01();
+            s.colour = {rng.uniform01(), rng.uniform01(), rng.uniform01()};
+            s.opacity = i % 7 == 3 ? 0.5f : 1.f;
+            s.brush = uint32_t(i % 4);
+            glm::vec2 at{10.f + 140.f * rng.uniform01(), 10.f + 100.f * rng.uniform01()};
+            const int points = 1 + i % 6;
+            for (int c = 0; c < points; ++c) {
+                s.controlPoints.push_back(at);
+                const float turn = 3.f * (rng.uniform01() - 0.5f) + float(c) * 2.9f;
+                at += glm::vec2(std::cos(turn), std::sin(turn)) * (2.f + 14.f * rng.uniform01());
+            }
+            strokes.push_back(s);
+        }
+        std::stable_sort(strokes.begin(), strokes.end(),
+                         [](const Stroke& a, const Stroke& b) { return a.layer < b.layer; });
+        const QuadBatch folded = buildQuads(strokes, 3, p.curly);
+        auto [foldedCores, foldedAll] = paintBoth(folded, 160, 120, p);
+        EXPECT_EQ(cv::norm(foldedCores, foldedAll, cv::NORM_INF), 0.0) << "zig-zag strokes, seed " << seed;
+    }
 }
 
 // The mask-only draw is the curly brush without its relief: it has no meaning for straight strokes

@@ -23,7 +23,7 @@ void main() {
     vec2 p = end == 0u ? q.ends.xy : q.ends.zw;
     vec2 n = end == 0u ? q.normals.xy : q.normals.zw;
     vec2 pos = p + n * side * q.arc.w;
-    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
+    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, drawOrderDepth(gl_InstanceIndex), 1.0);
 
     outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
     outColour = unpackUnorm4x8(q.colour);

@@ -18,6 +18,11 @@ struct Quad {
 // (kAntialiasedBrush in src/paint/stroke_quads.hpp).
 const uint kAntialiased = 0xFFFFFFFFu;
 
+// The depth of a quad: its place in the draw order, later nearer (1 - (i + 1) / 2^24, exact in a
+// float and in a 32-bit float depth buffer for the first 2^24 - 1 quads). The opaque-core pass writes
+// it and the painting tests against it, so a fragment some later opaque paint covers is never shaded.
+float drawOrderDepth(int instance) { return 1.0 - float(min(instance + 1, 1 << 24)) * exp2(-24.0); }
+
 layout(push_constant) uniform Push {
     vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
     vec4 shading;   // diffuse, specular, shininess, live colour (1: sampled from the frame, 0: the quad's)

@@ -147,7 +147,7 @@ void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name
     view.image = image_;
     view.viewType = layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
     view.format = format;
-    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, mipLevels, 0, layers};
+    view.subresourceRange = {aspectOf(format), 0, mipLevels, 0, layers};
     check(vkCreateImageView(device_, &view, nullptr, &view_), "creating an image view");
 }
 

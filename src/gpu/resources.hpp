@@ -41,6 +41,12 @@ private:
     VkDeviceSize allocated_ = 0;
 };
 
+// The aspect of an image of this format: depth for the depth formats Impasto uses, else colour.
+inline VkImageAspectFlags aspectOf(VkFormat format) {
+    return format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D16_UNORM ? VK_IMAGE_ASPECT_DEPTH_BIT
+                                                                           : VK_IMAGE_ASPECT_COLOR_BIT;
+}
+
 class Image {
 public:
     Image() = default;

@@ -17,6 +17,15 @@ namespace impasto {
 namespace {
 
 constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
+// The draw-order depth of the opaque-core pass (stroke_interface.glsl): a float, so that each of
+// 2^24 quads has a depth of its own.
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+bool depthSupported(const gpu::Context& ctx) {
+    VkFormatProperties props{};
+    vkGetPhysicalDeviceFormatProperties(ctx.physicalDevice(), kDepthFormat, &props);
+    return (props.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT) != 0;
+}
 
 struct StrokePush {
     float light[4];
@@ -38,9 +47,12 @@ FragmentQueries::FragmentQueries(const gpu::Context& ctx, uint32_t slots) : ctx_
 
 FragmentQueries::~FragmentQueries() { vkDestroyQueryPool(ctx_.device(), pool_, nullptr); }
 
+void FragmentQueries::reset(VkCommandBuffer cmd, uint32_t slot) {
+    if (pool_) vkCmdResetQueryPool(cmd, pool_, slot, 1);
+}
+
 void FragmentQueries::begin(VkCommandBuffer cmd, uint32_t slot) {
     if (!pool_) return;
-    vkCmdResetQueryPool(cmd, pool_, slot, 1);
     vkCmdBeginQuery(cmd, pool_, slot, 0);
     recorded_[slot] = true;
 }
@@ -59,7 +71,8 @@ uint64_t FragmentQueries::result(uint32_t slot) const {
 }
 
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
-                               const LightParams& light, const gpu::Image& frameImage, uint32_t slots)
+                               const LightParams& light, const gpu::Image& frameImage, uint32_t slots,
+                               bool opaqueCores)
     : ctx_(ctx),
       width_(width),
       height_(height),
@@ -68,14 +81,14 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
       slots_(std::max(1u, slots)),
       queries_(ctx, kDraws * std::max(1u, slots)) {
     try {
-        create(brushes);
+        create(brushes, opaqueCores);
     } catch (...) {
         destroyHandles();  // a constructor that throws runs no destructor: free the raw handles made so far
         throw;
     }
 }
 
-void StrokeRenderer::create(const BrushAtlas& brushes) {
+void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     const gpu::Context& ctx = ctx_;
     const uint32_t width = width_, height = height_;
     target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
@@ -96,7 +109,14 @@ void StrokeRenderer::create(const BrushAtlas& brushes) {
 
     uploadBrushes(brushes);
     createLayouts();
-    subcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag");
+    // Curly strokes paint behind their opaque cores' depth where the device has the depth format;
+    // without it they paint every fragment, to the same picture.
+    const bool cores = opaqueCores && depthSupported(ctx);
+    if (cores)
+        depth_ = gpu::Image(ctx, width, height, 1, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                            "opaque-core depth");
+    subcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag", cores ? Depth::TestCores : Depth::None);
+    if (cores) corePipeline_ = createPipeline("stroke_core.vert", nullptr, Depth::WriteCores);
     straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
     // The raw draw: the same vertex shaders (so the same geometry) and the same blend state.
     rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
@@ -110,6 +130,7 @@ void StrokeRenderer::destroyHandles() {
     VkDevice d = ctx_.device();
     vkDestroyDescriptorPool(d, pool_, nullptr);
     vkDestroyPipeline(d, subcurvePipeline_, nullptr);
+    vkDestroyPipeline(d, corePipeline_, nullptr);
     vkDestroyPipeline(d, straightPipeline_, nullptr);
     vkDestroyPipeline(d, rawSubcurvePipeline_, nullptr);
     vkDestroyPipeline(d, rawStraightPipeline_, nullptr);
@@ -248,10 +269,10 @@ void StrokeRenderer::createLayouts() {
     }
 }
 
-VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment) {
+VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth) {
     VkDevice d = ctx_.device();
     VkShaderModule vert = gpu::createShaderModule(ctx_, vertex);
-    VkShaderModule frag = gpu::createShaderModule(ctx_, fragment);
+    VkShaderModule frag = fragment ? gpu::createShaderModule(ctx_, fragment) : VK_NULL_HANDLE;
     // stroke.frag's kWholeShininess (constant 0): a whole shininess in [0, 63] is raised by squaring
     // rather than pow(). Fragment shaders without the constant ignore it.
     const float shininess = light_.shininess;
@@ -298,8 +319,21 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
     rendering.colorAttachmentCount = 1;
     rendering.pColorAttachmentFormats = &format;
 
+    // The core pass writes only depth (no fragment shader: nothing to shade); the painting keeps to
+    // the fragments at or in front of the nearest core, and leaves the depth as it is.
+    VkPipelineDepthStencilStateCreateInfo depthState{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depthState.depthTestEnable = depth != Depth::None;
+    depthState.depthWriteEnable = depth == Depth::WriteCores;
+    depthState.depthCompareOp = depth == Depth::WriteCores ? VK_COMPARE_OP_LESS : VK_COMPARE_OP_LESS_OR_EQUAL;
+    if (depth == Depth::WriteCores) {
+        blend.blendEnable = VK_FALSE;
+        blend.colorWriteMask = 0;
+    }
+    if (depth != Depth::None) rendering.depthAttachmentFormat = kDepthFormat;
+
     VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-    info.stageCount = 2;
+    info.stageCount = frag ? 2 : 1;
+    info.pDepthStencilState = &depthState;
     info.pStages = stages;
     info.pVertexInputState = &vertexInput;
     info.pInputAssemblyState = &assembly;
@@ -393,6 +427,29 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     rendering.layerCount = 1;
     rendering.colorAttachmentCount = 1;
     rendering.pColorAttachments = &attachment;
+    bool straight = slot.kind == QuadKind::StraightStroke;
+    // Curly strokes paint behind their opaque cores (stroke_core.vert): the depth is cleared to the
+    // farthest each frame, after the last frame's tests are done with it. Not the impressionist
+    // strokes: their cores are a few pixels each, and a pass over 200k of them cost more than it
+    // saved (1024x768: painting 275 -> 343 ms).
+    const bool cores = draw == Draw::Painting && !straight && corePipeline_;
+    VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    if (cores) {
+        constexpr VkPipelineStageFlags2 tests =
+            VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+        constexpr VkAccessFlags2 access =
+            VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+        pipelineBarrier(ctx_, cmd, {},
+                        {imageBarrier(depth_.handle(), tests, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                                      VK_IMAGE_LAYOUT_UNDEFINED, tests, access,
+                                      VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, 1, 1, VK_IMAGE_ASPECT_DEPTH_BIT)});
+        depthAttachment.imageView = depth_.view();
+        depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+        depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+        depthAttachment.clearValue.depthStencil = {1.f, 0};
+        rendering.pDepthAttachment = &depthAttachment;
+    }
 
     glm::vec3 l = glm::normalize(light_.direction);
     glm::vec3 h = glm::normalize(l + glm::vec3(0.f, 0.f, 1.f));
@@ -400,7 +457,6 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
                     {light_.diffuse, light_.specular, light_.shininess, liveColour ? 1.f : 0.f},
                     {h.x, h.y, h.z, std::pow(h.z, light_.shininess)},
                     {float(width_), float(height_)}};
-    bool straight = slot.kind == QuadKind::StraightStroke;
     VkPipeline pipeline = draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
                           : draw == Draw::MaskOnly ? maskSubcurvePipeline_
                                                    : (straight ? straightPipeline_ : subcurvePipeline_);
@@ -408,8 +464,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     uint32_t query = kDraws * slotIndex + uint32_t(draw);
     {
         TimedPass t(ctx_, timer, cmd, pass);
-        // The fragment count spans the whole rendering instance (the clear shades nothing).
-        queries_.begin(cmd, query);
+        queries_.reset(cmd, query);
         ctx_.fn().cmdBeginRendering(cmd, &rendering);
         VkViewport vp{0.f, 0.f, float(width_), float(height_), 0.f, 1.f};
         VkRect2D scissor{{0, 0}, {width_, height_}};
@@ -419,6 +474,17 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slot.set, 0, nullptr);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
+        const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
+        if (cores && quads > 0) {
+            // Every layer's cores at once: depth keeps the latest at each pixel whatever the order.
+            DebugLabel label(ctx_, cmd, "opaque_cores");
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_);
+            vkCmdDraw(cmd, 4, quads, 0, 0);
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+        }
+        // The fragment count: the layers' draws, not the cores' (lavapipe counts those too, with no
+        // fragment shader to run), so painting and raw draw compare.
+        queries_.begin(cmd, query);
         // One instanced draw per layer, coarse to fine, so finer strokes land on top.
         for (size_t layer = 0; layer + 1 < slot.layerStart.size(); ++layer) {
             uint32_t first = slot.layerStart[layer], count = slot.layerStart[layer + 1] - first;
@@ -428,8 +494,8 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
             DebugLabel label(ctx_, cmd, name.c_str());
             vkCmdDraw(cmd, 4, count, 0, first);
         }
-        ctx_.fn().cmdEndRendering(cmd);
         queries_.end(cmd, query);
+        ctx_.fn().cmdEndRendering(cmd);
     }
 }
 

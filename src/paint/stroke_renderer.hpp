@@ -34,8 +34,9 @@ public:
     FragmentQueries(const FragmentQueries&) = delete;
     FragmentQueries& operator=(const FragmentQueries&) = delete;
 
-    // Both outside a rendering instance: the reset is recorded with the begin, so each submission
-    // starts its query from a reset made in its own command buffer.
+    // The reset outside a rendering instance, in the command buffer of the submission that then
+    // begins and ends the query, both inside that rendering instance.
+    void reset(VkCommandBuffer cmd, uint32_t slot);
     void begin(VkCommandBuffer cmd, uint32_t slot);
     void end(VkCommandBuffer cmd, uint32_t slot);
     // After the fence of the submission that recorded the slot; 0 if never recorded or unsupported.
@@ -59,8 +60,11 @@ public:
     static constexpr uint8_t kRawColour[4] = {255, 0, 255, 255};
 
     // frameImage: the frame (RGBA8, SHADER_READ_ONLY_OPTIMAL whenever a draw runs) for live colours.
+    // opaqueCores: curly strokes paint behind the opaque cores of later ones (stroke_core.vert; where
+    // the device has a 32-bit float depth format); false shades every fragment, to the same picture.
     StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
-                   const LightParams& light, const gpu::Image& frameImage, uint32_t slots = 1);
+                   const LightParams& light, const gpu::Image& frameImage, uint32_t slots = 1,
+                   bool opaqueCores = true);
     ~StrokeRenderer();
     StrokeRenderer(const StrokeRenderer&) = delete;
     StrokeRenderer& operator=(const StrokeRenderer&) = delete;
@@ -92,10 +96,13 @@ public:
     uint64_t rawFragmentInvocations(uint32_t slot = 0) const { return queries_.result(kDraws * slot + 1); }
 
 private:
-    void create(const BrushAtlas& brushes);
+    void create(const BrushAtlas& brushes, bool opaqueCores);
     void destroyHandles();  // every raw handle below; null ones are skipped by vkDestroy*
     void createLayouts();
-    VkPipeline createPipeline(const char* vertex, const char* fragment);
+    // How a pipeline uses the opaque-core depth: not at all, writing the cores, or painting behind them.
+    enum class Depth { None, WriteCores, TestCores };
+    // fragment may be null (WriteCores: depth only).
+    VkPipeline createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None);
     void uploadBrushes(const BrushAtlas& brushes);
     // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
     enum class Draw { Painting, Raw, MaskOnly };
@@ -117,12 +124,14 @@ private:
     LightParams light_;
     const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;
+    gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
     std::vector<Slot> slots_;
     VkSampler sampler_ = VK_NULL_HANDLE;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
+    VkPipeline corePipeline_ = VK_NULL_HANDLE;  // the curly quads' opaque cores, depth only; none without depth_
     VkPipeline rawSubcurvePipeline_ = VK_NULL_HANDLE, rawStraightPipeline_ = VK_NULL_HANDLE;
     VkPipeline maskSubcurvePipeline_ = VK_NULL_HANDLE;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
