@@ -42,6 +42,7 @@ set(SHADER_SOURCES
   shaders/gfx/straight_stroke.vert
   shaders/gfx/straight_stroke.frag
   shaders/gfx/flat.frag
+  shaders/gfx/flat_straight.frag
   shaders/gfx/mask.frag
 )
 set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated/shaders)

@@ -243,5 +243,29 @@ TEST_F(GpuTest, MaskOnlyDrawIsForCurlyQuadsOnly) {
     EXPECT_EQ(painter.maskDrawMs(), 0.0);
 }
 
+// Straight strokes with a brush texture (Litwinowicz 1997 Color Plates 7-8) are drawn by their own
+// pipeline: the texture shapes and shades each stroke. One batch keeps to one kind of brush.
+TEST_F(GpuTest, TexturedStraightStrokesShowTheirBrushAndABatchKeepsToOneBrush) {
+    Rig rig(ctx());
+    size_t area = 0;
+    QuadBatch batch = gridBatch(QuadKind::StraightStroke, 3, &area);
+    for (QuadInstance& q : batch.quads) {
+        q.brush = 1;
+        q.arc.w = 8.f;  // wide enough for the texture to show
+    }
+    FrameResult painted;
+    paintAndRead(rig.recorder, rig.timer, rig.renderer, batch, kWhite, false, painted);
+    cv::Mat rgba = painted.painting;
+    // Across the first stroke's middle: paint, and more than one shade of it (the grey texture).
+    std::vector<int> greens;
+    for (int x = 12; x < 24; ++x) greens.push_back(rgba.at<cv::Vec4b>(15, x)[1]);
+    const auto [lo, hi] = std::minmax_element(greens.begin(), greens.end());
+    EXPECT_LT(*hi, 200) << "no stroke under the middle of the first quad";
+    EXPECT_GE(*hi - *lo, 3) << "the brush texture does not shade the stroke";
+
+    batch.quads[1].brush = kAntialiasedBrush;
+    EXPECT_THROW(rig.renderer.setQuads(batch), Error);
+}
+
 }  // namespace
 }  // namespace impasto

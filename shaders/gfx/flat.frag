@@ -4,8 +4,9 @@
 // geometry alone. Opaque, so the canvas shows the quads' exact footprint; blending stays on in the
 // pipeline (as in the real pass) so the comparison is fair. Matches StrokeRenderer::kRawColour.
 
-// Declared, unused: both stroke.vert and straight_stroke.vert write these four, and validation warns
-// of every vertex output the fragment shader does not take in. The driver drops them as dead.
+// Declared, unused: stroke.vert writes these four (flat_straight.frag takes straight_stroke.vert's),
+// and validation warns of every vertex output the fragment shader does not take in. The driver
+// drops them as dead.
 layout(location = 0) in vec2 inUnused0;
 layout(location = 1) flat in vec4 inUnused1;
 layout(location = 2) flat in vec4 inUnused2;

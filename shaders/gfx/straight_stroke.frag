@@ -1,28 +1,28 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // A straight stroke of a given radius with a 1-px linear alpha falloff (Litwinowicz 1997 §3.A), or
-// a textured brush over the rectangle around the line (Color Plates 7-8) when a brush is named.
+// a textured brush over the rectangle around the line (Color Plates 7-8).
 #include "stroke_interface.glsl"
 #include "brush.glsl"
 
-layout(location = 0) in vec2 inLocal;
+layout(location = 0) in vec4 inLocal;  // straight_stroke.vert says what it holds for each brush
 layout(location = 1) flat in vec4 inColour;
-layout(location = 2) flat in vec4 inShape;
-layout(location = 3) flat in uint inBrush;
 layout(location = 0) out vec4 outColour;
 
+// Every stroke of a draw has the same brush (stroke_renderer.cpp), so the choice is made when the
+// pipeline is made: a CPU driver runs both sides of a branch on an input for every fragment, and
+// the antialiased line would pay for the texture fetch it never uses.
+layout(constant_id = 1) const bool kTextured = false;
+
 void main() {
-    float len = inShape.x, radius = inShape.y, extend = inShape.z;
     vec3 colour = inColour.rgb;
     float alpha;
-    if (inBrush == kAntialiased) {
-        // Distance to the line drawn slightly past its clipped ends.
-        float along = max(max(-extend - inLocal.x, inLocal.x - (len + extend)), 0.0);
-        float dist = length(vec2(along, inLocal.y));
-        alpha = clamp(radius + 0.5 - dist, 0.0, 1.0);
+    if (!kTextured) {
+        // Distance to the line drawn slightly past its clipped ends: along it from its middle.
+        float along = max(abs(inLocal.x) - inLocal.z, 0.0);
+        alpha = clamp(inLocal.w - length(vec2(along, inLocal.y)), 0.0, 1.0);
     } else {
-        float full = len + 2.0 * (radius + extend);
-        vec3 uvw = vec3((inLocal.x + radius + extend) / full, inLocal.y / (2.0 * radius) + 0.5, float(inBrush));
+        vec3 uvw = inLocal.xyz;
         if (uvw.x < 0.0 || uvw.x > 1.0 || uvw.y < 0.0 || uvw.y > 1.0) discard;
         vec2 texel = textureLod(brushes, uvw, 0.0).rg;
         alpha = texel.r;

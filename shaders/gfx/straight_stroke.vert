@@ -7,10 +7,11 @@
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 
-layout(location = 0) out vec2 outLocal;        // along the line from end 1, across from the line
+// What the fragment shader needs, in as few inputs as it can be (a CPU driver sets up each input of
+// each triangle): antialiased, the position along the line from its middle and across it, the half
+// length of the extended line and radius + 1/2; textured, the brush texture's u, v and layer.
+layout(location = 0) out vec4 outLocal;
 layout(location = 1) flat out vec4 outColour;
-layout(location = 2) flat out vec4 outShape;   // line length, radius, end extension, unused
-layout(location = 3) flat out uint outBrush;
 
 void main() {
     Quad q = quads[gl_InstanceIndex];
@@ -29,13 +30,16 @@ void main() {
     float o = (gl_VertexIndex & 1) == 0 ? -side : side;
     vec2 pos = a + t * s + n * o;
     gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
-    outLocal = vec2(s, o);
+    if (q.brush == kAntialiased) {
+        outLocal = vec4(s - 0.5 * len, o, 0.5 * len + extend, radius + 0.5);
+    } else {
+        float full = len + 2.0 * (radius + extend);
+        outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(q.brush), 0.0);
+    }
     outColour = unpackUnorm4x8(q.colour);
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:
     // dr, dg, db on the 0..255 scale and the intensity factor.
     if (pc.shading.w > 0.5)
         outColour.rgb = clamp((textureLod(frameColour, colourPoint(q.colourAt) / pc.viewport, 0.0).rgb * 255.0 + q.normals.xyz) *
                                   q.normals.w, 0.0, 255.0) / 255.0;
-    outShape = vec4(len, radius, extend, 0.0);
-    outBrush = q.brush;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -118,9 +119,10 @@ void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     subcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag", cores ? Depth::TestCores : Depth::None);
     if (cores) corePipeline_ = createPipeline("stroke_core.vert", nullptr, Depth::WriteCores);
     straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
+    texturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true);
     // The raw draw: the same vertex shaders (so the same geometry) and the same blend state.
     rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
-    rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat.frag");
+    rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat_straight.frag");
     maskSubcurvePipeline_ = createPipeline("stroke.vert", "mask.frag");
 }
 
@@ -132,6 +134,7 @@ void StrokeRenderer::destroyHandles() {
     vkDestroyPipeline(d, subcurvePipeline_, nullptr);
     vkDestroyPipeline(d, corePipeline_, nullptr);
     vkDestroyPipeline(d, straightPipeline_, nullptr);
+    vkDestroyPipeline(d, texturedStraightPipeline_, nullptr);
     vkDestroyPipeline(d, rawSubcurvePipeline_, nullptr);
     vkDestroyPipeline(d, rawStraightPipeline_, nullptr);
     vkDestroyPipeline(d, maskSubcurvePipeline_, nullptr);
@@ -269,17 +272,23 @@ void StrokeRenderer::createLayouts() {
     }
 }
 
-VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth) {
+VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured) {
     VkDevice d = ctx_.device();
     VkShaderModule vert = gpu::createShaderModule(ctx_, vertex);
     VkShaderModule frag = fragment ? gpu::createShaderModule(ctx_, fragment) : VK_NULL_HANDLE;
     // stroke.frag's kWholeShininess (constant 0): a whole shininess in [0, 63] is raised by squaring
     // rather than pow(). Fragment shaders without the constant ignore it.
+    // straight_stroke.frag's kTextured (constant 1): which brush its strokes have.
     const float shininess = light_.shininess;
-    const int32_t wholeShininess =
-        shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1;
-    const VkSpecializationMapEntry entry{0, 0, sizeof(int32_t)};
-    const VkSpecializationInfo specialization{1, &entry, sizeof(int32_t), &wholeShininess};
+    struct {
+        int32_t wholeShininess;
+        VkBool32 textured;
+    } constants{shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1,
+                textured ? VK_TRUE : VK_FALSE};
+    const VkSpecializationMapEntry entries[2] = {
+        {0, offsetof(decltype(constants), wholeShininess), sizeof(int32_t)},
+        {1, offsetof(decltype(constants), textured), sizeof(VkBool32)}};
+    const VkSpecializationInfo specialization{2, entries, sizeof(constants), &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",
@@ -379,6 +388,12 @@ void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
     if (!batch.quads.empty())
         std::memcpy(slot.instances.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
     slot.kind = batch.kind;
+    // One pipeline draws all of a batch's straight strokes, so they must share their kind of brush.
+    const auto textured = [](const QuadInstance& q) { return q.brush != kAntialiasedBrush; };
+    slot.textured = !batch.quads.empty() && textured(batch.quads.front());
+    if (batch.kind == QuadKind::StraightStroke &&
+        std::any_of(batch.quads.begin(), batch.quads.end(), [&](const QuadInstance& q) { return textured(q) != slot.textured; }))
+        throw Error("internal error: a batch of straight strokes mixes antialiased and textured brushes");
     slot.layerStart = batch.layerStart;
 }
 
@@ -459,7 +474,8 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
                     {float(width_), float(height_)}};
     VkPipeline pipeline = draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
                           : draw == Draw::MaskOnly ? maskSubcurvePipeline_
-                                                   : (straight ? straightPipeline_ : subcurvePipeline_);
+                          : straight               ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_)
+                                                   : subcurvePipeline_;
     const char* pass = draw == Draw::Raw ? "raw_draw" : draw == Draw::MaskOnly ? "mask_draw" : "painting";
     uint32_t query = kDraws * slotIndex + uint32_t(draw);
     {

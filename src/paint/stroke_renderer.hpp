@@ -56,7 +56,7 @@ enum class DiagnosticDraw { Raw, MaskOnly };
 
 class StrokeRenderer {
 public:
-    // What flat.frag writes (opaque magenta), as RGBA8 bytes in the canvas.
+    // What flat.frag and flat_straight.frag write (opaque magenta), as RGBA8 bytes in the canvas.
     static constexpr uint8_t kRawColour[4] = {255, 0, 255, 255};
 
     // frameImage: the frame (RGBA8, SHADER_READ_ONLY_OPTIMAL whenever a draw runs) for live colours.
@@ -101,8 +101,9 @@ private:
     void createLayouts();
     // How a pipeline uses the opaque-core depth: not at all, writing the cores, or painting behind them.
     enum class Depth { None, WriteCores, TestCores };
-    // fragment may be null (WriteCores: depth only).
-    VkPipeline createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None);
+    // fragment may be null (WriteCores: depth only); textured: straight_stroke.frag's brush.
+    VkPipeline createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None,
+                              bool textured = false);
     void uploadBrushes(const BrushAtlas& brushes);
     // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
     enum class Draw { Painting, Raw, MaskOnly };
@@ -116,6 +117,7 @@ private:
         gpu::Buffer instances;
         VkDescriptorSet set = VK_NULL_HANDLE;
         QuadKind kind = QuadKind::Subcurve;
+        bool textured = false;  // straight strokes with a brush texture, not antialiased lines
         std::vector<uint32_t> layerStart;
     };
 
@@ -131,6 +133,7 @@ private:
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
+    VkPipeline texturedStraightPipeline_ = VK_NULL_HANDLE;
     VkPipeline corePipeline_ = VK_NULL_HANDLE;  // the curly quads' opaque cores, depth only; none without depth_
     VkPipeline rawSubcurvePipeline_ = VK_NULL_HANDLE, rawStraightPipeline_ = VK_NULL_HANDLE;
     VkPipeline maskSubcurvePipeline_ = VK_NULL_HANDLE;
