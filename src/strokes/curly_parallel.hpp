@@ -1,6 +1,7 @@
-// Splitting independent CPU work of the curly stages (anchors to warp, layers to trace) across the
-// machine's cores. Each task writes only its own results, and callers combine them in task order,
-// so the outcome is the same on any number of threads and under any scheduling.
+// Splitting independent CPU work of the stroke stages (anchors to warp, layers to trace, impressionist
+// strokes to colour, orient and clip) across the machine's cores. Each task writes only its own
+// results, and callers combine them in task order, so the outcome is the same on any number of
+// threads and under any scheduling.
 #pragma once
 
 #include <algorithm>
@@ -132,6 +133,17 @@ void forEachTask(size_t count, size_t threads, Fn&& fn) {
     }
     for (const std::exception_ptr& e : errors)
         if (e) std::rethrow_exception(e);
+}
+
+// fn(item) for every item, in chunks of `chunk` that the threads take as they come free; fn must
+// touch nothing but its item (and read-only data).
+template <class T, class Fn>
+void forEachItem(std::vector<T>& items, size_t chunk, Fn&& fn) {
+    const size_t chunks = (items.size() + chunk - 1) / chunk;
+    forEachTask(chunks, workerCount(items.size(), chunk), [&](size_t c) {
+        const size_t end = std::min(items.size(), (c + 1) * chunk);
+        for (size_t i = c * chunk; i < end; ++i) fn(items[i]);
+    });
 }
 
 }  // namespace impasto

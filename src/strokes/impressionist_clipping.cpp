@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/curly_parallel.hpp"
 #include "strokes/impressionist_sampling.hpp"
 
 namespace impasto {
@@ -83,7 +84,7 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
 void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude, const ImpressionistParams& p,
                  Following following) {
     if (p.clip && magnitude.type() != CV_32F) throw Error("clipStrokes: expected a CV_32F magnitude image");
-    for (auto& s : strokes) clipStroke(s, magnitude, p, following);
+    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) { clipStroke(s, magnitude, p, following); });
 }
 
 }  // namespace impasto

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/curly_parallel.hpp"
 #include "strokes/impressionist_sampling.hpp"
 
 namespace impasto {
@@ -37,13 +38,13 @@ glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source) { re
 
 void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following) {
     if (source.type() != CV_32FC3) throw Error("colourStrokes: expected a CV_32FC3 colour source");
-    for (auto& s : strokes) {
+    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const glm::vec3 sample = sampleAt(s, source);
         const glm::vec3 change = glm::abs(sample - s.sampledColour);
         const bool small = s.sampledColour.x >= 0.f && std::max({change.x, change.y, change.z}) <= following.follow;
         s.sampledColour = small ? s.sampledColour + (sample - s.sampledColour) * following.weight : sample;
         s.colour = perturb(s, s.sampledColour);
-    }
+    });
 }
 
 }  // namespace impasto

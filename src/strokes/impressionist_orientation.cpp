@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/curly_parallel.hpp"
 #include "strokes/impressionist_sampling.hpp"
 
 namespace impasto {
@@ -296,14 +297,14 @@ void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& dir
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
     // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
     const float minCos = std::cos(2.f * following.follow);
-    for (auto& s : strokes) {
+    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const float a = sampleStrokeAngle(directions, s.centre);
         const glm::vec2 sampled{std::cos(2.f * a), std::sin(2.f * a)};
         const float len = glm::length(s.heading);
         const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
         s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
         s.angle = 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle;
-    }
+    });
 }
 
 }  // namespace impasto

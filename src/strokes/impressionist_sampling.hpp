@@ -4,11 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include <glm/vec2.hpp>
 #include <opencv2/core/mat.hpp>
 
 namespace impasto {
+
+// The impressionist stages colour, orient and clip each stroke on its own, so the threads share the
+// strokes out in chunks of this many (forEachItem, curly_parallel.hpp).
+constexpr size_t kStrokesPerTask = 8192;
 
 // Position px has its origin at the top-left corner of pixel (0,0), so pixel centres are at i + 0.5;
 // reads beyond the border repeat the border. `T` is the element type: float, cv::Vec2f, cv::Vec3f.
