@@ -3,8 +3,9 @@
 // The opaque core of each subcurve quad, for the depth-only pass before the painting: the part of the
 // quad that stroke.frag is sure to paint with alpha exactly 1, at the quad's draw-order depth. The
 // painting then shades no fragment that a later core hides: such a fragment's colour would be
-// replaced whole by the opaque one drawn over it, so the picture is the same to the bit, and on a CPU
-// driver, where each shaded fragment is the cost, most of the overdraw of dense strokes goes.
+// replaced whole by the opaque one drawn over it, so the picture is the same to the bit. The hidden
+// fragments are still rasterized and depth-tested, but not shaded: on lavapipe that is 10-25% of the
+// painting at 1024x768, the core pass's own cost taken off.
 //
 // Where alpha is 1: the stroke at full opacity, on the brush's body (arc length 0 .. stroke length,
 // u in [1/4, 3/4]) and within |v - 1/2| < 0.35 across it (brushes.hpp guarantees that, bilinear
