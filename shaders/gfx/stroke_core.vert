@@ -27,15 +27,16 @@ void main() {
     // The body's share of the quad, as parameters of its chord: 0 at s0, 1 at s1.
     float s0 = q.arc.x, s1 = q.arc.y, len = q.arc.z;
     float span = s1 - s0;
-    float inset = 0.5 / max(length(q.ends.zw - q.ends.xy), 1e-3);
+    vec2 chord = q.ends.zw - q.ends.xy;
+    float chordLength = max(length(chord), 1e-3);
+    float inset = 0.5 / chordLength;
     float t0 = span > 0.0 ? clamp((0.0 - s0) / span, 0.0, 1.0) + inset : 1.0;
     float t1 = span > 0.0 ? clamp((len - s0) / span, 0.0, 1.0) - inset : 0.0;
     // Only a quad close to a rectangle: where the curve turns sharply its normals part, the quad
     // folds over itself, and the painting covers less than a core between its sides would.
-    vec2 chord = q.ends.zw - q.ends.xy;
-    vec2 along = dot(chord, chord) > 1.0 ? normalize(chord) : vec2(0.0);
-    bool square = dot(q.normals.xy, q.normals.zw) > 0.9 && abs(dot(q.normals.xy, along)) < 0.3 &&
-                  abs(dot(q.normals.zw, along)) < 0.3 && dot(along, along) > 0.0;
+    vec2 along = chord / chordLength;
+    bool square = chordLength > 1.0 && dot(q.normals.xy, q.normals.zw) > 0.9 &&
+                  abs(dot(q.normals.xy, along)) < 0.3 && abs(dot(q.normals.zw, along)) < 0.3;
     bool opaque = (q.colour >> 24) == 255u && t1 > t0 && square;
     float t = end == 0u ? t0 : t1;
     vec2 p = mix(q.ends.xy, q.ends.zw, t);
