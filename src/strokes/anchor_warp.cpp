@@ -12,7 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include "impasto/error.hpp"
-#include "strokes/curly_parallel.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "strokes/bspline.hpp"
 #include "strokes/coverage_grid.hpp"
-#include "strokes/curly_parallel.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/grid_anchors.hpp"
 #include "strokes/reference_image.hpp"

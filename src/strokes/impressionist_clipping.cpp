@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
-#include "strokes/curly_parallel.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "strokes/impressionist_sampling.hpp"
 
 namespace impasto {

@@ -12,7 +12,7 @@
 namespace impasto {
 
 // The impressionist stages colour, orient and clip each stroke on its own, so the threads share the
-// strokes out in chunks of this many (forEachItem, curly_parallel.hpp).
+// strokes out in chunks of this many (forEachItem, parallel_tasks.hpp).
 constexpr size_t kStrokesPerTask = 8192;
 
 // Position px has its origin at the top-left corner of pixel (0,0), so pixel centres are at i + 0.5;
