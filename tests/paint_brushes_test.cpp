@@ -2,6 +2,7 @@
 // different brushes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -9,6 +10,7 @@
 
 #include "impasto/error.hpp"
 #include "io/image_io.hpp"
+#include "paint/brush_layers.hpp"
 #include "paint/brushes.hpp"
 
 using namespace impasto;
@@ -117,4 +119,71 @@ TEST(Brushes, DebugPngShowsAlphaAndHeightSideBySide) {
     std::filesystem::remove(p);
     EXPECT_GT(sheet.cols, 2 * a.width);
     EXPECT_GT(sheet.rows, 4 * a.height);
+}
+
+// The layers the shaders read (brush_layers.hpp): every layer keeps its brush's mask and height at
+// full resolution, and its relief is the height map's differences at the layer's level.
+namespace {
+
+int layerTexel(const std::vector<uint8_t>& layers, int layer, int x, int y, int channel) {
+    return layers[((size_t(layer) * kBrushAtlasHeight + size_t(y)) * kBrushAtlasWidth + size_t(x)) * 4 + size_t(channel)];
+}
+
+}  // namespace
+
+TEST(BrushLayers, EveryLayerKeepsTheMaskAndLevelZeroHoldsTheNeighbourDifferences) {
+    const BrushAtlas a = makeBrushAtlas(3);
+    const std::vector<uint8_t> layers = bakeBrushLayers(a);
+    ASSERT_EQ(layers.size(), size_t(3 * kReliefLevels) * kBrushAtlasWidth * kBrushAtlasHeight * 4);
+    const auto h = [&](int b, int x, int y) {
+        return int(a.heightAt(b, std::clamp(x, 0, a.width - 1), std::clamp(y, 0, a.height - 1)));
+    };
+    for (int b = 0; b < 3; ++b)
+        for (int y = 0; y < a.height; ++y)
+            for (int x = 0; x < a.width; ++x) {
+                for (int level = 0; level < kReliefLevels; ++level) {
+                    ASSERT_EQ(layerTexel(layers, b * kReliefLevels + level, x, y, 0), a.alphaAt(b, x, y));
+                    ASSERT_EQ(layerTexel(layers, b * kReliefLevels + level, x, y, 1), a.heightAt(b, x, y));
+                }
+                const auto encoded = [](int d) { return int(std::lround(127.5f + kReliefSlopeScale * float(d))); };
+                ASSERT_EQ(layerTexel(layers, b * kReliefLevels, x, y, 2), std::clamp(encoded(h(b, x - 1, y) - h(b, x + 1, y)), 0, 255));
+                ASSERT_EQ(layerTexel(layers, b * kReliefLevels, x, y, 3), std::clamp(encoded(h(b, x, y - 1) - h(b, x, y + 1)), 0, 255));
+            }
+}
+
+TEST(BrushLayers, CoarserLevelsAreTheirLevelResampledBilinearly) {
+    const BrushAtlas a = makeBrushAtlas(4);
+    const std::vector<uint8_t> layers = bakeBrushLayers(a);
+    // Between two texel centres of level L a bilinear resampling is linear: across the stroke, three
+    // full-resolution texels in one such interval have a second difference of rounding only. Level 0's
+    // grooves have large ones, so the test sees a layer that kept its fine relief.
+    const auto largestSecondDifference = [&](int layer, int level, bool withinIntervals) {
+        const int spacing = 1 << level, levelHeight = kBrushAtlasHeight >> level;
+        const auto interval = [&](int y) { return int(std::floor((float(y) + 0.5f) / float(spacing) - 0.5f)); };
+        int largest = 0;
+        for (int x = 0; x < kBrushAtlasWidth; ++x)
+            for (int y = 1; y + 1 < kBrushAtlasHeight; ++y) {
+                const int i = interval(y);
+                if (withinIntervals && (i < 0 || i + 1 >= levelHeight || interval(y - 1) != i || interval(y + 1) != i))
+                    continue;
+                largest = std::max(largest, std::abs(layerTexel(layers, layer, x, y - 1, 3) - 2 * layerTexel(layers, layer, x, y, 3) +
+                                                     layerTexel(layers, layer, x, y + 1, 3)));
+            }
+        return largest;
+    };
+    for (int b = 0; b < 4; ++b) {
+        EXPECT_GT(largestSecondDifference(b * kReliefLevels, 0, false), 10) << "brush " << b;
+        for (int level = 1; level + 1 < kReliefLevels; ++level)
+            EXPECT_LE(largestSecondDifference(b * kReliefLevels + level, level, true), 2) << "brush " << b << " level " << level;
+        // The last level is one texel across: no difference across the stroke is left.
+        const int top = b * kReliefLevels + kReliefLevels - 1;
+        for (int y = 0; y < a.height; ++y)
+            for (int x = 0; x < a.width; ++x) ASSERT_EQ(layerTexel(layers, top, x, y, 3), 128) << x << "," << y;
+    }
+}
+
+TEST(BrushLayers, RefusesAnAtlasOfAnotherSize) {
+    BrushAtlas a = makeBrushAtlas(1);
+    a.texels.pop_back();
+    EXPECT_THROW(bakeBrushLayers(a), Error);
 }

@@ -1,11 +1,16 @@
-// Brush textures and bump mapping (Chen 2011 §3.3). The atlas holds per brush an alpha mask (R), a
-// height map (G) and the height map's baked differences (B, A). Its u axis has three zones: [0, 1/4] the start cap, [1/4, 3/4] the body
-// stretched over the whole stroke, [3/4, 1] the end cap.
+// Brush textures and bump mapping (Chen 2011 §3.3). The atlas holds per brush and relief level a layer
+// (src/paint/brush_layers.hpp): the brush's alpha mask (R) and height map (G), and the height map's
+// differences at that level (B, A), all at full resolution. Its u axis has three zones: [0, 1/4] the
+// start cap, [1/4, 3/4] the body stretched over the whole stroke, [3/4, 1] the end cap.
 #ifndef IMPASTO_BRUSH_GLSL
 #define IMPASTO_BRUSH_GLSL
 
 layout(binding = 1) uniform sampler2DArray brushes;
 const ivec2 kBrushAtlasSize = ivec2(256, 64);  // texels of one brush, u x v: must match brushes.hpp
+const uint kReliefLevels = 7u;                 // layers per brush: must match brush_layers.hpp
+
+// The layer of a brush's relief at a mip level of its height map.
+uint atlasLayer(uint brush, uint reliefLevel) { return brush * kReliefLevels + min(reliefLevel, kReliefLevels - 1u); }
 
 float brushU(float s, float strokeLength, float cap) {
     if (s < 0.0) return 0.25 * (1.0 + s / cap);
@@ -14,12 +19,13 @@ float brushU(float s, float strokeLength, float cap) {
 }
 
 // The paper's bump normal from the height differences of the neighbouring texels, in brush space
-// (x along the stroke, y across it, z out of the canvas). The differences are baked per mip level
-// (B = left - right, A = bottom - top, one texel apart at that level; stroke_renderer.cpp), so minified
-// strokes see smoothed relief, not aliasing, and the relief costs one fetch of one level.
-const float kSlopeScale = 2.0;  // must match stroke_renderer.cpp
-vec3 bumpNormal(vec3 uvw, float level, float strength) {
-    vec2 slope = (textureLod(brushes, uvw, level).ba - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
+// (x along the stroke, y across it, z out of the canvas), from a texel's B and A. The differences are
+// baked per level of the height map (B = left - right, A = bottom - top, one texel apart at that
+// level), so minified strokes see smoothed relief, not aliasing, and the mask and the relief cost one
+// fetch (on lavapipe each fetch costs about what a raw draw's whole fragment does).
+const float kSlopeScale = 2.0;  // must match brush_layers.hpp
+vec3 bumpNormal(vec2 slopeTexel, float strength) {
+    vec2 slope = (slopeTexel - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
     return normalize(vec3(slope * (strength / 255.0), 1.0));
 }
 

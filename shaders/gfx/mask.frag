@@ -10,11 +10,11 @@
 layout(location = 0) in vec2 inSV;
 layout(location = 1) flat in vec4 inColour;
 layout(location = 2) flat in vec4 inFrame;
-layout(location = 3) flat in uint inBrush;
+layout(location = 3) flat in uint inLayer;
 layout(location = 0) out vec4 outColour;
 
 void main() {
-    vec3 uvw = vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inBrush & 0xFFFFu));
+    vec3 uvw = vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inLayer));
     float alpha = textureLod(brushes, uvw, 0.0).r * inColour.a;
     if (alpha <= 0.0) discard;
     outColour = vec4(inColour.rgb, alpha);

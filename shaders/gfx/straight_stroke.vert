@@ -4,6 +4,7 @@
 // beyond both (slightly extended) end points, plus half a pixel for the antialiased edge.
 #include "stroke_interface.glsl"
 #include "live_colour.glsl"
+#include "brush.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 
@@ -34,7 +35,7 @@ void main() {
         outLocal = vec4(s - 0.5 * len, o, 0.5 * len + extend, radius + 0.5);
     } else {
         float full = len + 2.0 * (radius + extend);
-        outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(q.brush), 0.0);
+        outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(atlasLayer(q.brush, 0u)), 0.0);
     }
     outColour = unpackUnorm4x8(q.colour);
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:

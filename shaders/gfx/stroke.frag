@@ -8,7 +8,7 @@
 layout(location = 0) in vec2 inSV;
 layout(location = 1) flat in vec4 inColour;
 layout(location = 2) flat in vec4 inFrame;
-layout(location = 3) flat in uint inBrush;
+layout(location = 3) flat in uint inLayer;  // of the brush atlas, with the quad's relief level
 layout(location = 0) out vec4 outColour;
 
 // The shininess when it is a whole number in [0, 63], else -1 (set at pipeline creation,
@@ -28,13 +28,14 @@ float specularPower(float x) {
 }
 
 void main() {
-    vec3 uvw = vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inBrush & 0xFFFFu));
-    // The mask is read at full resolution: the planner's coverage guarantee counts on its opaque core,
-    // which minified mip levels would blur into the soft sides.
-    float alpha = textureLod(brushes, uvw, 0.0).r * inColour.a;
+    // The mask is at full resolution in every layer: the planner's coverage guarantee counts on its
+    // opaque core, which minified mip levels would blur into the soft sides. The layer's relief is at
+    // the quad's level (stroke.vert).
+    vec4 texel = textureLod(brushes, vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, float(inLayer)), 0.0);
+    float alpha = texel.r * inColour.a;
     if (alpha <= 0.0) discard;
 
-    vec3 n = bumpNormal(uvw, float(inBrush >> 16), pc.light.w);  // in brush space
+    vec3 n = bumpNormal(texel.ba, pc.light.w);  // in brush space
     // The light and halfway vectors turned into brush space instead of the normal into image space.
     vec2 t = inFrame.xy, b = vec2(-t.y, t.x);  // b: across the stroke, the direction of increasing v
     vec3 l = vec3(dot(pc.light.xy, t), dot(pc.light.xy, b), pc.light.z);

@@ -13,7 +13,7 @@ layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 layout(location = 0) out vec2 outSV;          // arc length, across (0..1)
 layout(location = 1) flat out vec4 outColour;
 layout(location = 2) flat out vec4 outFrame;  // tangent.xy, stroke length, cap
-layout(location = 3) flat out uint outBrush;  // atlas layer | relief mip level << 16
+layout(location = 3) flat out uint outLayer;  // of the brush atlas: the brush at the quad's relief level
 
 void main() {
     Quad q = quads[gl_InstanceIndex];
@@ -33,10 +33,10 @@ void main() {
     outFrame = vec4(tangent, q.arc.z, q.cap);
 
     // The relief's level: the atlas texels per pixel along the body and across the stroke, rounded to
-    // a whole level so the fetch reads one level, not two (the caps squeeze u twice as much as the
-    // body and are read a level sharper than a fetch of their own would be).
+    // a whole level, whose layer the fetch reads (the caps squeeze u twice as much as the body and are
+    // read a level sharper than a fetch of their own would be).
     float along = 0.5 * float(kBrushAtlasSize.x) / max(q.arc.z, 1e-3);
     float across = float(kBrushAtlasSize.y) / max(2.0 * q.arc.w, 1e-3);
     uint level = uint(clamp(floor(log2(max(along, across)) + 0.5), 0.0, 15.0));
-    outBrush = q.brush | (level << 16);
+    outLayer = atlasLayer(q.brush, level);
 }

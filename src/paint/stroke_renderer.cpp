@@ -13,6 +13,8 @@
 #include "gpu/blit.hpp"
 #include "gpu/check.hpp"
 #include "gpu/commands.hpp"
+#include "impasto/error.hpp"
+#include "paint/brush_layers.hpp"
 
 namespace impasto {
 namespace {
@@ -101,11 +103,12 @@ void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     s.magFilter = VK_FILTER_LINEAR;
     s.minFilter = VK_FILTER_LINEAR;
-    s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    // One level: the layers hold each relief level at full resolution (brush_layers.hpp).
+    s.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
     s.addressModeU = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    s.maxLod = VK_LOD_CLAMP_NONE;
+    s.maxLod = 0.f;
     gpu::check(vkCreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
 
     uploadBrushes(brushes);
@@ -143,96 +146,34 @@ void StrokeRenderer::destroyHandles() {
     vkDestroySampler(d, sampler_, nullptr);
 }
 
-// Box-filtered mip levels of the atlas, computed once on the CPU: without them the fine bristle
-// grooves alias into hard stripes on narrow strokes, and the bump normal flickers.
-std::vector<std::vector<uint8_t>> brushMips(const BrushAtlas& atlas) {
-    std::vector<std::vector<uint8_t>> mips{atlas.texels};
-    int w = atlas.width, h = atlas.height;
-    while (w > 1 && h > 1) {
-        int nw = w / 2, nh = h / 2;
-        const std::vector<uint8_t>& src = mips.back();
-        std::vector<uint8_t> dst(size_t(atlas.count) * nw * nh * 2);
-        for (int l = 0; l < atlas.count; ++l)
-            for (int y = 0; y < nh; ++y)
-                for (int x = 0; x < nw; ++x)
-                    for (int c = 0; c < 2; ++c) {
-                        auto at = [&](int xx, int yy) { return int(src[((size_t(l) * h + yy) * w + xx) * 2 + c]); };
-                        int sum = at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1);
-                        dst[((size_t(l) * nh + y) * nw + x) * 2 + c] = uint8_t((sum + 2) / 4);
-                    }
-        mips.push_back(std::move(dst));
-        w = nw;
-        h = nh;
-    }
-    return mips;
-}
-
-// The bump normal's height differences baked per mip level (one texel apart at that level, clamped at the
-// edges as the sampler clamps): B = left - right, A = bottom - top, each as 0.5 + kSlopeScale * difference.
-// The fragment shader then makes one fetch for the relief instead of four (on lavapipe the brush shader's
-// fetches are most of the painting's cost). Differences beyond +-0.5 / kSlopeScale clamp; the brushes'
-// steepest grooves stay well inside.
-constexpr float kSlopeScale = 2.0f;  // must match brush.glsl
-
-std::vector<uint8_t> withBumpSlopes(const std::vector<uint8_t>& rg, int w, int h, int layers) {
-    std::vector<uint8_t> rgba(size_t(layers) * w * h * 4);
-    const auto encode = [](int difference) {
-        return uint8_t(std::clamp(std::lround(127.5f + kSlopeScale * float(difference)), 0L, 255L));
-    };
-    for (int l = 0; l < layers; ++l)
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const auto height = [&](int xx, int yy) {
-                    xx = std::clamp(xx, 0, w - 1), yy = std::clamp(yy, 0, h - 1);
-                    return int(rg[((size_t(l) * h + yy) * w + xx) * 2 + 1]);
-                };
-                uint8_t* t = &rgba[((size_t(l) * h + y) * w + x) * 4];
-                t[0] = rg[((size_t(l) * h + y) * w + x) * 2];
-                t[1] = uint8_t(height(x, y));
-                t[2] = encode(height(x - 1, y) - height(x + 1, y));
-                t[3] = encode(height(x, y - 1) - height(x, y + 1));
-            }
-    return rgba;
-}
-
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
-    auto mips = brushMips(brushes);
-    for (size_t level = 0; level < mips.size(); ++level)
-        mips[level] = withBumpSlopes(mips[level], std::max(1, brushes.width >> level),
-                                     std::max(1, brushes.height >> level), brushes.count);
-    brushAtlas_ = gpu::Image(ctx_, uint32_t(brushes.width), uint32_t(brushes.height), uint32_t(brushes.count),
-                             VK_FORMAT_R8G8B8A8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                             "brush atlas", uint32_t(mips.size()));
-    size_t bytes = 0;
-    for (auto& m : mips) bytes += m.size();
-    gpu::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload, "brush staging");
-    std::vector<VkBufferImageCopy> regions;
-    size_t offset = 0;
-    for (uint32_t level = 0; level < mips.size(); ++level) {
-        std::memcpy(staging.as<uint8_t>() + offset, mips[level].data(), mips[level].size());
-        VkBufferImageCopy region{};
-        region.bufferOffset = offset;
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, brushAtlas_.layers()};
-        region.imageExtent = {std::max(1u, brushAtlas_.width() >> level), std::max(1u, brushAtlas_.height() >> level), 1};
-        regions.push_back(region);
-        offset += mips[level].size();
-    }
+    const std::vector<uint8_t> texels = bakeBrushLayers(brushes);
+    const uint32_t layers = uint32_t(brushes.count * kReliefLevels);
+    if (layers > ctx_.properties().limits.maxImageArrayLayers)
+        throw Error("brush atlas: " + std::to_string(brushes.count) + " brushes need " + std::to_string(layers) +
+                    " texture layers, the device has " + std::to_string(ctx_.properties().limits.maxImageArrayLayers) +
+                    " (use fewer brushes, brushCount)");
+    brushAtlas_ = gpu::Image(ctx_, uint32_t(brushes.width), uint32_t(brushes.height), layers, VK_FORMAT_R8G8B8A8_UNORM,
+                             VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, "brush atlas");
+    gpu::Buffer staging(ctx_, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload, "brush staging");
+    std::memcpy(staging.as<uint8_t>(), texels.data(), texels.size());
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, layers};
+    region.imageExtent = {brushAtlas_.width(), brushAtlas_.height(), 1};
 
     gpu::CommandRecorder rec(ctx_);
     VkCommandBuffer cmd = rec.begin();
     using namespace gpu;
-    const uint32_t layers = brushAtlas_.layers(), levels = brushAtlas_.mipLevels();
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE,
                                   VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
-                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, layers, levels)});
-    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                           uint32_t(regions.size()), regions.data());
+                                  VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, layers)});
+    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &region);
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                  VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, layers,
-                                  levels)});
+                                  VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, layers)});
     rec.submitAndWait("uploading brushes");
 }
 
