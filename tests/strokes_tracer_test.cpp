@@ -7,10 +7,12 @@
 #include <glm/trigonometric.hpp>
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/reference_image.hpp"
+#include "support/gpu_test.hpp"
 
 using namespace impasto;
 
@@ -230,4 +232,35 @@ TEST(ReferenceImage, EightBitSamplesAsFloat) {
         EXPECT_EQ(v.b, f.b) << p.x << "," << p.y;
     }
     EXPECT_THROW(sampleReference(cv::Mat(2, 2, CV_8UC4), {1.f, 1.f}), Error);
+}
+
+// Wide reference blurs are made at half resolution (makeReference): close to the full blur on a
+// photo, even and odd sizes alike (a half-pixel shift would show in the mean), and narrow ones and
+// small images exactly the full blur.
+TEST(ReferenceImage, WideBlursAtHalfResolutionStayCloseToTheFullOne) {
+    for (cv::Size size : {cv::Size(1024, 768), cv::Size(801, 597)}) {
+        const cv::Mat photo = impasto::testing::loadPhoto("fruits.jpg", size);
+        ASSERT_EQ(photo.type(), CV_8UC3);
+        for (float sigma : {5.f, 2.5f, 1.2f}) {
+            cv::Mat full;
+            cv::GaussianBlur(photo, full, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+            cv::Mat difference;
+            cv::absdiff(makeReference(photo, sigma), full, difference);
+            double largest = 0;
+            cv::minMaxLoc(difference.reshape(1), nullptr, &largest);
+            const cv::Scalar mean = cv::mean(difference);
+            if (sigma < kHalfResolutionSigma) {
+                EXPECT_EQ(largest, 0) << size << " sigma " << sigma;
+                continue;
+            }
+            EXPECT_LE(largest, sigma >= 5.f ? 3 : 5) << size << " sigma " << sigma;
+            EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 0.35) << size << " sigma " << sigma;
+        }
+    }
+    cv::Mat tiny(12, 12, CV_8UC3);
+    cv::randu(tiny, 0, 256);
+    cv::Mat full, difference;
+    cv::GaussianBlur(tiny, full, cv::Size(), 5, 5, cv::BORDER_REFLECT);
+    cv::absdiff(makeReference(tiny, 5.f), full, difference);
+    EXPECT_EQ(cv::countNonZero(difference.reshape(1)), 0);
 }

@@ -20,14 +20,22 @@ cv::Mat makeReference(const cv::Mat& rgb8, float sigma) {
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
     if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
         throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
-    for (cv::Mat* m : {&buffers.rgb, &buffers.out})
+    for (cv::Mat* m : {&buffers.rgb, &buffers.half, &buffers.halfBlurred, &buffers.out})
         if (m->u && m->u->refcount > 1) m->release();
     const cv::Mat* source = &rgb8;
     if (rgb8.type() == CV_8UC4) {
         cv::cvtColor(rgb8, buffers.rgb, cv::COLOR_RGBA2RGB);
         source = &buffers.rgb;
     }
-    if (sigma > 0.f)
+    if (sigma >= kHalfResolutionSigma && source->cols >= 16 && source->rows >= 16) {
+        // Halving by area averages 2x2 boxes (a variance of 1/3 px^2) and doubling bilinearly spreads
+        // by a tent (2/3 px^2): the blur between them makes up the rest of sigma^2, at half scale.
+        const double halfSigma = std::sqrt(double(sigma) * double(sigma) - 1.0) / 2.0;
+        cv::resize(*source, buffers.half, cv::Size((source->cols + 1) / 2, (source->rows + 1) / 2), 0.0, 0.0,
+                   cv::INTER_AREA);
+        cv::GaussianBlur(buffers.half, buffers.halfBlurred, cv::Size(), halfSigma, halfSigma, cv::BORDER_REFLECT);
+        cv::resize(buffers.halfBlurred, buffers.out, source->size(), 0.0, 0.0, cv::INTER_LINEAR);
+    } else if (sigma > 0.f)
         cv::GaussianBlur(*source, buffers.out, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
     else
         source->copyTo(buffers.out);  // the caller's frame may change; the reference must not

@@ -13,13 +13,18 @@ namespace impasto {
 // each layer paints a blurred reference; sigma <= 0: no blur). The blur runs on 8-bit data, where
 // OpenCV's Gaussian is bit-exact on every platform and already rounds to whole levels, so a float
 // copy would sample the same values at four times the memory (and cost a conversion per frame).
+// From kHalfResolutionSigma on, the image has no detail at the pixel scale left: it is blurred at
+// half resolution and resampled, a quarter of the cost at sigma 5 (the coarse layer), and within 2
+// levels of the full-resolution blur at sigma 5 and 4 at sigma 2.5, 0.2-0.25 on average (four
+// frames of vtest and fruits at 1024x768).
+inline constexpr float kHalfResolutionSigma = 2.5f;
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma);
 
 // The same, into buffers kept from one call to the next (a video's layers), so that each frame does
 // not allocate and fault in its images again; returns `buffers.out`. A buffer some other Mat still
 // shares is let go first, never written.
 struct ReferenceBuffers {
-    cv::Mat rgb, out;
+    cv::Mat rgb, half, halfBlurred, out;
 };
 cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
 
