@@ -9,8 +9,8 @@ layout(binding = 1) uniform sampler2DArray brushes;
 const ivec2 kBrushAtlasSize = ivec2(256, 64);  // texels of one brush, u x v: must match brushes.hpp
 const uint kReliefLevels = 7u;                 // layers per brush: must match brush_layers.hpp
 
-// The layer of a brush's relief at a mip level of its height map.
-uint atlasLayer(uint brush, uint reliefLevel) { return brush * kReliefLevels + min(reliefLevel, kReliefLevels - 1u); }
+// The layer of a brush's relief at a mip level of its height map, in [0, kReliefLevels).
+uint atlasLayer(uint brush, uint reliefLevel) { return brush * kReliefLevels + reliefLevel; }
 
 float brushU(float s, float strokeLength, float cap) {
     if (s < 0.0) return 0.25 * (1.0 + s / cap);

@@ -22,7 +22,7 @@ inline VkMemoryBarrier2 memoryBarrier(VkPipelineStageFlags2 srcStage, VkAccessFl
 inline VkImageMemoryBarrier2 imageBarrier(VkImage image, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                                           VkImageLayout oldLayout, VkPipelineStageFlags2 dstStage,
                                           VkAccessFlags2 dstAccess, VkImageLayout newLayout, uint32_t layers = 1,
-                                          uint32_t mips = 1, VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT) {
+                                          VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT) {
     VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     b.srcStageMask = srcStage;
     b.srcAccessMask = srcAccess;
@@ -33,7 +33,7 @@ inline VkImageMemoryBarrier2 imageBarrier(VkImage image, VkPipelineStageFlags2 s
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.image = image;
-    b.subresourceRange = {aspect, 0, mips, 0, layers};
+    b.subresourceRange = {aspect, 0, 1, 0, layers};
     return b;
 }
 

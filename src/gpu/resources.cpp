@@ -106,8 +106,8 @@ void Buffer::reset() {
 }
 
 Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
-             VkImageUsageFlags usage, const char* name, uint32_t mipLevels)
-    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers), mips_(mipLevels) {
+             VkImageUsageFlags usage, const char* name)
+    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers) {
     try {
         create(ctx, usage, name);
     } catch (...) {
@@ -117,7 +117,7 @@ Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layer
 }
 
 void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name) {
-    const uint32_t width = width_, height = height_, layers = layers_, mipLevels = mips_;
+    const uint32_t width = width_, height = height_, layers = layers_;
     const VkFormat format = format_;
     uint32_t limit = ctx.properties().limits.maxImageDimension2D;
     if (width > limit || height > limit)
@@ -127,7 +127,7 @@ void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;
     info.extent = {width, height, 1};
-    info.mipLevels = mipLevels;
+    info.mipLevels = 1;
     info.arrayLayers = layers;
     info.samples = VK_SAMPLE_COUNT_1_BIT;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -147,7 +147,7 @@ void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name
     view.image = image_;
     view.viewType = layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
     view.format = format;
-    view.subresourceRange = {aspectOf(format), 0, mipLevels, 0, layers};
+    view.subresourceRange = {aspectOf(format), 0, 1, 0, layers};
     check(vkCreateImageView(device_, &view, nullptr, &view_), "creating an image view");
 }
 
@@ -162,7 +162,6 @@ Image& Image::operator=(Image&& o) noexcept {
         std::swap(width_, o.width_);
         std::swap(height_, o.height_);
         std::swap(layers_, o.layers_);
-        std::swap(mips_, o.mips_);
         std::swap(ledger_, o.ledger_);
         std::swap(allocated_, o.allocated_);
     }

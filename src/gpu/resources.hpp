@@ -51,7 +51,7 @@ class Image {
 public:
     Image() = default;
     Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
-          VkImageUsageFlags usage, const char* name, uint32_t mipLevels = 1);
+          VkImageUsageFlags usage, const char* name);
     ~Image() { reset(); }
     Image(Image&& o) noexcept { *this = std::move(o); }
     Image& operator=(Image&& o) noexcept;
@@ -64,7 +64,6 @@ public:
     uint32_t width() const { return width_; }
     uint32_t height() const { return height_; }
     uint32_t layers() const { return layers_; }
-    uint32_t mipLevels() const { return mips_; }
     explicit operator bool() const { return image_ != VK_NULL_HANDLE; }
 
 private:
@@ -75,7 +74,7 @@ private:
     VkImageView view_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkFormat format_ = VK_FORMAT_UNDEFINED;
-    uint32_t width_ = 0, height_ = 0, layers_ = 1, mips_ = 1;
+    uint32_t width_ = 0, height_ = 0, layers_ = 1;
     MemoryLedger* ledger_ = nullptr;
     VkDeviceSize allocated_ = 0;
 };

@@ -398,7 +398,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         pipelineBarrier(ctx_, cmd, {},
                         {imageBarrier(depth_.handle(), tests, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                                       VK_IMAGE_LAYOUT_UNDEFINED, tests, access,
-                                      VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, 1, 1, VK_IMAGE_ASPECT_DEPTH_BIT)});
+                                      VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, 1, VK_IMAGE_ASPECT_DEPTH_BIT)});
         depthAttachment.imageView = depth_.view();
         depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
         depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;

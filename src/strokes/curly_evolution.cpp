@@ -8,9 +8,9 @@
 
 #include "strokes/bspline.hpp"
 #include "strokes/coverage_grid.hpp"
-#include "strokes/parallel_tasks.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/grid_anchors.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "strokes/reference_image.hpp"
 #include "strokes/rng.hpp"
 #include "strokes/stroke_reshape.hpp"

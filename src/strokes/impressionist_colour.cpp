@@ -6,8 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "impasto/error.hpp"
-#include "strokes/parallel_tasks.hpp"
 #include "strokes/impressionist_sampling.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 
