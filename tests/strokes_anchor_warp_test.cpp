@@ -1,7 +1,7 @@
 // Barycentric anchor warping (Chen 2011 §3.2.3, eq. 7-12) and its fallbacks: exact for affine
 // motion, accurate under a homography with real tracked matches, safe on degenerate input.
 #include <algorithm>
-#include <chrono>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -119,25 +119,155 @@ TEST(StrokesAnchorWarp, FollowsAHomographyWithTrackedMatches) {
         std::vector<glm::vec2> anchors;
         for (int y = 10; y < a.rows; y += 20)
             for (int x = 10; x < a.cols; x += 20) anchors.emplace_back(float(x), float(y));
-        WarpStats stats;
-        const auto t0 = std::chrono::steady_clock::now();
+        WarpStats stats, nearestStats;
         const auto out = warpAnchors(anchors, m, &stats);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        std::vector<double> error;
-        for (size_t i = 0; i < anchors.size(); ++i) error.push_back(glm::length(out[i] - apply(h, anchors[i])));
+        const auto byNearest = warpByNearestMatches(anchors, m, &nearestStats);
+        std::vector<double> error, nearestError;
+        for (size_t i = 0; i < anchors.size(); ++i) {
+            error.push_back(glm::length(out[i] - apply(h, anchors[i])));
+            nearestError.push_back(glm::length(byNearest[i] - apply(h, anchors[i])));
+        }
         const double p50 = percentile(error, 0.5), p90 = percentile(error, 0.9);
-        std::printf("[ warp   ] %s: %zu matches, %zu anchors in %.2f ms, error median %.3f px, p90 %.3f px, "
-                    "max %.2f px; warped %d, similarity %d, translation %d\n",
-                    kind == TrackerKind::Sift ? "sift" : "klt", m.previous.size(), anchors.size(), ms, p50, p90,
-                    percentile(error, 1.0), stats.warped, stats.fallbackSimilarity, stats.fallbackTranslation);
-        EXPECT_LE(p50, 0.5);
-        EXPECT_LE(p90, 2.0);
+        const double nearestP50 = percentile(nearestError, 0.5), nearestP90 = percentile(nearestError, 0.9);
+        std::printf("[ warp   ] %s: %zu matches, %zu anchors, error median %.3f px, p90 %.3f px, max %.2f px "
+                    "(nearest matches alone: %.3f, %.3f, %.2f); in the mesh %d, similarity %d\n",
+                    kind == TrackerKind::Sift ? "sift" : "klt", m.previous.size(), anchors.size(), p50, p90,
+                    percentile(error, 1.0), nearestP50, nearestP90, percentile(nearestError, 1.0), stats.inMesh,
+                    stats.fallbackSimilarity);
+        // Measured 0.094 / 0.30 (KLT) and 0.072 / 0.41 px (SIFT); the nearest-matches rule 0.104 / 0.42
+        // and 0.086 / 0.55.
+        EXPECT_LE(p50, 0.15);
+        EXPECT_LE(p90, 0.6);
+        EXPECT_LE(p90, nearestP90);
+        EXPECT_EQ(stats.inMesh, int(anchors.size()));
         EXPECT_EQ(stats.warped + stats.fallbackSimilarity + stats.fallbackTranslation, int(anchors.size()));
     }
 }
 
-TEST(StrokesAnchorWarp, CollinearFeaturesUseTheSimilarityFallback) {
-    // Every match on one line: no triangle exists; a similarity still follows a rigid motion exactly.
+namespace {
+
+// Matches on a jittered grid (no slivers), each moved by its own random few pixels.
+FeatureMatches noisyGridMatches(uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> jitter(-12.f, 12.f), motion(-3.f, 3.f);
+    FeatureMatches m;
+    for (int y = 80; y <= 700; y += 62)
+        for (int x = 90; x <= 940; x += 71) {
+            const glm::vec2 p(float(x) + jitter(rng), float(y) + jitter(rng));
+            m.previous.push_back(p);
+            m.current.push_back(p + glm::vec2(motion(rng), motion(rng)));
+        }
+    return m;
+}
+
+}  // namespace
+
+TEST(StrokesAnchorWarp, TheWarpIsContinuous) {
+    // Matches that move every which way (worse than any tracker's noise): along lines across the
+    // frame, inside the matches' hull and between it and the frame's sides, 0.01 px steps never
+    // move more than 0.05 px (a stretch of 5; the triangles here stretch by at most ~1.3). The
+    // nearest-matches rule jumps by pixels where the triangle it picks changes.
+    const FeatureMatches m = noisyGridMatches(5);
+    double worst = 0.0, worstNearest = 0.0;
+    const std::array<std::array<glm::vec2, 2>, 4> lines{{{glm::vec2(0.f, 0.f), glm::vec2(1024.f, 768.f)},
+                                                          {glm::vec2(0.f, 700.f), glm::vec2(1024.f, 20.f)},
+                                                          {glm::vec2(3.f, 384.f), glm::vec2(1020.f, 390.f)},
+                                                          {glm::vec2(512.f, 0.f), glm::vec2(530.f, 768.f)}}};
+    for (const auto& [a, b] : lines) {
+        const int steps = int(glm::length(b - a) / 0.01f);
+        std::vector<glm::vec2> line;
+        for (int i = 0; i <= steps; ++i) line.push_back(a + (b - a) * (float(i) / float(steps)));
+        const auto moved = warpAnchors(line, m);
+        const auto nearest = warpByNearestMatches(line, m);
+        for (size_t i = 1; i < moved.size(); ++i) {
+            worst = std::max(worst, double(glm::length(moved[i] - moved[i - 1])));
+            worstNearest = std::max(worstNearest, double(glm::length(nearest[i] - nearest[i - 1])));
+        }
+    }
+    std::printf("[ warp   ] largest move between points 0.01 px apart: %.4f px (nearest matches alone: %.2f px)\n",
+                worst, worstNearest);
+    EXPECT_LE(worst, 0.05);
+    EXPECT_GE(worstNearest, 0.5);  // the test can tell a warp that tears
+}
+
+namespace {
+
+// Whether d lies strictly inside the circle through a b c (any orientation), with a relative margin
+// so that nearly cocircular points count as on it.
+bool insideCircumcircle(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
+    const glm::dvec2 ad = a - d, bd = b - d, cd = c - d;
+    const double det = glm::dot(ad, ad) * (bd.x * cd.y - cd.x * bd.y) + glm::dot(bd, bd) * (cd.x * ad.y - ad.x * cd.y) +
+                       glm::dot(cd, cd) * (ad.x * bd.y - bd.x * ad.y);
+    const double orientation = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    const double scale = glm::dot(ad, ad) * glm::dot(bd, bd) + glm::dot(cd, cd) * glm::dot(cd, cd) + 1.0;
+    return det * (orientation > 0 ? 1.0 : -1.0) > 1e-9 * scale;
+}
+
+}  // namespace
+
+TEST(StrokesAnchorWarp, InsideTheHullTheDelaunayTriangleHoldingTheAnchorMovesIt) {
+    // The oracle, from the definition: the triangle of matches that holds the anchor and whose
+    // circumcircle holds no other match. Where that circle lies within the matches' bounding box
+    // (so that no vertex of the mesh's ring can be inside it either), the warp must be eq. 7-12 in
+    // that triangle, to the bit (its corners in ascending order, as the mesh takes them).
+    std::mt19937 rng(2011);
+    std::uniform_real_distribution<float> x(0.f, 1024.f), y(0.f, 768.f);
+    FeatureMatches m;
+    for (int i = 0; i < 60; ++i) {
+        const glm::vec2 p(x(rng), y(rng));
+        m.previous.push_back(p);
+        m.current.push_back(p + glm::vec2(0.01f * p.y - 2.f, 3.f - 0.02f * p.x) + glm::vec2(x(rng), y(rng)) * 0.004f);
+    }
+    glm::dvec2 lo(1e9), hi(-1e9);
+    for (const glm::vec2& p : m.previous) {
+        lo = glm::min(lo, glm::dvec2(p));
+        hi = glm::max(hi, glm::dvec2(p));
+    }
+    std::vector<glm::vec2> anchors;
+    for (int i = 0; i < 3000; ++i) anchors.emplace_back(x(rng), y(rng));
+    WarpStats stats;
+    const auto out = warpAnchors(anchors, m, &stats);
+    const auto prev = [&](int i) { return glm::dvec2(m.previous[size_t(i)]); };
+    const auto cur = [&](int i) { return glm::dvec2(m.current[size_t(i)]); };
+    const int n = int(m.previous.size());
+    int checked = 0;
+    for (size_t q = 0; q < anchors.size(); ++q) {
+        const glm::dvec2 p(anchors[q]);
+        int found = 0;
+        for (int a = 0; a < n && !found; ++a)
+            for (int b = a + 1; b < n && !found; ++b)
+                for (int c = b + 1; c < n && !found; ++c) {
+                    const auto uvw = barycentric(p, prev(a), prev(b), prev(c));
+                    if (!uvw || std::min({uvw->x, uvw->y, uvw->z}) < 1e-6) continue;
+                    bool empty = true;
+                    for (int d = 0; d < n && empty; ++d)
+                        if (d != a && d != b && d != c) empty = !insideCircumcircle(prev(a), prev(b), prev(c), prev(d));
+                    if (!empty) continue;
+                    found = 1;
+                    // The circumcircle within the matches' box: the ring cannot reach into it.
+                    const glm::dvec2 ab = prev(b) - prev(a), ac = prev(c) - prev(a);
+                    const double d2 = 2.0 * (ab.x * ac.y - ab.y * ac.x);
+                    const glm::dvec2 centre = prev(a) + glm::dvec2(ac.y * glm::dot(ab, ab) - ab.y * glm::dot(ac, ac),
+                                                                   ab.x * glm::dot(ac, ac) - ac.x * glm::dot(ab, ab)) / d2;
+                    const double r = glm::length(prev(a) - centre);
+                    if (centre.x - r < lo.x || centre.y - r < lo.y || centre.x + r > hi.x || centre.y + r > hi.y) continue;
+                    if (nearlyDegenerate(prev(a), prev(b), prev(c), 0.05)) continue;
+                    const glm::vec2 want(uvw->x * cur(a) + uvw->y * cur(b) + uvw->z * cur(c));
+                    EXPECT_TRUE(std::memcmp(&want, &out[q], sizeof want) == 0)
+                        << anchors[q].x << "," << anchors[q].y << ": " << out[q].x << "," << out[q].y << " vs "
+                        << want.x << "," << want.y;
+                    ++checked;
+                }
+    }
+    std::printf("[ warp   ] %d of %zu anchors checked against the oracle\n", checked, anchors.size());
+    EXPECT_GE(checked, 1000);
+    EXPECT_EQ(stats.inMesh, int(anchors.size()));
+}
+
+TEST(StrokesAnchorWarp, CollinearFeaturesStillFollowARigidMotion) {
+    // Every match on one line: no triangle of matches exists. The nearest-matches rule fits a
+    // similarity, which follows a rigid motion exactly; the mesh's triangles join the line to its
+    // ring, which that rule moves, so they do too.
     const float c = std::cos(0.02f), s = std::sin(0.02f);
     const auto rigid = [&](glm::vec2 p) { return glm::vec2(c * p.x - s * p.y + 4.f, s * p.x + c * p.y - 2.f); };
     FeatureMatches m;
@@ -148,14 +278,17 @@ TEST(StrokesAnchorWarp, CollinearFeaturesUseTheSimilarityFallback) {
     std::vector<glm::vec2> anchors;
     for (int y = 0; y <= 400; y += 40)
         for (int x = -40; x <= 640; x += 40) anchors.emplace_back(float(x), float(y));
-    WarpStats stats;
+    WarpStats nearest, stats;
+    const auto byNearest = warpByNearestMatches(anchors, m, &nearest);
     const auto out = warpAnchors(anchors, m, &stats);
     for (size_t i = 0; i < anchors.size(); ++i) {
         ASSERT_TRUE(finite(out[i]));
+        EXPECT_LE(glm::length(byNearest[i] - rigid(anchors[i])), 1e-2f) << anchors[i].x << "," << anchors[i].y;
         EXPECT_LE(glm::length(out[i] - rigid(anchors[i])), 1e-2f) << anchors[i].x << "," << anchors[i].y;
     }
-    EXPECT_EQ(stats.warped, 0);
-    EXPECT_EQ(stats.fallbackSimilarity, int(anchors.size()));
+    EXPECT_EQ(nearest.warped, 0);
+    EXPECT_EQ(nearest.fallbackSimilarity, int(anchors.size()));
+    EXPECT_EQ(stats.inMesh, int(anchors.size()));
 }
 
 TEST(StrokesAnchorWarp, AnchorsFarOutsideEveryTriangleUseTheSimilarityFallback) {
@@ -203,9 +336,9 @@ TEST(StrokesAnchorWarp, FewMatchesTranslateOrKeep) {
 
 namespace {
 
-// The warp as first written: k nearest by growing rings of a grid, then every triple of them tried
-// (Chen 2011 §3.2.3 with the fallbacks). warpAnchors finds its answers with far less work and must
-// give the very same floats, so this is kept here as the reference.
+// The nearest-matches rule as first written: k nearest by growing rings of a grid, then every triple
+// of them tried (Chen 2011 §3.2.3 with the fallbacks). warpByNearestMatches finds its answers with
+// far less work and must give the very same floats, so this is kept here as the reference.
 class ReferenceGrid {
 public:
     explicit ReferenceGrid(const std::vector<glm::vec2>& points) : points_(points) {
@@ -361,7 +494,7 @@ bool sameBits(glm::vec2 a, glm::vec2 b) { return std::memcmp(&a, &b, sizeof a) =
 
 }  // namespace
 
-TEST(StrokesAnchorWarp, SameFloatsAsTryingEveryTriangle) {
+TEST(StrokesAnchorWarp, NearestMatchesGiveTheSameFloatsAsTryingEveryTriangle) {
     // Matches spread like tracked corners, clustered, on an integer lattice (exact distance ties),
     // with duplicates and collinear runs; anchors everywhere, many of them (the fast lookup and the
     // threads), consecutive repeats (a stroke's anchor and first control point), inside and outside.
@@ -396,7 +529,7 @@ TEST(StrokesAnchorWarp, SameFloatsAsTryingEveryTriangle) {
         WarpParams params;
         params.neighbours = round % 5 == 4 ? 5 : round % 5 == 3 ? 12 : 8;
         WarpStats fast, slow;
-        const auto got = warpAnchors(anchors, m, &fast, params);
+        const auto got = warpByNearestMatches(anchors, m, &fast, params);
         const auto want = referenceWarp(anchors, m, slow, params);
         ASSERT_EQ(got.size(), want.size());
         int differ = 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <random>
 #include <set>
 #include <utility>
 #include <vector>
@@ -199,4 +200,37 @@ TEST(DelaunayMesh, PointsOutsideTheFrameAreRefused) {
     EXPECT_THROW(DelaunayMesh(0.f, 10.f), Error);
     EXPECT_THROW(DelaunayMesh(10.f, 20000.f), Error);
     EXPECT_EQ(mesh.vertexCount(), 4);
+}
+
+// triangleAt: the triangle that holds a point (a plain scan of every triangle agrees), from any
+// start; none outside the rectangle.
+TEST(DelaunayMesh, TriangleAtFindsTheHoldingTriangleFromAnyStart) {
+    std::mt19937 rng(1997);
+    std::uniform_real_distribution<float> x(0.f, 640.f), y(0.f, 480.f);
+    DelaunayMesh mesh(640.f, 480.f);
+    for (int i = 0; i < 300; ++i) mesh.insert({x(rng), y(rng)});
+    const auto holds = [&](int t, glm::dvec2 p) {
+        for (int i = 0; i < 3; ++i) {
+            const glm::dvec2 a(mesh.position(mesh.origin(3 * t + i)));
+            const glm::dvec2 b(mesh.position(mesh.origin(DelaunayMesh::next(3 * t + i))));
+            if (cross(a, b, p) < -1e-3) return false;
+        }
+        return true;
+    };
+    int start = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const glm::vec2 p = i % 2 ? glm::vec2(x(rng), y(rng)) : glm::vec2(float(rng() % 641), float(rng() % 481));
+        const int t = mesh.triangleAt(p, start);
+        ASSERT_GE(t, 0) << p.x << "," << p.y;
+        EXPECT_TRUE(holds(t, glm::dvec2(p))) << p.x << "," << p.y;
+        int scanned = -1;
+        for (int u = 0; u < mesh.triangleCount() && scanned < 0; ++u)
+            if (holds(u, glm::dvec2(p))) scanned = u;
+        EXPECT_GE(scanned, 0);
+        start = i % 3 ? t : int(rng() % uint32_t(mesh.triangleCount()));
+    }
+    for (const glm::vec2 p : {glm::vec2(-0.5f, 10.f), glm::vec2(10.f, 480.5f), glm::vec2(641.f, 0.f),
+                              glm::vec2(NAN, 5.f), glm::vec2(1e30f, 1e30f)})
+        EXPECT_EQ(mesh.triangleAt(p), -1) << p.x << "," << p.y;
+    EXPECT_GE(mesh.triangleAt({640.f, 480.f}, 12345), 0);  // a corner; a start out of range is ignored
 }

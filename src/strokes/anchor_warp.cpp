@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include "impasto/error.hpp"
+#include "strokes/delaunay_mesh.hpp"
 #include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
@@ -262,8 +263,10 @@ struct Triangle {
 // Anchors from this count on are looked up through a CandidateGrid.
 constexpr size_t kAnchorsForCandidateGrid = 2048;
 
-// Anchors below this count are warped on the calling thread alone; threads take them in chunks.
+// Anchors below this count are warped on the calling thread alone (by the nearest matches, and in
+// the mesh, which costs far less per anchor); threads take them in chunks.
 constexpr size_t kAnchorsPerThread = 4096;
+constexpr size_t kAnchorsPerMeshThread = 16384;
 constexpr size_t kAnchorsPerChunk = 2048;
 
 // Index of the pair q < r of neighbours: pairs ordered by r, then q (independent of the count).
@@ -301,8 +304,8 @@ const TripleOrder& triplesOf(int n) {
     return all[count];
 }
 
-// Moves anchors one at a time (Chen 2011 §3.2.3). Among the triangles of an anchor's k nearest
-// matches that are not degenerate it picks: the three nearest when they contain it; else the
+// Moves the anchors the mesh does not hold, one at a time (Chen 2011 §3.2.3, by the nearest
+// matches). Among the triangles of an anchor's k nearest matches that are not degenerate it picks: the three nearest when they contain it; else the
 // containing one of least rank sum (the first in loop order a < b < c on ties); else the one that
 // extrapolates least (largest smallest coordinate, the first in loop order on ties).
 //
@@ -451,6 +454,97 @@ private:
     std::vector<uint8_t> degenerate_;
 };
 
+// The Delaunay triangulation of the previous frame's matches inside a box around them and the anchors
+// (DelaunayMesh triangulates a rectangle), with a ring of vertices on the box's sides: its corners and
+// kRingSegments - 1 points between each two. The ring moves as the nearest-matches rule moves a point
+// there (`edgeWarp`), so the mesh's piecewise-affine map covers the whole box: inside the matches'
+// hull it interpolates them, between the hull and the box it blends the hull's edge with that
+// extrapolation, continuously either way.
+class MatchMesh {
+public:
+    static constexpr int kRingSegments = 8;
+
+    template <class EdgeWarp>
+    MatchMesh(const FeatureMatches& m, const std::vector<glm::vec2>& anchors, double degenerateAreaFraction,
+              EdgeWarp&& edgeWarp) {
+        glm::vec2 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+        for (const glm::vec2& p : m.previous) {
+            if (!(std::isfinite(p.x) && std::isfinite(p.y))) return;
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        // Anchors widen the box, but no further than the matches' own extent beyond them: an anchor
+        // out there is left to the nearest-matches rule.
+        const float reach = std::max({hi.x - lo.x, hi.y - lo.y, 16.f});
+        const glm::vec2 limitLo = lo - reach, limitHi = hi + reach;
+        for (const glm::vec2& p : anchors)
+            if (p.x >= limitLo.x && p.y >= limitLo.y && p.x <= limitHi.x && p.y <= limitHi.y) {
+                lo = glm::min(lo, p);
+                hi = glm::max(hi, p);
+            }
+        origin_ = glm::floor(lo) - 1.f;
+        const glm::vec2 size = glm::ceil(hi) + 1.f - origin_;
+        if (!(size.x <= DelaunayMesh::kMaxSidePx && size.y <= DelaunayMesh::kMaxSidePx)) return;
+        mesh_.emplace(size.x, size.y, m.previous.size() + 4 * kRingSegments);
+        const auto add = [&](glm::dvec2 previous, glm::dvec2 current) {
+            previous_.push_back(previous);
+            current_.push_back(current);
+        };
+        for (int c = 0; c < DelaunayMesh::kCorners; ++c) {
+            const glm::vec2 corner = mesh_->position(c) + origin_;
+            add(corner, edgeWarp(corner));
+        }
+        for (int side = 0; side < 4; ++side)
+            for (int i = 1; i < kRingSegments; ++i) {
+                const glm::vec2 from = mesh_->position(side), to = mesh_->position((side + 1) % 4);
+                const glm::vec2 q = from + (to - from) * (float(i) / float(kRingSegments));
+                if (!mesh_->insert(q).existed) add(q + origin_, edgeWarp(q + origin_));
+            }
+        for (size_t i = 0; i < m.previous.size(); ++i)
+            if (!mesh_->insert(m.previous[i] - origin_).existed) add(m.previous[i], m.current[i]);
+        // Per triangle, once: its vertices in ascending order (so that a triangle's coordinates do not
+        // depend on where the mesh starts it), or -1 first where it is a sliver.
+        vertices_.resize(3 * size_t(mesh_->triangleCount()));
+        for (int t = 0; t < mesh_->triangleCount(); ++t) {
+            std::array<int, 3> v{mesh_->origin(3 * t), mesh_->origin(3 * t + 1), mesh_->origin(3 * t + 2)};
+            std::sort(v.begin(), v.end());
+            if (nearlyDegenerate(previous_[size_t(v[0])], previous_[size_t(v[1])], previous_[size_t(v[2])],
+                                 degenerateAreaFraction))
+                v[0] = -1;
+            std::copy(v.begin(), v.end(), vertices_.begin() + 3 * std::ptrdiff_t(t));
+        }
+    }
+
+    // p by eq. 7-12 in the mesh triangle holding it; nullopt where that is a sliver or p lies outside
+    // the box. `hint`: the triangle of the last point asked about (-1 at first). Most points lie in
+    // it (the next control point of a stroke), so it is tried first; else the walk to p starts there.
+    std::optional<glm::vec2> warp(glm::vec2 p, int& hint) const {
+        if (!mesh_) return std::nullopt;
+        if (hint >= 0)
+            if (const auto q = inTriangle(hint, p, true)) return q;
+        const int t = mesh_->triangleAt(p - origin_, hint);
+        if (t < 0) return std::nullopt;
+        hint = t;
+        return inTriangle(t, p, false);
+    }
+
+private:
+    // Eq. 7-12 in triangle t unless it is a sliver, or (with mustHold) p lies outside it.
+    std::optional<glm::vec2> inTriangle(int t, glm::vec2 p, bool mustHold) const {
+        const int* v = &vertices_[3 * size_t(t)];
+        if (v[0] < 0) return std::nullopt;
+        const size_t a = size_t(v[0]), b = size_t(v[1]), c = size_t(v[2]);
+        const auto uvw = barycentric(glm::dvec2(p), previous_[a], previous_[b], previous_[c]);
+        if (!uvw || (mustHold && std::min({uvw->x, uvw->y, uvw->z}) < 0.0)) return std::nullopt;
+        return glm::vec2(uvw->x * current_[a] + uvw->y * current_[b] + uvw->z * current_[c]);
+    }
+
+    glm::vec2 origin_{0.f};                          // of the box, in image coordinates
+    std::optional<DelaunayMesh> mesh_;               // none when a match is not finite or the box is too large
+    std::vector<glm::dvec2> previous_, current_;     // per mesh vertex: the ring, then the matches
+    std::vector<int> vertices_;                      // per triangle: three vertices ascending, or -1 first
+};
+
 }  // namespace
 
 std::optional<glm::dvec3> barycentric(glm::dvec2 p, glm::dvec2 p1, glm::dvec2 p2, glm::dvec2 p3) {
@@ -470,15 +564,16 @@ bool nearlyDegenerate(glm::dvec2 p1, glm::dvec2 p2, glm::dvec2 p3, double areaFr
     return area < areaFraction * (std::sqrt(3.0) / 4.0) * meanSide * meanSide;
 }
 
-std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
-                                   WarpStats* stats, const WarpParams& params) {
+namespace {
+
+// Checks the arguments and handles what needs no triangle: nullopt where triangles are to be found.
+std::optional<std::vector<glm::vec2>> warpWithoutTriangles(const std::vector<glm::vec2>& anchors,
+                                                           const FeatureMatches& m, WarpStats& s,
+                                                           const WarpParams& params) {
     if (m.previous.size() != m.current.size()) throw Error("warp: feature matches of unequal length");
     if (params.neighbours < 3 || params.neighbours > kMaxNeighbours)
         throw UsageError("warp: neighbours must be in [3, " + std::to_string(kMaxNeighbours) + "]");
-    WarpStats local;
-    WarpStats& s = stats ? *stats : local;
     const int matches = int(m.previous.size());
-
     // No matches: nothing says where anything went, so anchors stay (tracking lost, §3.2.3 last paragraph).
     if (matches == 0) {
         s.kept += int(anchors.size());
@@ -493,16 +588,25 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
         s.fallbackTranslation += int(anchors.size());
         return out;
     }
+    return std::nullopt;
+}
 
+}  // namespace
+
+std::vector<glm::vec2> warpByNearestMatches(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
+                                            WarpStats* stats, const WarpParams& params) {
+    WarpStats local;
+    WarpStats& s = stats ? *stats : local;
+    if (auto done = warpWithoutTriangles(anchors, m, s, params)) return std::move(*done);
     const PointGrid grid(m.previous);
-    const int k = std::min(params.neighbours, matches);
+    const int k = std::min(params.neighbours, int(m.previous.size()));
     // Worth building for many queries only.
     std::optional<CandidateGrid> fast;
     if (anchors.size() >= kAnchorsForCandidateGrid) fast.emplace(m.previous, anchors, k);
-    std::vector<glm::vec2> out(anchors.size());
     // Every anchor is moved on its own, so the work splits into chunks that the threads take as they
-    // come free (a thread the system holds up delays no fixed share); each chunk writes its own
-    // slots and counts, so the result never depends on the threads.
+    // come free (a thread the system holds up delays no fixed share); each chunk writes its own slots
+    // and counts, so the result never depends on the threads.
+    std::vector<glm::vec2> out(anchors.size());
     const size_t chunks = (anchors.size() + kAnchorsPerChunk - 1) / kAnchorsPerChunk;
     std::vector<WarpStats> chunkStats(chunks);
     forEachTask(chunks, workerCount(anchors.size(), kAnchorsPerThread), [&](size_t chunk) {
@@ -516,6 +620,50 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
         s.fallbackTranslation += c.fallbackTranslation;
         s.kept += c.kept;
     }
+    return out;
+}
+
+std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
+                                   WarpStats* stats, const WarpParams& params) {
+    WarpStats local;
+    WarpStats& s = stats ? *stats : local;
+    if (auto done = warpWithoutTriangles(anchors, m, s, params)) return std::move(*done);
+
+    // The mesh, its ring moved by the nearest matches. Chunks of anchors as in warpByNearestMatches;
+    // a chunk's walks start where its last one ended.
+    const PointGrid grid(m.previous);
+    WarpStats ringStats;
+    AnchorWarper ringWarper(m, grid, nullptr, std::min(params.neighbours, int(m.previous.size())), params);
+    const MatchMesh mesh(m, anchors, params.degenerateAreaFraction,
+                         [&](glm::vec2 p) { return glm::dvec2(ringWarper.warp(p, ringStats)); });
+    std::vector<glm::vec2> out(anchors.size());
+    std::vector<uint8_t> moved(anchors.size(), 0);
+    const size_t chunks = (anchors.size() + kAnchorsPerChunk - 1) / kAnchorsPerChunk;
+    std::vector<int> chunkInMesh(chunks, 0);
+    forEachTask(chunks, workerCount(anchors.size(), kAnchorsPerMeshThread), [&](size_t chunk) {
+        int hint = -1;
+        const size_t end = std::min(anchors.size(), (chunk + 1) * kAnchorsPerChunk);
+        for (size_t i = chunk * kAnchorsPerChunk; i < end; ++i)
+            if (const auto q = mesh.warp(anchors[i], hint)) {
+                out[i] = *q;
+                moved[i] = 1;
+                ++chunkInMesh[chunk];
+            }
+    });
+    for (int c : chunkInMesh) s.inMesh += c;
+    s.warped += s.inMesh;
+
+    // The rest (far out, or in a sliver) by their nearest matches.
+    std::vector<size_t> rest;
+    std::vector<glm::vec2> restAnchors;
+    for (size_t i = 0; i < anchors.size(); ++i)
+        if (!moved[i]) {
+            rest.push_back(i);
+            restAnchors.push_back(anchors[i]);
+        }
+    if (rest.empty()) return out;
+    const std::vector<glm::vec2> restMoved = warpByNearestMatches(restAnchors, m, &s, params);
+    for (size_t j = 0; j < rest.size(); ++j) out[rest[j]] = restMoved[j];
     return out;
 }
 

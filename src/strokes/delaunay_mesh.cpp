@@ -45,7 +45,7 @@ DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices) {
     stamp_.reserve(2 * v);
     for (glm::vec2 c : {glm::vec2(0.f, 0.f), glm::vec2(width, 0.f), glm::vec2(width, height), glm::vec2(0.f, height)}) {
         position_.push_back(c);
-        site_.push_back({std::llround(double(c.x) * kLatticePerPx), std::llround(double(c.y) * kLatticePerPx)});
+        site_.push_back(siteOf(c));
     }
     setTriangle(addTriangle(), 0, 1, 2);
     setTriangle(addTriangle(), 0, 2, 3);
@@ -87,10 +87,24 @@ std::vector<int> DelaunayMesh::takeChanged() {
     return out;
 }
 
-int DelaunayMesh::locate(Site p) const {
+DelaunayMesh::Site DelaunayMesh::siteOf(glm::vec2 p) {
+    return {std::llround(double(p.x) * kLatticePerPx), std::llround(double(p.y) * kLatticePerPx)};
+}
+
+bool DelaunayMesh::holds(Site p) const { return p.x >= 0 && p.y >= 0 && p.x <= width_ && p.y <= height_; }
+
+int DelaunayMesh::triangleAt(glm::vec2 p, int start) const {
+    // Far outside (or not finite): no lattice site to round to.
+    if (!(p.x >= 0.f && p.y >= 0.f && p.x <= kMaxSidePx && p.y <= kMaxSidePx)) return -1;
+    const Site s = siteOf(p);
+    if (!holds(s)) return -1;
+    return locate(s, start >= 0 && start < triangleCount() ? start : 0);
+}
+
+int DelaunayMesh::locate(Site p, int start) const {
     // A visibility walk: cross any edge with p on its far side. In a Delaunay triangulation it always
     // arrives (Edelsbrunner 1990); the entry edge is not tested again, so no step goes back.
-    int t = last_, entered = -1;
+    int t = start, entered = -1;
     const int limit = 4 * triangleCount() + 16;
     for (int step = 0; step < limit; ++step) {
         int across = -1;
@@ -121,10 +135,10 @@ int DelaunayMesh::locate(Site p) const {
 }
 
 DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
-    const Site s{std::llround(double(p.x) * kLatticePerPx), std::llround(double(p.y) * kLatticePerPx)};
-    if (!(s.x >= 0 && s.y >= 0 && s.x <= width_ && s.y <= height_))
+    const Site s = siteOf(p);
+    if (!holds(s))
         throw Error("delaunay: point (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies outside the frame");
-    const int t = locate(s);
+    const int t = locate(s, last_);
     last_ = t;
     int onEdge = -1;
     for (int i = 0; i < 3; ++i) {

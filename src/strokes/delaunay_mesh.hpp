@@ -51,6 +51,11 @@ public:
     static int next(int halfEdge) { return halfEdge % 3 == 2 ? halfEdge - 2 : halfEdge + 1; }
     static int prev(int halfEdge) { return halfEdge % 3 == 0 ? halfEdge + 2 : halfEdge - 1; }
 
+    // The triangle holding p, found by a walk from triangle `start` (the answer for a nearby point
+    // makes it a step or two); -1 when p lies outside the rectangle. A point on an edge or a vertex
+    // gets one of the triangles that share it.
+    int triangleAt(glm::vec2 p, int start = 0) const;
+
     // The triangles written (made or changed) since the last call, each once. Every triangle an
     // insertion makes has the new point as a corner, so after a batch of insertions these are all the
     // triangles that can be new.
@@ -61,7 +66,9 @@ private:
         int64_t x, y;
     };
 
-    int locate(Site p) const;
+    static Site siteOf(glm::vec2 p);
+    bool holds(Site p) const;  // p lies in the rectangle
+    int locate(Site p, int start) const;
     void setTriangle(int t, int a, int b, int c);  // its twins become -1 until linked
     void touch(int t);                             // lists t in changed_ once per epoch
     void link(int a, int b);
