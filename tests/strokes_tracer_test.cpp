@@ -1,8 +1,12 @@
 // Tracing single curly strokes through hand-made tensor fields (Chen 2011 §3.3).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <random>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 #include <gtest/gtest.h>
@@ -212,9 +216,19 @@ TEST(ReferenceImage, BilinearAtPixelCentres) {
     EXPECT_NEAR(sampleReference(m, {1.0f, 0.5f}).r, 50.f, 1e-4f);
     EXPECT_NEAR(sampleReference(m, {-3.f, 0.5f}).r, 0.f, 1e-4f);  // clamped
     cv::Mat rgb8(4, 4, CV_8UC3, cv::Scalar(10, 20, 30));
-    cv::Mat ref = makeReference(rgb8, 2.f);
-    ASSERT_EQ(ref.type(), CV_8UC3);  // 8-bit blurs round to whole levels: floats would add nothing
+    const ReferenceImage ref = makeReference(rgb8, 2.f);
+    ASSERT_EQ(ref.rgb.type(), CV_8UC3);  // 8-bit blurs round to whole levels: floats would add nothing
     EXPECT_NEAR(sampleReference(ref, {2, 2}).g, 20.f, 1e-4f);
+
+    // At half resolution a frame pixel centre i + 0.5 sits at (i + 0.5) / 2 in the image, where an
+    // upsampling's would: the corners' centres sample a little inside the image's first pixels.
+    cv::Mat half(2, 2, CV_32FC3, cv::Scalar(0, 0, 0));
+    half.at<cv::Vec3f>(0, 1) = cv::Vec3f(100, 0, 0);
+    const ReferenceImage scaled(half, 4, 4);
+    EXPECT_EQ(scaled.scale, glm::vec2(0.5f));
+    EXPECT_NEAR(sampleReference(scaled, {3.f, 1.f}).r, 100.f, 1e-4f);  // the centre of half pixel (1, 0)
+    EXPECT_NEAR(sampleReference(scaled, {2.f, 1.f}).r, 50.f, 1e-4f);
+    EXPECT_NEAR(sampleReference(scaled, {1.5f, 0.5f}).r, 25.f, 1e-4f);  // frame pixel (1, 0): 0.25 of the way
 }
 
 // makeReference's 8-bit references and float ones (the tests') sample alike.
@@ -234,33 +248,80 @@ TEST(ReferenceImage, EightBitSamplesAsFloat) {
     EXPECT_THROW(sampleReference(cv::Mat(2, 2, CV_8UC4), {1.f, 1.f}), Error);
 }
 
-// Wide reference blurs are made at half resolution (makeReference): close to the full blur on a
-// photo, even and odd sizes alike (a half-pixel shift would show in the mean), and narrow ones and
-// small images exactly the full blur.
+namespace {
+
+// The reference sampled at every pixel centre of its frame, rounded to 8 bits.
+cv::Mat atFramePixels(const ReferenceImage& reference) {
+    cv::Mat out(reference.height, reference.width, CV_8UC3);
+    for (int y = 0; y < out.rows; ++y)
+        for (int x = 0; x < out.cols; ++x) {
+            const glm::vec3 c = sampleReference(reference, {float(x) + 0.5f, float(y) + 0.5f});
+            out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c.r), cv::saturate_cast<uchar>(c.g),
+                                                cv::saturate_cast<uchar>(c.b));
+        }
+    return out;
+}
+
+}  // namespace
+
+// Wide reference blurs are kept at half resolution (makeReference): close to the full blur on a
+// photo, even and odd sizes alike (a half-pixel shift would show in the mean), sampled between pixel
+// centres as their upsampling would be, and narrow ones and small images exactly the full blur.
 TEST(ReferenceImage, WideBlursAtHalfResolutionStayCloseToTheFullOne) {
+    std::mt19937 rng(3);
     for (cv::Size size : {cv::Size(1024, 768), cv::Size(801, 597)}) {
         const cv::Mat photo = impasto::testing::loadPhoto("fruits.jpg", size);
         ASSERT_EQ(photo.type(), CV_8UC3);
+        std::uniform_real_distribution<float> x(0.f, float(size.width)), y(0.f, float(size.height));
         for (float sigma : {5.f, 2.5f, 1.2f}) {
             cv::Mat full;
             cv::GaussianBlur(photo, full, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+            const ReferenceImage reference = makeReference(photo, sigma);
+            EXPECT_EQ(reference.width, size.width);
+            EXPECT_EQ(reference.height, size.height);
             cv::Mat difference;
-            cv::absdiff(makeReference(photo, sigma), full, difference);
+            cv::absdiff(atFramePixels(reference), full, difference);
             double largest = 0;
             cv::minMaxLoc(difference.reshape(1), nullptr, &largest);
             const cv::Scalar mean = cv::mean(difference);
             if (sigma < kHalfResolutionSigma) {
+                EXPECT_EQ(reference.rgb.size(), size);
                 EXPECT_EQ(largest, 0) << size << " sigma " << sigma;
                 continue;
             }
+            EXPECT_EQ(reference.rgb.size(), cv::Size((size.width + 1) / 2, (size.height + 1) / 2));
             EXPECT_LE(largest, sigma >= 5.f ? 3 : 5) << size << " sigma " << sigma;
             EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 0.35) << size << " sigma " << sigma;
+            // Between pixel centres too, though interpolated on a grid twice as coarse as the full
+            // blur's: measured on these two sizes, largest 1.0-1.6 levels at sigma 5 and 3.0-5.5 at
+            // 2.5, mean 0.20-0.37 (an upsampled copy, which cost 56 M instructions a frame to make:
+            // 1.0 and 1.8-2.0, mean 0.18-0.26).
+            cv::Mat upsampled;
+            cv::resize(reference.rgb, upsampled, size, 0.0, 0.0, cv::INTER_LINEAR);
+            float worst = 0.f, worstUpsampled = 0.f;
+            double sum = 0.0, sumUpsampled = 0.0;
+            for (int i = 0; i < 4000; ++i) {
+                const glm::vec2 p(x(rng), y(rng));
+                const glm::vec3 truth = sampleReference(full, p);
+                const glm::vec3 d = glm::abs(sampleReference(reference, p) - truth);
+                const glm::vec3 u = glm::abs(sampleReference(upsampled, p) - truth);
+                worst = std::max({worst, d.r, d.g, d.b});
+                worstUpsampled = std::max({worstUpsampled, u.r, u.g, u.b});
+                sum += double(d.r + d.g + d.b);
+                sumUpsampled += double(u.r + u.g + u.b);
+            }
+            std::printf("[ ref    ] %dx%d sigma %.1f between pixel centres: largest %.2f, mean %.3f "
+                        "(upsampled: %.2f, %.3f)\n", size.width, size.height, double(sigma), double(worst),
+                        sum / 12000.0, double(worstUpsampled), sumUpsampled / 12000.0);
+            EXPECT_LE(worst, sigma >= 5.f ? 3.f : 7.f) << size << " sigma " << sigma;
+            EXPECT_LE(sum / 12000.0, 0.5) << size << " sigma " << sigma;
+            EXPECT_LE(sum, 1.5 * sumUpsampled) << size << " sigma " << sigma;
         }
     }
     cv::Mat tiny(12, 12, CV_8UC3);
     cv::randu(tiny, 0, 256);
     cv::Mat full, difference;
     cv::GaussianBlur(tiny, full, cv::Size(), 5, 5, cv::BORDER_REFLECT);
-    cv::absdiff(makeReference(tiny, 5.f), full, difference);
+    cv::absdiff(makeReference(tiny, 5.f).rgb, full, difference);
     EXPECT_EQ(cv::countNonZero(difference.reshape(1)), 0);
 }

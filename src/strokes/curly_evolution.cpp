@@ -69,10 +69,10 @@ float detailThreshold(const FieldParams& f, DetailClass c) {
 // Whether a carried shape still paints what it painted: every control point inside the image and
 // its region, and of the stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule).
 bool stillFits(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
-               const cv::Mat& reference, const TraceRegion& region) {
+               const ReferenceImage& reference, const TraceRegion& region) {
     for (size_t i = 1; i < controls.size(); ++i) {
         glm::vec2 p = controls[i];
-        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.cols) || p.y >= float(reference.rows)) return false;
+        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.width) || p.y >= float(reference.height)) return false;
         if (!region.allows(p)) return false;
         if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return false;
     }
@@ -112,7 +112,7 @@ struct LayerContext {
 // nothing but read-only inputs: each has its own coverage grid and spacing index, and writes only
 // its own strokes and counts, so the layers of a frame can be evolved at the same time.
 LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
-                         const cv::Mat& reference) {
+                         const ReferenceImage& reference) {
     const CurlyParams& curly = ctx.curly;
     const CoherenceParams& coherence = ctx.coherence;
     const uint64_t seed = ctx.seed;
@@ -344,7 +344,7 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     // The reference images first, one after another (OpenCV spreads each blur over the cores
     // itself), into the buffers of the frame before.
     referenceBuffers_.resize(layerCount);
-    std::vector<cv::Mat> references(layerCount);
+    std::vector<ReferenceImage> references(layerCount);
     for (size_t li = 0; li < layerCount; ++li)
         references[li] = makeReference(frame.rgb8, curly_.layers[li].blurSigma, referenceBuffers_[li]);
     // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer

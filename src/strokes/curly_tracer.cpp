@@ -22,9 +22,9 @@ const char* toString(TraceResult::StopReason reason) {
 }
 
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
-                             const LayerParams& layer, const cv::Mat& reference,
+                             const LayerParams& layer, const ReferenceImage& reference,
                              const TraceRegion& region, const TraceHint& hint) {
-    const float width = float(reference.cols), height = float(reference.rows);
+    const float width = float(reference.width), height = float(reference.height);
     auto inside = [&](glm::vec2 p) { return p.x >= 0.f && p.y >= 0.f && p.x < width && p.y < height; };
 
     TraceResult r;

@@ -12,15 +12,15 @@
 
 namespace impasto {
 
-cv::Mat makeReference(const cv::Mat& rgb8, float sigma) {
+ReferenceImage makeReference(const cv::Mat& rgb8, float sigma) {
     ReferenceBuffers buffers;
     return makeReference(rgb8, sigma, buffers);
 }
 
-cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
+ReferenceImage makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
     if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
         throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
-    for (cv::Mat* m : {&buffers.rgb, &buffers.half, &buffers.halfBlurred, &buffers.out})
+    for (cv::Mat* m : {&buffers.rgb, &buffers.half, &buffers.out})
         if (m->u && m->u->refcount > 1) m->release();
     const cv::Mat* source = &rgb8;
     if (rgb8.type() == CV_8UC4) {
@@ -28,18 +28,17 @@ cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffer
         source = &buffers.rgb;
     }
     if (sigma >= kHalfResolutionSigma && source->cols >= 16 && source->rows >= 16) {
-        // Halving by area averages 2x2 boxes (a variance of 1/3 px^2) and doubling bilinearly spreads
-        // by a tent (2/3 px^2): the blur between them makes up the rest of sigma^2, at half scale.
+        // Halving by area averages 2x2 boxes (a variance of 1/3 px^2) and sampling it bilinearly
+        // spreads by a tent (2/3 px^2): the blur between them makes up the rest of sigma^2, at half scale.
         const double halfSigma = std::sqrt(double(sigma) * double(sigma) - 1.0) / 2.0;
         cv::resize(*source, buffers.half, cv::Size((source->cols + 1) / 2, (source->rows + 1) / 2), 0.0, 0.0,
                    cv::INTER_AREA);
-        cv::GaussianBlur(buffers.half, buffers.halfBlurred, cv::Size(), halfSigma, halfSigma, cv::BORDER_REFLECT);
-        cv::resize(buffers.halfBlurred, buffers.out, source->size(), 0.0, 0.0, cv::INTER_LINEAR);
+        cv::GaussianBlur(buffers.half, buffers.out, cv::Size(), halfSigma, halfSigma, cv::BORDER_REFLECT);
     } else if (sigma > 0.f)
         cv::GaussianBlur(*source, buffers.out, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
     else
         source->copyTo(buffers.out);  // the caller's frame may change; the reference must not
-    return buffers.out;
+    return {buffers.out, source->cols, source->rows};
 }
 
 namespace {
@@ -67,13 +66,15 @@ glm::vec3 bilinear(const cv::Mat& reference, glm::vec2 px) {
 
 }  // namespace
 
-glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px) {
-    switch (reference.type()) {
-        case CV_8UC3: return bilinear<uint8_t, 3>(reference, px);
-        case CV_32FC3: return bilinear<float, 3>(reference, px);
+glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px) {
+    // In the image's own pixels (the same corner origin): at scale 1 exactly px.
+    const glm::vec2 at = reference.scale == glm::vec2(1.f) ? px : px * reference.scale;
+    switch (reference.rgb.type()) {
+        case CV_8UC3: return bilinear<uint8_t, 3>(reference.rgb, at);
+        case CV_32FC3: return bilinear<float, 3>(reference.rgb, at);
         default:
             throw Error("stroke reference: sampleReference expects CV_8UC3 or CV_32FC3, not " +
-                        cv::typeToString(reference.type()));
+                        cv::typeToString(reference.rgb.type()));
     }
 }
 

@@ -1,6 +1,8 @@
 // The image a layer's strokes take their colours from, and how two colours are compared.
 #pragma once
 
+#include <utility>
+
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <opencv2/core/mat.hpp>
@@ -9,30 +11,50 @@
 
 namespace impasto {
 
-// CV_8UC3 RGB from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px (Hertzmann 1998:
-// each layer paints a blurred reference; sigma <= 0: no blur). The blur runs on 8-bit data, where
-// OpenCV's Gaussian is bit-exact on every platform and already rounds to whole levels, so a float
-// copy would sample the same values at four times the memory (and cost a conversion per frame).
-// From kHalfResolutionSigma on, the image has no detail at the pixel scale left: it is blurred at
-// half resolution and resampled, a quarter of the cost at sigma 5 (the coarse layer), and within 2
-// levels of the full-resolution blur at sigma 5 and 4 at sigma 2.5, 0.2-0.25 on average (four
-// frames of vtest and fruits at 1024x768).
+// The image a layer's strokes take their colours from (Hertzmann 1998: each layer paints a blurred
+// reference), in frame coordinates: `rgb` covers the frame at its own resolution, `scale` of its
+// pixels per frame pixel on each axis (1, or about 0.5 for the wide blurs, below). A plain image is
+// a reference of the frame it shows.
+struct ReferenceImage {
+    ReferenceImage() = default;
+    ReferenceImage(cv::Mat image) : rgb(std::move(image)), width(rgb.cols), height(rgb.rows) {}  // NOLINT: a view
+    ReferenceImage(cv::Mat image, int frameWidth, int frameHeight)
+        : rgb(std::move(image)),
+          width(frameWidth),
+          height(frameHeight),
+          scale(frameWidth > 0 ? float(rgb.cols) / float(frameWidth) : 1.f,
+                frameHeight > 0 ? float(rgb.rows) / float(frameHeight) : 1.f) {}
+
+    cv::Mat rgb;            // CV_8UC3 RGB, or CV_32FC3 RGB in 0..255
+    int width = 0, height = 0;  // of the frame
+    glm::vec2 scale{1.f};
+};
+
+// A reference from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px (sigma <= 0: no
+// blur). The blur runs on 8-bit data, where OpenCV's Gaussian is bit-exact on every platform and
+// already rounds to whole levels, so a float copy would sample the same values at four times the
+// memory (and cost a conversion per frame).
+// From kHalfResolutionSigma on, the image has no detail at the pixel scale left: it is halved by
+// area, blurred there and kept at half resolution, which sampleReference interpolates bilinearly as
+// an upsampling would (the same values to within a level's rounding, without making them). That is
+// a quarter of the cost at sigma 5 (the coarse layer), and within 2 levels of the full-resolution
+// blur at sigma 5 and 4 at sigma 2.5, 0.2-0.25 on average (four frames of vtest and fruits at
+// 1024x768).
 inline constexpr float kHalfResolutionSigma = 2.5f;
-cv::Mat makeReference(const cv::Mat& rgb8, float sigma);
+ReferenceImage makeReference(const cv::Mat& rgb8, float sigma);
 
 // The same, into buffers kept from one call to the next (a video's layers), so that each frame does
-// not allocate and fault in its images again; returns `buffers.out`. A buffer some other Mat still
-// shares is let go first, never written.
+// not allocate and fault in its images again; the result shares `buffers.out`. A buffer some other
+// Mat still shares is let go first, never written.
 struct ReferenceBuffers {
-    cv::Mat rgb, half, halfBlurred, out;
+    cv::Mat rgb, half, out;
 };
-cv::Mat makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
+ReferenceImage makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
 
-// Bilinear colour at px (origin at the top-left corner of pixel 0,0; pixel centres at i + 0.5),
-// clamped to the border, as RGB floats in 0..255. `reference` is CV_8UC3 RGB (makeReference) or
-// CV_32FC3 RGB in 0..255; both give the same result for the same values. Throws impasto::Error for
-// any other type.
-glm::vec3 sampleReference(const cv::Mat& reference, glm::vec2 px);
+// Bilinear colour at px (frame pixels, origin at the top-left corner of pixel 0,0; pixel centres at
+// i + 0.5), clamped to the border, as RGB floats in 0..255. 8-bit and float images give the same
+// result for the same values. Throws impasto::Error for any other type.
+glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px);
 
 // Colour difference on the 0..255 scale of LayerParams::colourThreshold (Chen 2011 §3.3 allows RGB
 // or HSV). RGB: Euclidean distance. HSV: Euclidean distance inside the HSV cone (hue as the angle,
