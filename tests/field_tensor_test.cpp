@@ -2,6 +2,7 @@
 // photos and on synthetic images whose answer is known.
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -246,3 +247,30 @@ TEST_F(GpuTest, DiagonalEdgeGivesADiagonalField) {
 
 }  // namespace
 }  // namespace impasto
+
+// strokeDirectionOf takes the half angle by algebra: the direction, and its sign, that
+// atan2 / sin / cos give, on every side of the circle and at its seams (b = +-0, a < 0).
+TEST(TensorDirection, HalfAngleWithoutTrigonometryAgreesWithAtan2) {
+    const auto byAngle = [](glm::vec2 t) {
+        const float theta = 0.5f * std::atan2(t.y, t.x);
+        return glm::vec2(-std::sin(theta), std::cos(theta));
+    };
+    std::vector<glm::vec2> tensors{{1.f, 0.f},   {-1.f, 0.f},   {-1.f, -0.f},   {0.f, 1.f},    {0.f, -1.f},
+                                   {-1.f, 1e-6f}, {-1.f, -1e-6f}, {1e-4f, 1e-7f}, {-3.f, 4.f},   {-3.f, -4.f},
+                                   {2e-5f, 0.f},  {-2e-5f, -0.f}, {1e3f, -1e3f},  {0.f, -0.f}};
+    for (int i = 0; i < 360; ++i) {
+        const float a = float(i) * 3.14159265f / 180.f;
+        tensors.emplace_back(0.37f * std::cos(a), 0.37f * std::sin(a));
+    }
+    for (const glm::vec2 t : tensors) {
+        const glm::vec2 d = impasto::strokeDirectionOf(t);
+        EXPECT_NEAR(glm::length(d), 1.f, 1e-6f);
+        if (glm::dot(t, t) < 1e-20f) {
+            EXPECT_EQ(d, glm::vec2(1.f, 0.f));
+            continue;
+        }
+        const glm::vec2 want = byAngle(t);
+        EXPECT_NEAR(d.x, want.x, 2e-6f) << t.x << "," << t.y;
+        EXPECT_NEAR(d.y, want.y, 2e-6f) << t.x << "," << t.y;
+    }
+}

@@ -21,9 +21,18 @@ glm::vec2 TensorPyramid::tensorAt(int level, glm::vec2 px) const {
 }
 
 glm::vec2 strokeDirectionOf(glm::vec2 t) {
-    if (glm::dot(t, t) < 1e-20f) return {1.f, 0.f};
-    float theta = 0.5f * std::atan2(t.y, t.x);  // gradient direction
-    return {-std::sin(theta), std::cos(theta)};  // rotated by 90 degrees: along the edge
+    const float r2 = glm::dot(t, t);
+    if (r2 < 1e-20f) return {1.f, 0.f};
+    // The gradient direction (cos theta, sin theta), theta = atan2(b, a) / 2, without the arc tangent,
+    // sine and cosine (a tenth of the tracer's instructions): by the half-angle formulas it lies along
+    // (r + a, b), and for a < 0 along (b, r - a) (the same line, without r + a's cancellation), signed
+    // so that cos theta >= 0 as atan2's theta in (-90, 90] degrees has it.
+    const float r = std::sqrt(r2);
+    const glm::vec2 half = t.x >= 0.f          ? glm::vec2(r + t.x, t.y)
+                           : std::signbit(t.y) ? glm::vec2(-t.y, t.x - r)
+                                               : glm::vec2(t.y, r - t.x);
+    const glm::vec2 g = glm::normalize(half);
+    return {-g.y, g.x};  // rotated by 90 degrees: along the edge
 }
 
 glm::vec2 TensorPyramid::strokeDirection(int level, glm::vec2 px) const {
