@@ -44,7 +44,7 @@ TEST(CoverageGrid, CellsAndCentresFollowTheImage) {
 
 TEST(CoverageGrid, MarkSegmentMatchesBruteForce) {
     StrokeRng rng(42);
-    for (int trial = 0; trial < 600; ++trial) {
+    for (int trial = 0; trial < 3000; ++trial) {
         CoverageGrid g(97, 73, 2.f, 10.f);
         glm::vec2 a{rng.uniform01() * 120.f - 10.f, rng.uniform01() * 90.f - 10.f};
         glm::vec2 b = trial % 7 == 0 ? a : glm::vec2(rng.uniform01() * 120.f - 10.f, rng.uniform01() * 90.f - 10.f);
@@ -54,9 +54,16 @@ TEST(CoverageGrid, MarkSegmentMatchesBruteForce) {
         if (trial % 11 == 3) b = a + glm::vec2(1e-4f, 20.f);  // all but vertical
         float r = 0.5f + rng.uniform01() * 12.f;
         g.markSegment(a, b, r);
+        // markSegment tests only the cells its rows' clipping leaves: the very marks the float test
+        // of every cell gives (rim included), and the right ones away from the rim.
+        const glm::vec2 ab = b - a;
+        const float len2 = glm::dot(ab, ab), inv = len2 > 0.f ? 1.f / len2 : 0.f;
         for (int y = 0; y < g.height(); ++y)
             for (int x = 0; x < g.width(); ++x) {
-                float d = distanceToSegment(g.centre(x, y), a, b);
+                const glm::vec2 c = g.centre(x, y);
+                const glm::vec2 off = c - (a + std::clamp(glm::dot(c - a, ab) * inv, 0.f, 1.f) * ab);
+                ASSERT_EQ(g.marked(x, y), glm::dot(off, off) <= r * r) << trial << " cell " << x << "," << y;
+                float d = distanceToSegment(c, a, b);
                 if (std::abs(d - r) < 1e-3f) continue;  // on the rim: either answer is right
                 ASSERT_EQ(g.marked(x, y), d <= r) << trial << " cell " << x << "," << y;
             }
