@@ -1,5 +1,6 @@
 // The "painted" bookkeeping of one layer (Chen 2011 §3.3) against a brute-force recount.
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -78,4 +79,42 @@ TEST(CoverageGrid, PaintedRadiusKeepsCellsInsideTheOpaqueCore) {
         EXPECT_LE(r + 0.7072f, kOpaqueCoreFraction * 0.5f * w + 1e-4f) << w;
         EXPECT_GE(r, 0.f);
     }
+}
+
+// On a bend a quad's ends run along the samples' normals, so across its chord it is narrower than
+// the stroke: markPainted shrinks the radius by as much. A segment whose tangents lean 45 degrees
+// off its chord draws a parallelogram whose core is cos 45 as wide; every pixel centre of every
+// marked cell must lie inside it (the plain painted radius would mark cells a pixel beyond it).
+TEST(CoverageGrid, MarkPaintedShrinksOnBendsToTheDrawnCore) {
+    const float width = 22.f, half = 0.5f * width, lean = 45.f * 3.14159265f / 180.f;
+    const glm::vec2 tangent(std::cos(lean), std::sin(lean)), normal(-tangent.y, tangent.x);
+    const std::vector<CurveSample> line{{{20.f, 41.f}, tangent, 0.f}, {{60.f, 41.f}, tangent, 40.f}};
+    CoverageGrid g(100, 80, kCoverageCellPx, 14.f);
+    markPainted(g, line, width);
+    // The core: between the lines through the ends along the normal, within 0.7 half-widths of the
+    // chord measured along the normal.
+    const float core = kOpaqueCoreFraction * half;
+    int marked = 0;
+    for (int y = 0; y < g.height(); ++y)
+        for (int x = 0; x < g.width(); ++x) {
+            if (!g.marked(x, y)) continue;
+            ++marked;
+            for (float dy : {-0.5f, 0.5f})
+                for (float dx : {-0.5f, 0.5f}) {
+                    const glm::vec2 p = g.centre(x, y) + glm::vec2(dx, dy) - glm::vec2(20.f, 41.f);
+                    // p = s * (1, 0) + t * normal: t is how far along the normal from the chord.
+                    const float t = p.y / normal.y, s = p.x - t * normal.x;
+                    EXPECT_LE(std::abs(t), core + 1e-3f) << x << "," << y;
+                    EXPECT_GE(s, -1e-3f - core) << x << "," << y;  // the discs at the ends: within the caps
+                    EXPECT_LE(s, 40.f + core + 1e-3f) << x << "," << y;
+                }
+        }
+    EXPECT_GT(marked, 100);
+    // Straight on (tangents along the chord) nothing shrinks.
+    CoverageGrid straight(100, 80, kCoverageCellPx, 14.f);
+    markPainted(straight, {{{20.f, 41.f}, {1.f, 0.f}, 0.f}, {{60.f, 41.f}, {1.f, 0.f}, 40.f}}, width);
+    CoverageGrid plain(100, 80, kCoverageCellPx, 14.f);
+    plain.markSegment({20.f, 41.f}, {60.f, 41.f}, paintedRadius(width));
+    EXPECT_EQ(straight.markedCount(), plain.markedCount());
+    EXPECT_GT(straight.markedCount(), size_t(marked));
 }

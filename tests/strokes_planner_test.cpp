@@ -230,7 +230,7 @@ TEST_F(PlannerOnFruits, CoarseLayerCoversEveryPixel) {
     for (const Stroke& s : strokes) {
         if (s.layer != 0) continue;
         strokeCentreLine(s.controlPoints, params, line);
-        grid.markPolyline(line, paintedRadius(s.widthPx));
+        markPainted(grid, line, s.widthPx);
     }
     EXPECT_TRUE(grid.complete()) << grid.markedCount() << " of " << grid.width() * grid.height();
 

@@ -130,7 +130,6 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
     const int layerIndex = int(li);
     const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
     const TraceRegion region{map, layer.minDetail};
-    const float radius = paintedRadius(layer.widthPx);
     CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
     SpacingIndex spacing(width, height, coherence.minAnchorSpacing * layer.cellPx);
 
@@ -142,7 +141,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
     // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
     auto markPainted = [&](LiveStroke& s) {
         strokeCentreLine(s.stroke.controlPoints, curly, s.centreLine);
-        painted.markPolyline(s.centreLine, radius);
+        impasto::markPainted(painted, s.centreLine, layer.widthPx);
     };
     auto born = [&](glm::vec2 anchor, float opacity) {
         TraceResult t = trace(anchor);

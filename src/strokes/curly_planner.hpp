@@ -51,8 +51,15 @@ void strokeCentreLine(const std::vector<glm::vec2>& controls, const CurlyParams&
                       std::vector<CurveSample>& out);
 
 // Radius around the centre line within which a stroke of `widthPx` surely paints a coverage
-// cell's every pixel centre (see kPaintedCoreFraction).
-float paintedRadius(float widthPx, float coverageCellPx = kCoverageCellPx);
+// cell's every pixel centre (see kPaintedCoreFraction), where its quad is `narrowing` (<= 1) of its
+// width across the chord.
+float paintedRadius(float widthPx, float coverageCellPx = kCoverageCellPx, float narrowing = 1.f);
+
+// Marks what a stroke of `widthPx` drawn along `line` surely paints: each segment's cells within its
+// painted radius. A quad's ends run along its samples' normals, so on a bend it is narrower across
+// its chord than the stroke's width, by the cosine of the angle between each end's tangent and the
+// chord: the radius shrinks by as much.
+void markPainted(CoverageGrid& grid, const std::vector<CurveSample>& line, float widthPx);
 
 // Plans every stroke of a still frame. `rgb8`: CV_8UC3 RGB (CV_8UC4 RGBA also accepted).
 // `detail`: one map per layer; a missing one leaves that layer unrestricted. Layer 0 is
