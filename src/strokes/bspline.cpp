@@ -10,8 +10,10 @@ namespace impasto {
 namespace {
 
 // Dense sampling of the adaptive path aims at this spacing: fine enough that the dense polyline is
-// within a few hundredths of a pixel of the true curve at the tightest turns a tracer makes.
-constexpr float kDenseSpacingPx = 0.75f;
+// within a few hundredths of a pixel of the true curve at the tightest turns a tracer makes (a chord
+// of 1.5 px on a 5 px radius strays 0.06 px). Half of it gave the same quads per stroke on vtest
+// (2.453 against 2.456) at a third more of sampleAdaptive's instructions.
+constexpr float kDenseSpacingPx = 1.5f;
 constexpr int kMaxDensePerSegment = 16;
 constexpr float kMinDerivative = 1e-4f;  // px per unit t; below this the tangent is taken from chords
 
