@@ -12,7 +12,8 @@
 // matches rule (below) moves points there: between the matches' hull and the box the warp blends
 // the hull's edge with that extrapolation. Tracked matches on a real photo under a known camera step
 // (tests/strokes_anchor_warp_test.cpp): error median 0.094 / p90 0.30 px (KLT) where the nearest-
-// matches rule alone gives 0.104 / 0.42, at a fifth of the cost per anchor.
+// matches rule alone gives 0.104 / 0.42; on vtest at 1024x768 a ninth of its instructions
+// (bench/cpu_stages.sh --callgrind).
 #pragma once
 
 #include <optional>

@@ -1,6 +1,7 @@
 // An incremental Delaunay triangulation of a rectangle, for the stroke bookkeeping of Litwinowicz 1997
-// §3.C (impressionist_delaunay.hpp): points go in one at a time (Lawson's flips), each found by a walk
-// from the triangle of the point before, so spatially sorted input costs O(1) per point.
+// §3.C (impressionist_delaunay.hpp) and the curly style's anchor warp (anchor_warp.hpp): points go in
+// one at a time (Lawson's flips), each found by a walk from the triangle of the point before, so
+// spatially sorted input costs O(1) per point.
 //
 // Why our own and not cv::Subdiv2D: Subdiv2D spends ~12k instructions on an insertion (its quad-edge
 // records and float predicates), ~75% of the impressionist frame's bookkeeping at 200k strokes; and it
