@@ -49,11 +49,12 @@ struct TraceHint {
 };
 
 // Traces from `anchor` (pixels; the anchor's own region is not checked). `reference` is the
-// layer's image, already blurred with layer.blurSigma (makeReference), and gives the frame's bounds. Each step moves layer.stepPx along
-// pyramid.strokeDirection at layer.fieldLevel, signed to turn by less than 90 degrees (the first
-// step follows hint.heading when it is non-zero — a carried stroke keeps its way — else the sign
-// the field returns, so tracing is deterministic). Colour and cut-off angle stops apply only once
-// layer.minSteps steps exist; leaving the image or entering a forbidden region stops at once.
+// layer's image, already blurred with layer.blurSigma (makeReference), and gives the frame's
+// bounds. Each step moves layer.stepPx along pyramid.strokeDirection at layer.fieldLevel, signed
+// to turn by less than 90 degrees (the first step follows hint.heading when it is non-zero — a
+// carried stroke keeps its way — else the sign the field returns, so tracing is deterministic).
+// Colour and cut-off angle stops apply only once layer.minSteps steps exist; leaving the image or
+// entering a forbidden region stops at once.
 TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
                              const LayerParams& layer, const ReferenceImage& reference,
                              const TraceRegion& region = {}, const TraceHint& hint = {});

@@ -17,7 +17,7 @@ namespace impasto {
 // a reference of the frame it shows.
 struct ReferenceImage {
     ReferenceImage() = default;
-    ReferenceImage(cv::Mat image) : rgb(std::move(image)), width(rgb.cols), height(rgb.rows) {}  // NOLINT: a view
+    ReferenceImage(cv::Mat image) : rgb(std::move(image)), width(rgb.cols), height(rgb.rows) {}  // NOLINT: implicit on purpose
     ReferenceImage(cv::Mat image, int frameWidth, int frameHeight)
         : rgb(std::move(image)),
           width(frameWidth),
@@ -35,11 +35,12 @@ struct ReferenceImage {
 // already rounds to whole levels, so a float copy would sample the same values at four times the
 // memory (and cost a conversion per frame).
 // From kHalfResolutionSigma on, the image has no detail at the pixel scale left: it is halved by
-// area, blurred there and kept at half resolution, which sampleReference interpolates bilinearly as
-// an upsampling would (the same values to within a level's rounding, without making them). That is
-// a quarter of the cost at sigma 5 (the coarse layer), and within 2 levels of the full-resolution
-// blur at sigma 5 and 4 at sigma 2.5, 0.2-0.25 on average (four frames of vtest and fruits at
-// 1024x768).
+// area, blurred there and kept at half resolution, which sampleReference interpolates bilinearly (at
+// the frame's pixel centres the values an upsampling would make, to within a level's rounding). That
+// is a quarter of the cost at sigma 5 (the coarse layer). At pixel centres it is within 2 levels of
+// the full-resolution blur at sigma 5 and 4 at sigma 2.5, 0.2-0.25 on average (four frames of vtest
+// and fruits at 1024x768); between them, interpolated on the coarser grid, within 1.6 and 5.5 levels,
+// 0.2-0.37 on average (fruits, tests/strokes_tracer_test.cpp).
 inline constexpr float kHalfResolutionSigma = 2.5f;
 ReferenceImage makeReference(const cv::Mat& rgb8, float sigma);
 
