@@ -269,6 +269,19 @@ constexpr size_t kAnchorsPerThread = 4096;
 constexpr size_t kAnchorsPerMeshThread = 16384;
 constexpr size_t kAnchorsPerChunk = 2048;
 
+size_t anchorChunks(size_t anchors) { return (anchors + kAnchorsPerChunk - 1) / kAnchorsPerChunk; }
+
+// fn(chunk, begin, end) for each chunk of kAnchorsPerChunk of `anchors`, on as many threads as give
+// each at least `perThread`. Every anchor is moved on its own, so the threads take chunks as they come
+// free (a thread the system holds up delays no fixed share); each chunk writes its own slots and
+// counts, so the result never depends on the threads.
+template <class Fn>
+void forEachAnchorChunk(size_t anchors, size_t perThread, Fn&& fn) {
+    forEachTask(anchorChunks(anchors), workerCount(anchors, perThread), [&](size_t chunk) {
+        fn(chunk, chunk * kAnchorsPerChunk, std::min(anchors, (chunk + 1) * kAnchorsPerChunk));
+    });
+}
+
 // Index of the pair q < r of neighbours: pairs ordered by r, then q (independent of the count).
 constexpr int pairIndex(int q, int r) { return r * (r - 1) / 2 + q; }
 constexpr size_t kMaxPairs = size_t(pairIndex(0, kMaxNeighbours));
@@ -603,16 +616,11 @@ std::vector<glm::vec2> warpByNearestMatches(const std::vector<glm::vec2>& anchor
     // Worth building for many queries only.
     std::optional<CandidateGrid> fast;
     if (anchors.size() >= kAnchorsForCandidateGrid) fast.emplace(m.previous, anchors, k);
-    // Every anchor is moved on its own, so the work splits into chunks that the threads take as they
-    // come free (a thread the system holds up delays no fixed share); each chunk writes its own slots
-    // and counts, so the result never depends on the threads.
     std::vector<glm::vec2> out(anchors.size());
-    const size_t chunks = (anchors.size() + kAnchorsPerChunk - 1) / kAnchorsPerChunk;
-    std::vector<WarpStats> chunkStats(chunks);
-    forEachTask(chunks, workerCount(anchors.size(), kAnchorsPerThread), [&](size_t chunk) {
+    std::vector<WarpStats> chunkStats(anchorChunks(anchors.size()));
+    forEachAnchorChunk(anchors.size(), kAnchorsPerThread, [&](size_t chunk, size_t begin, size_t end) {
         AnchorWarper warper(m, grid, fast ? &*fast : nullptr, k, params);
-        const size_t end = std::min(anchors.size(), (chunk + 1) * kAnchorsPerChunk);
-        for (size_t i = chunk * kAnchorsPerChunk; i < end; ++i) out[i] = warper.warp(anchors[i], chunkStats[chunk]);
+        for (size_t i = begin; i < end; ++i) out[i] = warper.warp(anchors[i], chunkStats[chunk]);
     });
     for (const WarpStats& c : chunkStats) {
         s.warped += c.warped;
@@ -629,8 +637,8 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
     WarpStats& s = stats ? *stats : local;
     if (auto done = warpWithoutTriangles(anchors, m, s, params)) return std::move(*done);
 
-    // The mesh, its ring moved by the nearest matches. Chunks of anchors as in warpByNearestMatches;
-    // a chunk's walks start where its last one ended.
+    // The mesh, its ring moved by the nearest matches (the ring's vertices are no anchors: their
+    // counts are not kept). A chunk's walks start where its last one ended.
     const PointGrid grid(m.previous);
     WarpStats ringStats;
     AnchorWarper ringWarper(m, grid, nullptr, std::min(params.neighbours, int(m.previous.size())), params);
@@ -638,12 +646,10 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
                          [&](glm::vec2 p) { return glm::dvec2(ringWarper.warp(p, ringStats)); });
     std::vector<glm::vec2> out(anchors.size());
     std::vector<uint8_t> moved(anchors.size(), 0);
-    const size_t chunks = (anchors.size() + kAnchorsPerChunk - 1) / kAnchorsPerChunk;
-    std::vector<int> chunkInMesh(chunks, 0);
-    forEachTask(chunks, workerCount(anchors.size(), kAnchorsPerMeshThread), [&](size_t chunk) {
+    std::vector<int> chunkInMesh(anchorChunks(anchors.size()), 0);
+    forEachAnchorChunk(anchors.size(), kAnchorsPerMeshThread, [&](size_t chunk, size_t begin, size_t end) {
         int hint = -1;
-        const size_t end = std::min(anchors.size(), (chunk + 1) * kAnchorsPerChunk);
-        for (size_t i = chunk * kAnchorsPerChunk; i < end; ++i)
+        for (size_t i = begin; i < end; ++i)
             if (const auto q = mesh.warp(anchors[i], hint)) {
                 out[i] = *q;
                 moved[i] = 1;
