@@ -66,6 +66,7 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
         for (const cv::KeyPoint& k : keypoints) s.corners.push_back(k.pt);
     } else {
         // The pyramid is built once per frame and reused when this frame becomes the previous one.
+        s.pyramid = std::move(sparePyramid_);
         cv::buildOpticalFlowPyramid(grey8, s.pyramid, cv::Size(params_.kltWindow, params_.kltWindow),
                                     params_.kltLevels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
     }
@@ -82,6 +83,7 @@ FeatureMatches FeatureTracker::track(const cv::Mat& grey8) {
         m.previousCorners = int(previous_.corners.size());
     }
     m.currentCorners = int(current.corners.size());
+    sparePyramid_ = std::move(previous_.pyramid);
     previous_ = std::move(current);
     hasPrevious_ = true;
     return m;
