@@ -68,8 +68,12 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
 // in float so that it vectorises on any x86-64, without cv::cornerHarris's three full-frame float
 // temporaries (Dx, Dy and the products: 20 MB at 1024x768, allocated and faulted in every frame),
 // and with no border handling: corners are only taken kBorderPx > kHarrisReach from the border,
-// where the reflected padding would shape the response.
-const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
+// where the reflected padding would shape the response. Built twice, for AVX2 and for any x86-64, and
+// picked at load time: the loops are the same float operations (no FMA), so both give the same bits;
+// eight lanes instead of four take a third off its instructions (callgrind, 1024x768). Static, for the
+// clones' resolver would otherwise be exported from the shared library.
+[[gnu::target_clones("avx2", "default")]] static const cv::Mat& computeHarrisResponse(const cv::Mat& grey8,
+                                                                                       CornerBuffers& buffers) {
     if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("corners: the frame must be a non-empty 8-bit grey image");
     cv::Mat& response = buffers.response;
     const int w = grey8.cols, h = grey8.rows;
@@ -159,6 +163,8 @@ const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
     }
     return response;
 }
+
+const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) { return computeHarrisResponse(grey8, buffers); }
 
 Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
     CornerBuffers buffers;
