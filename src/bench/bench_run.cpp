@@ -47,12 +47,6 @@ std::vector<cv::Mat> clipFrames(const BenchClip& clip, cv::Size size, int count)
 
 size_t strokeCount(const FrameResult& r) { return r.strokeCount(); }
 
-cv::Mat rgbOf(const cv::Mat& rgba) {
-    cv::Mat rgb;
-    cv::cvtColor(rgba, rgb, cv::COLOR_RGBA2RGB);
-    return rgb;
-}
-
 double warpingError(const std::vector<cv::Mat>& inputs, const std::vector<cv::Mat>& outputs, size_t from, size_t n,
                     double* floor = nullptr) {
     TemporalErrorMeter meter;
@@ -93,9 +87,14 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     std::map<std::string, std::vector<double>> stages;
     std::vector<double> strokes, quads, fragments, raw, mask, painting;
     std::vector<std::vector<double>> perLayer;
+    // The paintings are kept for the warping error; their memory is taken (and faulted in) before the
+    // clock starts, or every kept frame grows the heap and the painter's next allocations land on fresh
+    // pages: on this VM that added up to 10 ms to a 1024x768 frame's tracking and tracing.
+    outputs.resize(frames.size());
+    for (cv::Mat& o : outputs) o = cv::Mat(size, CV_8UC3, cv::Scalar::all(0));
     for (size_t i = 0; i < frames.size(); ++i) {
         FrameResult r = painter->paint(frames[i]);
-        outputs.push_back(rgbOf(r.painting));
+        cv::cvtColor(r.painting, outputs[i], cv::COLOR_RGBA2RGB);
         if (int(i) < warmup) continue;
         for (const auto& [stage, ms] : r.stagesMs) stages[stage].push_back(ms);
         stages["total"].push_back(r.totalMs);
