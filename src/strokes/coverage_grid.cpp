@@ -21,6 +21,18 @@ void axis(int imagePx, float cellPx, float layerCellPx, int layerCount, std::vec
     }
 }
 
+// int(std::floor(v)) and int(std::ceil(v)) for finite |v| < 2^31, without the rounding sequences
+// SSE2 needs for them (roundss is SSE4.1): they were an eighth of markSegment's instructions.
+int floorToInt(float v) {
+    const int i = int(v);
+    return i - int(float(i) > v);
+}
+
+int ceilToInt(float v) {
+    const int i = int(v);
+    return i + int(float(i) < v);
+}
+
 }  // namespace
 
 CoverageGrid::CoverageGrid(int imageWidth, int imageHeight, float cellPx, float layerCellPx)
@@ -69,8 +81,8 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
     // Rows whose centre can be within reach; cell centres sit near (i + 0.5) cellPx (the cut
     // border cell's a little lower), and the floor/ceil give a cell of slack either way.
     const float ylo = std::min(a.y, b.y) - radius, yhi = std::max(a.y, b.y) + radius;
-    const int y0 = std::max(0, int(std::floor(ylo / cellPx_ - 0.5f)));
-    const int y1 = std::min(height_ - 1, int(std::ceil(yhi / cellPx_ - 0.5f)));
+    const int y0 = std::max(0, floorToInt(ylo / cellPx_ - 0.5f));
+    const int y1 = std::min(height_ - 1, ceilToInt(yhi / cellPx_ - 0.5f));
     for (int y = y0; y <= y1; ++y) {
         const float cy = centreY_[size_t(y)];
         // Only the part of the segment within `radius` of this row can reach it: clip the
@@ -85,8 +97,8 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
             if (t0 > t1) continue;
         }
         const float xa = a.x + t0 * ab.x, xb = a.x + t1 * ab.x;
-        const int x0 = std::max(0, int(std::floor((std::min(xa, xb) - radius) / cellPx_ - 0.5f)));
-        const int x1 = std::min(width_ - 1, int(std::ceil((std::max(xa, xb) + radius) / cellPx_ - 0.5f)));
+        const int x0 = std::max(0, floorToInt((std::min(xa, xb) - radius) / cellPx_ - 0.5f));
+        const int x1 = std::min(width_ - 1, ceilToInt((std::max(xa, xb) + radius) / cellPx_ - 0.5f));
         const uint8_t* row = marks_.data() + index(0, y);
         for (int x = x0; x <= x1; ++x) {
             if (row[x]) continue;
