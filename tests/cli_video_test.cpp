@@ -48,7 +48,7 @@ TEST(CliVideo, PaintsAVideoWithDumpsPerFrameAndTimings) {
     auto j = nlohmann::json::parse(readFile(dir / "t.json"));
     ASSERT_EQ(j["frames"].size(), 6u);
     EXPECT_GT(j["summary"]["median_ms"]["tracking"].get<double>(), 0.0);
-    for (const char* png : {"matches.png", "anchors_warped.png", "tensor_field.png"})
+    for (const char* png : {"matches.png", "anchors_warped.png", "warp_mesh.png", "tensor_field.png"})
         EXPECT_TRUE(fs::exists(dir / "dbg" / png)) << png;
     // And the eval command reads what paint wrote.
     auto e = runImpasto("eval " + q(testing::photoPath("tree.avi")) + " " + q(dir / "out.mp4") + " --frames 6 --strokes " +

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -188,6 +189,44 @@ TEST(StrokesAnchorWarp, TheWarpIsContinuous) {
                 worst, worstNearest);
     EXPECT_LE(worst, 0.05);
     EXPECT_GE(worstNearest, 0.5);  // the test can tell a warp that tears
+}
+
+TEST(StrokesAnchorWarp, TheMeshTilesItsBoxAndCarriesTheMatches) {
+    // The debug view's mesh is the one the warp uses: its triangles cover the box around the matches
+    // and the anchors exactly once, every corner at a match goes where that match went, and a box
+    // with its 32 ring vertices and n matches inside has 2n + 30 triangles (Euler).
+    const FeatureMatches m = noisyGridMatches(5);
+    std::vector<glm::vec2> anchors;
+    for (int y = 0; y <= 768; y += 48)
+        for (int x = 0; x <= 1024; x += 64) anchors.emplace_back(float(x), float(y));
+    const std::vector<WarpTriangle> mesh = warpMesh(anchors, m);
+    ASSERT_EQ(mesh.size(), 2 * m.previous.size() + 30);
+
+    std::map<std::pair<float, float>, glm::vec2> wentTo;
+    for (size_t i = 0; i < m.previous.size(); ++i) wentTo[{m.previous[i].x, m.previous[i].y}] = m.current[i];
+    double area = 0.0;
+    int ring = 0, atMatches = 0;
+    for (const WarpTriangle& t : mesh) {
+        const glm::dvec2 a(t.previous[0]), b(t.previous[1]), c(t.previous[2]);
+        area += 0.5 * std::abs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+        bool allMatches = true;
+        for (size_t k = 0; k < 3; ++k) {
+            const auto found = wentTo.find({t.previous[k].x, t.previous[k].y});
+            if (found == wentTo.end()) {
+                allMatches = false;
+                continue;
+            }
+            EXPECT_EQ(t.current[k], found->second);
+            ++atMatches;
+        }
+        EXPECT_EQ(t.ring, !allMatches);
+        ring += t.ring;
+    }
+    // The box: a pixel beyond the anchors, which reach further than the matches here.
+    EXPECT_NEAR(area, (1025.0 - -1.0) * (769.0 - -1.0), 1e-6 * area);
+    EXPECT_GT(ring, 0);
+    EXPECT_GT(atMatches, int(m.previous.size()));
+    EXPECT_TRUE(warpMesh(anchors, FeatureMatches{{{1.f, 1.f}, {5.f, 1.f}}, {{2.f, 1.f}, {6.f, 1.f}}}).empty());
 }
 
 namespace {

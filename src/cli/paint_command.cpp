@@ -21,6 +21,7 @@
 #include "io/stroke_dump.hpp"
 #include "io/timings_json.hpp"
 #include "io/video_io.hpp"
+#include "strokes/anchor_warp.hpp"
 
 namespace impasto::cli {
 namespace {
@@ -93,6 +94,7 @@ void writeDebugViews(const std::string& dir, const cv::Mat& rgb, const cv::Mat& 
     } else if (r.index == 1) {
         writeDebugPng(dir, "matches", drawFeatureMatches(previousRgb, rgb, r.featureMatches));
         writeDebugPng(dir, "anchors_warped", drawAnchorWarp(rgb, r.anchorsBefore, r.anchorsAfter));
+        writeDebugPng(dir, "warp_mesh", drawWarpMesh(rgb, warpMesh(r.anchorsBefore, r.featureMatches)));
     }
 }
 

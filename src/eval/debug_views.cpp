@@ -202,6 +202,26 @@ cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& 
     return out;
 }
 
+cv::Mat drawWarpMesh(const cv::Mat& currentRgb, const std::vector<WarpTriangle>& mesh) {
+    requireRgb8(currentRgb, "drawWarpMesh");
+    cv::Mat out;
+    cv::addWeighted(currentRgb, 0.35, cv::Mat(currentRgb.size(), CV_8UC3, cv::Scalar::all(255)), 0.65, 0, out);
+    const auto point = [](glm::vec2 p) { return cv::Point2f(p.x, p.y); };
+    // The ring's triangles first, so the matches' own edges stay on top where they share one.
+    for (bool ring : {true, false})
+        for (const WarpTriangle& t : mesh) {
+            if (t.ring != ring) continue;
+            const cv::Scalar colour = t.sliver ? cv::Scalar(240, 140, 20) : ring ? cv::Scalar(170, 170, 170)
+                                                                                 : cv::Scalar(30, 80, 200);
+            for (size_t k = 0; k < 3; ++k)
+                cv::line(out, point(t.current[k]), point(t.current[(k + 1) % 3]), colour, 1, cv::LINE_AA);
+        }
+    for (const WarpTriangle& t : mesh)
+        if (!t.ring)
+            for (const glm::vec2& c : t.current) cv::circle(out, point(c), 2, cv::Scalar(20, 40, 120), cv::FILLED, cv::LINE_AA);
+    return out;
+}
+
 void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

@@ -8,6 +8,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "field/tensor_pyramid.hpp"
+#include "strokes/anchor_warp.hpp"
 #include "strokes/impressionist_stroke.hpp"
 #include "strokes/stroke.hpp"
 #include "track/feature_matches.hpp"
@@ -27,7 +28,6 @@ cv::Mat drawStrokeSkeletons(cv::Size size, const std::vector<Stroke>& strokes, i
 //   blue = textureless, yellow = middle-detailed, red = highly detailed.
 cv::Mat drawDetailClasses(const cv::Mat& rgb, const DetailMap& detail);
 
-// Writes dir/name (".png" added when name has no extension), creating dir if needed.
 // The previous and the current frame side by side, each feature match a coloured line between its
 // two positions (Chen 2011 Fig. 6).
 cv::Mat drawFeatureMatches(const cv::Mat& previousRgb, const cv::Mat& currentRgb, const FeatureMatches& m);
@@ -36,6 +36,11 @@ cv::Mat drawFeatureMatches(const cv::Mat& previousRgb, const cv::Mat& currentRgb
 // over the faded current frame.
 cv::Mat drawAnchorWarp(const cv::Mat& currentRgb, const std::vector<glm::vec2>& before,
                        const std::vector<glm::vec2>& after);
+
+// The warp's mesh (warpAnchors) where it took its triangles, over the faded current frame: the
+// triangles between matches in blue, those reaching the box's ring in grey, slivers (whose anchors
+// the nearest-matches rule moved) in orange, and the matches as dots.
+cv::Mat drawWarpMesh(const cv::Mat& currentRgb, const std::vector<WarpTriangle>& mesh);
 
 // Litwinowicz 1997 Fig. 1: one in `everyNth` impressionist strokes (picked by a hash of the id) as a line in its colour over the
 // faded image, from end to end: clipped (its clipped ends) or not (centre +- length / 2 along its angle).
@@ -49,6 +54,7 @@ cv::Mat drawImpressionistHeadings(const cv::Mat& rgb, const std::vector<Impressi
 // Litwinowicz 1997 Fig. 2: a CV_32F edge magnitude scaled so its 99th percentile is white.
 cv::Mat drawEdgeMagnitude(const cv::Mat& magnitude);
 
+// Writes dir/name (".png" added when name has no extension), creating dir if needed.
 void writeDebugPng(const std::string& dir, const std::string& name, const cv::Mat& rgb);
 
 }  // namespace impasto

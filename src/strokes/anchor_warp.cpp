@@ -513,6 +513,7 @@ public:
                 const glm::vec2 q = from + (to - from) * (float(i) / float(kRingSegments));
                 if (!mesh_->insert(q).existed) add(q + origin_, edgeWarp(q + origin_));
             }
+        ringVertices_ = previous_.size();
         for (size_t i = 0; i < m.previous.size(); ++i)
             if (!mesh_->insert(m.previous[i] - origin_).existed) add(m.previous[i], m.current[i]);
         // Per triangle, once: its vertices in ascending order (so that a triangle's coordinates do not
@@ -541,6 +542,24 @@ public:
         return inTriangle(t, p, false);
     }
 
+    std::vector<WarpTriangle> triangles() const {
+        std::vector<WarpTriangle> out;
+        if (!mesh_) return out;
+        out.reserve(size_t(mesh_->triangleCount()));
+        for (int t = 0; t < mesh_->triangleCount(); ++t) {
+            WarpTriangle w;
+            for (int k = 0; k < 3; ++k) {
+                const size_t v = size_t(mesh_->origin(3 * t + k));
+                w.previous[size_t(k)] = glm::vec2(previous_[v]);
+                w.current[size_t(k)] = glm::vec2(current_[v]);
+                w.ring = w.ring || v < ringVertices_;
+            }
+            w.sliver = vertices_[3 * size_t(t)] < 0;
+            out.push_back(w);
+        }
+        return out;
+    }
+
 private:
     // Eq. 7-12 in triangle t unless it is a sliver, or (with mustHold) p lies outside it.
     std::optional<glm::vec2> inTriangle(int t, glm::vec2 p, bool mustHold) const {
@@ -555,6 +574,7 @@ private:
     glm::vec2 origin_{0.f};                          // of the box, in image coordinates
     std::optional<DelaunayMesh> mesh_;               // none when a match is not finite or the box is too large
     std::vector<glm::dvec2> previous_, current_;     // per mesh vertex: the ring, then the matches
+    size_t ringVertices_ = 0;                        // the box's corners and the ring come first
     std::vector<int> vertices_;                      // per triangle: three vertices ascending, or -1 first
 };
 
@@ -631,19 +651,35 @@ std::vector<glm::vec2> warpByNearestMatches(const std::vector<glm::vec2>& anchor
     return out;
 }
 
+namespace {
+
+// The mesh of warpAnchors, its ring moved by the nearest matches (the ring's vertices are no anchors:
+// their counts are not kept).
+MatchMesh meshFor(const std::vector<glm::vec2>& anchors, const FeatureMatches& m, const WarpParams& params) {
+    const PointGrid grid(m.previous);
+    WarpStats ringStats;
+    AnchorWarper ringWarper(m, grid, nullptr, std::min(params.neighbours, int(m.previous.size())), params);
+    return MatchMesh(m, anchors, params.degenerateAreaFraction,
+                     [&](glm::vec2 p) { return glm::dvec2(ringWarper.warp(p, ringStats)); });
+}
+
+}  // namespace
+
+std::vector<WarpTriangle> warpMesh(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
+                                   const WarpParams& params) {
+    WarpStats unused;
+    if (warpWithoutTriangles(anchors, m, unused, params)) return {};
+    return meshFor(anchors, m, params).triangles();
+}
+
 std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
                                    WarpStats* stats, const WarpParams& params) {
     WarpStats local;
     WarpStats& s = stats ? *stats : local;
     if (auto done = warpWithoutTriangles(anchors, m, s, params)) return std::move(*done);
 
-    // The mesh, its ring moved by the nearest matches (the ring's vertices are no anchors: their
-    // counts are not kept). A chunk's walks start where its last one ended.
-    const PointGrid grid(m.previous);
-    WarpStats ringStats;
-    AnchorWarper ringWarper(m, grid, nullptr, std::min(params.neighbours, int(m.previous.size())), params);
-    const MatchMesh mesh(m, anchors, params.degenerateAreaFraction,
-                         [&](glm::vec2 p) { return glm::dvec2(ringWarper.warp(p, ringStats)); });
+    // A chunk's walks start where its last one ended.
+    const MatchMesh mesh = meshFor(anchors, m, params);
     std::vector<glm::vec2> out(anchors.size());
     std::vector<uint8_t> moved(anchors.size(), 0);
     std::vector<int> chunkInMesh(anchorChunks(anchors.size()), 0);

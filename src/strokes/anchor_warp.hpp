@@ -16,6 +16,7 @@
 // (bench/cpu_stages.sh --callgrind).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -55,6 +56,19 @@ bool nearlyDegenerate(glm::dvec2 p1, glm::dvec2 p2, glm::dvec2 p3, double areaFr
 // (at least 16 px); its sides carry a ring of vertices that warpByNearestMatches moves.
 std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
                                    WarpStats* stats = nullptr, const WarpParams& params = {});
+
+// One triangle of the mesh warpAnchors moves anchors in: its corners in the previous frame and where
+// the warp takes them. ring: a corner is on the box's ring, not at a match; sliver: too thin to warp
+// in (its anchors go to warpByNearestMatches instead).
+struct WarpTriangle {
+    std::array<glm::vec2, 3> previous, current;
+    bool ring = false, sliver = false;
+};
+
+// The mesh warpAnchors builds for these anchors and matches (its debug view); empty where it builds
+// none (fewer than three matches, a match not finite, or a box too large for the mesh).
+std::vector<WarpTriangle> warpMesh(const std::vector<glm::vec2>& anchors, const FeatureMatches& m,
+                                   const WarpParams& params = {});
 
 // The nearest-matches rule alone: each anchor by the best triangle of its k nearest matches (the
 // three nearest when they hold it, else the holding one of least rank sum, else the one that
