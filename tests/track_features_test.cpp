@@ -9,11 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "frame/scene_cut.hpp"
 #include "impasto/error.hpp"
+#include "impasto/params.hpp"
 #include "track/corners.hpp"
 #include "track/feature_tracker.hpp"
 
@@ -244,4 +247,44 @@ TEST(TrackFeatures, ConsistencyCheckDropsALoneWrongMatch) {
     ASSERT_EQ(m.previous.size(), 35u);
     for (size_t i = 0; i < m.previous.size(); ++i)
         EXPECT_EQ(m.current[i] - m.previous[i], glm::vec2(3.f, -1.f));
+}
+
+// The cut detector's histogram at the bench's sizes (small copies by a factor of 4, 6, 9 and 12): the
+// same frame moved a little stays far below the cut threshold, another photo far above it, and the
+// halving first that even factors take changes the histogram less than moving the frame a few pixels
+// does (hue turns on a level's rounding where colours are nearly grey).
+TEST(SceneCut, HistogramsTellACutFromMotionAtEverySize) {
+    const cv::Mat fruits = cv::imread(impasto::testing::photoPath("fruits.jpg"));
+    const cv::Mat baboon = cv::imread(impasto::testing::photoPath("baboon.jpg"));
+    ASSERT_FALSE(fruits.empty());
+    ASSERT_FALSE(baboon.empty());
+    const double threshold = CoherenceParams{}.cutThreshold;
+    for (const cv::Size size : {cv::Size(640, 480), cv::Size(1024, 768), cv::Size(1440, 1050), cv::Size(1920, 1080)}) {
+        cv::Mat a, moved, other;
+        cv::resize(fruits, a, size, 0, 0, cv::INTER_CUBIC);
+        cv::cvtColor(a, a, cv::COLOR_BGR2RGB);
+        cv::resize(baboon, other, size, 0, 0, cv::INTER_CUBIC);
+        cv::cvtColor(other, other, cv::COLOR_BGR2RGB);
+        cv::warpAffine(a, moved, cv::Matx23d(1, 0, 9, 0, 1, -6), size, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+        const cv::Mat h = SceneCutDetector::histogram(a);
+        const double still = SceneCutDetector::distance(h, SceneCutDetector::histogram(moved));
+        const double cut = SceneCutDetector::distance(h, SceneCutDetector::histogram(other));
+        // One f x f average of the frame, as the detector takes it without halving first.
+        const int f = size.width / 160;
+        cv::Mat small, hsv, direct;
+        cv::resize(a(cv::Rect(0, 0, size.width / f * f, size.height / f * f)), small,
+                   cv::Size(size.width / f, size.height / f), 0, 0, cv::INTER_AREA);
+        cv::cvtColor(small, hsv, cv::COLOR_RGB2HSV);
+        const int channels[] = {0, 1}, bins[] = {30, 16};
+        const float hue[] = {0, 180}, sat[] = {0, 256};
+        const float* ranges[] = {hue, sat};
+        cv::calcHist(&hsv, 1, channels, cv::Mat(), direct, 2, bins, ranges);
+        cv::normalize(direct, direct, 1.0, 0.0, cv::NORM_L1);
+        const double rounding = SceneCutDetector::distance(h, direct);
+        std::printf("[ cut    ] %dx%d: moved %.3f, another photo %.3f, against one average %.4f\n", size.width,
+                    size.height, still, cut, rounding);
+        EXPECT_LT(still, 0.5 * threshold);
+        EXPECT_GT(cut, threshold);
+        EXPECT_LT(rounding, 0.75 * still);
+    }
 }
