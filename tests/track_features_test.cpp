@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,56 @@ TEST(TrackCorners, ThresholdIsTheFractionOfTheStrongestCorner) {
 
     p.fraction = 0.1f;
     EXPECT_EQ(detectHarrisCorners(img, p).points.size(), 12u);
+}
+
+TEST(TrackCorners, EveryLocalMaximumAboveTheThresholdIsACandidate) {
+    // The detector's scans (the strongest response from its bits, eight pixels at a time past those
+    // below the threshold) against the plain rule on a photo: every 3x3 maximum of sqrt(R) at least
+    // fraction x the strongest, 4 px or more from the border, strongest first.
+    cv::Mat grey;
+    cv::cvtColor(cv::imread(impasto::testing::photoPath("fruits.jpg")), grey, cv::COLOR_BGR2GRAY);
+    for (const float fraction : {0.2f, 0.01f}) {
+        CornerParams p;
+        p.maxCorners = 1 << 20;
+        p.minSpacingPx = 1.f;
+        p.subpixel = false;
+        p.fraction = fraction;
+        const Corners c = detectHarrisCorners(grey, p);
+
+        CornerBuffers buffers;
+        const cv::Mat& r = harrisResponse(grey, buffers);
+        const int border = 4;
+        float strongest = 0.f;
+        for (int y = border; y < grey.rows - border; ++y)
+            for (int x = border; x < grey.cols - border; ++x) strongest = std::max(strongest, r.at<float>(y, x));
+        const float threshold = fraction * std::sqrt(strongest);
+        EXPECT_FLOAT_EQ(c.maxStrength, std::sqrt(strongest));
+        struct Expected {
+            float strength;
+            int x, y;
+        };
+        std::vector<Expected> expected;
+        for (int y = border; y < grey.rows - border; ++y)
+            for (int x = border; x < grey.cols - border; ++x) {
+                const float strength = std::sqrt(std::max(r.at<float>(y, x), 0.f));
+                if (!(strength > 0.f && strength >= threshold)) continue;
+                float neighbourhood = -std::numeric_limits<float>::infinity();
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) neighbourhood = std::max(neighbourhood, r.at<float>(y + dy, x + dx));
+                if (strength >= std::sqrt(std::max(neighbourhood, 0.f))) expected.push_back({strength, x, y});
+            }
+        std::sort(expected.begin(), expected.end(), [](const Expected& a, const Expected& b) {
+            if (a.strength != b.strength) return a.strength > b.strength;
+            return a.y != b.y ? a.y < b.y : a.x < b.x;
+        });
+        std::printf("[ corner ] fraction %.2f: %zu candidates\n", double(fraction), expected.size());
+        ASSERT_EQ(c.points.size(), expected.size()) << "fraction " << fraction;
+        ASSERT_GT(expected.size(), 50u);
+        for (size_t i = 0; i < expected.size(); ++i) {
+            EXPECT_EQ(c.points[i], cv::Point2f(float(expected[i].x), float(expected[i].y))) << i;
+            EXPECT_EQ(c.strength[i], expected[i].strength) << i;
+        }
+    }
 }
 
 TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {

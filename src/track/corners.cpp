@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 
@@ -183,13 +184,22 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params, Co
     // very comparisons a strength image would make.
     const auto strengthOf = [](float r) { return std::sqrt(std::max(r, 0.f)); };
     const cv::Rect inner(kBorderPx, kBorderPx, grey8.cols - 2 * kBorderPx, grey8.rows - 2 * kBorderPx);
-    float maxResponse = 0.f;
+    // The largest R, at least 0, from the bits: positive floats order as their bit patterns do as
+    // integers and negative ones read as negative integers, and an integer maximum vectorises where a
+    // float one (with its signed zeros) does not.
+    int32_t maxBits = 0;
     for (int y = inner.y; y < inner.y + inner.height; ++y) {
         const float* r = response.ptr<float>(y);
-        float rowMax = 0.f;
-        for (int x = inner.x; x < inner.x + inner.width; ++x) rowMax = std::max(rowMax, r[x]);
-        maxResponse = std::max(maxResponse, rowMax);
+        int32_t rowMax = 0;
+        for (int x = inner.x; x < inner.x + inner.width; ++x) {
+            int32_t bits;
+            std::memcpy(&bits, r + x, sizeof bits);
+            rowMax = std::max(rowMax, bits);
+        }
+        maxBits = std::max(maxBits, rowMax);
     }
+    float maxResponse;
+    std::memcpy(&maxResponse, &maxBits, sizeof maxResponse);
     const float maxValue = strengthOf(maxResponse);
     // A flat frame has no corners at all (and relative thresholds of zero would take every pixel).
     if (!(maxValue > 0.f)) return out;
@@ -205,7 +215,16 @@ Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params, Co
         const float* above = response.ptr<float>(y - 1);
         const float* r = response.ptr<float>(y);
         const float* below = response.ptr<float>(y + 1);
-        for (int x = inner.x; x < inner.x + inner.width; ++x) {
+        const int end = inner.x + inner.width;
+        for (int x = inner.x; x < end; ++x) {
+            // Nearly every pixel is below `lowest`: eight at a time past those (a vectorised test).
+            while (x + 8 <= end) {
+                bool any = false;
+                for (int k = 0; k < 8; ++k) any |= r[x + k] >= lowest;
+                if (any) break;
+                x += 8;
+            }
+            if (x >= end) break;
             if (!(r[x] >= lowest)) continue;
             const float strength = strengthOf(r[x]);
             if (!(strength > 0.f && strength >= out.threshold)) continue;
