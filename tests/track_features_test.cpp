@@ -135,7 +135,8 @@ TEST(TrackCorners, EveryLocalMaximumAboveTheThresholdIsACandidate) {
                 if (!(strength > 0.f && strength >= threshold)) continue;
                 float neighbourhood = -std::numeric_limits<float>::infinity();
                 for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) neighbourhood = std::max(neighbourhood, r.at<float>(y + dy, x + dx));
+                    for (int dx = -1; dx <= 1; ++dx)
+                        neighbourhood = std::max(neighbourhood, r.at<float>(y + dy, x + dx));
                 if (strength >= std::sqrt(std::max(neighbourhood, 0.f))) expected.push_back({strength, x, y});
             }
         std::sort(expected.begin(), expected.end(), [](const Expected& a, const Expected& b) {

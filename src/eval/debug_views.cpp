@@ -218,7 +218,8 @@ cv::Mat drawWarpMesh(const cv::Mat& currentRgb, const std::vector<WarpTriangle>&
         }
     for (const WarpTriangle& t : mesh)
         if (!t.ring)
-            for (const glm::vec2& c : t.current) cv::circle(out, point(c), 2, cv::Scalar(20, 40, 120), cv::FILLED, cv::LINE_AA);
+            for (const glm::vec2& c : t.current)
+                cv::circle(out, point(c), 2, cv::Scalar(20, 40, 120), cv::FILLED, cv::LINE_AA);
     return out;
 }
 

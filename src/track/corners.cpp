@@ -165,7 +165,9 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
     return response;
 }
 
-const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) { return computeHarrisResponse(grey8, buffers); }
+const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
+    return computeHarrisResponse(grey8, buffers);
+}
 
 Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {
     CornerBuffers buffers;
