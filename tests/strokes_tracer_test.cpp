@@ -325,3 +325,35 @@ TEST(ReferenceImage, WideBlursAtHalfResolutionStayCloseToTheFullOne) {
     cv::absdiff(makeReference(tiny, 5.f).rgb, full, difference);
     EXPECT_EQ(cv::countNonZero(difference.reshape(1)), 0);
 }
+
+// A frame's layers take their references together (makeReferences): the same bytes as one
+// makeReference per sigma, from an RGB or an RGBA frame, with the wide blurs sharing one halving;
+// and reused buffers never overwrite a reference someone still holds.
+TEST(ReferenceImage, ALayersReferencesTogetherAreEachOnesOwn) {
+    const cv::Mat rgb = impasto::testing::loadPhoto("fruits.jpg", {641, 479});
+    cv::Mat rgba;
+    cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
+    const std::vector<float> sigmas{5.f, 2.5f, 1.2f, 0.f, 3.f};
+    const auto same = [](const cv::Mat& a, const cv::Mat& b) {
+        return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+    };
+    ReferenceBuffers buffers;
+    for (const cv::Mat* frame : std::initializer_list<const cv::Mat*>{&rgb, &rgba}) {
+        const std::vector<ReferenceImage> together = makeReferences(*frame, sigmas, buffers);
+        ASSERT_EQ(together.size(), sigmas.size());
+        for (size_t i = 0; i < sigmas.size(); ++i) {
+            const ReferenceImage alone = makeReference(*frame, sigmas[i]);
+            EXPECT_TRUE(same(together[i].rgb, alone.rgb)) << "sigma " << sigmas[i];
+            EXPECT_EQ(together[i].scale, alone.scale) << "sigma " << sigmas[i];
+            EXPECT_EQ(together[i].width, 641);
+            EXPECT_EQ(together[i].height, 479);
+        }
+    }
+    // The next frame into the same buffers, while this one's references are still held.
+    const std::vector<ReferenceImage> held = makeReferences(rgb, sigmas, buffers);
+    const cv::Mat kept = held[0].rgb.clone();
+    const std::vector<ReferenceImage> next = makeReferences(impasto::testing::loadPhoto("baboon.jpg", {641, 479}),
+                                                            sigmas, buffers);
+    EXPECT_TRUE(same(held[0].rgb, kept));
+    EXPECT_FALSE(same(next[0].rgb, kept));
+}

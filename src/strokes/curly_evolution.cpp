@@ -108,7 +108,7 @@ struct LayerContext {
     bool fresh;
 };
 
-// One layer of CurlyStrokeSet::evolve, with its reference image (makeReference). Layers share
+// One layer of CurlyStrokeSet::evolve, with its reference image (makeReferences). Layers share
 // nothing but read-only inputs: each has its own coverage grid and spacing index, and writes only
 // its own strokes and counts, so the layers of a frame can be evolved at the same time.
 LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
@@ -342,10 +342,9 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
 
     // The reference images first, one after another (OpenCV spreads each blur over the cores
     // itself), into the buffers of the frame before.
-    referenceBuffers_.resize(layerCount);
-    std::vector<ReferenceImage> references(layerCount);
-    for (size_t li = 0; li < layerCount; ++li)
-        references[li] = makeReference(frame.rgb8, curly_.layers[li].blurSigma, referenceBuffers_[li]);
+    std::vector<float> sigmas;
+    for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
+    const std::vector<ReferenceImage> references = makeReferences(frame.rgb8, sigmas, referenceBuffers_);
     // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
     // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};

@@ -66,10 +66,10 @@ private:
     uint64_t seed_;
     uint32_t nextId_ = 0;
     std::vector<LiveStroke> live_;
-    // Each layer's reference image buffers, kept from frame to frame so that a video does not allocate
+    // The layers' reference image buffers, kept from frame to frame so that a video does not allocate
     // and fault in megabytes per frame (a copy of the set shares them until it writes; see
-    // makeReference).
-    std::vector<ReferenceBuffers> referenceBuffers_;
+    // makeReferences).
+    ReferenceBuffers referenceBuffers_;
 };
 
 }  // namespace impasto

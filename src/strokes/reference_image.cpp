@@ -14,31 +14,49 @@ namespace impasto {
 
 ReferenceImage makeReference(const cv::Mat& rgb8, float sigma) {
     ReferenceBuffers buffers;
-    return makeReference(rgb8, sigma, buffers);
+    return makeReferences(rgb8, {sigma}, buffers).front();
 }
 
-ReferenceImage makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers) {
+std::vector<ReferenceImage> makeReferences(const cv::Mat& rgb8, const std::vector<float>& sigmas,
+                                           ReferenceBuffers& buffers) {
     if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
         throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
-    for (cv::Mat* m : {&buffers.rgb, &buffers.half, &buffers.out})
-        if (m->u && m->u->refcount > 1) m->release();
+    buffers.out.resize(sigmas.size());
+    const auto letGoIfShared = [](cv::Mat& m) {
+        if (m.u && m.u->refcount > 1) m.release();
+    };
+    letGoIfShared(buffers.rgb);
+    letGoIfShared(buffers.half);
+    for (cv::Mat& m : buffers.out) letGoIfShared(m);
     const cv::Mat* source = &rgb8;
     if (rgb8.type() == CV_8UC4) {
         cv::cvtColor(rgb8, buffers.rgb, cv::COLOR_RGBA2RGB);
         source = &buffers.rgb;
     }
-    if (sigma >= kHalfResolutionSigma && source->cols >= 16 && source->rows >= 16) {
-        // Halving by area averages 2x2 boxes (a variance of 1/3 px^2) and sampling it bilinearly
-        // spreads by a tent (2/3 px^2): the blur between them makes up the rest of sigma^2, at half scale.
-        const double halfSigma = std::sqrt(double(sigma) * double(sigma) - 1.0) / 2.0;
-        cv::resize(*source, buffers.half, cv::Size((source->cols + 1) / 2, (source->rows + 1) / 2), 0.0, 0.0,
-                   cv::INTER_AREA);
-        cv::GaussianBlur(buffers.half, buffers.out, cv::Size(), halfSigma, halfSigma, cv::BORDER_REFLECT);
-    } else if (sigma > 0.f)
-        cv::GaussianBlur(*source, buffers.out, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
-    else
-        source->copyTo(buffers.out);  // the caller's frame may change; the reference must not
-    return {buffers.out, source->cols, source->rows};
+    const bool halvable = source->cols >= 16 && source->rows >= 16;
+    bool halved = false;
+    std::vector<ReferenceImage> references;
+    references.reserve(sigmas.size());
+    for (size_t i = 0; i < sigmas.size(); ++i) {
+        const float sigma = sigmas[i];
+        cv::Mat& out = buffers.out[i];
+        if (sigma >= kHalfResolutionSigma && halvable) {
+            // Halving by area averages 2x2 boxes (a variance of 1/3 px^2) and sampling it bilinearly
+            // spreads by a tent (2/3 px^2): the blur between them makes up the rest of sigma^2, at half
+            // scale. Every wide blur starts from the same halved frame.
+            if (!halved)
+                cv::resize(*source, buffers.half, cv::Size((source->cols + 1) / 2, (source->rows + 1) / 2), 0.0, 0.0,
+                           cv::INTER_AREA);
+            halved = true;
+            const double halfSigma = std::sqrt(double(sigma) * double(sigma) - 1.0) / 2.0;
+            cv::GaussianBlur(buffers.half, out, cv::Size(), halfSigma, halfSigma, cv::BORDER_REFLECT);
+        } else if (sigma > 0.f)
+            cv::GaussianBlur(*source, out, cv::Size(), double(sigma), double(sigma), cv::BORDER_REFLECT);
+        else
+            source->copyTo(out);  // the caller's frame may change; the reference must not
+        references.emplace_back(out, source->cols, source->rows);
+    }
+    return references;
 }
 
 namespace {
@@ -67,8 +85,8 @@ glm::vec3 bilinear(const cv::Mat& reference, glm::vec2 px) {
 }  // namespace
 
 glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px) {
-    // In the image's own pixels (the same corner origin): at scale 1 exactly px.
-    const glm::vec2 at = reference.scale == glm::vec2(1.f) ? px : px * reference.scale;
+    // In the image's own pixels (the same corner origin); a scale of 1 leaves px exactly as it is.
+    const glm::vec2 at = px * reference.scale;
     switch (reference.rgb.type()) {
         case CV_8UC3: return bilinear<uint8_t, 3>(reference.rgb, at);
         case CV_32FC3: return bilinear<float, 3>(reference.rgb, at);

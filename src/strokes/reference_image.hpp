@@ -2,6 +2,7 @@
 #pragma once
 
 #include <utility>
+#include <vector>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -44,13 +45,17 @@ struct ReferenceImage {
 inline constexpr float kHalfResolutionSigma = 2.5f;
 ReferenceImage makeReference(const cv::Mat& rgb8, float sigma);
 
-// The same, into buffers kept from one call to the next (a video's layers), so that each frame does
-// not allocate and fault in its images again; the result shares `buffers.out`. A buffer some other
-// Mat still shares is let go first, never written.
+// One reference per sigma (every layer's, for one frame of a video), the same as makeReference's,
+// into buffers kept from one call to the next so that each frame does not allocate and fault in its
+// images again. What they share is done once: the RGBA frame's conversion and the halving for the
+// wide blurs. The results share `buffers.out`; a buffer some other Mat still shares is let go first,
+// never written.
 struct ReferenceBuffers {
-    cv::Mat rgb, half, out;
+    cv::Mat rgb, half;
+    std::vector<cv::Mat> out;  // one per sigma
 };
-ReferenceImage makeReference(const cv::Mat& rgb8, float sigma, ReferenceBuffers& buffers);
+std::vector<ReferenceImage> makeReferences(const cv::Mat& rgb8, const std::vector<float>& sigmas,
+                                           ReferenceBuffers& buffers);
 
 // Bilinear colour at px (frame pixels, origin at the top-left corner of pixel 0,0; pixel centres at
 // i + 0.5), clamped to the border, as RGB floats in 0..255. 8-bit and float images give the same
