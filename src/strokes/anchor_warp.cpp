@@ -318,9 +318,10 @@ const TripleOrder& triplesOf(int n) {
 }
 
 // Moves the anchors the mesh does not hold, one at a time (Chen 2011 §3.2.3, by the nearest
-// matches). Among the triangles of an anchor's k nearest matches that are not degenerate it picks: the three nearest when they contain it; else the
-// containing one of least rank sum (the first in loop order a < b < c on ties); else the one that
-// extrapolates least (largest smallest coordinate, the first in loop order on ties).
+// matches). Among the triangles of an anchor's k nearest matches that are not degenerate it picks:
+// the three nearest when they contain it; else the containing one of least rank sum (the first in
+// loop order a < b < c on ties); else the one that extrapolates least (largest smallest coordinate,
+// the first in loop order on ties).
 //
 // One pass over the triangles by rank sum finds that, stopping at the first containing one. Eq.
 // 10-12 share their terms: with D = P_q - P_r for a pair q < r of neighbours and E = P - P_r,

@@ -112,10 +112,4 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
 
 void CoverageGrid::markDisc(glm::vec2 centre, float radius) { markSegment(centre, centre, radius); }
 
-void CoverageGrid::markPolyline(const std::vector<CurveSample>& line, float radius) {
-    if (line.size() == 1) markDisc(line.front().position, radius);
-    for (size_t i = 1; i < line.size(); ++i)
-        markSegment(line[i - 1].position, line[i].position, radius);
-}
-
 }  // namespace impasto

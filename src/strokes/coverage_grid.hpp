@@ -7,8 +7,6 @@
 
 #include <glm/vec2.hpp>
 
-#include "strokes/bspline.hpp"
-
 namespace impasto {
 
 class CoverageGrid {
@@ -35,10 +33,10 @@ public:
     int layerHeight() const { return layerHeight_; }
 
     void mark(int x, int y);
-    // Marks every cell whose centre lies within `radius` of the point, segment or polyline.
+    // Marks every cell whose centre lies within `radius` of the point or segment (a stroke's centre
+    // line: markPainted in curly_planner.hpp).
     void markDisc(glm::vec2 centre, float radius);
     void markSegment(glm::vec2 a, glm::vec2 b, float radius);
-    void markPolyline(const std::vector<CurveSample>& line, float radius);
 
 private:
     size_t index(int x, int y) const { return size_t(y) * size_t(width_) + size_t(x); }

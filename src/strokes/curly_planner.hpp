@@ -18,9 +18,10 @@
 namespace impasto {
 
 // The painter draws a stroke's centre line with a fully opaque core out to 0.7 of the half-width
-// (caps included; narrower across a quad's chord on a bend, see markPainted). A coverage cell counts as painted when its centre is within the painted
-// radius of the centre line: 0.6 of the half-width, shrunk where needed so that every pixel
-// centre of the cell still lies inside the opaque core.
+// (caps included; narrower across a quad's chord on a bend, see markPainted). A coverage cell
+// counts as painted when its centre is within the painted radius of the centre line: 0.6 of the
+// half-width, shrunk where needed so that every pixel centre of the cell still lies inside the
+// opaque core.
 inline constexpr float kCoverageCellPx = 2.f;
 inline constexpr float kPaintedCoreFraction = 0.6f;
 inline constexpr float kOpaqueCoreFraction = 0.7f;
