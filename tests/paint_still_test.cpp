@@ -100,8 +100,10 @@ TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
     EXPECT_GT(r.stagesMs["tensor_field"], 0.0);
     EXPECT_GT(r.stagesMs["painting"], 0.0);
     EXPECT_GT(r.totalMs, 0.0);
-    for (const char* pass : {"luminance", "sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push", "painting"})
+    for (const char* pass : {"sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push", "painting"})
         EXPECT_TRUE(r.passesMs.count(pass)) << pass;
+    // No blur before the gradient: the Sobel pass reads the frame's luminance itself.
+    EXPECT_FALSE(r.passesMs.count("luminance"));
 }
 
 // Live colours (a host engine's pipelined mode samples stroke colours on the GPU from the frame) give

@@ -13,6 +13,9 @@ const float kFromFill = 2.0;
 const float kFromPull = 3.0;
 const float kFromPush = 4.0;
 
+// Grey-scale intensity I(x, y) of a packed RGBA8 pixel (Rec. 601 weights), the gradient's input.
+float luminanceOf(uint rgba) { return dot(unpackUnorm4x8(rgba).rgb, vec3(0.299, 0.587, 0.114)); }
+
 vec2 normalizedTensor(vec2 t) {
     float len = length(t);
     return len > 1e-12 ? t / len : vec2(0.0);

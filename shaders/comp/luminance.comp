@@ -1,6 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Grey-scale intensity I(x, y) of the frame (Rec. 601 weights), the input of the gradient operator.
+// Grey-scale intensity I(x, y) of the frame, the input of the gradient operator, where a blur comes
+// before the gradient; without one, sobel_tensor.comp reads the frame itself.
 #include "common.glsl"
 
 layout(std430, binding = 0) readonly buffer Frame { uint rgba[]; };
@@ -11,6 +12,5 @@ void main() {
     uvec2 p = gl_GlobalInvocationID.xy;
     if (p.x >= pc.width || p.y >= pc.height) return;
     uint i = p.y * pc.width + p.x;
-    vec4 c = unpackUnorm4x8(rgba[i]);
-    luma[i] = dot(c.rgb, vec3(0.299, 0.587, 0.114));
+    luma[i] = luminanceOf(rgba[i]);
 }

@@ -7,23 +7,32 @@
 // instead of eight, for a CPU driver pays a gather per load and lane. It writes the pixel tensors, or
 // their sums over 2 x 2 blocks, or both: when every region side is even, region_sum reads the block
 // sums, a quarter of the data.
+//
+// Without a blur before the gradient it takes the luminance straight from the frame: a separate
+// luminance pass would cost a CPU driver a gather and a scatter per pixel, where here the load is one
+// the window makes anyway.
 #include "common.glsl"
+
+layout(constant_id = 0) const bool kFromFrame = false;  // read I from Frame, else from Luma
 
 layout(std430, binding = 0) readonly buffer Luma { float luma[]; };
 layout(std430, binding = 1) writeonly buffer PixelTensor { vec4 pixelTensor[]; };  // a, b, P, assigned
 layout(std430, binding = 2) writeonly buffer BlockTensor { vec4 blockTensor[]; };  // the same summed over 2 x 2
+layout(std430, binding = 3) readonly buffer Frame { uint rgba[]; };
 layout(push_constant) uniform Push {
     uint width; uint height; float threshold; uint writePixels; uint writeBlocks;
 } pc;
 
 const int kRun = 8;  // rows per invocation, even: must match kSobelRun in gpu_tensor_field.cpp
 
+float intensity(uint i) { return kFromFrame ? luminanceOf(rgba[i]) : luma[i]; }
+
 // The row y of the window around columns x0 and x0 + 1: I(x0 - 1), I(x0), I(x0 + 1), I(x0 + 2).
 vec4 row(int x0, int y) {
     int w = int(pc.width) - 1;
     uint base = uint(clamp(y, 0, int(pc.height) - 1)) * pc.width;
-    return vec4(luma[base + uint(max(x0 - 1, 0))], luma[base + uint(x0)], luma[base + uint(min(x0 + 1, w))],
-                luma[base + uint(min(x0 + 2, w))]);
+    return vec4(intensity(base + uint(max(x0 - 1, 0))), intensity(base + uint(x0)),
+                intensity(base + uint(min(x0 + 1, w))), intensity(base + uint(min(x0 + 2, w))));
 }
 
 // (a, b, P, assigned) of the pixel whose 3 x 3 neighbourhood is the rows above, here and below.

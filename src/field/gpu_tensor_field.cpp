@@ -21,7 +21,8 @@ constexpr uint32_t kSobelRun = 8;  // rows per invocation (of two columns): must
 struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
 struct BasePush { uint32_t regionsX, regionsY; };
-struct FillPush { uint32_t offset, w, h; float sigma; };
+// pyramid_fill.comp's window weights exp(-d / sigma), by squared distance d^2 = dx^2 + dy^2 in 0..8.
+struct FillPush { uint32_t offset, w, h; float weightAt[9]; };
 struct LevelPairPush { uint32_t childOffset, childW, childH, parentOffset, parentW, parentH; };
 
 }  // namespace
@@ -50,7 +51,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
       readMagnitude_(readMagnitude),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
       blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
-      sobel_(ctx, "sobel_tensor.comp", 3, sizeof(SobelPush)),
+      sobel_(ctx, "sobel_tensor.comp", 4, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
@@ -71,7 +72,8 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     const VkDeviceSize blocks = VkDeviceSize(divUp(width, 2)) * divUp(height, 2);
     const VkDeviceSize vec4 = 16;
     using gpu::MemoryUse;
-    luma_ = gpu::Buffer(ctx, pixels * 4, kStorage, MemoryUse::Device, "luminance");
+    const bool luma = params.blurSigma > 0.f;  // else the Sobel pass reads the frame (sobel_tensor.comp)
+    luma_ = gpu::Buffer(ctx, luma ? pixels * 4 : 4, kStorage, MemoryUse::Device, "luminance");
     blurTemp_ = gpu::Buffer(ctx, params.blurSigma > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device, "blur temp");
     pixelTensor_ = gpu::Buffer(ctx, writePixels_ ? pixels * vec4 : vec4, kStorage, MemoryUse::Device, "pixel tensors");
     blockTensor_ = gpu::Buffer(ctx, blockSums_ ? blocks * vec4 : vec4, kStorage, MemoryUse::Device, "2x2 block tensors");
@@ -101,7 +103,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
-    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame});
     const gpu::Buffer& summed = blockSums_ ? blockTensor_ : pixelTensor_;
     baseSumSet_ = set(regionSum_, {&summed, &baseSums_});
     layerSumSet_ = set(regionSum_, {&summed, &layerSums_});
@@ -116,13 +118,13 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     const Readback& readback = readbacks_.at(slot);
     // The previous frame's passes (the same scratch buffers, earlier in the queue) finish first.
     computeToCompute(ctx_, cmd);
-    {
-        TimedPass t(ctx_, timer, cmd, "luminance");
-        SizePush p{width_, height_};
-        luminance_.dispatch(cmd, luminanceSet_, &p, width_, height_);
-        computeToCompute(ctx_, cmd);
-    }
     if (params_.blurSigma > 0.f) {
+        {
+            TimedPass t(ctx_, timer, cmd, "luminance");
+            SizePush p{width_, height_};
+            luminance_.dispatch(cmd, luminanceSet_, &p, width_, height_);
+            computeToCompute(ctx_, cmd);
+        }
         TimedPass t(ctx_, timer, cmd, "gaussian_blur");
         int32_t radius = int32_t(std::ceil(3.f * params_.blurSigma));
         // Each invocation makes kBlurRun outputs along the blur's direction (gaussian_blur.comp).
@@ -159,9 +161,13 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     }
     {
         TimedPass t(ctx_, timer, cmd, "pyramid_pull");
+        FillPush f{};
+        for (int d2 = 0; d2 < 9; ++d2) f.weightAt[d2] = std::exp(-std::sqrt(float(d2)) / params_.fillSigma);
         for (size_t k = 0; k < levels_.size(); ++k) {
             const PyramidLevelLayout& l = levels_[k];
-            FillPush f{l.offset, l.width, l.height, params_.fillSigma};
+            f.offset = l.offset;
+            f.w = l.width;
+            f.h = l.height;
             fill_.dispatch(cmd, fillSet_, &f, l.width, l.height);
             computeToCompute(ctx_, cmd);
             if (k + 1 == levels_.size()) break;

@@ -60,7 +60,7 @@ void writeBufferSet(const Context& ctx, VkDescriptorSet set, std::initializer_li
 }
 
 ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount,
-                                 uint32_t pushConstantBytes)
+                                 uint32_t pushConstantBytes, std::initializer_list<int32_t> specialization)
     : ctx_(ctx), pushBytes_(pushConstantBytes) {
     std::vector<VkDescriptorSetLayoutBinding> bindings(bufferCount);
     for (uint32_t i = 0; i < bufferCount; ++i)
@@ -84,6 +84,12 @@ ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_
     info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     info.stage.module = module;
     info.stage.pName = "main";
+    const std::vector<int32_t> values(specialization);
+    std::vector<VkSpecializationMapEntry> entries;
+    for (uint32_t i = 0; i < values.size(); ++i) entries.push_back({i, i * uint32_t(sizeof(int32_t)), sizeof(int32_t)});
+    const VkSpecializationInfo constants{uint32_t(entries.size()), entries.data(), values.size() * sizeof(int32_t),
+                                         values.data()};
+    if (!values.empty()) info.stage.pSpecializationInfo = &constants;
     info.layout = layout_;
     VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
     vkDestroyShaderModule(ctx.device(), module, nullptr);

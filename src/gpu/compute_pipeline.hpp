@@ -31,7 +31,10 @@ void writeBufferSet(const Context& ctx, VkDescriptorSet set, std::initializer_li
 
 class ComputePipeline {
 public:
-    ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount, uint32_t pushConstantBytes);
+    // specialization: the values of the shader's specialization constants 0, 1, ... (32 bits each;
+    // a bool's is 0 or 1). Left out, each keeps the default the shader declares.
+    ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount, uint32_t pushConstantBytes,
+                    std::initializer_list<int32_t> specialization = {});
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
