@@ -16,8 +16,11 @@ uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 struct SizePush { uint32_t width, height; };
 struct SobelPush { uint32_t width, height; float threshold; uint32_t writePixels, writeBlocks; };
-constexpr uint32_t kBlurRun = 8;   // outputs per invocation: must match gaussian_blur.comp's kRun
-constexpr uint32_t kSobelRun = 8;  // rows per invocation (of two columns): must match sobel_tensor.comp's
+// Outputs per invocation, which must match the shaders': gaussian_blur.comp's kRun along the blur,
+// sobel_tensor.comp's kRun rows of two columns, pyramid_fill.comp's kRun regions down a column.
+constexpr uint32_t kBlurRun = 8;
+constexpr uint32_t kSobelRun = 8, kSobelColumns = 2;
+constexpr uint32_t kFillRun = 8;
 struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
 struct BasePush { uint32_t regionsX, regionsY; };
@@ -138,7 +141,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     {
         TimedPass t(ctx_, timer, cmd, "sobel_tensor");
         SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_};
-        sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, 2), divUp(height_, kSobelRun));
+        sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, kSobelColumns), divUp(height_, kSobelRun));
         computeToCompute(ctx_, cmd);
     }
     {
@@ -168,7 +171,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
             f.offset = l.offset;
             f.w = l.width;
             f.h = l.height;
-            fill_.dispatch(cmd, fillSet_, &f, l.width, l.height);
+            fill_.dispatch(cmd, fillSet_, &f, l.width, divUp(l.height, kFillRun));
             computeToCompute(ctx_, cmd);
             if (k + 1 == levels_.size()) break;
             const PyramidLevelLayout& up = levels_[k + 1];
