@@ -2,6 +2,7 @@
 // photos and on synthetic images whose answer is known.
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -58,8 +59,8 @@ class FieldOnPhoto : public GpuTest, public ::testing::WithParamInterface<const 
 // region. We ask that 99.5% of the regions of every level agree within 1e-3 and that 99.5% of
 // the finest stroke directions agree within 1 degree; detail magnitudes within 1e-4.
 // Asserts the GPU field of rgb against the CPU reference, within the tolerance above.
-void expectMatchesReference(gpu::Context& ctx, const cv::Mat& rgb, const std::vector<int>& cells) {
-    FieldParams params;
+void expectMatchesReference(gpu::Context& ctx, const cv::Mat& rgb, const std::vector<int>& cells,
+                            const FieldParams& params = {}) {
     GpuField gpuField = runGpu(ctx, rgb, params, cells);
     auto ref = reference::computeTensorField(rgb, params, cells);
 
@@ -98,6 +99,23 @@ TEST_F(GpuTest, OddSidesAndOddCellsMatchTheCpuReference) {
     ASSERT_EQ(odd.rows % 2, 1);
     expectMatchesReference(ctx(), odd, kCells);              // blocks, partial ones at two sides
     expectMatchesReference(ctx(), odd, {20, 13, 6});         // an odd layer: the pixels themselves
+}
+
+// The Sobel pass makes four columns at a time and sums the default 4 x 4 base regions itself; every
+// other base side is summed by region_sum, from the blocks (even) or the pixels (odd). Each width
+// leaves a different number of columns in the last run of four, and of pixels in the last region.
+TEST_F(GpuTest, EveryBaseRegionSideAndRunRemainderMatchesTheCpuReference) {
+    const cv::Mat photo = testing::loadPhoto("fruits.jpg");
+    for (int trim : {1, 2, 3}) {
+        SCOPED_TRACE("width " + std::to_string(photo.cols - trim));
+        expectMatchesReference(ctx(), photo(cv::Rect(0, 0, photo.cols - trim, photo.rows - trim)).clone(), kCells);
+    }
+    for (int side : {6, 5}) {
+        SCOPED_TRACE("base regions of " + std::to_string(side) + " px");
+        FieldParams params;
+        params.regionPx = side;
+        expectMatchesReference(ctx(), photo, kCells, params);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, FieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));

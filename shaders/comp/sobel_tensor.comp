@@ -3,10 +3,11 @@
 // Chen 2011 §3.1: the gradient operator (eq. 1-2), magnitude (eq. 3), the tensor (eq. 4-5) and the
 // magnitude threshold. Borders clamp to the nearest pixel.
 //
-// Each invocation makes two columns of kRun pixels from a sliding 4 x 3 window: two loads a pixel
-// instead of eight, for a CPU driver pays a gather per load and lane. It writes the pixel tensors, or
-// their sums over 2 x 2 blocks, or both: when every region side is even, region_sum reads the block
-// sums, a quarter of the data.
+// Each invocation makes four columns of kRun pixels from a sliding 6 x 3 window: one and a half
+// loads a pixel instead of eight, for a CPU driver pays a gather per load and lane. It writes the
+// pixel tensors, their sums over 2 x 2 blocks, their sums over 4 x 4 regions, or any of them: when
+// every region side is even, region_sum reads the block sums, a quarter of the data; when the
+// pyramid's base regions are 4 x 4 (the default), their sums need no pass of their own.
 //
 // Without a blur before the gradient it takes the luminance straight from the frame: a separate
 // luminance pass would cost a CPU driver a gather and a scatter per pixel, where here the load is one
@@ -19,20 +20,22 @@ layout(std430, binding = 0) readonly buffer Luma { float luma[]; };
 layout(std430, binding = 1) writeonly buffer PixelTensor { vec4 pixelTensor[]; };  // a, b, P, assigned
 layout(std430, binding = 2) writeonly buffer BlockTensor { vec4 blockTensor[]; };  // the same summed over 2 x 2
 layout(std430, binding = 3) readonly buffer Frame { uint rgba[]; };
+layout(std430, binding = 4) writeonly buffer RegionTensor { vec4 regionTensor[]; };  // summed over 4 x 4
 layout(push_constant) uniform Push {
-    uint width; uint height; float threshold; uint writePixels; uint writeBlocks;
+    uint width; uint height; float threshold; uint writePixels; uint writeBlocks; uint writeRegions;
 } pc;
 
-const int kRun = 8;  // rows per invocation, even: must match kSobelRun in gpu_tensor_field.cpp
+const int kRun = 8;  // rows per invocation, a multiple of 4: must match kSobelRun in gpu_tensor_field.cpp
 
 float intensity(uint i) { return kFromFrame ? luminanceOf(rgba[i]) : luma[i]; }
 
-// The row y of the window around columns x0 and x0 + 1: I(x0 - 1), I(x0), I(x0 + 1), I(x0 + 2).
-vec4 row(int x0, int y) {
+// The row y of the window around columns x0 .. x0 + 3: I(x0 - 1) .. I(x0 + 4).
+float[6] row(int x0, int y) {
     int w = int(pc.width) - 1;
     uint base = uint(clamp(y, 0, int(pc.height) - 1)) * pc.width;
-    return vec4(intensity(base + uint(max(x0 - 1, 0))), intensity(base + uint(x0)),
-                intensity(base + uint(min(x0 + 1, w))), intensity(base + uint(min(x0 + 2, w))));
+    float[6] r;
+    for (int i = 0; i < 6; ++i) r[i] = intensity(base + uint(clamp(x0 - 1 + i, 0, w)));
+    return r;
 }
 
 // (a, b, P, assigned) of the pixel whose 3 x 3 neighbourhood is the rows above, here and below.
@@ -49,26 +52,39 @@ vec4 tensor(vec3 above, vec3 here, vec3 below) {
 }
 
 void main() {
-    int x0 = 2 * int(gl_GlobalInvocationID.x), y0 = int(gl_GlobalInvocationID.y) * kRun;
+    int x0 = 4 * int(gl_GlobalInvocationID.x), y0 = int(gl_GlobalInvocationID.y) * kRun;
     if (x0 >= int(pc.width) || y0 >= int(pc.height)) return;
-    bool second = x0 + 1 < int(pc.width);
-    uint blocksPerRow = (pc.width + 1u) / 2u;
-    vec4 above = row(x0, y0 - 1), here = row(x0, y0), block = vec4(0.0);
+    int columns = min(4, int(pc.width) - x0);
+    uint blocksPerRow = (pc.width + 1u) / 2u, firstBlock = 2u * gl_GlobalInvocationID.x;
+    uint regionsPerRow = (pc.width + 3u) / 4u;
+    float above[6] = row(x0, y0 - 1), here[6] = row(x0, y0);
+    vec4 block[2] = vec4[2](vec4(0.0), vec4(0.0)), region = vec4(0.0);
     for (int j = 0; j < kRun; ++j) {
         int y = y0 + j;
         if (y >= int(pc.height)) break;
-        vec4 below = row(x0, y + 1);
-        vec4 t0 = tensor(above.xyz, here.xyz, below.xyz);
-        vec4 t1 = second ? tensor(above.yzw, here.yzw, below.yzw) : vec4(0.0);
-        if (pc.writePixels != 0u) {
-            uint i = uint(y) * pc.width + uint(x0);
-            pixelTensor[i] = t0;
-            if (second) pixelTensor[i + 1u] = t1;
+        float below[6] = row(x0, y + 1);
+        for (int c = 0; c < 4; ++c) {
+            vec4 t = c < columns ? tensor(vec3(above[c], above[c + 1], above[c + 2]),
+                                          vec3(here[c], here[c + 1], here[c + 2]),
+                                          vec3(below[c], below[c + 1], below[c + 2]))
+                                 : vec4(0.0);
+            if (pc.writePixels != 0u && c < columns) pixelTensor[uint(y) * pc.width + uint(x0 + c)] = t;
+            block[c / 2] += t;
         }
-        block += t0 + t1;
-        if ((j & 1) == 1 || y + 1 == int(pc.height)) {
-            if (pc.writeBlocks != 0u) blockTensor[uint(y / 2) * blocksPerRow + gl_GlobalInvocationID.x] = block;
-            block = vec4(0.0);
+        bool lastRow = y + 1 == int(pc.height);
+        if ((j & 1) == 1 || lastRow) {
+            if (pc.writeBlocks != 0u) {
+                uint i = uint(y / 2) * blocksPerRow + firstBlock;
+                blockTensor[i] = block[0];
+                if (columns > 2) blockTensor[i + 1u] = block[1];
+            }
+            region += block[0] + block[1];
+            block[0] = vec4(0.0);
+            block[1] = vec4(0.0);
+        }
+        if ((j & 3) == 3 || lastRow) {
+            if (pc.writeRegions != 0u) regionTensor[uint(y / 4) * regionsPerRow + gl_GlobalInvocationID.x] = region;
+            region = vec4(0.0);
         }
         above = here;
         here = below;

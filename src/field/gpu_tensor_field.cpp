@@ -15,11 +15,11 @@ constexpr VkBufferUsageFlags kStorage =
 uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 struct SizePush { uint32_t width, height; };
-struct SobelPush { uint32_t width, height; float threshold; uint32_t writePixels, writeBlocks; };
+struct SobelPush { uint32_t width, height; float threshold; uint32_t writePixels, writeBlocks, writeRegions; };
 // Outputs per invocation, which must match the shaders': gaussian_blur.comp's kRun along the blur,
-// sobel_tensor.comp's kRun rows of two columns, pyramid_fill.comp's kRun regions down a column.
+// sobel_tensor.comp's kRun rows of four columns, pyramid_fill.comp's kRun regions down a column.
 constexpr uint32_t kBlurRun = 8;
-constexpr uint32_t kSobelRun = 8, kSobelColumns = 2;
+constexpr uint32_t kSobelRun = 8, kSobelColumns = 4;
 constexpr uint32_t kFillRun = 8;
 struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
@@ -54,7 +54,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
       readMagnitude_(readMagnitude),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
       blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
-      sobel_(ctx, "sobel_tensor.comp", 4, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
+      sobel_(ctx, "sobel_tensor.comp", 5, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
@@ -71,6 +71,9 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     blockSums_ = std::max(1, params.regionPx) % 2 == 0;
     for (const LayerRegions& l : layers_) blockSums_ = blockSums_ && l.cellPx % 2 == 0;
     writePixels_ = readMagnitude || !blockSums_;
+    // The Sobel pass sums 4 x 4 regions as it goes (sobel_tensor.comp), so the default base needs no
+    // region_sum pass.
+    baseFromSobel_ = params.regionPx == 4;
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
     const VkDeviceSize blocks = VkDeviceSize(divUp(width, 2)) * divUp(height, 2);
     const VkDeviceSize vec4 = 16;
@@ -106,7 +109,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
-    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame, &baseSums_});
     const gpu::Buffer& summed = blockSums_ ? blockTensor_ : pixelTensor_;
     baseSumSet_ = set(regionSum_, {&summed, &baseSums_});
     layerSumSet_ = set(regionSum_, {&summed, &layerSums_});
@@ -140,7 +143,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     }
     {
         TimedPass t(ctx_, timer, cmd, "sobel_tensor");
-        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_};
+        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_, baseFromSobel_};
         sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, kSobelColumns), divUp(height_, kSobelRun));
         computeToCompute(ctx_, cmd);
     }
@@ -151,7 +154,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
         // bottom sides hold only the pixels there are, so partial regions sum the same pixels.
         const uint32_t scale = blockSums_ ? 2 : 1, w = divUp(width_, scale), h = divUp(height_, scale);
         RegionPush p{w, h, uint32_t(std::max(1, params_.regionPx)) / scale, l0.width, l0.height, 0};
-        regionSum_.dispatch(cmd, baseSumSet_, &p, l0.width, l0.height);
+        if (!baseFromSobel_) regionSum_.dispatch(cmd, baseSumSet_, &p, l0.width, l0.height);
         // Every layer's regions share one buffer, each dispatch writing its own range.
         for (const LayerRegions& l : layers_) {
             RegionPush lp{w, h, l.cellPx / scale, l.regionsX, l.regionsY, l.offset};
