@@ -36,6 +36,7 @@ set(SHADER_SOURCES
   shaders/comp/pyramid_fill.comp
   shaders/comp/pyramid_pull.comp
   shaders/comp/pyramid_push.comp
+  shaders/comp/pyramid_top.comp
   shaders/gfx/stroke.vert
   shaders/gfx/stroke_core.vert
   shaders/gfx/stroke.frag

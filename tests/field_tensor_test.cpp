@@ -118,6 +118,14 @@ TEST_F(GpuTest, EveryBaseRegionSideAndRunRemainderMatchesTheCpuReference) {
     }
 }
 
+// The pyramid's small top levels are filled, pulled and pushed by one workgroup (pyramid_top.comp);
+// in a small frame that is every level, the base included.
+TEST_F(GpuTest, SmallFramesMatchTheCpuReferenceFromTheBaseUp) {
+    cv::Mat small;
+    cv::resize(testing::loadPhoto("fruits.jpg"), small, cv::Size(60, 44), 0.0, 0.0, cv::INTER_AREA);
+    expectMatchesReference(ctx(), small, {12, 8, 6});
+}
+
 INSTANTIATE_TEST_SUITE_P(RealPhotos, FieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));
 
 // The timed passes must account for the submission. lavapipe takes a timestamp when llvmpipe next

@@ -1,7 +1,9 @@
 #include "field/gpu_tensor_field.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 #include "gpu/barriers.hpp"
 #include "impasto/error.hpp"
@@ -27,6 +29,11 @@ struct BasePush { uint32_t regionsX, regionsY; };
 // pyramid_fill.comp's window weights exp(-d / sigma), by squared distance d^2 = dx^2 + dy^2 in 0..8.
 struct FillPush { uint32_t offset, w, h; float weightAt[9]; };
 struct LevelPairPush { uint32_t childOffset, childW, childH, parentOffset, parentW, parentH; };
+struct TopPush { uint32_t offset, w, h, levels; float weightAt[9]; };
+// pyramid_top.comp takes the levels from the first of at most this many entries up: its one
+// workgroup (an entry per invocation) does them all in less than a dispatch and a barrier per level
+// take (pyramid_pull 4.3 -> 3.8 ms at 1024x768 on lavapipe).
+constexpr uint32_t kTopEntries = gpu::kLocalSize * gpu::kLocalSize;
 
 }  // namespace
 
@@ -60,7 +67,8 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
       pull_(ctx, "pyramid_pull.comp", 2, sizeof(LevelPairPush)),
       push_(ctx, "pyramid_push.comp", 1, sizeof(LevelPairPush)),
-      pool_(ctx, 10, 20) {
+      top_(ctx, "pyramid_top.comp", 2, sizeof(TopPush)),
+      pool_(ctx, 12, 28) {
     for (uint32_t cell : layerCellPx) {
         cell = std::max(1u, cell);
         layers_.push_back({cell, divUp(width, cell), divUp(height, cell), layerEntries_});
@@ -117,6 +125,10 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     fillSet_ = set(fill_, {&raw_, &filled_});
     pullSet_ = set(pull_, {&filled_, &raw_});
     pushSet_ = set(push_, {&filled_});
+    topSet_ = set(top_, {&raw_, &filled_});
+    // The lowest level of the top pass: the first whose every level up is small (the last is 1x1).
+    topLevel_ = levels_.size() - 1;
+    while (topLevel_ > 0 && levels_[topLevel_ - 1].width * levels_[topLevel_ - 1].height <= kTopEntries) --topLevel_;
 }
 
 void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
@@ -169,23 +181,28 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
         TimedPass t(ctx_, timer, cmd, "pyramid_pull");
         FillPush f{};
         for (int d2 = 0; d2 < 9; ++d2) f.weightAt[d2] = std::exp(-std::sqrt(float(d2)) / params_.fillSigma);
-        for (size_t k = 0; k < levels_.size(); ++k) {
+        for (size_t k = 0; k < topLevel_; ++k) {
             const PyramidLevelLayout& l = levels_[k];
             f.offset = l.offset;
             f.w = l.width;
             f.h = l.height;
             fill_.dispatch(cmd, fillSet_, &f, l.width, divUp(l.height, kFillRun));
             computeToCompute(ctx_, cmd);
-            if (k + 1 == levels_.size()) break;
             const PyramidLevelLayout& up = levels_[k + 1];
             LevelPairPush p{l.offset, l.width, l.height, up.offset, up.width, up.height};
             pull_.dispatch(cmd, pullSet_, &p, up.width, up.height);
             computeToCompute(ctx_, cmd);
         }
+        // The top levels, pushed back down to the lowest of them too.
+        const PyramidLevelLayout& top = levels_[topLevel_];
+        TopPush tp{top.offset, top.width, top.height, uint32_t(levels_.size() - topLevel_), {}};
+        std::copy(std::begin(f.weightAt), std::end(f.weightAt), std::begin(tp.weightAt));
+        top_.dispatch(cmd, topSet_, &tp, gpu::kLocalSize, gpu::kLocalSize);  // one workgroup
+        computeToCompute(ctx_, cmd);
     }
     {
         TimedPass t(ctx_, timer, cmd, "pyramid_push");
-        for (size_t k = levels_.size() - 1; k-- > 0;) {
+        for (size_t k = topLevel_; k-- > 0;) {
             const PyramidLevelLayout& l = levels_[k];
             const PyramidLevelLayout& up = levels_[k + 1];
             LevelPairPush p{l.offset, l.width, l.height, up.offset, up.width, up.height};

@@ -68,10 +68,11 @@ private:
     bool blockSums_ = false;   // regions summed from 2 x 2 block sums (every region side even)
     bool writePixels_ = true;  // the per-pixel tensors are kept (read back, or summed directly)
     bool baseFromSobel_ = false;  // the pyramid base's 4 x 4 region sums come from the Sobel pass
-    gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_;
+    size_t topLevel_ = 0;         // the lowest pyramid level pyramid_top.comp does (with all above)
+    gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_, top_;
     gpu::DescriptorPool pool_;
     VkDescriptorSet luminanceSet_, blurHSet_, blurVSet_, sobelSet_, baseSumSet_, layerSumSet_, baseSet_, fillSet_,
-        pullSet_, pushSet_;
+        pullSet_, pushSet_, topSet_;
 };
 
 }  // namespace impasto
