@@ -1,5 +1,6 @@
 // The tensor field compute passes (Chen 2011 §3.1) against the plain CPU reference, on real
 // photos and on synthetic images whose answer is known.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -13,6 +14,7 @@
 #include "gpu/barriers.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
+#include "impasto/error.hpp"
 #include "support/gpu_test.hpp"
 #include "support/tensor_field_reference.hpp"
 
@@ -184,43 +186,57 @@ TEST_F(GpuTest, TimedPassesAccountForTheWholeSubmission) {
     }
 }
 
-// The luminance blur before the gradient (the impressionist style's edges and orientation): the
-// per-pixel magnitude after a GPU blur against luminance, a Gaussian of the same radius (3 sigma,
-// clamped border) and the Sobel on the CPU.
-TEST_F(GpuTest, BlurredMagnitudeMatchesTheCpu) {
+// The per-pixel magnitude the CPU reads back (the impressionist style's edges), with the luminance
+// blurred before the gradient or not: against luminance, a Gaussian of the same radius (3 sigma,
+// clamped border) and the Sobel on the CPU. With the pyramid or alone; alone, no pyramid pass runs.
+TEST_F(GpuTest, MagnitudeMatchesTheCpuWithAndWithoutBlurAndPyramid) {
     cv::Mat rgb = testing::loadPhoto("fruits.jpg", {203, 151});  // odd: partial workgroups and borders
-    for (float sigma : {1.5f, 5.5f}) {
-        FieldParams params;
-        params.blurSigma = sigma;
-        FrameInput input(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
-        GpuTensorField field(ctx(), input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
-                             std::vector<uint32_t>(kCells.begin(), kCells.end()), true);
-        input.upload(rgb);
-        gpu::CommandRecorder rec(ctx());
-        gpu::GpuTimer timer(ctx(), 16);
-        VkCommandBuffer cmd = rec.begin();
-        timer.reset(cmd);
-        input.recordUpload(cmd, timer);
-        field.record(cmd, timer);
-        rec.submitAndWait("blurred magnitude test");
-        const cv::Mat gpu = field.magnitude();
+    for (FieldOutputs outputs : {FieldOutputs::PyramidAndMagnitude, FieldOutputs::Magnitude})
+        for (float sigma : {0.f, 1.5f, 5.5f}) {
+            const bool alone = outputs == FieldOutputs::Magnitude;
+            SCOPED_TRACE(std::string(alone ? "alone" : "with the pyramid") + ", sigma " + std::to_string(sigma));
+            FieldParams params;
+            params.blurSigma = sigma;
+            FrameInput input(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
+            GpuTensorField field(ctx(), input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
+                                 std::vector<uint32_t>(kCells.begin(), kCells.end()), outputs);
+            input.upload(rgb);
+            gpu::CommandRecorder rec(ctx());
+            gpu::GpuTimer timer(ctx(), 16);
+            VkCommandBuffer cmd = rec.begin();
+            timer.reset(cmd);
+            input.recordUpload(cmd, timer);
+            field.record(cmd, timer);
+            rec.submitAndWait("magnitude test");
+            const cv::Mat gpu = field.magnitude();
+            const auto results = timer.results();
+            const bool pulled = std::any_of(results.begin(), results.end(),
+                                            [](const auto& pass) { return pass.first == "pyramid_pull"; });
+            EXPECT_EQ(pulled, !alone);
+            if (alone) {
+                EXPECT_THROW(field.pyramid(), Error);
+            }
 
-        cv::Mat rgbF, luma, blurred, gx, gy, expected;
-        rgb.convertTo(rgbF, CV_32FC3, 1.0 / 255.0);
-        cv::transform(rgbF, luma, cv::Matx13f(0.299f, 0.587f, 0.114f));
-        const int radius = int(std::ceil(3.f * sigma));
-        cv::Mat kernel(2 * radius + 1, 1, CV_64F);
-        for (int i = -radius; i <= radius; ++i) kernel.at<double>(i + radius) = std::exp(-0.5 * i * i / (sigma * sigma));
-        kernel /= cv::sum(kernel)[0];
-        cv::sepFilter2D(luma, blurred, CV_32F, kernel, kernel, {-1, -1}, 0, cv::BORDER_REPLICATE);
-        cv::Sobel(blurred, gx, CV_32F, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
-        cv::Sobel(blurred, gy, CV_32F, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
-        cv::magnitude(gx, gy, expected);
-        ASSERT_EQ(gpu.size(), expected.size());
-        double worst = 0;
-        cv::minMaxLoc(cv::abs(gpu - expected), nullptr, &worst);
-        EXPECT_LT(worst, 2e-4) << "sigma " << sigma;
-    }
+            cv::Mat rgbF, luma, blurred, gx, gy, expected;
+            rgb.convertTo(rgbF, CV_32FC3, 1.0 / 255.0);
+            cv::transform(rgbF, luma, cv::Matx13f(0.299f, 0.587f, 0.114f));
+            blurred = luma;
+            if (sigma > 0.f) {
+                const int radius = int(std::ceil(3.f * sigma));
+                cv::Mat kernel(2 * radius + 1, 1, CV_64F);
+                for (int i = -radius; i <= radius; ++i)
+                    kernel.at<double>(i + radius) = std::exp(-0.5 * i * i / (sigma * sigma));
+                kernel /= cv::sum(kernel)[0];
+                cv::sepFilter2D(luma, blurred, CV_32F, kernel, kernel, {-1, -1}, 0, cv::BORDER_REPLICATE);
+            }
+            cv::Sobel(blurred, gx, CV_32F, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+            cv::Sobel(blurred, gy, CV_32F, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+            cv::magnitude(gx, gy, expected);
+            ASSERT_EQ(gpu.size(), expected.size());
+            double worst = 0;
+            cv::minMaxLoc(cv::abs(gpu - expected), nullptr, &worst);
+            EXPECT_LT(worst, 2e-4);
+        }
 }
 
 TEST_F(GpuTest, LargeFlatRegionGetsNoHoles) {

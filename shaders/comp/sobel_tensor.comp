@@ -4,10 +4,11 @@
 // magnitude threshold. Borders clamp to the nearest pixel.
 //
 // Each invocation makes four columns of kRun pixels from a sliding 6 x 3 window: one and a half
-// loads a pixel instead of eight, for a CPU driver pays a gather per load and lane. It writes the
-// pixel tensors, their sums over 2 x 2 blocks, their sums over 4 x 4 regions, or any of them: when
-// every region side is even, region_sum reads the block sums, a quarter of the data; when the
-// pyramid's base regions are 4 x 4 (the default), their sums need no pass of their own.
+// loads a pixel instead of eight, for a CPU driver pays a gather per load and lane. It writes what
+// the passes after it and the CPU need of the pixels' tensors: the tensors themselves, their sums
+// over 2 x 2 blocks (when every region side is even, region_sum reads these, a quarter of the data),
+// their sums over 4 x 4 regions (the default pyramid base, which then needs no pass of its own), the
+// magnitude P alone (the CPU's readback, a quarter of the tensors), or any of them.
 //
 // Without a blur before the gradient it takes the luminance straight from the frame: a separate
 // luminance pass would cost a CPU driver a gather and a scatter per pixel, where here the load is one
@@ -21,8 +22,10 @@ layout(std430, binding = 1) writeonly buffer PixelTensor { vec4 pixelTensor[]; }
 layout(std430, binding = 2) writeonly buffer BlockTensor { vec4 blockTensor[]; };  // the same summed over 2 x 2
 layout(std430, binding = 3) readonly buffer Frame { uint rgba[]; };
 layout(std430, binding = 4) writeonly buffer RegionTensor { vec4 regionTensor[]; };  // summed over 4 x 4
+layout(std430, binding = 5) writeonly buffer Magnitude { float magnitude[]; };         // P alone, per pixel
 layout(push_constant) uniform Push {
     uint width; uint height; float threshold; uint writePixels; uint writeBlocks; uint writeRegions;
+    uint writeMagnitude;
 } pc;
 
 const int kRun = 8;  // rows per invocation, a multiple of 4: must match kSobelRun in gpu_tensor_field.cpp
@@ -68,7 +71,9 @@ void main() {
                                           vec3(here[c], here[c + 1], here[c + 2]),
                                           vec3(below[c], below[c + 1], below[c + 2]))
                                  : vec4(0.0);
-            if (pc.writePixels != 0u && c < columns) pixelTensor[uint(y) * pc.width + uint(x0 + c)] = t;
+            uint i = uint(y) * pc.width + uint(x0 + c);
+            if (pc.writePixels != 0u && c < columns) pixelTensor[i] = t;
+            if (pc.writeMagnitude != 0u && c < columns) magnitude[i] = t.z;
             block[c / 2] += t;
         }
         bool lastRow = y + 1 == int(pc.height);

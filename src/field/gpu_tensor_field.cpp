@@ -17,7 +17,11 @@ constexpr VkBufferUsageFlags kStorage =
 uint32_t divUp(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
 struct SizePush { uint32_t width, height; };
-struct SobelPush { uint32_t width, height; float threshold; uint32_t writePixels, writeBlocks, writeRegions; };
+struct SobelPush {
+    uint32_t width, height;
+    float threshold;
+    uint32_t writePixels, writeBlocks, writeRegions, writeMagnitude;
+};
 // Outputs per invocation, which must match the shaders': gaussian_blur.comp's kRun along the blur,
 // sobel_tensor.comp's kRun rows of four columns, pyramid_fill.comp's kRun regions down a column.
 constexpr uint32_t kBlurRun = 8;
@@ -51,17 +55,18 @@ std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, u
 }
 
 GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame, uint32_t width, uint32_t height,
-                               const FieldParams& params, std::vector<uint32_t> layerCellPx, bool readMagnitude,
+                               const FieldParams& params, std::vector<uint32_t> layerCellPx, FieldOutputs outputs,
                                uint32_t slots)
     : ctx_(ctx),
       width_(width),
       height_(height),
       params_(params),
       levels_(pyramidLayout(width, height, uint32_t(std::max(1, params.regionPx)))),
-      readMagnitude_(readMagnitude),
+      readPyramid_(outputs != FieldOutputs::Magnitude),
+      readMagnitude_(outputs != FieldOutputs::Pyramid),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
       blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
-      sobel_(ctx, "sobel_tensor.comp", 5, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
+      sobel_(ctx, "sobel_tensor.comp", 6, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
@@ -76,12 +81,12 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     }
     pyramidEntries_ = levels_.back().offset + 1;
     // Region sums from the 2 x 2 block sums when every region is whole blocks (the default sides are).
-    blockSums_ = std::max(1, params.regionPx) % 2 == 0;
+    blockSums_ = readPyramid_ && std::max(1, params.regionPx) % 2 == 0;
     for (const LayerRegions& l : layers_) blockSums_ = blockSums_ && l.cellPx % 2 == 0;
-    writePixels_ = readMagnitude || !blockSums_;
+    writePixels_ = readPyramid_ && !blockSums_;
     // The Sobel pass sums 4 x 4 regions as it goes (sobel_tensor.comp), so the default base needs no
     // region_sum pass.
-    baseFromSobel_ = params.regionPx == 4;
+    baseFromSobel_ = readPyramid_ && params.regionPx == 4;
     const VkDeviceSize pixels = VkDeviceSize(width) * height;
     const VkDeviceSize blocks = VkDeviceSize(divUp(width, 2)) * divUp(height, 2);
     const VkDeviceSize vec4 = 16;
@@ -90,22 +95,28 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luma_ = gpu::Buffer(ctx, luma ? pixels * 4 : 4, kStorage, MemoryUse::Device, "luminance");
     blurTemp_ = gpu::Buffer(ctx, params.blurSigma > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device, "blur temp");
     pixelTensor_ = gpu::Buffer(ctx, writePixels_ ? pixels * vec4 : vec4, kStorage, MemoryUse::Device, "pixel tensors");
+    magnitude_ = gpu::Buffer(ctx, readMagnitude_ ? pixels * 4 : 4, kStorage, MemoryUse::Device, "magnitude");
     blockTensor_ = gpu::Buffer(ctx, blockSums_ ? blocks * vec4 : vec4, kStorage, MemoryUse::Device, "2x2 block tensors");
-    baseSums_ = gpu::Buffer(ctx, VkDeviceSize(levels_[0].width) * levels_[0].height * vec4, kStorage,
-                            MemoryUse::Device, "base region sums");
-    layerSums_ = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4, kStorage, MemoryUse::Device,
-                             "layer region sums");
-    raw_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (pulled)");
-    filled_ = gpu::Buffer(ctx, pyramidEntries_ * vec4, kStorage, MemoryUse::Device, "pyramid (filled)");
+    // Without the pyramid its buffers are placeholders of one entry, which the descriptor sets of
+    // the passes never recorded still point at.
+    const VkDeviceSize baseBytes = readPyramid_ ? VkDeviceSize(levels_[0].width) * levels_[0].height * vec4 : vec4;
+    const VkDeviceSize pyramidBytes = readPyramid_ ? pyramidEntries_ * vec4 : vec4;
+    const VkDeviceSize layerBytes = readPyramid_ ? std::max<VkDeviceSize>(1, layerEntries_) * vec4 : vec4;
+    baseSums_ = gpu::Buffer(ctx, baseBytes, kStorage, MemoryUse::Device, "base region sums");
+    layerSums_ = gpu::Buffer(ctx, layerBytes, kStorage, MemoryUse::Device, "layer region sums");
+    raw_ = gpu::Buffer(ctx, pyramidBytes, kStorage, MemoryUse::Device, "pyramid (pulled)");
+    filled_ = gpu::Buffer(ctx, pyramidBytes, kStorage, MemoryUse::Device, "pyramid (filled)");
     for (uint32_t s = 0; s < std::max(1u, slots); ++s) {
         Readback r;
-        r.pyramid = gpu::Buffer(ctx, pyramidEntries_ * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
-                                "pyramid readback");
-        r.layers = gpu::Buffer(ctx, std::max<VkDeviceSize>(1, layerEntries_) * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                               MemoryUse::Readback, "layer sums readback");
-        if (readMagnitude)
-            r.pixels = gpu::Buffer(ctx, pixels * vec4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
-                                   "pixel tensor readback");
+        if (readPyramid_) {
+            r.pyramid = gpu::Buffer(ctx, pyramidBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                    "pyramid readback");
+            r.layers = gpu::Buffer(ctx, layerBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                   "layer sums readback");
+        }
+        if (readMagnitude_)
+            r.magnitude = gpu::Buffer(ctx, pixels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback,
+                                      "magnitude readback");
         readbacks_.push_back(std::move(r));
     }
 
@@ -117,7 +128,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
-    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame, &baseSums_});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame, &baseSums_, &magnitude_});
     const gpu::Buffer& summed = blockSums_ ? blockTensor_ : pixelTensor_;
     baseSumSet_ = set(regionSum_, {&summed, &baseSums_});
     layerSumSet_ = set(regionSum_, {&summed, &layerSums_});
@@ -155,10 +166,34 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     }
     {
         TimedPass t(ctx_, timer, cmd, "sobel_tensor");
-        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_, baseFromSobel_};
+        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_, baseFromSobel_, readMagnitude_};
         sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, kSobelColumns), divUp(height_, kSobelRun));
         computeToCompute(ctx_, cmd);
     }
+    if (readPyramid_) recordPyramid(cmd, timer);
+    {
+        TimedPass t(ctx_, timer, cmd, "readback_field");
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT)});
+        if (readPyramid_) {
+            VkBufferCopy pyramidCopy{0, 0, readback.pyramid.size()};
+            vkCmdCopyBuffer(cmd, filled_.handle(), readback.pyramid.handle(), 1, &pyramidCopy);
+            VkBufferCopy layerCopy{0, 0, readback.layers.size()};
+            vkCmdCopyBuffer(cmd, layerSums_.handle(), readback.layers.handle(), 1, &layerCopy);
+        }
+        if (readMagnitude_) {
+            VkBufferCopy magnitudeCopy{0, 0, readback.magnitude.size()};
+            vkCmdCopyBuffer(cmd, magnitude_.handle(), readback.magnitude.handle(), 1, &magnitudeCopy);
+        }
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
+    }
+}
+
+void GpuTensorField::recordPyramid(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
+    using namespace gpu;
     {
         TimedPass t(ctx_, timer, cmd, "region_sum");
         const PyramidLevelLayout& l0 = levels_[0];
@@ -210,26 +245,10 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
             computeToCompute(ctx_, cmd);
         }
     }
-    {
-        TimedPass t(ctx_, timer, cmd, "readback_field");
-        pipelineBarrier(ctx_, cmd,
-                        {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                                       VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT)});
-        VkBufferCopy pyramidCopy{0, 0, readback.pyramid.size()};
-        vkCmdCopyBuffer(cmd, filled_.handle(), readback.pyramid.handle(), 1, &pyramidCopy);
-        VkBufferCopy layerCopy{0, 0, readback.layers.size()};
-        vkCmdCopyBuffer(cmd, layerSums_.handle(), readback.layers.handle(), 1, &layerCopy);
-        if (readMagnitude_) {
-            VkBufferCopy pixelCopy{0, 0, readback.pixels.size()};
-            vkCmdCopyBuffer(cmd, pixelTensor_.handle(), readback.pixels.handle(), 1, &pixelCopy);
-        }
-        pipelineBarrier(ctx_, cmd,
-                        {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                                       VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT)});
-    }
 }
 
 TensorPyramid GpuTensorField::pyramid(uint32_t slot) const {
+    if (!readPyramid_) throw Error("internal error: the tensor field was made without pyramid readback");
     TensorPyramid out;
     out.imageWidth = int(width_);
     out.imageHeight = int(height_);
@@ -255,16 +274,13 @@ TensorPyramid GpuTensorField::pyramid(uint32_t slot) const {
 
 cv::Mat GpuTensorField::magnitude(uint32_t slot) const {
     if (!readMagnitude_) throw Error("internal error: the tensor field was made without magnitude readback");
-    cv::Mat out(int(height_), int(width_), CV_32F);
-    const float* data = readbacks_.at(slot).pixels.as<float>();
-    for (uint32_t y = 0; y < height_; ++y) {
-        float* row = out.ptr<float>(int(y));
-        for (uint32_t x = 0; x < width_; ++x) row[x] = data[4 * (size_t(y) * width_ + x) + 2];
-    }
-    return out;
+    // A copy: the readback buffer is the next frame's in this slot.
+    return cv::Mat(int(height_), int(width_), CV_32F, const_cast<float*>(readbacks_.at(slot).magnitude.as<float>()))
+        .clone();
 }
 
 std::vector<DetailMap> GpuTensorField::detailMaps(uint32_t slot) const {
+    if (!readPyramid_) throw Error("internal error: the tensor field was made without pyramid readback");
     std::vector<DetailMap> maps;
     const float* data = readbacks_.at(slot).layers.as<float>();
     for (const LayerRegions& l : layers_) {

@@ -25,22 +25,26 @@ struct PyramidLevelLayout {
 // Level sizes for an image: regions of regionPx at the base, halved (rounding up) to 1x1.
 std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, uint32_t regionPx);
 
+// What a tensor field reads back: the pyramid with the layers' detail maps, and or or only the
+// per-pixel gradient magnitude P (the impressionist style clips strokes at its edges). Without the
+// pyramid, its passes are not recorded at all.
+enum class FieldOutputs { Pyramid, PyramidAndMagnitude, Magnitude };
+
 class GpuTensorField {
 public:
     // frame: the packed RGBA8 frame (width x height) the passes read, filled before each record.
-    // layerCellPx: region side of every painting layer, for the detail classes. readMagnitude: also
-    // read back the per-pixel gradient magnitude P (the impressionist style clips strokes at its edges).
+    // layerCellPx: region side of every painting layer, for the detail classes.
     // slots: frames in flight, each with its own readback buffers.
     GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame, uint32_t width, uint32_t height,
-                   const FieldParams& params, std::vector<uint32_t> layerCellPx, bool readMagnitude = false,
-                   uint32_t slots = 1);
+                   const FieldParams& params, std::vector<uint32_t> layerCellPx,
+                   FieldOutputs outputs = FieldOutputs::Pyramid, uint32_t slots = 1);
 
-    // Records every pass, from the frame buffer to the slot's readback buffers.
+    // Records every pass the outputs need, from the frame buffer to the slot's readback buffers.
     void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot = 0);
-    // After the fence of the submission that recorded the slot.
+    // After the fence of the submission that recorded the slot; each needs its output.
     TensorPyramid pyramid(uint32_t slot = 0) const;
     std::vector<DetailMap> detailMaps(uint32_t slot = 0) const;
-    // The Sobel magnitude P of every pixel (CV_32F, luminance in [0, 1]); needs readMagnitude.
+    // The Sobel magnitude P of every pixel (CV_32F, luminance in [0, 1]).
     cv::Mat magnitude(uint32_t slot = 0) const;
 
     uint32_t width() const { return width_; }
@@ -48,11 +52,14 @@ public:
     const std::vector<PyramidLevelLayout>& levels() const { return levels_; }
 
 private:
+    // The region sums and the pull-push passes, from the Sobel pass's tensors to the filled pyramid.
+    void recordPyramid(VkCommandBuffer cmd, gpu::GpuTimer& timer);
+
     struct LayerRegions {
         uint32_t cellPx, regionsX, regionsY, offset;
     };
     struct Readback {
-        gpu::Buffer pyramid, layers, pixels;
+        gpu::Buffer pyramid, layers, magnitude;
     };
 
     const gpu::Context& ctx_;
@@ -62,9 +69,9 @@ private:
     std::vector<LayerRegions> layers_;
     uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
 
-    gpu::Buffer luma_, pixelTensor_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
+    gpu::Buffer luma_, pixelTensor_, magnitude_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
     std::vector<Readback> readbacks_;
-    bool readMagnitude_;
+    bool readPyramid_, readMagnitude_;
     bool blockSums_ = false;   // regions summed from 2 x 2 block sums (every region side even)
     bool writePixels_ = true;  // the per-pixel tensors are kept (read back, or summed directly)
     bool baseFromSobel_ = false;  // the pyramid base's 4 x 4 region sums come from the Sobel pass

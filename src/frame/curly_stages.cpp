@@ -32,8 +32,8 @@ const char* toString(FrameEvent e) {
 
 CurlyStages::CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots)
     : params_(params),
-      field_(ctx, input.buffer(), input.width(), input.height(), params.curly.field, layerCells(params.curly), false,
-             slots),
+      field_(ctx, input.buffer(), input.width(), input.height(), params.curly.field, layerCells(params.curly),
+             FieldOutputs::Pyramid, slots),
       tracker_(params.tracker),
       strokes_(params.curly, params.coherence, params.seed) {}
 

@@ -42,8 +42,10 @@ ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInp
     : width_(input.width()),
       height_(input.height()),
       params_(params),
-      clipField_(ctx, input.buffer(), width_, height_, clippingField(params.impressionist), {}, true, slots),
-      orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {}, false, slots),
+      clipField_(ctx, input.buffer(), width_, height_, clippingField(params.impressionist), {},
+                 FieldOutputs::Magnitude, slots),
+      orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {},
+                   FieldOutputs::Pyramid, slots),
       strokes_(params.impressionist, params.seed) {}
 
 void ImpressionistStages::reset() {
