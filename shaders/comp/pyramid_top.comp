@@ -1,9 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Chen 2011 §3.1 on the pyramid's small top levels, from `levels` levels below the top up to 1x1 and
-// back: fill and pull level by level, then push from the top down, all in one workgroup with a
-// barrier between steps. One pass a level would cost a dispatch and a barrier each, about what a
-// CPU driver then spends on the work itself.
+// Chen 2011 §3.1 on the pyramid's small top levels (the lowest of them and every level above it, to
+// 1x1): fill and pull level by level, then push from the top back down to the lowest, all in one
+// workgroup with a barrier between steps. A pass per level and step would cost a dispatch and a
+// barrier each, more than a CPU driver spends on these levels' work itself.
 #include "common.glsl"
 
 layout(std430, binding = 0) coherent buffer Raw { vec4 raw[]; };

@@ -25,9 +25,9 @@ struct PyramidLevelLayout {
 // Level sizes for an image: regions of regionPx at the base, halved (rounding up) to 1x1.
 std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, uint32_t regionPx);
 
-// What a tensor field reads back: the pyramid with the layers' detail maps, and or or only the
-// per-pixel gradient magnitude P (the impressionist style clips strokes at its edges). Without the
-// pyramid, its passes are not recorded at all.
+// What a tensor field reads back: the pyramid with the layers' detail maps, the per-pixel gradient
+// magnitude P (the impressionist style clips strokes at its edges), or both. Without the pyramid,
+// its passes are not recorded at all.
 enum class FieldOutputs { Pyramid, PyramidAndMagnitude, Magnitude };
 
 class GpuTensorField {
@@ -72,8 +72,8 @@ private:
     gpu::Buffer luma_, pixelTensor_, magnitude_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
     std::vector<Readback> readbacks_;
     bool readPyramid_, readMagnitude_;
-    bool blockSums_ = false;   // regions summed from 2 x 2 block sums (every region side even)
-    bool writePixels_ = true;  // the per-pixel tensors are kept (read back, or summed directly)
+    bool blockSums_ = false;      // regions summed from 2 x 2 block sums (every region side even)
+    bool writePixels_ = true;     // the per-pixel tensors are kept, for region_sum to sum directly
     bool baseFromSobel_ = false;  // the pyramid base's 4 x 4 region sums come from the Sobel pass
     size_t topLevel_ = 0;         // the lowest pyramid level pyramid_top.comp does (with all above)
     gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_, top_;
