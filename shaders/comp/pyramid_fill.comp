@@ -2,8 +2,8 @@
 #extension GL_GOOGLE_include_directive : require
 // Chen 2011 §3.1 step 2 for one level: every region with no tensor takes a radial-basis
 // interpolation of the assigned regions around it (pyramid.glsl). The weights come by squared
-// distance from the host: an exp and a square root per tap were most of what this pass cost a CPU
-// driver.
+// distance from the host rather than as an exp and a square root per tap, which a CPU driver pays a
+// polynomial for (pyramid_pull 6.6 -> 6.0 ms at 1024x768 on lavapipe).
 //
 // Each invocation fills kRun regions down one column from a window that slides with it: five loads a
 // region instead of up to twenty-five, for a CPU driver pays a gather per load and lane.
