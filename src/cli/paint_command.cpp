@@ -94,7 +94,7 @@ void writeDebugViews(const std::string& dir, const cv::Mat& rgb, const cv::Mat& 
     } else if (r.index == 1) {
         writeDebugPng(dir, "matches", drawFeatureMatches(previousRgb, rgb, r.featureMatches));
         writeDebugPng(dir, "anchors_warped", drawAnchorWarp(rgb, r.anchorsBefore, r.anchorsAfter));
-        writeDebugPng(dir, "warp_mesh", drawWarpMesh(rgb, warpMesh(r.anchorsBefore, r.featureMatches)));
+        writeDebugPng(dir, "warp_mesh", drawWarpMesh(rgb, warpMesh(r.warpedPoints, r.featureMatches)));
     }
 }
 

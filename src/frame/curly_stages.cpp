@@ -78,7 +78,8 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (!restart_ && !lost_) {
         t0 = FrameClock::now();
         for (const LiveStroke& s : strokes_.live()) result.anchorsBefore.push_back(s.anchor);
-        strokes_.moveInto(warpAnchors(strokes_.trackedPoints(), matches_));
+        result.warpedPoints = strokes_.trackedPoints();
+        strokes_.moveInto(warpAnchors(result.warpedPoints, matches_));
         for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
         result.stagesMs["warping"] += msSince(t0);
     }

@@ -32,6 +32,9 @@ struct FrameResult {
     int matches = 0;  // feature matches with the previous frame
     FeatureMatches featureMatches;                 // for the debug views (Chen 2011 Fig. 6)
     std::vector<glm::vec2> anchorsBefore, anchorsAfter;  // stroke anchors before and after warping
+    // Every point the warp moved (each stroke's anchor and control points), as warpAnchors took them:
+    // its mesh's box depends on them (the warp_mesh debug view).
+    std::vector<glm::vec2> warpedPoints;
     cv::Mat painting;  // CV_8UC4 RGBA
     std::vector<Stroke> strokes;                      // curly
     // Impressionist, in display order; null for curly. Shared with the painter, which refills the same
