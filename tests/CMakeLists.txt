@@ -87,6 +87,12 @@ impasto_test(strokes_delaunay_mesh_test)
 # --- benchmark parts ---
 impasto_test(bench_parts_test)
 impasto_test(cli_bench_test)
+# The prepared real-GPU goal command, run short on whatever device the tests have.
+add_test(NAME bench.gpu_goal COMMAND bash ${CMAKE_SOURCE_DIR}/bench/gpu_goal.sh ${CMAKE_BINARY_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/gpu_goal_out "" 1)
+set_tests_properties(bench.gpu_goal PROPERTIES ENVIRONMENT IMPASTO_VALIDATION=1
+                     PASS_REGULAR_EXPRESSION "GPU stages [0-9.]+ ms median .* = [0-9.]+ fps.*goal \\(>= 120 fps"
+                     FAIL_REGULAR_EXPRESSION "vulkan validation")
 
 # --- install and consume (issue 6): `cmake --install` into a fresh prefix, then a host-engine build
 # with find_package(impasto) and one with pkg-config, the README's embedding example, and the

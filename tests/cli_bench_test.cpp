@@ -1,5 +1,8 @@
 // `impasto bench` run as a user would: a table on stdout, the JSON (the DESIGN.md timings schema per run plus
 // the benchmark's figures) and a chart per size; bad options are one-line usage errors.
+#include <algorithm>
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -25,8 +28,12 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "");
     EXPECT_NE(r.out.find("paint/raw"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("GPU stages (every timestamped pass)"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
     EXPECT_FALSE(j["device"].get<std::string>().empty());
+    const std::string type = j["device_type"];
+    EXPECT_TRUE(type == "cpu" || type == "discrete_gpu" || type == "integrated_gpu" || type == "virtual_gpu" ||
+                type == "other") << type;
     ASSERT_EQ(j["runs"].size(), 8u) << "2 clips x 2 sizes x 2 styles";
     for (const auto& run : j["runs"]) {
         EXPECT_EQ(run["frames"].size(), 2u);
@@ -43,6 +50,20 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
                   double(run["width"].get<int>() * run["height"].get<int>())) << "every pixel is shaded at least once";
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
         EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
+        // The GPU stages: per frame the sum of its timestamped passes, painting among them.
+        std::vector<double> gpuPerFrame;
+        for (const auto& frame : run["frames"]) {
+            double sum = 0;
+            for (const auto& [pass, ms] : frame["gpu_passes_ms"].items()) sum += ms.get<double>();
+            EXPECT_GE(sum, frame["stages_ms"]["painting"].get<double>());
+            gpuPerFrame.push_back(sum);
+        }
+        std::sort(gpuPerFrame.begin(), gpuPerFrame.end());
+        const double gpuMedian = run["gpu_stages_ms"]["median"];
+        EXPECT_NEAR(gpuMedian, 0.5 * (gpuPerFrame.front() + gpuPerFrame.back()), 1e-6) << "two frames: their mean";
+        EXPECT_DOUBLE_EQ(run["gpu_stages_ms"]["min"].get<double>(), gpuPerFrame.front());
+        EXPECT_DOUBLE_EQ(run["gpu_stages_ms"]["max"].get<double>(), gpuPerFrame.back());
+        EXPECT_NEAR(run["gpu_stages_fps"].get<double>(), 1000.0 / gpuMedian, 1e-6);
         if (run["style"] == "curly") {  // the cheapest textured brush on the same quads
             EXPECT_GT(run["mask_draw_ms"].get<double>(), 0.0);
             EXPECT_GT(run["mask_vs_raw"].get<double>(), 0.0);

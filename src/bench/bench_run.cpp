@@ -19,6 +19,17 @@ namespace {
 
 const char* styleName(Style s) { return s == Style::Impressionist ? "impressionist" : "curly"; }
 
+// Whether the figures come from a real GPU: on a CPU driver the "GPU" passes share the CPU's cores.
+const char* deviceTypeName(VkPhysicalDeviceType t) {
+    switch (t) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete_gpu";
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated_gpu";
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual_gpu";
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
+        default: return "other";
+    }
+}
+
 std::string sizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 StageStats statsOf(std::vector<double> v) {
@@ -85,7 +96,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     p.style = style;
     auto painter = makeFramePainter(ctx, uint32_t(size.width), uint32_t(size.height), p);
     std::map<std::string, std::vector<double>> stages;
-    std::vector<double> strokes, quads, fragments, raw, mask, painting;
+    std::vector<double> strokes, quads, fragments, raw, mask, painting, gpu;
     std::vector<std::vector<double>> perLayer;
     // The paintings are kept for the warping error; their memory is taken (and faulted in) before the
     // clock starts, or every kept frame grows the heap and the painter's next allocations land on fresh
@@ -107,6 +118,9 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
         strokes.push_back(double(strokeCount(r)));
         quads.push_back(q);
         fragments.push_back(double(r.fragments));
+        double gpuMs = 0;
+        for (const auto& [pass, ms] : r.passesMs) gpuMs += ms;
+        gpu.push_back(gpuMs);
         // The driver's own limit: the same instance buffer again, with a flat shader.
         raw.push_back(painter->rawDrawMs());
         // And the cheapest textured brush: what one brush fetch costs, and what the relief costs on top.
@@ -127,6 +141,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     run.strokes = statsOf(strokes);
     run.quads = statsOf(quads);
     run.fragments = statsOf(fragments);
+    run.gpuStages = statsOf(gpu);
     for (auto& l : perLayer) run.quadsPerLayer.push_back(median(l));
     run.quadsPerStroke = run.strokes.median > 0 ? run.quads.median / run.strokes.median : 0;
     run.rawDrawMs = median(raw);
@@ -186,7 +201,10 @@ std::vector<BenchRun> runBench(const gpu::Context& ctx, const BenchOptions& o, c
 nlohmann::json benchJson(const gpu::Context& ctx, const std::vector<BenchRun>& runs) {
     using nlohmann::json;
     const auto stats = [](const StageStats& s) { return json{{"median", s.median}, {"min", s.min}, {"max", s.max}}; };
-    json out{{"device", ctx.deviceName()}, {"driver", ctx.driverDescription()}, {"runs", json::array()}};
+    json out{{"device", ctx.deviceName()},
+             {"device_type", deviceTypeName(ctx.properties().deviceType)},
+             {"driver", ctx.driverDescription()},
+             {"runs", json::array()}};
     for (const BenchRun& r : runs) {
         TimingReport report;
         report.device = ctx.deviceName();
@@ -208,6 +226,8 @@ nlohmann::json benchJson(const gpu::Context& ctx, const std::vector<BenchRun>& r
         j["strokes_per_frame"] = stats(r.strokes);
         j["quads_per_frame"] = stats(r.quads);
         j["fragments_per_frame"] = stats(r.fragments);
+        j["gpu_stages_ms"] = stats(r.gpuStages);
+        j["gpu_stages_fps"] = r.gpuStages.median > 0 ? 1000.0 / r.gpuStages.median : 0.0;
         j["quads_per_layer"] = r.quadsPerLayer;
         j["quads_per_stroke"] = r.quadsPerStroke;
         j["raw_draw_ms"] = r.rawDrawMs;
@@ -275,6 +295,11 @@ std::string benchTable(const std::vector<BenchRun>& runs) {
                 stages += line;
             }
         t << stages << "\n";
+        if (r.gpuStages.median > 0) {
+            std::snprintf(line, sizeof line, "    GPU stages (every timestamped pass): %.1f ms (%.1f-%.1f) = %.1f fps\n",
+                          r.gpuStages.median, r.gpuStages.min, r.gpuStages.max, 1000.0 / r.gpuStages.median);
+            t << line;
+        }
         if (r.maskDrawMs > 0 && r.rawDrawMs > 0) {
             std::snprintf(line, sizeof line,
                           "    mask-only draw (brush mask, no relief or light): %.1f ms = %.2fx raw; painting = %.2fx it\n",

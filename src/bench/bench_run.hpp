@@ -57,6 +57,10 @@ struct BenchRun {
     int frames = 0;
     std::map<std::string, StageStats> stages;  // every stage of the painter, plus "total"
     StageStats strokes, quads, fragments;      // per frame
+    // Per frame, the sum of every timestamped GPU pass (upload, tensor field, painting, readbacks): the
+    // frame's GPU work alone, what the "GPU stages at 120 fps" goal counts on a real GPU. On a
+    // CPU driver the passes run on the same cores as the CPU stages, so it is no frame-rate bound there.
+    StageStats gpuStages;
     std::vector<double> quadsPerLayer;         // medians
     double quadsPerStroke = 0;
     double rawDrawMs = 0, paintingVsRaw = 0;   // the same quads with a flat shader; painting ms / that
