@@ -58,8 +58,8 @@ struct BenchRun {
     std::map<std::string, StageStats> stages;  // every stage of the painter, plus "total"
     StageStats strokes, quads, fragments;      // per frame
     // Per frame, the sum of every timestamped GPU pass (upload, tensor field, painting, readbacks): the
-    // frame's GPU work alone, what the "GPU stages at 120 fps" goal counts on a real GPU. On a
-    // CPU driver the passes run on the same cores as the CPU stages, so it is no frame-rate bound there.
+    // frame's GPU work alone; 1000 / it is the GPU stages' frame rate (bench/gpu_goal.sh). On a CPU
+    // driver the passes run on the same cores as the CPU stages, so it bounds nothing there.
     StageStats gpuStages;
     std::vector<double> quadsPerLayer;         // medians
     double quadsPerStroke = 0;
