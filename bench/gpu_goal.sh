@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 5's real-GPU goal in one command: the curly style at 1920x1080 on vtest.avi, its GPU stages
+# The real-GPU speed goal in one command: the curly style at 1920x1080 on vtest.avi, its GPU stages
 # (per frame the sum of every timestamped pass: upload, tensor field, painting, readbacks) against
 # 120 frames a second. Prints the device, the median and min-max, the frame rate and the verdict;
 # exits 0 whenever it measured (goal met or not) and non-zero when the bench itself failed.

@@ -50,12 +50,15 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
                   double(run["width"].get<int>() * run["height"].get<int>())) << "every pixel is shaded at least once";
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
         EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
-        // The GPU stages: per frame the sum of its timestamped passes, painting among them.
+        // The GPU stages: per frame the sum of its timestamped passes: the painting and the tensor field
+        // (both made of passes alone) and the readback copies.
         std::vector<double> gpuPerFrame;
         for (const auto& frame : run["frames"]) {
             double sum = 0;
             for (const auto& [pass, ms] : frame["gpu_passes_ms"].items()) sum += ms.get<double>();
             EXPECT_GE(sum, frame["stages_ms"]["painting"].get<double>());
+            EXPECT_GE(sum * (1 + 1e-12), frame["stages_ms"]["painting"].get<double>() +
+                                             frame["stages_ms"]["tensor_field"].get<double>());
             gpuPerFrame.push_back(sum);
         }
         std::sort(gpuPerFrame.begin(), gpuPerFrame.end());

@@ -30,6 +30,9 @@ const char* deviceTypeName(VkPhysicalDeviceType t) {
     }
 }
 
+// Frames a second at `ms` a frame; 0 for no time measured.
+double framesPerSecond(double ms) { return ms > 0 ? 1000.0 / ms : 0.0; }
+
 std::string sizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 StageStats statsOf(std::vector<double> v) {
@@ -227,7 +230,7 @@ nlohmann::json benchJson(const gpu::Context& ctx, const std::vector<BenchRun>& r
         j["quads_per_frame"] = stats(r.quads);
         j["fragments_per_frame"] = stats(r.fragments);
         j["gpu_stages_ms"] = stats(r.gpuStages);
-        j["gpu_stages_fps"] = r.gpuStages.median > 0 ? 1000.0 / r.gpuStages.median : 0.0;
+        j["gpu_stages_fps"] = framesPerSecond(r.gpuStages.median);
         j["quads_per_layer"] = r.quadsPerLayer;
         j["quads_per_stroke"] = r.quadsPerStroke;
         j["raw_draw_ms"] = r.rawDrawMs;
@@ -297,7 +300,7 @@ std::string benchTable(const std::vector<BenchRun>& runs) {
         t << stages << "\n";
         if (r.gpuStages.median > 0) {
             std::snprintf(line, sizeof line, "    GPU stages (every timestamped pass): %.1f ms (%.1f-%.1f) = %.1f fps\n",
-                          r.gpuStages.median, r.gpuStages.min, r.gpuStages.max, 1000.0 / r.gpuStages.median);
+                          r.gpuStages.median, r.gpuStages.min, r.gpuStages.max, framesPerSecond(r.gpuStages.median));
             t << line;
         }
         if (r.maskDrawMs > 0 && r.rawDrawMs > 0) {
