@@ -1,5 +1,6 @@
 #include "frame/impressionist_stages.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/core/utility.hpp>
@@ -11,10 +12,14 @@
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_orientation.hpp"
+#include "strokes/rng.hpp"
 #include "track/dense_flow.hpp"
+#include "track/dominant_motion.hpp"
 
 namespace impasto {
 namespace {
+
+constexpr uint64_t kBoilPurpose = 0xB0111ull;
 
 // Litwinowicz 1997 §3.A: the edges that clip strokes, from a blurred intensity. Only the rise and
 // fall of the Sobel magnitude matters, so the tensor passes' luminance in [0, 1] serves as it is.
@@ -46,10 +51,12 @@ ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInp
                  FieldOutputs::Magnitude, slots),
       orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {},
                    FieldOutputs::Pyramid, slots),
-      strokes_(params.impressionist, params.seed) {}
+      strokes_(params.impressionist, params.seed),
+      tracker_(params.tracker) {}
 
 void ImpressionistStages::reset() {
     fresh_ = true;
+    tracker_.reset();
     previousGrey_.release();
     lastHistogram_.release();
 }
@@ -96,7 +103,16 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (coherent) histogram_ = SceneCutDetector::histogram(rgb8);
     cut_ = !fresh_ && coherent && SceneCutDetector::distance(histogram_, lastHistogram_) > params_.coherence.cutThreshold;
     carry_ = !fresh_ && coherent && !cut_ && !previousGrey_.empty();
-    if (carry_) flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
+    // The features that measure the motion the frame shares are tracked on every coherent frame, so
+    // the tracker always holds the frame before; a cut starts it afresh.
+    if (cut_) tracker_.reset();
+    FeatureMatches matches;
+    if (coherent) matches = tracker_.track(grey_);
+    if (carry_) {
+        flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
+        sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
+        keepMeasurableFlow(flow_, previousGrey_, sharedMotion_, params_.impressionist.flowTextureToNoise);
+    }
     result.stagesMs["flow"] += msSince(t0);
 }
 
@@ -117,7 +133,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     ImpressionistUpdateStats stats;
     if (carry_) {
         result.event = FrameEvent::Tracked;
-        stats = strokes_.moveAddDelete(flow_);
+        stats = strokes_.moveAddDelete(flow_, sharedMotion_);
     } else {
         result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
         strokes_.place(rgb8.cols, rgb8.rows);
@@ -152,9 +168,18 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     // fault in) the whole buffer every frame.
     if (batch.quads.capacity() < strokes.size()) batch.quads.reserve(strokes.size() + strokes.size() / 8);
     const uint32_t brushes = uint32_t(std::max(1, params_.curly.brushCount));
+    const float boil = params_.coherence.boilPx;
     for (const ImpressionistStroke& s : strokes) {
         glm::vec2 a, b;
         drawnEnds(s, ip, a, b);
+        if (boil > 0.f) {
+            // Deliberate hand-made jitter: drawn, never stored, so the strokes do not random-walk away.
+            StrokeRng r =
+                StrokeRng::stream(params_.seed, kBoilPurpose, (uint64_t(s.id) << 24) ^ uint64_t(result.index));
+            const glm::vec2 jitter = glm::vec2(2.f * r.uniform01() - 1.f, 2.f * r.uniform01() - 1.f) * boil;
+            a += jitter;
+            b += jitter;
+        }
         uint32_t brush = ip.brush == ImpressionistBrush::Textured ? s.id % brushes : kAntialiasedBrush;
         // The normals carry the stored colour perturbation, for colours sampled live on the GPU.
         batch.quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},

@@ -1,6 +1,7 @@
 // Frames through the impressionist style (Litwinowicz 1997): blur + Sobel on the GPU for clipping,
 // a wider blur whose near-zero gradients the tensor pull-push pyramid fills for orientation; dense
-// optical flow, Delaunay add/delete and per-stroke shading on the CPU; one quad per stroke on the GPU.
+// optical flow (and tracked features for the motion the frame shares), Delaunay add/delete and
+// per-stroke shading on the CPU; one quad per stroke on the GPU.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include "field/gpu_tensor_field.hpp"
 #include "frame/paint_stages.hpp"
 #include "strokes/impressionist_coherence.hpp"
+#include "track/feature_tracker.hpp"
 
 namespace impasto {
 
@@ -31,6 +33,7 @@ private:
     PaintParams params_;
     GpuTensorField clipField_, orientField_;
     ImpressionistStrokeSet strokes_;
+    FeatureTracker tracker_;  // measures the motion the frame shares (dominantMotion)
     cv::Mat previousGrey_, lastHistogram_;
     int frameIndex_ = 0;
     bool fresh_ = true;
@@ -38,6 +41,7 @@ private:
     std::shared_ptr<std::vector<ImpressionistStroke>> published_;  // FrameResult::impressionist
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;
+    cv::Matx23f sharedMotion_;  // what the frame's motion shares (a camera's), applied below the flow's noise
     bool carry_ = false, cut_ = false;
 };
 

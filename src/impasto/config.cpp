@@ -319,6 +319,7 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     r.read("redundantFraction", m.redundantFraction);
     r.readEnum("flow", kFlowMethods, m.flow);
     r.read("flowNoisePx", m.flowNoisePx);
+    r.read("flowTextureToNoise", m.flowTextureToNoise);
     r.read("colourFollow", m.colourFollow);
     r.read("angleFollowDeg", m.angleFollowDeg);
     r.read("clipFollowPx", m.clipFollowPx);
@@ -343,6 +344,8 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     require(m.coverRadiusPx == 0.f || m.coverRadiusPx >= 0.5f, r.keyPath("coverRadiusPx"), "0 (off) or >= 0.5");
     require(m.redundantFraction >= 0.f && m.redundantFraction < 1.f, r.keyPath("redundantFraction"), "in [0, 1)");
     require(m.flowNoisePx >= 0.f && m.flowNoisePx <= 2.f, r.keyPath("flowNoisePx"), "in [0, 2]");
+    require(m.flowTextureToNoise >= 0.f && m.flowTextureToNoise <= 100.f, r.keyPath("flowTextureToNoise"),
+            "in [0, 100]");
     require(m.colourFollow >= 0.f && m.colourFollow <= 255.f, r.keyPath("colourFollow"), "in [0, 255]");
     require(m.angleFollowDeg >= 0.f && m.angleFollowDeg <= 90.f, r.keyPath("angleFollowDeg"), "in [0, 90]");
     require(m.clipFollowPx >= 0.f, r.keyPath("clipFollowPx"), ">= 0");
@@ -376,6 +379,7 @@ json impressionistToJson(const ImpressionistParams& m) {
                 {"redundantFraction", m.redundantFraction},
                 {"flow", nameOf(kFlowMethods, m.flow)},
                 {"flowNoisePx", m.flowNoisePx},
+                {"flowTextureToNoise", m.flowTextureToNoise},
                 {"colourFollow", m.colourFollow},
                 {"angleFollowDeg", m.angleFollowDeg},
                 {"clipFollowPx", m.clipFollowPx},
@@ -511,6 +515,7 @@ PaintParams plate5Preset() {
     PaintParams p = impressionistPreset();
     p.impressionist.gradientFill = GradientFill::ThinPlate;
     p.impressionist.flowNoisePx = 0.f;   // every displacement as the flow gives it
+    p.impressionist.flowTextureToNoise = 0.f;  // ... wherever the frame is flat, too
     p.impressionist.coverRadiusPx = 0.f;      // new strokes by the area bound alone
     p.impressionist.redundantFraction = 0.f;  // deletion by the closeness test alone
     p.impressionist.colourFollow = 0.f;  // colours and directions re-sampled every frame, as the paper does

@@ -149,6 +149,10 @@ struct ImpressionistParams {
     // fills and never close (deletion needs 0.25 px), and the count creeps up; a displacement shorter than
     // this stays put instead. 0 = every displacement as measured.
     float flowNoisePx = 0.2f;
+    // Not in the paper either: where the frame's texture is weaker than this many times what its own
+    // noise gives (keepMeasurableFlow), the dense flow cannot be measured (flat areas, and lines along
+    // their own direction) and strokes there move with the motion the frame shares instead.
+    float flowTextureToNoise = 3.f;
     // Not in the paper either: on a still with sensor noise every stroke's sampled colour changes each frame.
     // A change no larger than this (0..255 scale, any channel) is blended into the stroke's running colour
     // with coherence.colourSmoothing; a larger one is the content changing and is taken at once.

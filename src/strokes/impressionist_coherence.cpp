@@ -56,28 +56,33 @@ ImpressionistUpdateStats ImpressionistStrokeSet::restart(const cv::Mat& rgb8) {
     return stats;
 }
 
-ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& rgb8, const cv::Mat& flow) {
+ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& rgb8, const cv::Mat& flow,
+                                                         const cv::Matx23f& shared) {
     if (strokes_.empty() && width_ == 0) return restart(rgb8);
     if (rgb8.cols != width_ || rgb8.rows != height_) throw Error("impressionist: the frame size changed");
-    ImpressionistUpdateStats stats = moveAddDelete(flow);
+    ImpressionistUpdateStats stats = moveAddDelete(flow, shared);
     shade(prepareShading(rgb8, &stats), &stats);
     return stats;
 }
 
-ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow) {
+ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared) {
     if (flow.type() != CV_32FC2 || flow.cols != width_ || flow.rows != height_)
         throw Error("impressionist: the flow must be CV_32FC2 of the frame's size");
     const auto t0 = std::chrono::steady_clock::now();
     ImpressionistUpdateStats stats;
 
-    // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel); steps
-    // shorter than flowNoisePx are the flow's noise (params.hpp) and leave the centre where it is.
+    // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel). The motion
+    // the frame shares is applied exactly; of the rest, steps shorter than flowNoisePx are the flow's
+    // noise (params.hpp) and leave the centre where the shared motion put it.
     const float noise2 = params_.flowNoisePx * params_.flowNoisePx;
     std::vector<ImpressionistStroke> old;
     old.reserve(strokes_.size());
     for (ImpressionistStroke& s : strokes_) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
-        if (d[0] * d[0] + d[1] * d[1] >= noise2) s.centre += glm::vec2(d[0], d[1]);
+        const glm::vec2 moved{shared(0, 0) * s.centre.x + shared(0, 1) * s.centre.y + shared(0, 2),
+                              shared(1, 0) * s.centre.x + shared(1, 1) * s.centre.y + shared(1, 2)};
+        const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - moved;
+        s.centre = glm::dot(local, local) >= noise2 ? moved + local : moved;
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_))
             old.push_back(s);
         else

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/matx.hpp>
 
 #include "impasto/params.hpp"
 #include "strokes/impressionist_orientation.hpp"
@@ -38,19 +39,24 @@ struct ImpressionistShading {
 
 class ImpressionistStrokeSet {
 public:
+    static inline const cv::Matx23f kNoMotion{1, 0, 0, 0, 1, 0};
+
     ImpressionistStrokeSet(ImpressionistParams params, uint64_t seed, GradientFillHook pullPush = {});
 
     // A fresh painting of rgb8 (the first frame, or after a cut): the initial grid in random order.
     ImpressionistUpdateStats restart(const cv::Mat& rgb8);
 
     // The next frame: flow (CV_32FC2, previous -> current, pixels, the frame's size) moves the centres;
-    // then add, delete, reorder (§3.C), and shade from rgb8.
-    ImpressionistUpdateStats advance(const cv::Mat& rgb8, const cv::Mat& flow);
+    // then add, delete, reorder (§3.C), and shade from rgb8. `shared` is the part of the motion the
+    // whole frame shares (dominantMotion of the flow, previous -> current frame): every centre follows
+    // it exactly, however slow, and only the flow's local rest goes through the noise dead zone
+    // (flowNoisePx). The identity leaves all of the motion local.
+    ImpressionistUpdateStats advance(const cv::Mat& rgb8, const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion);
 
     // The halves of restart() and advance(), for a caller that shades from GPU-made images: place() is the
     // fresh grid without shading.
     void place(int width, int height);
-    ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow);
+    ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion);
     void shade(const ImpressionistShading& shading, ImpressionistUpdateStats* stats = nullptr);
     ImpressionistShading prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats = nullptr) const;
 

@@ -1,5 +1,11 @@
 #include "track/dense_flow.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -31,6 +37,65 @@ cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod me
     cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset);
     dis->calc(prevGrey, curGrey, flow);
     return flow;
+}
+
+double noiseSigma(const cv::Mat& grey8) {
+    if (grey8.type() != CV_8U || grey8.rows < 3 || grey8.cols < 3) throw Error("noiseSigma: expected a CV_8U frame");
+    // The mask cancels planes and so smooth content; on Gaussian noise its response has 6 sigma of
+    // spread (the root of the squared weights' sum, 36). Its median absolute value, 0.6745 of that,
+    // ignores the edges and fine texture that bias a mean.
+    const cv::Matx33f mask(1, -2, 1, -2, 4, -2, 1, -2, 1);
+    cv::Mat response;
+    cv::filter2D(grey8, response, CV_16S, mask);
+    constexpr int kMax = 16 * 255;
+    std::vector<int> histogram(kMax + 1, 0);
+    for (int y = 1; y < grey8.rows - 1; ++y) {
+        const int16_t* r = response.ptr<int16_t>(y);
+        for (int x = 1; x < grey8.cols - 1; ++x) ++histogram[size_t(std::min(kMax, std::abs(int(r[x]))))];
+    }
+    const long half = long(grey8.rows - 2) * long(grey8.cols - 2) / 2;
+    long seen = 0;
+    int median = 0;
+    while (median < kMax && (seen += histogram[size_t(median)]) <= half) ++median;
+    return double(median) / (0.6745 * 6.0);
+}
+
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise) {
+    if (flow.type() != CV_32FC2 || grey8.type() != CV_8U || flow.size() != grey8.size())
+        throw Error("keepMeasurableFlow: expected a CV_32FC2 flow and a CV_8U frame of its size");
+    if (textureToNoise <= 0.0) return;
+    cv::Mat gx, gy;
+    cv::Sobel(grey8, gx, CV_32F, 1, 0, 3);
+    cv::Sobel(grey8, gy, CV_32F, 0, 1, 3);
+    cv::Mat jxx = gx.mul(gx), jyy = gy.mul(gy), jxy = gx.mul(gy);
+    const cv::Size window(9, 9);  // about DIS's patch (8 px) and its overlap
+    cv::boxFilter(jxx, jxx, -1, window);
+    cv::boxFilter(jyy, jyy, -1, window);
+    cv::boxFilter(jxy, jxy, -1, window);
+    const double sigma = noiseSigma(grey8);
+    const float needed = float(textureToNoise * 12.0 * sigma * sigma);
+    for (int y = 0; y < flow.rows; ++y) {
+        const float* xx = jxx.ptr<float>(y);
+        const float* yy = jyy.ptr<float>(y);
+        const float* xy = jxy.ptr<float>(y);
+        cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+        for (int x = 0; x < flow.cols; ++x) {
+            const float half = 0.5f * (xx[x] - yy[x]), mean = 0.5f * (xx[x] + yy[x]);
+            const float root = std::sqrt(half * half + xy[x] * xy[x]);
+            const float larger = mean + root, smaller = mean - root;
+            if (smaller >= needed) continue;
+            const cv::Vec2f common{shared(0, 0) * x + shared(0, 1) * y + shared(0, 2) - float(x),
+                                   shared(1, 0) * x + shared(1, 1) * y + shared(1, 2) - float(y)};
+            if (larger < needed) {
+                f[x] = common;
+                continue;
+            }
+            // An edge: only the flow across it (along the gradient, the major eigenvector) is measured.
+            cv::Vec2f across = half >= 0.f ? cv::Vec2f(larger - yy[x], xy[x]) : cv::Vec2f(xy[x], larger - xx[x]);
+            across *= 1.f / std::max(1e-20f, std::sqrt(across.dot(across)));
+            f[x] = common + across * (f[x] - common).dot(across);
+        }
+    }
 }
 
 }  // namespace impasto

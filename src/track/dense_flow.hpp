@@ -4,6 +4,7 @@
 #pragma once
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/matx.hpp>
 
 #include "impasto/params.hpp"
 
@@ -15,5 +16,18 @@ cv::Mat flowGrey(const cv::Mat& rgb8);
 // CV_32FC2 displacement from prevGrey to curGrey in pixels: the content at p in prev is at
 // p + flow(p) in cur. Both CV_8U and of one size.
 cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod method = FlowMethod::DisFast);
+
+// The noise of a grey frame, as a standard deviation on the 0..255 scale (after Immerkaer 1996: the
+// response to a mask that cancels smooth content, here its median, which edges and texture barely move).
+double noiseSigma(const cv::Mat& grey8);
+
+// Keeps of the flow only what `grey8` (the frame it starts from) lets be measured, next to its own noise;
+// the rest follows the shared motion (a 2x3 map of previous -> current points). The aperture problem
+// leaves a dense flow free there, and on a noisy flat area it follows the noise: steps of several pixels
+// that carry strokes off and open gaps. Over a 9x9 window of the structure tensor, an eigenvalue counts
+// when it is at least `textureToNoise` times what the noise alone gives (12 sigma^2 for Sobel
+// derivatives): both, the whole flow is kept; only the larger (an edge), its component across the edge;
+// neither (a flat area), none.
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise);
 
 }  // namespace impasto
