@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <map>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -177,7 +178,7 @@ TEST_F(GpuTest, StrokeCountStaysBounded) {
     EXPECT_GE(double(results.back().strokes.size()), 0.7 * double(first)) << "strokes thin out";
 }
 
-TEST_F(GpuTest, TrackingLossKeepsAnchorsAndASceneChangeRepaints) {
+TEST_F(GpuTest, ABlankFrameIsNotTrackedAndASceneChangeRepaints) {
     cv::Mat a = testing::loadPhoto("fruits.jpg", {320, 240}), grey(240, 320, CV_8UC3, cv::Scalar::all(128));
     cv::Mat other = testing::loadPhoto("baboon.jpg", {320, 240});
     FramePainter painter(ctx(), 320, 240, defaultParams());
@@ -192,6 +193,76 @@ TEST_F(GpuTest, TrackingLossKeepsAnchorsAndASceneChangeRepaints) {
     for (const Stroke& s : r1.strokes) maxOldId = std::max(maxOldId, s.id);
     for (const Stroke& s : r3.strokes) EXPECT_GT(s.id, maxOldId) << "a stroke of the old scene survived the cut";
 }
+
+// Tracking lost while the scene stays (Chen 2011 §3.2.3): a frame blurred past recognition in a slow pan
+// keeps every stroke where it was and is no cut; the next sharp frame is matched against the frame the
+// anchors sit on, and they carry on to where the true motion took them. Blurred for three frames, the
+// blurred frames track one another: tracking works again, but not with the anchors' frame, and the
+// anchors are re-initialised: a fresh painting, still no cut.
+class TrackingLoss : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(TrackingLoss, AnchorsWaitThenResumeOrAreReinitialised) {
+    const cv::Size size{320, 240};
+    const testing::KnownMotionClip clip = testing::makeKnownMotionClip(
+        testing::photoPath(GetParam()), size, 12, testing::CameraPath{{2.0, 1.0}, 0.0, 0.0, {0, 0}, 1});
+    const auto blurred = [](const cv::Mat& f) {
+        cv::Mat b;
+        cv::GaussianBlur(f, b, cv::Size(0, 0), 8.0);
+        return b;
+    };
+    std::vector<cv::Mat> once = clip.frames, thrice = clip.frames;
+    once[5] = blurred(once[5]);
+    for (size_t t = 5; t < 8; ++t) thrice[t] = blurred(thrice[t]);
+
+    std::vector<FrameResult> r;
+    paintAll(ctx(), once, defaultParams(), &r);
+    for (size_t t = 1; t < r.size(); ++t)
+        EXPECT_EQ(r[t].event, t == 5 ? FrameEvent::Lost : FrameEvent::Tracked) << "frame " << t << ": " << toString(r[t].event);
+    // The blurred frame re-traces its strokes (some no longer fit it and fade), but moves no anchor.
+    std::map<uint32_t, glm::vec2> before;
+    for (const Stroke& s : r[4].strokes) before[s.id] = s.controlPoints[0];
+    size_t carried = 0, moved = 0;
+    for (const Stroke& s : r[5].strokes) {
+        const auto it = before.find(s.id);
+        if (it == before.end()) continue;
+        ++carried;
+        moved += glm::length(it->second - s.controlPoints[0]) > 1e-3f;
+    }
+    EXPECT_GE(double(carried), 0.8 * double(r[4].strokes.size()));
+    EXPECT_EQ(moved, 0u) << "a lost frame moves no anchor";
+    // From frame 4, where the anchors sat, to frame 6 by the true motion.
+    const cv::Matx33d twoSteps = clip.toNext[5] * clip.toNext[4];
+    std::vector<double> errors;
+    for (const Stroke& s : r[6].strokes) {
+        const auto it = before.find(s.id);
+        if (it == before.end()) continue;
+        const cv::Point2d truth = testing::applyHomography(twoSteps, {it->second.x, it->second.y});
+        errors.push_back(std::hypot(s.controlPoints[0].x - truth.x, s.controlPoints[0].y - truth.y));
+    }
+    ASSERT_GT(errors.size(), r[4].strokes.size() / 2);
+    EXPECT_LE(percentile(errors, 0.5), 0.5) << "the anchors resume from the frame they sat on";
+
+    std::vector<FrameResult> r3;
+    paintAll(ctx(), thrice, defaultParams(), &r3);
+    EXPECT_EQ(r3[5].event, FrameEvent::Lost) << toString(r3[5].event);
+    int reinitialised = 0;
+    for (size_t t = 1; t < r3.size(); ++t) {
+        EXPECT_NE(r3[t].event, FrameEvent::Cut) << "frame " << t;
+        if (r3[t].event != FrameEvent::Reinitialised) continue;
+        ++reinitialised;
+        EXPECT_EQ(r3[t - 1].event, FrameEvent::Lost) << "frame " << t;
+        uint32_t newest = 0;
+        for (const Stroke& s : r3[t - 1].strokes) newest = std::max(newest, s.id);
+        for (const Stroke& s : r3[t].strokes) ASSERT_GT(s.id, newest) << "frame " << t << ": a fresh painting";
+    }
+    EXPECT_GE(reinitialised, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, TrackingLoss, ::testing::Values("baboon.jpg", "fruits.jpg", "building.jpg"),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             return n.substr(0, n.find('.'));
+                         });
 
 TEST_F(GpuTest, CoherenceOffRepaintsEveryFrame) {
     testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), {320, 240}, 3);

@@ -26,6 +26,7 @@ const char* toString(FrameEvent e) {
         case FrameEvent::Lost: return "lost";
         case FrameEvent::Cut: return "cut";
         case FrameEvent::Repainted: return "repainted";
+        case FrameEvent::Reinitialised: return "reinitialised";
     }
     return "?";
 }
@@ -58,7 +59,7 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (coherent) {
         cv::Mat grey;
         cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
-        matches_ = tracker_.track(grey);
+        matches_ = tracker_.track(grey, params_.coherence.minMatches);
         histogram_ = SceneCutDetector::histogram(rgb8);
     }
     result.matches = int(matches_.current.size());
@@ -69,9 +70,16 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     const bool cut = !fresh_ && coherent &&
                      SceneCutDetector::distance(histogram_, lastTrackedHistogram_) > params_.coherence.cutThreshold;
     lost_ = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
-    restart_ = fresh_ || !coherent || cut;
+    // §3.2.3: once tracking works again (frame to frame) but finds too few matches with the frame the
+    // anchors sit on, the anchors are re-initialised.
+    const bool regained = lost_ && matches_.matchesWithPrevious >= params_.coherence.minMatches;
+    if (regained) lost_ = false;
+    restart_ = fresh_ || !coherent || cut || regained;
+    // A fresh painting's anchors sit on this frame: it is the one the next is matched against.
+    if (restart_) tracker_.dropReference();
     result.event = fresh_      ? FrameEvent::First
                    : cut       ? FrameEvent::Cut
+                   : regained  ? FrameEvent::Reinitialised
                    : restart_  ? FrameEvent::Repainted
                    : lost_     ? FrameEvent::Lost
                                : FrameEvent::Tracked;

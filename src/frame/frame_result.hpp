@@ -22,7 +22,8 @@ enum class FrameEvent {
     Tracked,   // strokes carried over by the feature warp
     Lost,      // too few feature matches: strokes stayed where they were (Chen 2011 §3.2.3)
     Cut,       // the scene changed: painted from scratch
-    Repainted  // coherence off: painted from scratch
+    Repainted, // coherence off: painted from scratch
+    Reinitialised  // tracking works again, but not with the frame the anchors sat on: painted from scratch (§3.2.3)
 };
 const char* toString(FrameEvent e);
 

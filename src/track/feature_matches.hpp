@@ -13,6 +13,9 @@ struct FeatureMatches {
     std::vector<glm::vec2> current;   // ... is current[i] in this frame (pixels, same length)
     int previousCorners = 0;          // corners detected in the previous frame
     int currentCorners = 0;           // ... and in this one
+    // While tracking is lost (FeatureTracker::track with minMatches): the matches between this frame and
+    // the one just before it, where `previous` comes from the older frame the anchors sit on.
+    int matchesWithPrevious = 0;
 };
 
 }  // namespace impasto

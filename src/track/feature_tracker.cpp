@@ -44,6 +44,7 @@ FeatureTracker::FeatureTracker(const TrackerParams& params) : params_(params) {
 void FeatureTracker::reset() {
     hasPrevious_ = false;
     previous_ = FrameState{};
+    dropReference();
 }
 
 FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
@@ -73,20 +74,42 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
     return s;
 }
 
-FeatureMatches FeatureTracker::track(const cv::Mat& grey8) {
+FeatureMatches FeatureTracker::match(const FrameState& from, const FrameState& to) const {
+    FeatureMatches m = params_.kind == TrackerKind::Sift ? matchSift(from, to) : trackKlt(from, to);
+    rejectInconsistentMatches(m);
+    m.previousCorners = int(from.corners.size());
+    return m;
+}
+
+FeatureMatches FeatureTracker::track(const cv::Mat& grey8, int minMatches) {
     if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("tracker: the frame must be a non-empty 8-bit grey image");
     FrameState current = describe(grey8);
     FeatureMatches m;
-    if (hasPrevious_ && previous_.size == current.size) {
-        m = params_.kind == TrackerKind::Sift ? matchSift(previous_, current) : trackKlt(previous_, current);
-        rejectInconsistentMatches(m);
-        m.previousCorners = int(previous_.corners.size());
-    }
+    const FrameState& reference = holding_ ? reference_ : previous_;
+    if (hasPrevious_ && reference.size == current.size) m = match(reference, current);
     m.currentCorners = int(current.corners.size());
-    sparePyramid_ = std::move(previous_.pyramid);
+    const bool lost = hasPrevious_ && minMatches > 0 && int(m.current.size()) < minMatches;
+    if (lost && !holding_) {
+        // The frame the anchors sit on becomes the reference until tracking comes back.
+        reference_ = std::move(previous_);
+        holding_ = true;
+        m.matchesWithPrevious = int(m.current.size());
+    } else if (lost) {
+        m.matchesWithPrevious = previous_.size == current.size ? int(match(previous_, current).current.size()) : 0;
+        sparePyramid_ = std::move(previous_.pyramid);
+    } else {
+        dropReference();
+        m.matchesWithPrevious = int(m.current.size());
+        sparePyramid_ = std::move(previous_.pyramid);
+    }
     previous_ = std::move(current);
     hasPrevious_ = true;
     return m;
+}
+
+void FeatureTracker::dropReference() {
+    holding_ = false;
+    reference_ = {};
 }
 
 FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameState& cur) const {

@@ -32,7 +32,14 @@ public:
 
     // Takes the next frame (CV_8UC1) and returns its matches with the frame before. Empty on the
     // first frame, after reset(), and when the frame size changes.
-    FeatureMatches track(const cv::Mat& grey8);
+    // With minMatches > 0, a frame with fewer matches than that (tracking lost, Chen 2011 §3.2.3) keeps
+    // the frame before as the reference, where the anchors still sit: each next frame is matched
+    // against it until enough matches are found again, and matchesWithPrevious says whether tracking
+    // frame to frame works again meanwhile.
+    FeatureMatches track(const cv::Mat& grey8, int minMatches = 0);
+
+    // Lets go of a held reference: the last frame tracked becomes the one matched against.
+    void dropReference();
 
     // Forgets the previous frame (e.g. after a scene cut); the next track() starts afresh.
     void reset();
@@ -50,6 +57,7 @@ private:
     };
 
     FrameState describe(const cv::Mat& grey8);
+    FeatureMatches match(const FrameState& from, const FrameState& to) const;
     FeatureMatches matchSift(const FrameState& prev, const FrameState& cur) const;
     FeatureMatches trackKlt(const FrameState& prev, const FrameState& cur) const;
 
@@ -62,6 +70,8 @@ private:
     std::vector<cv::Mat> sparePyramid_;
     bool hasPrevious_ = false;
     FrameState previous_;
+    bool holding_ = false;   // tracking is lost: matched against reference_, not previous_
+    FrameState reference_;
 };
 
 // Drops matches whose displacement disagrees with the median displacement of their k nearest
