@@ -1,6 +1,8 @@
 // `impasto paint` on clips, run as a user would: a video in, a video (with its sound) or a
 // sequence out, one stroke dump per frame, and a damaged input keeps what was painted.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -99,6 +101,45 @@ TEST(CliVideo, PaintsImpressionistWithTheSameContract) {
         EXPECT_TRUE(fs::exists(dir / "dbg" / png)) << png;
 }
 
+// --tracker and --boil mean something in the impressionist style too: boil jitters the drawn strokes of
+// a still clip from frame to frame (and only then), and either tracker measures the motion strokes follow.
+TEST(CliVideo, ImpressionistHonoursBoilAndTracker) {
+    const fs::path dir = freshDir("impressionist_boil");
+    const cv::Mat still = testing::loadPhoto("fruits.jpg", {160, 120});
+    testing::writeClip({still, still, still}, (dir / "in_%02d.png").string(), 25.0);
+    const auto paint = [&](const std::string& name, const std::string& options) {
+        auto r = runImpasto("paint " + q(dir / "in_%02d.png") + " " + q(dir / (name + "_%02d.png")) +
+                            " --style impressionist -q " + options);
+        EXPECT_EQ(r.exitCode, 0) << options << ": " << r.err;
+        std::vector<std::string> frames;
+        for (int i = 0; i < 3; ++i) {
+            char file[64];
+            std::snprintf(file, sizeof file, "%s_%02d.png", name.c_str(), i);
+            frames.push_back(readFile(dir / file));
+        }
+        return frames;
+    };
+    const auto steady = paint("steady", "");
+    EXPECT_EQ(steady[1], steady[2]) << "a still clip paints the same frame again";
+    const auto boiled = paint("boiled", "--boil 1.5");
+    EXPECT_NE(boiled[1], boiled[2]) << "--boil jitters the strokes from frame to frame";
+    EXPECT_NE(boiled[1], steady[1]);
+    // On a slow pan the tracker measures the motion the strokes follow: another tracker, other positions.
+    testing::CameraPath slow;
+    slow.panPerFrame = {0.15, 0.1};
+    slow.zoomPerFrame = 0;
+    slow.rotationDegPerFrame = 0;
+    testing::writeClip(testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), {160, 120}, 3, slow).frames,
+                       (dir / "in_%02d.png").string(), 25.0);
+    const auto klt = paint("klt", "--tracker klt"), sift = paint("sift", "--tracker sift");
+    EXPECT_EQ(klt[0], sift[0]) << "the first frame has no motion to measure";
+    EXPECT_NE(klt[2], sift[2]) << "--tracker is ignored";
+    auto bad = runImpasto("paint " + q(dir / "in_%02d.png") + " " + q(dir / "x_%02d.png") +
+                          " --style impressionist --tracker optical");
+    EXPECT_EQ(bad.exitCode, 2) << bad.err;
+    EXPECT_EQ(lineCount(bad.err), 1) << bad.err;
+}
+
 TEST(CliVideo, WritesAnImageSequenceAndRefusesASingleImageForAClip) {
     fs::path dir = freshDir("sequence");
     auto r = runImpasto("paint " + q(testing::photoPath("vtest.avi")) + " " + q(dir / "f_%03d.png") +
@@ -128,6 +169,104 @@ TEST(CliVideo, ATruncatedVideoKeepsThePaintedFramesAndSaysHowMany) {
     EXPECT_LT(painted, 20);
     EXPECT_NE(r.err.find(std::to_string(painted) + " painted frame"), std::string::npos) << r.err;
 }
+
+// Ordinary files as ffmpeg writes them: a container's frame count is an estimate (an AVI header that
+// counts one frame more, Matroska and WebM whose only length is the longest stream's, the sound
+// included), never a sign of damage. Every file paints all its frames at its own rate, exit 0.
+struct OrdinaryVideo {
+    const char* name;
+    const char* rate;     // as ffmpeg takes it, and as ffprobe reports the painted video's rate
+    const char* size;     // WxH, odd ones included
+    const char* encode;   // ffmpeg's output options (codec, container's needs)
+    double soundSeconds;  // a sine track this long (0: none): 3 s runs past the 30 pictures, 0.5 s ends first
+};
+
+class OrdinaryVideos : public ::testing::TestWithParam<OrdinaryVideo> {};
+
+TEST_P(OrdinaryVideos, PaintEveryFrameAtTheirRateWithExitZero) {
+    const OrdinaryVideo v = GetParam();
+    const fs::path dir = freshDir(std::string("ordinary_") + v.name);
+    std::string stem(v.name);
+    std::replace(stem.begin(), stem.end(), '_', '.');
+    const fs::path in = dir / stem;
+    // The pictures end after 30 frames (trim), the sound runs on for its own length.
+    std::string make = std::string("ffmpeg -v error -y -f lavfi -i testsrc=size=") + v.size + ":rate=" + v.rate +
+                       ",trim=end_frame=30" +
+                       (v.soundSeconds > 0 ? " -f lavfi -i sine=frequency=440:duration=" + std::to_string(v.soundSeconds)
+                                           : std::string()) +
+                       " " + v.encode + " " + q(in);
+    ASSERT_EQ(std::system(make.c_str()), 0) << make;
+    auto r = runImpasto("paint " + q(in) + " " + q(dir / "out.mp4") + " --size 96x72 -q");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(countFrames(dir / "out.mp4"), 30);
+    const std::string probe = "ffprobe -v error -select_streams v:0 -show_entries stream=r_frame_rate -of csv=p=0 " +
+                              q(dir / "out.mp4") + " > " + q(dir / "rate.txt");
+    ASSERT_EQ(std::system(probe.c_str()), 0);
+    std::string rate = readFile(dir / "rate.txt");
+    rate.erase(rate.find_last_not_of(" \n") + 1);
+    auto value = [](const std::string& r) {
+        const size_t slash = r.find('/');
+        return slash == std::string::npos ? std::stod(r) : std::stod(r.substr(0, slash)) / std::stod(r.substr(slash + 1));
+    };
+    EXPECT_NEAR(value(rate), value(v.rate), 0.01) << "painted at " << rate << ", the input is " << v.rate;
+    if (v.soundSeconds > 0) {
+        const std::string sound = "ffprobe -v error -select_streams a -show_entries stream=codec_type -of csv=p=0 " +
+                                  q(dir / "out.mp4") + " > " + q(dir / "sound.txt");
+        ASSERT_EQ(std::system(sound.c_str()), 0);
+        EXPECT_EQ(readFile(dir / "sound.txt").rfind("audio", 0), 0u) << "the sound track was dropped";
+    }
+    fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Ffmpeg, OrdinaryVideos,
+    ::testing::Values(OrdinaryVideo{"mpeg4_avi", "25", "320x240", "-c:v mpeg4", 0},
+                      OrdinaryVideo{"mpeg4_sound_avi", "25", "320x240", "-c:v mpeg4 -c:a libmp3lame", 3},
+                      OrdinaryVideo{"mjpeg_avi", "30000/1001", "321x241", "-c:v mjpeg -pix_fmt yuvj422p", 0},
+                      OrdinaryVideo{"h264_bframes_mp4", "30000/1001", "320x240",
+                                    "-c:v libx264 -bf 3 -pix_fmt yuv420p -c:a aac", 3},
+                      OrdinaryVideo{"h264_short_sound_mov", "25", "322x242", "-c:v libx264 -bf 2 -pix_fmt yuv420p -c:a aac",
+                                    0.5},
+                      OrdinaryVideo{"vp9_webm", "25", "320x240", "-c:v libvpx-vp9 -deadline realtime -cpu-used 8", 0},
+                      OrdinaryVideo{"vp9_sound_webm", "30000/1001", "320x240",
+                                    "-c:v libvpx-vp9 -deadline realtime -cpu-used 8 -c:a libopus", 3},
+                      OrdinaryVideo{"prores_mov", "25", "320x240", "-c:v prores_ks -c:a pcm_s16le", 3},
+                      OrdinaryVideo{"ffv1_sound_mkv", "30000/1001", "321x241", "-c:v ffv1 -c:a flac", 3},
+                      OrdinaryVideo{"mpeg4_mkv", "25", "320x240", "-c:v mpeg4", 0}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// Cut short, each container the way users meet it: the frames before the cut are painted and kept, and
+// the one line says how many and what FFmpeg found, even where its decoder threads report the damage
+// frames later (mpeg4).
+class TruncatedVideos : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TruncatedVideos, KeepThePaintedFramesWithOneLine) {
+    const std::string name = GetParam();
+    const fs::path dir = freshDir("truncated_" + name.substr(name.find('.') + 1));
+    const std::string codec = name == "clip.avi" ? "-c:v mpeg4" : name == "clip.mkv" ? "-c:v ffv1" : "-c:v mjpeg";
+    const std::string make = "ffmpeg -v error -y -f lavfi -i testsrc=size=320x240:rate=25,trim=end_frame=30 " + codec +
+                             " " + q(dir / name);
+    ASSERT_EQ(std::system(make.c_str()), 0) << make;
+    const std::string bytes = readFile(dir / name);
+    { std::ofstream(dir / ("cut_" + name), std::ios::binary) << bytes.substr(0, bytes.size() * 6 / 10); }
+    auto r = runImpasto("paint " + q(dir / ("cut_" + name)) + " " + q(dir / "out.mp4") + " --size 96x72 -q");
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("truncated or corrupt"), std::string::npos) << r.err;
+    const int painted = countFrames(dir / "out.mp4");
+    EXPECT_GT(painted, 5);
+    EXPECT_LT(painted, 30);
+    EXPECT_NE(r.err.find(std::to_string(painted) + " painted frame"), std::string::npos) << r.err;
+    fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Ffmpeg, TruncatedVideos, ::testing::Values("clip.avi", "clip.mkv", "mjpeg.avi"),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             std::replace(n.begin(), n.end(), '.', '_');
+                             return n;
+                         });
 
 TEST(CliVideo, KeepsTheSoundTrack) {
     if (!fs::exists("/usr/bin/ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed (tests/install_deps.sh installs it)";

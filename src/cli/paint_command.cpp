@@ -130,8 +130,11 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
     cmd->add_option("--canvas", o.canvas, "Canvas colour under the strokes, #RRGGBB (default #FFFFFF)");
     cmd->add_option("--coherence", o.coherence, "on|off: off paints every frame from scratch (the flickering baseline)")
         ->capture_default_str();
-    cmd->add_option("--tracker", o.tracker, "Feature tracker for coherence: klt (default, fast) or sift");
-    cmd->add_option("--boil", o.boil, "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady)");
+    cmd->add_option("--tracker", o.tracker,
+                    "Feature tracker for coherence: klt (default, fast) or sift. Curly: what the anchors ride on; "
+                    "impressionist: what measures the motion the whole frame shares");
+    cmd->add_option("--boil", o.boil,
+                    "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady); both styles");
     cmd->add_option("--dump-strokes", o.dumpStrokes, "Write DIR/strokes_00000.csv (id,layer,x,y) per frame");
     cmd->add_option("--timings", o.timings, "Write per-frame, per-stage milliseconds to FILE.json");
     cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
@@ -251,9 +254,16 @@ int runPaint(const PaintOptions& o) {
     if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
     if (!brokeOff.empty())
         throw Error(brokeOff + "; wrote the " + plural(painted, "painted frame") + " to '" + o.output + "'");
-    if (source->endedEarly())
-        throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " (truncated or corrupt); wrote the " +
+    // Judged by what the decoder said and by the video stream's own count, never by a container's estimate.
+    const bool stoppedReading = o.frames == 0 || painted < o.frames;
+    const std::string damage = source->damage(), decoder = damage.empty() ? "" : "; FFmpeg: " + damage;
+    if (stoppedReading && source->endedEarly())
+        throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " of " +
+                    std::to_string(info.frameCount) + " (truncated or corrupt" + decoder + "); wrote the " +
                     plural(painted, "painted frame") + " to '" + o.output + "'");
+    if (!damage.empty())
+        throw Error("'" + o.input + "' is damaged (truncated or corrupt; FFmpeg: " + damage + "); wrote the " +
+                    plural(painted, "painted frame") + ", as FFmpeg decoded them, to '" + o.output + "'");
     if (!o.quiet)
         std::fprintf(stderr, "impasto: painted '%s' -> '%s': %s at %dx%d, %zu strokes in the last, %.0f ms per frame on %s\n",
                      o.input.c_str(), o.output.c_str(), plural(painted, "frame").c_str(), frameSize.width,

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 
+#include "io/stream_probe.hpp"
 #include "io/subprocess.hpp"
 
 namespace impasto {
@@ -30,18 +32,21 @@ std::string audioCodecFor(const std::string& outputPath) {
 
 std::optional<bool> probeHasAudio(const std::string& path) {
     if (findProgram("ffprobe").empty()) return std::nullopt;
-    const ProgramResult r = runProgram(
-        {"ffprobe", "-v", "error", "-select_streams", "a", "-show_entries", "stream=index", "-of", "csv=p=0", path});
-    return r.exitCode == 0 && !firstLine(r.out).empty();
+    const std::optional<StreamProbe> probe = probeStreams(path);
+    return probe && probe->hasAudio;
 }
 
-std::string muxAudio(const std::string& videoPath, const std::string& audioPath, const std::string& outputPath) {
+std::string muxAudio(const std::string& videoPath, const std::string& audioPath, const std::string& outputPath,
+                     double seconds) {
     if (findProgram("ffmpeg").empty()) return "ffmpeg is not installed";
-    // "1:a:0?" makes a missing audio stream not an error; -shortest keeps the clip as long as the frames
-    // when the painting stopped early (--frames) or the sound runs past the pictures.
+    // "1:a:0?" makes a missing audio stream not an error. -t, not -shortest, ends the file with the
+    // pictures (when the painting stopped early, --frames, or the sound runs past them): -shortest
+    // would also cut the pictures at the end of a shorter sound track.
+    char duration[32];
+    std::snprintf(duration, sizeof duration, "%.6f", seconds);
     const ProgramResult r = runProgram({"ffmpeg", "-nostdin", "-v", "error", "-y", "-i", videoPath, "-i", audioPath,
                                         "-map", "0:v:0", "-map", "1:a:0?", "-c:v", "copy", "-c:a",
-                                        audioCodecFor(outputPath), "-shortest", outputPath});
+                                        audioCodecFor(outputPath), "-t", duration, outputPath});
     if (r.exitCode == 0) return "";
     const std::string why = firstLine(r.err);
     return "ffmpeg failed (exit " + std::to_string(r.exitCode) + ")" + (why.empty() ? "" : ": " + why);

@@ -11,9 +11,11 @@ namespace impasto {
 // A file ffprobe cannot read counts as having none.
 std::optional<bool> probeHasAudio(const std::string& path);
 
-// Writes `outputPath`: the video stream of `videoPath` (copied, not re-encoded) with the first audio
-// stream of `audioPath`, re-encoded to a codec the container accepts, cut to the shorter of the two.
+// Writes `outputPath`: the video stream of `videoPath` (copied, not re-encoded), `seconds` long, with
+// the first audio stream of `audioPath`, re-encoded to a codec the container accepts and cut at the
+// pictures' end; a sound track shorter than the pictures ends early and takes no frame with it.
 // Returns "" on success, otherwise one line saying why (ffmpeg missing, or its first error line).
-std::string muxAudio(const std::string& videoPath, const std::string& audioPath, const std::string& outputPath);
+std::string muxAudio(const std::string& videoPath, const std::string& audioPath, const std::string& outputPath,
+                     double seconds);
 
 }  // namespace impasto

@@ -138,7 +138,8 @@ private:
         }
         if (!*hasAudio) return false;
         AtomicFile withSound(target);
-        const std::string failure = muxAudio(file_.tempPath(), audioFrom_, withSound.tempPath());
+        const std::string failure =
+            muxAudio(file_.tempPath(), audioFrom_, withSound.tempPath(), double(framesWritten_) / fps_);
         if (!failure.empty()) {
             warning_ = "'" + target + "' is written without the sound of '" + audioFrom_ + "': " + failure;
             return false;

@@ -28,7 +28,8 @@ public:
     FrameSource(const FrameSource&) = delete;
     FrameSource& operator=(const FrameSource&) = delete;
 
-    // Size (of the first frame), fps (25 for images), frame count (-1 when a video does not say).
+    // Size (of the first frame), fps (25 for images), frame count (-1 when a video does not say; its video
+    // stream's own where ffprobe can read it, else OpenCV's estimate).
     virtual VideoInfo info() const = 0;
 
     // The next frame as CV_8UC3 in RGB order; false at the end.
@@ -36,16 +37,21 @@ public:
     //   "frame 12 of 'dir' ('dir/f_00012.png') is 640x480, expected 320x240", and an unreadable file throws
     //   readImageRgb8's error.
     // Videos never throw for damaged data: a truncated or corrupt stream simply ends (read() returns false)
-    //   at the first frame FFmpeg cannot decode; endedEarly() then tells it from a clean end. A caller keeps
-    //   what it made of the frames before. (An MP4 cut short loses its index, which sits at the end, so it
-    //   fails in open() instead; a frame size that changes mid-stream throws, as for images.)
+    //   at the first frame FFmpeg cannot decode; endedEarly() and damage() then tell it from a clean end. A
+    //   caller keeps what it made of the frames before. (An MP4 cut short loses its index, which sits at the
+    //   end, so it fails in open() instead; a frame size that changes mid-stream throws, as for images.)
     virtual bool read(cv::Mat& rgb8) = 0;
 
     int framesRead() const { return framesRead_; }
 
-    // After read() returned false: the source stopped short of the frame count it announced (truncated or
-    // corrupt video). A hint only, since containers without an index estimate their count.
+    // After read() returned false: the video stopped more than a frame or two short of the count its
+    // video stream states (a truncated or corrupt file). Never from OpenCV's estimate alone where the
+    // file states its own count.
     virtual bool endedEarly() const { return false; }
+
+    // The decoder's first complaint while reading (FFmpeg's "overread 8", "File ended prematurely"), or ""
+    // for a video read cleanly. Damage FFmpeg concealed leaves this set though every frame came.
+    virtual std::string damage() const { return ""; }
 
 protected:
     FrameSource() = default;

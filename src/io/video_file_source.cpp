@@ -1,5 +1,6 @@
 #include "io/video_file_source.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <system_error>
@@ -8,8 +9,9 @@
 #include <opencv2/videoio.hpp>
 
 #include "impasto/error.hpp"
-#include "io/audio_mux.hpp"
+#include "io/ffmpeg_log.hpp"
 #include "io/muted_stderr.hpp"
+#include "io/stream_probe.hpp"
 
 namespace impasto {
 namespace {
@@ -25,7 +27,12 @@ public:
         if (std::filesystem::file_size(path, ec) == 0 && !ec) throw Error(notAVideo + " (the file is empty)");
         try {
             MutedStderr muted;  // FFmpeg's "moov atom not found" and the like say less than our one line
+            ffmpeg_log::install();
             if (!capture_.open(path, cv::CAP_FFMPEG) || !capture_.isOpened()) throw Error(notAVideo);
+            // Opening sets OpenCV's FFmpeg up the first time, which may set its own log: take it back,
+            // and judge the stream by what is said from its first frame on.
+            ffmpeg_log::install();
+            logMark_ = ffmpeg_log::mark();
             if (!capture_.read(pending_) || pending_.empty())
                 throw Error("cannot read '" + path + "': the video has no frames");
         } catch (const cv::Exception& e) {
@@ -36,9 +43,18 @@ public:
         const double fps = capture_.get(cv::CAP_PROP_FPS);
         // Some streams report 0, NaN or a timebase such as 90000 instead of a frame rate.
         if (std::isfinite(fps) && fps > 0.5 && fps < 1000) info_.fps = fps;
-        const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-        if (std::isfinite(count) && count >= 1) info_.frameCount = int(std::lround(count));
-        info_.hasAudio = probeHasAudio(path).value_or(false);
+        // The video stream's own count where the file states one; OpenCV's count, which may be an
+        // estimate from the longest stream, only when ffprobe cannot say.
+        const std::optional<StreamProbe> probe = probeStreams(path);
+        info_.hasAudio = probe && probe->hasAudio;
+        if (probe && probe->videoFrames) {
+            info_.frameCount = *probe->videoFrames;
+        } else if (probe && probe->videoSeconds) {
+            info_.frameCount = std::max(1, int(std::lround(*probe->videoSeconds * info_.fps)));
+        } else {
+            const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+            if (std::isfinite(count) && count >= 1) info_.frameCount = int(std::lround(count));
+        }
     }
 
     VideoInfo info() const override { return info_; }
@@ -52,11 +68,14 @@ public:
             if (ended_) return false;
             bool ok = false;
             try {
-                MutedStderr muted;  // damaged packets make FFmpeg print; the stream just ends for us
                 ok = capture_.read(bgr) && !bgr.empty();
-            } catch (const cv::Exception&) {
+            } catch (const cv::Exception& e) {
                 ok = false;
+                if (damage_.empty()) damage_ = e.err;
             }
+            // FFmpeg reports errors only for a damaged packet or a file that ends mid-way; a sound file
+            // stays quiet. A decoder thread may report a frame's damage a few reads later.
+            if (damage_.empty()) damage_ = ffmpeg_log::firstSince(logMark_);
             if (!ok) {
                 ended_ = true;
                 capture_.release();
@@ -76,13 +95,21 @@ public:
         return true;
     }
 
-    bool endedEarly() const override { return ended_ && info_.frameCount > 0 && framesRead_ < info_.frameCount; }
+    // A stated count is rounded, and some muxers count one frame more than they write: two frames of slack.
+    bool endedEarly() const override {
+        return ended_ && info_.frameCount > 0 && framesRead_ + kCountSlack < info_.frameCount;
+    }
+
+    std::string damage() const override { return damage_; }
 
 private:
     VideoInfo info_;
     cv::VideoCapture capture_;
     cv::Mat pending_;  // the first frame, decoded at open to prove the file is a video
     bool ended_ = false;
+    std::string damage_;
+    uint64_t logMark_ = 0;
+    static constexpr int kCountSlack = 2;
 };
 
 }  // namespace
