@@ -41,6 +41,7 @@ impasto_test(strokes_bspline_test)
 impasto_test(strokes_tracer_test)
 impasto_test(strokes_planner_test)
 impasto_test(strokes_coverage_test)
+impasto_test(strokes_reshape_test)
 
 # --- GPU: plumbing, tensor field, stroke pass, the whole still painting ---
 impasto_test(gpu_context_test)
@@ -49,6 +50,7 @@ impasto_test(paint_still_test)
 impasto_test(paint_raw_draw_test)
 impasto_test(frame_video_test)
 impasto_test(frame_impressionist_video_test)
+impasto_test(frame_unseen_inputs_test)
 
 # --- the command line, run as a user would ---
 impasto_test(cli_paint_test)
@@ -140,4 +142,11 @@ target_link_libraries(post_process_test PRIVATE ${POST_IMPASTO_LIB} impasto_host
 target_compile_options(post_process_test PRIVATE ${IMPASTO_WARNINGS})
 gtest_discover_tests(post_process_test DISCOVERY_TIMEOUT 60 TEST_PREFIX "post_process."
                      PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1" TIMEOUT 300)
+# The same hosts as their users run them, with the validation layer also named in VK_INSTANCE_LAYERS:
+# the loader's notice about that variable is no validation message.
+add_test(NAME post_process.WithVkInstanceLayersSet
+         COMMAND post_process_test
+                 --gtest_filter=PostProcess.SynchronousCurlyPaintsTheHostFrame:PostProcess.PipelinedImpressionistPaintsTheHostFrame)
+set_tests_properties(post_process.WithVkInstanceLayersSet PROPERTIES
+                     ENVIRONMENT "IMPASTO_VALIDATION=1;VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation" TIMEOUT 300)
 # --- END post-process in a host engine (issue 6) ---

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/gpu_test.hpp"
+#include "support/known_motion.hpp"
 #include "support/run_cli.hpp"
 
 namespace impasto {
@@ -99,6 +100,31 @@ TEST(CliBench, PeersRunOnTheSameFrames) {
         EXPECT_GT(p["times_slower_than_ours"].get<double>(), 0.0) << p.dump();
         EXPECT_GT(p["warping_error"].get<double>(), 0.0) << p.dump();
     }
+}
+
+// One contract for every command that reads frames: bench takes every input form paint takes (an image,
+// a video, a printf pattern, a folder), through the same reader, and fails on a missing one the same way.
+TEST(CliBench, TakesEveryInputFormPaintTakes) {
+    const fs::path dir = freshDir("bench_inputs");
+    fs::create_directories(dir / "frames");
+    const std::vector<cv::Mat> frames =
+        testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), {96, 72}, 3).frames;
+    testing::writeClip(frames, (dir / "frames" / "f_%05d.png").string(), 25.0);
+    testing::writeClip(frames, (dir / "clip.avi").string(), 25.0);
+    for (const fs::path& input : {dir / "frames" / "f_%05d.png", dir / "frames", dir / "frames" / "f_00001.png",
+                                  dir / "clip.avi"}) {
+        auto r = runImpasto("bench " + q(input) + " --style impressionist --size 96x72 --frames 2 --warmup 0 "
+                            "--peers off --quiet --json " + q(dir / "b.json"));
+        ASSERT_EQ(r.exitCode, 0) << input << ": " << r.err;
+        const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
+        ASSERT_EQ(j["runs"].size(), 1u) << input;
+        EXPECT_EQ(j["runs"][0]["frames"].size(), 2u) << input;
+    }
+    const std::string missing = q(dir / "none" / "f_%05d.png");
+    auto bench = runImpasto("bench " + missing + " --quiet"), paint = runImpasto("paint " + missing + " " + q(dir / "o.mp4"));
+    EXPECT_EQ(bench.exitCode, 1) << bench.err;
+    EXPECT_EQ(lineCount(bench.err), 1) << bench.err;
+    EXPECT_EQ(bench.err, paint.err);
 }
 
 TEST(CliBench, BadOptionsAreOneLineUsageErrors) {

@@ -11,6 +11,7 @@
 #include "impasto/config.hpp"
 #include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_source.hpp"
 
 namespace impasto::cli {
 namespace {
@@ -64,7 +65,9 @@ int runBench(const BenchCommandOptions& o) {
     b.curly = presetParams("default");
     b.impressionist = presetParams("impressionist");
     std::error_code ec;
-    if (!fs::exists(o.input, ec)) throw Error("cannot read '" + o.input + "': no such file");
+    // Every input form paint takes (image, video, pattern, folder), checked by the one reader before
+    // the long work, with its errors.
+    FrameSource::open(o.input);
     b.clips.push_back({fs::path(o.input).filename().string(), o.input, "", true});
     if (!o.knownMotion.empty()) {
         if (!fs::exists(o.knownMotion, ec)) throw Error("cannot read '" + o.knownMotion + "': no such file");

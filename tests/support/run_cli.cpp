@@ -6,7 +6,14 @@
 #include <fstream>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
 namespace impasto::testing {
+namespace {
+
+constexpr const char* kValidationPrefix = "impasto: vulkan validation:";
+
+}  // namespace
 
 std::string readFile(const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -33,8 +40,10 @@ CliRun runImpasto(const std::string& args) {
     auto dir = std::filesystem::temp_directory_path();
     std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
     auto outPath = dir / ("impasto_cli_out_" + tag), errPath = dir / ("impasto_cli_err_" + tag);
-    std::string cmd = std::string(IMPASTO_EXE) + " " + args + " </dev/null >" + outPath.string() + " 2>" +
-                      errPath.string();
+    // Validation with synchronization validation on in the child as in the tests themselves, whatever
+    // the caller's environment says.
+    std::string cmd = std::string("IMPASTO_VALIDATION=1 ") + IMPASTO_EXE + " " + args + " </dev/null >" +
+                      outPath.string() + " 2>" + errPath.string();
     int status = std::system(cmd.c_str());
     CliRun r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -42,6 +51,11 @@ CliRun runImpasto(const std::string& args) {
     r.err = readFile(errPath);
     std::filesystem::remove(outPath);
     std::filesystem::remove(errPath);
+    // Any message of the validation layer fails the test that ran the command (gpu::Context prints each
+    // as "impasto: vulkan validation: ...").
+    for (size_t at = r.err.find(kValidationPrefix); at != std::string::npos; at = r.err.find(kValidationPrefix, at + 1))
+        ADD_FAILURE() << "impasto " << args << " reported a validation message: "
+                      << r.err.substr(at, r.err.find('\n', at) - at);
     return r;
 }
 

@@ -11,7 +11,8 @@ struct CliRun {
     std::string out, err;
 };
 
-// args: appended to the executable's path as they are (quote them yourself).
+// args: appended to the executable's path as they are (quote them yourself). The child runs with
+// IMPASTO_VALIDATION=1, and any validation message in its stderr fails the calling test.
 CliRun runImpasto(const std::string& args);
 
 // A path in single quotes for the shell command line runImpasto() builds.
