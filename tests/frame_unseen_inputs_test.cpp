@@ -137,6 +137,34 @@ TEST_P(NoisyStill, StaysStill) {
                 mean, worst, meanAbsoluteDifference(frames[0], frames[1]));
 }
 
+// The cause on the worst of those photos, measured directly: on their flat areas the dense flow follows
+// the noise by pixels, and without keepMeasurableFlow (flowTextureToNoise 0) strokes jump, gaps open and
+// strokes are born and deleted every frame.
+class FlatNoisyStill : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(FlatNoisyStill, FlowIsNotTakenWhereItCannotBeMeasured) {
+    const std::vector<cv::Mat> frames = testing::stillWithNoise(testing::loadPhoto(GetParam(), {640, 480}), 8, 3.0);
+    PaintParams measured = styleParams(Style::Impressionist), everywhere = measured;
+    everywhere.impressionist.flowTextureToNoise = 0.f;
+    const auto meanChange = [&](const PaintParams& p) {
+        const Painted painted = paintAll(ctx(), frames, p);
+        double sum = 0;
+        for (size_t t = 1; t < painted.paintings.size(); ++t)
+            sum += meanAbsoluteDifference(painted.paintings[t - 1], painted.paintings[t]);
+        return sum / double(painted.paintings.size() - 1);
+    };
+    const double with = meanChange(measured), without = meanChange(everywhere);
+    EXPECT_LE(with, 0.25 * without) << "with " << with << ", the flow everywhere " << without;
+    std::printf("impressionist, %s + sigma 3 noise: mean change %.3f, with the flow everywhere %.3f\n", GetParam(), with,
+                without);
+}
+
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, FlatNoisyStill, ::testing::Values("pic1.png", "smarties.png"),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             return n.substr(0, n.find('.'));
+                         });
+
 // Small (upscaled to 640x480) and large, smooth and textured, colour and near-grey.
 INSTANTIATE_TEST_SUITE_P(
     OpencvDoc, NoisyStill,

@@ -255,9 +255,9 @@ int runPaint(const PaintOptions& o) {
     if (!brokeOff.empty())
         throw Error(brokeOff + "; wrote the " + plural(painted, "painted frame") + " to '" + o.output + "'");
     // Judged by what the decoder said and by the video stream's own count, never by a container's estimate.
-    const bool stoppedReading = o.frames == 0 || painted < o.frames;
+    const bool readToTheEnd = o.frames == 0 || painted < o.frames;
     const std::string damage = source->damage(), decoder = damage.empty() ? "" : "; FFmpeg: " + damage;
-    if (stoppedReading && source->endedEarly())
+    if (readToTheEnd && source->endedEarly())
         throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " of " +
                     std::to_string(info.frameCount) + " (truncated or corrupt" + decoder + "); wrote the " +
                     plural(painted, "painted frame") + " to '" + o.output + "'");

@@ -69,11 +69,11 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     // anchors move while the GPU still works on it.
     const bool cut = !fresh_ && coherent &&
                      SceneCutDetector::distance(histogram_, lastTrackedHistogram_) > params_.coherence.cutThreshold;
-    lost_ = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
+    const bool fewMatches = !fresh_ && coherent && !cut && result.matches < params_.coherence.minMatches;
     // §3.2.3: once tracking works again (frame to frame) but finds too few matches with the frame the
     // anchors sit on, the anchors are re-initialised.
-    const bool regained = lost_ && matches_.matchesWithPrevious >= params_.coherence.minMatches;
-    if (regained) lost_ = false;
+    const bool regained = fewMatches && matches_.matchesWithPrevious >= params_.coherence.minMatches;
+    lost_ = fewMatches && !regained;
     restart_ = fresh_ || !coherent || cut || regained;
     // A fresh painting's anchors sit on this frame: it is the one the next is matched against.
     if (restart_) tracker_.dropReference();

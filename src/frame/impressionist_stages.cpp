@@ -19,8 +19,6 @@
 namespace impasto {
 namespace {
 
-constexpr uint64_t kBoilPurpose = 0xB0111ull;
-
 // Litwinowicz 1997 §3.A: the edges that clip strokes, from a blurred intensity. Only the rise and
 // fall of the Sobel magnitude matters, so the tensor passes' luminance in [0, 1] serves as it is.
 FieldParams clippingField(const ImpressionistParams& p) {
@@ -111,7 +109,8 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (carry_) {
         flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
         sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
-        keepMeasurableFlow(flow_, previousGrey_, sharedMotion_, params_.impressionist.flowTextureToNoise);
+        keepMeasurableFlow(flow_, previousGrey_, sharedMotion_, params_.impressionist.flowTextureToNoise,
+                           flowTexture_);
     }
     result.stagesMs["flow"] += msSince(t0);
 }
@@ -173,10 +172,8 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         glm::vec2 a, b;
         drawnEnds(s, ip, a, b);
         if (boil > 0.f) {
-            // Deliberate hand-made jitter: drawn, never stored, so the strokes do not random-walk away.
-            StrokeRng r =
-                StrokeRng::stream(params_.seed, kBoilPurpose, (uint64_t(s.id) << 24) ^ uint64_t(result.index));
-            const glm::vec2 jitter = glm::vec2(2.f * r.uniform01() - 1.f, 2.f * r.uniform01() - 1.f) * boil;
+            // Drawn, never stored, so the strokes do not random-walk away.
+            const glm::vec2 jitter = boilJitter(params_.seed, s.id, result.index, boil);
             a += jitter;
             b += jitter;
         }

@@ -11,6 +11,7 @@
 #include "field/gpu_tensor_field.hpp"
 #include "frame/paint_stages.hpp"
 #include "strokes/impressionist_coherence.hpp"
+#include "track/dense_flow.hpp"
 #include "track/feature_tracker.hpp"
 
 namespace impasto {
@@ -34,6 +35,7 @@ private:
     GpuTensorField clipField_, orientField_;
     ImpressionistStrokeSet strokes_;
     FeatureTracker tracker_;  // measures the motion the frame shares (dominantMotion)
+    FlowTextureBuffers flowTexture_;
     cv::Mat previousGrey_, lastHistogram_;
     int frameIndex_ = 0;
     bool fresh_ = true;

@@ -35,11 +35,9 @@ void onMessage(void*, int level, const char* format, va_list args) {
 
 }  // namespace
 
-bool install() {
+void install() {
     static const auto set = reinterpret_cast<SetCallback>(::dlsym(RTLD_DEFAULT, "av_log_set_callback"));
-    if (!set) return false;
-    set(onMessage);
-    return true;
+    if (set) set(onMessage);
 }
 
 uint64_t mark() {

@@ -10,8 +10,9 @@ namespace impasto::ffmpeg_log {
 
 // Routes FFmpeg's messages here (av_log_set_callback of the libavutil that OpenCV's FFmpeg backend
 // loaded): errors and worse are kept, the rest dropped; nothing is printed. Safe to call again (OpenCV
-// may set its own log up when it opens its first file). False when libavutil is not in the process.
-bool install();
+// may set its own log up when it opens its first file). Without libavutil in the process, FFmpeg's
+// messages go where they went and firstSince finds none.
+void install();
 
 // The count of errors kept so far; firstSince(mark()) is then the first one after this point.
 uint64_t mark();

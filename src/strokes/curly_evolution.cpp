@@ -18,7 +18,7 @@
 namespace impasto {
 namespace {
 
-enum : uint64_t { kBrushStream = 3, kBoilStream = 4 };
+enum : uint64_t { kBrushStream = 3 };  // 4 is boilJitter's (rng.hpp)
 
 // Anchors of the strokes kept so far in one layer, bucketed for "is any within r of p?" queries.
 class SpacingIndex {
@@ -202,8 +202,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             // the field's small changes make it wobble.
             glm::vec2 start = s->anchor;
             if (coherence.boilPx > 0.f) {
-                StrokeRng boil = StrokeRng::stream(seed, kBoilStream, (uint64_t(s->stroke.id) << 24) ^ uint64_t(frame.index));
-                start += glm::vec2(2.f * boil.uniform01() - 1.f, 2.f * boil.uniform01() - 1.f) * coherence.boilPx;
+                start += boilJitter(seed, s->stroke.id, frame.index, coherence.boilPx);
                 start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
             }
             const glm::vec3 colour = s->stroke.colour * 255.f;

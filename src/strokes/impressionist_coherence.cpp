@@ -12,6 +12,7 @@
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_delaunay.hpp"
 #include "strokes/impressionist_sampling.hpp"
+#include "track/dominant_motion.hpp"
 
 namespace impasto {
 
@@ -79,8 +80,7 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     old.reserve(strokes_.size());
     for (ImpressionistStroke& s : strokes_) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
-        const glm::vec2 moved{shared(0, 0) * s.centre.x + shared(0, 1) * s.centre.y + shared(0, 2),
-                              shared(1, 0) * s.centre.x + shared(1, 1) * s.centre.y + shared(1, 2)};
+        const glm::vec2 moved = mapPoint(shared, s.centre);
         const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - moved;
         s.centre = glm::dot(local, local) >= noise2 ? moved + local : moved;
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_))

@@ -48,7 +48,7 @@ public:
 
     // The next frame: flow (CV_32FC2, previous -> current, pixels, the frame's size) moves the centres;
     // then add, delete, reorder (§3.C), and shade from rgb8. `shared` is the part of the motion the
-    // whole frame shares (dominantMotion of the flow, previous -> current frame): every centre follows
+    // whole frame shares (dominantMotion of the tracked features, previous -> current frame): every centre follows
     // it exactly, however slow, and only the flow's local rest goes through the noise dead zone
     // (flowNoisePx). The identity leaves all of the motion local.
     ImpressionistUpdateStats advance(const cv::Mat& rgb8, const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion);

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include <glm/vec2.hpp>
+
 namespace impasto {
 
 // SplitMix64 (Steele, Lea, Flood 2014): one 64-bit state, good enough statistics for jitter,
@@ -36,5 +38,14 @@ public:
 private:
     uint64_t state_;
 };
+
+// The deliberate hand-made jitter (--boil) of stroke `id` in frame `frame`: uniform in [-px, px]² and
+// new every frame, from the stroke's own stream, so it is the same in both styles and on every platform.
+inline glm::vec2 boilJitter(uint64_t seed, uint32_t id, int frame, float px) {
+    constexpr uint64_t kBoilPurpose = 4;
+    StrokeRng r = StrokeRng::stream(seed, kBoilPurpose, (uint64_t(id) << 24) ^ uint64_t(frame));
+    const float x = 2.f * r.uniform01() - 1.f;
+    return glm::vec2(x, 2.f * r.uniform01() - 1.f) * px;
+}
 
 }  // namespace impasto

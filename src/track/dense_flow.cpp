@@ -10,6 +10,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "impasto/error.hpp"
+#include "track/dominant_motion.hpp"
 
 namespace impasto {
 
@@ -60,37 +61,40 @@ double noiseSigma(const cv::Mat& grey8) {
     return double(median) / (0.6745 * 6.0);
 }
 
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise) {
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise,
+                        FlowTextureBuffers& b) {
     if (flow.type() != CV_32FC2 || grey8.type() != CV_8U || flow.size() != grey8.size())
         throw Error("keepMeasurableFlow: expected a CV_32FC2 flow and a CV_8U frame of its size");
     if (textureToNoise <= 0.0) return;
-    cv::Mat gx, gy;
-    cv::Sobel(grey8, gx, CV_32F, 1, 0, 3);
-    cv::Sobel(grey8, gy, CV_32F, 0, 1, 3);
-    cv::Mat jxx = gx.mul(gx), jyy = gy.mul(gy), jxy = gx.mul(gy);
+    cv::Sobel(grey8, b.gx, CV_16S, 1, 0, 3);
+    cv::Sobel(grey8, b.gy, CV_16S, 0, 1, 3);
+    cv::multiply(b.gx, b.gx, b.xx, 1.0, CV_32F);
+    cv::multiply(b.gy, b.gy, b.yy, 1.0, CV_32F);
+    cv::multiply(b.gx, b.gy, b.xy, 1.0, CV_32F);
     const cv::Size window(9, 9);  // about DIS's patch (8 px) and its overlap
-    cv::boxFilter(jxx, jxx, -1, window);
-    cv::boxFilter(jyy, jyy, -1, window);
-    cv::boxFilter(jxy, jxy, -1, window);
+    cv::boxFilter(b.xx, b.xx, -1, window);
+    cv::boxFilter(b.yy, b.yy, -1, window);
+    cv::boxFilter(b.xy, b.xy, -1, window);
     const double sigma = noiseSigma(grey8);
     const float needed = float(textureToNoise * 12.0 * sigma * sigma);
     for (int y = 0; y < flow.rows; ++y) {
-        const float* xx = jxx.ptr<float>(y);
-        const float* yy = jyy.ptr<float>(y);
-        const float* xy = jxy.ptr<float>(y);
+        const float* xx = b.xx.ptr<float>(y);
+        const float* yy = b.yy.ptr<float>(y);
+        const float* xy = b.xy.ptr<float>(y);
         cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
         for (int x = 0; x < flow.cols; ++x) {
+            // The eigenvalues are mean -+ root; compared without the root where they can be.
             const float half = 0.5f * (xx[x] - yy[x]), mean = 0.5f * (xx[x] + yy[x]);
-            const float root = std::sqrt(half * half + xy[x] * xy[x]);
-            const float larger = mean + root, smaller = mean - root;
-            if (smaller >= needed) continue;
-            const cv::Vec2f common{shared(0, 0) * x + shared(0, 1) * y + shared(0, 2) - float(x),
-                                   shared(1, 0) * x + shared(1, 1) * y + shared(1, 2) - float(y)};
-            if (larger < needed) {
+            const float root2 = half * half + xy[x] * xy[x], above = mean - needed;
+            if (above >= 0.f && above * above >= root2) continue;  // the smaller counts: all of it is measured
+            const glm::vec2 step = mapPoint(shared, glm::vec2(float(x), float(y))) - glm::vec2(float(x), float(y));
+            const cv::Vec2f common{step.x, step.y};
+            if (above < 0.f && above * above > root2) {  // neither counts: a flat area
                 f[x] = common;
                 continue;
             }
             // An edge: only the flow across it (along the gradient, the major eigenvector) is measured.
+            const float larger = mean + std::sqrt(root2);
             cv::Vec2f across = half >= 0.f ? cv::Vec2f(larger - yy[x], xy[x]) : cv::Vec2f(xy[x], larger - xx[x]);
             across *= 1.f / std::max(1e-20f, std::sqrt(across.dot(across)));
             f[x] = common + across * (f[x] - common).dot(across);

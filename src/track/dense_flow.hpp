@@ -28,6 +28,13 @@ double noiseSigma(const cv::Mat& grey8);
 // when it is at least `textureToNoise` times what the noise alone gives (12 sigma^2 for Sobel
 // derivatives): both, the whole flow is kept; only the larger (an edge), its component across the edge;
 // neither (a flat area), none.
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise);
+// Its images, kept by a caller that does this every frame so they are not allocated (and faulted in)
+// again each time.
+struct FlowTextureBuffers {
+    cv::Mat gx, gy;      // CV_16S Sobel derivatives
+    cv::Mat xx, yy, xy;  // CV_32F structure tensor over the window
+};
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise,
+                        FlowTextureBuffers& buffers);
 
 }  // namespace impasto

@@ -8,6 +8,11 @@
 
 namespace impasto {
 
+// Where the 2x3 map `a` takes point p.
+inline glm::vec2 mapPoint(const cv::Matx23f& a, glm::vec2 p) {
+    return {a(0, 0) * p.x + a(0, 1) * p.y + a(0, 2), a(1, 0) * p.x + a(1, 1) * p.y + a(1, 2)};
+}
+
 struct DominantMotion {
     cv::Matx23f affine{1, 0, 0, 0, 1, 0};  // maps a point of the previous frame into the current one
     size_t inliers = 0;                    // matches within the fit's tolerance; 0 when it failed

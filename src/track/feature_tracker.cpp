@@ -88,18 +88,15 @@ FeatureMatches FeatureTracker::track(const cv::Mat& grey8, int minMatches) {
     const FrameState& reference = holding_ ? reference_ : previous_;
     if (hasPrevious_ && reference.size == current.size) m = match(reference, current);
     m.currentCorners = int(current.corners.size());
+    m.matchesWithPrevious = int(m.current.size());
     const bool lost = hasPrevious_ && minMatches > 0 && int(m.current.size()) < minMatches;
     if (lost && !holding_) {
         // The frame the anchors sit on becomes the reference until tracking comes back.
         reference_ = std::move(previous_);
         holding_ = true;
-        m.matchesWithPrevious = int(m.current.size());
-    } else if (lost) {
-        m.matchesWithPrevious = previous_.size == current.size ? int(match(previous_, current).current.size()) : 0;
-        sparePyramid_ = std::move(previous_.pyramid);
     } else {
-        dropReference();
-        m.matchesWithPrevious = int(m.current.size());
+        if (lost) m.matchesWithPrevious = previous_.size == current.size ? int(match(previous_, current).current.size()) : 0;
+        else dropReference();
         sparePyramid_ = std::move(previous_.pyramid);
     }
     previous_ = std::move(current);
