@@ -23,6 +23,15 @@ endfunction()
 impasto_cpu_bench(cpu_stages impasto_cpu_stages cpu_stages)
 impasto_cpu_bench(impressionist_mesh impasto_impressionist_mesh triangulation)
 
+# bench/curly_coherence.sh's clips: a virtual camera over a photo, written as frames for paint and eval.
+add_executable(impasto_known_motion_clip ${CMAKE_SOURCE_DIR}/bench/known_motion_clip.cpp)
+target_link_libraries(impasto_known_motion_clip PRIVATE impasto)
+target_compile_options(impasto_known_motion_clip PRIVATE ${IMPASTO_WARNINGS})
+add_test(NAME bench.curly_coherence
+         COMMAND bash ${CMAKE_SOURCE_DIR}/bench/curly_coherence.sh ${CMAKE_BINARY_DIR} 160x120 4 fruits.jpg)
+set_tests_properties(bench.curly_coherence PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1"
+                     PASS_REGULAR_EXPRESSION "fruits.jpg +fast +[0-9.]+ +[0-9.]+  [a-z]")
+
 # One executable per test file: impasto_test(strokes_bspline_test) builds strokes_bspline_test.cpp.
 # Every test runs with Vulkan validation and synchronization validation on (IMPASTO_VALIDATION=1).
 function(impasto_test name)
@@ -77,6 +86,7 @@ add_test(NAME ReadmeQuickStartMatchesCi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}
 impasto_test(io_video_test)
 impasto_test(eval_temporal_test)
 impasto_test(eval_stroke_stats_test)
+impasto_test(eval_error_causes_test)
 impasto_test(cli_eval_test)
 
 # --- impressionist strokes on the CPU (Litwinowicz 1997): perturbations, clipping, orientation, coherence ---

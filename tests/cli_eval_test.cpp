@@ -131,3 +131,53 @@ TEST(CliEval, RuntimeErrorsExitOneWithOneLine) {
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
 }
+
+// --explain on a real curly painting: every part of the error is charged to a cause, the parts add up to
+// the error the report gives, and each compared frame gets its picture.
+TEST(CliEval, ExplainChargesTheWholeErrorToTheStrokesChanges) {
+    const fs::path dir = freshDir("cli_eval_explain");
+    const std::string painted = (dir / "painted_%03d.png").string(), strokes = (dir / "strokes").string();
+    auto r = runImpasto("paint '" + clips().input + "' '" + painted + "' --quiet --dump-strokes " + impasto::testing::quoted(strokes));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    ASSERT_TRUE(fs::exists(impasto::strokeShapesPath(strokes, 5)));
+    const fs::path json = dir / "explain.json", views = dir / "views";
+    r = runImpasto("eval '" + clips().input + "' '" + painted + "' --strokes " + impasto::testing::quoted(strokes) + " --explain " +
+                   impasto::testing::quoted(views) + " --json " + impasto::testing::quoted(json));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.out.find("where the error comes from (5 frames"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("  fading in "), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(readFile(json));
+    ASSERT_TRUE(j.contains("explain"));
+    EXPECT_EQ(j["explain"]["frames"], 5);
+    double parts = 0, pixels = 0;
+    for (const auto& [name, cause] : j["explain"]["causes"].items()) {
+        parts += cause["error"].get<double>();
+        pixels += cause["pixel_share"].get<double>();
+        EXPECT_EQ(cause["per_frame"].size(), 5u) << name;
+    }
+    const double error = j["temporal_warping_error"].get<double>();
+    EXPECT_GT(error, 0.0);
+    EXPECT_NEAR(parts, error, 1e-6 * error + 1e-12);
+    EXPECT_NEAR(pixels, 1.0, 1e-6);
+    EXPECT_GT(j["explain"]["causes"]["kept"]["pixel_share"].get<double>(), 0.05);  // most strokes live on
+    for (int t = 1; t <= 5; ++t) {
+        char name[40];
+        std::snprintf(name, sizeof name, "temporal_error_%05d.png", t);
+        EXPECT_TRUE(fs::exists(views / name)) << name;
+    }
+    EXPECT_FALSE(fs::exists(views / "temporal_error_00000.png"));  // the first frame has nothing to compare
+    fs::remove_all(dir);
+}
+
+TEST(CliEval, ExplainNeedsACurlyStrokeDump) {
+    auto r = runImpasto("eval '" + clips().input + "' '" + clips().steady + "' --explain " +
+                        impasto::testing::quoted(clips().dir / "views"));
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--explain needs --strokes"), std::string::npos) << r.err;
+    r = runImpasto("eval '" + clips().input + "' '" + clips().steady + "' --strokes '" + clips().strokes +
+                   "' --explain " + impasto::testing::quoted(clips().dir / "views"));  // anchors only, as an impressionist dump
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("holds no shapes_00000.csv"), std::string::npos) << r.err;
+}

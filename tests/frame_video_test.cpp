@@ -172,10 +172,24 @@ TEST_F(GpuTest, StrokeCountStaysBounded) {
                                                         testing::CameraPath{{2.0, 0.5}, 0.0, 0.1, {0, 0}, 1});
     std::vector<FrameResult> results;
     paintAll(ctx(), clip.frames, defaultParams(), &results);
-    size_t first = results.front().strokes.size(), most = 0;
-    for (const FrameResult& r : results) most = std::max(most, r.strokes.size());
-    EXPECT_LE(double(most), 1.6 * double(first)) << "strokes pile up: " << first << " -> " << most;
-    EXPECT_GE(double(results.back().strokes.size()), 0.7 * double(first)) << "strokes thin out";
+    // Strokes fading out are on their way out: the strokes that stay settle (a carried frame admits births a
+    // fresh painting skips, so they settle above the first frame's count, then stay), and all that are
+    // drawn, fading ones included, stay within what fadeFrames of departures add.
+    auto staying = [](const FrameResult& r) {
+        return double(std::count_if(r.strokes.begin(), r.strokes.end(),
+                                    [](const Stroke& s) { return s.change != StrokeChange::Retiring; }));
+    };
+    const double first = double(results.front().strokes.size());
+    double settled = 0, late = 0, drawn = 0;
+    for (size_t i = 0; i < results.size(); ++i) {
+        double& most = i < 30 ? settled : late;
+        most = std::max(most, staying(results[i]));
+        drawn = std::max(drawn, double(results[i].strokes.size()));
+    }
+    EXPECT_LE(settled, 1.6 * first) << "strokes pile up: " << first << " -> " << settled;
+    EXPECT_LE(late, 1.05 * settled) << "strokes keep piling up: " << settled << " -> " << late;
+    EXPECT_LE(drawn, 1.7 * first) << "fading strokes pile up: " << first << " -> " << drawn;
+    EXPECT_GE(staying(results.back()), 0.7 * first) << "strokes thin out";
 }
 
 TEST_F(GpuTest, ABlankFrameIsNotTrackedAndASceneChangeRepaints) {

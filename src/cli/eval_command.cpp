@@ -9,11 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eval/error_causes.hpp"
 #include "eval/stroke_stats.hpp"
 #include "eval/temporal_error.hpp"
 #include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
+#include "io/image_io.hpp"
+#include "io/stroke_dump.hpp"
 
 namespace impasto::cli {
 namespace {
@@ -45,6 +48,7 @@ cv::Mat matchOutputSize(const cv::Mat& input, cv::Size outputSize) {
 
 struct Comparison {
     TemporalError temporal;
+    std::optional<ErrorCauses> causes;  // --explain
     cv::Size inputSize, outputSize;
     std::optional<int> leftOver;  // frames one side still had when the other ended (known counts only)
 };
@@ -57,12 +61,27 @@ Comparison compareClips(const EvalOptions& o) {
     c.inputSize = {in.width, in.height};
     c.outputSize = {out.width, out.height};
     TemporalErrorMeter meter;
+    ErrorCauseMeter causes;
+    std::vector<StrokeShape> previous, current;
     cv::Mat a, b;
     for (int i = 0; o.frames <= 0 || i < o.frames; ++i) {
         if (!input->read(a) || !output->read(b)) break;
         meter.add(matchOutputSize(a, c.outputSize), b);
+        if (o.explain.empty()) continue;
+        const std::string shapes = strokeShapesPath(o.strokes, i);
+        if (!fs::exists(shapes)) break;  // the dump is shorter than the clips: explain what it covers
+        current = readStrokeShapes(shapes);
+        if (i > 0) {
+            const cv::Mat labels = errorCauseLabels(b.size(), previous, current, meter.lastBackwardFlow());
+            causes.add(meter.lastErrorMap(), meter.lastMask(), labels);
+            char name[40];
+            std::snprintf(name, sizeof name, "temporal_error_%05d.png", i);
+            writeImageAtomic((fs::path(o.explain) / name).string(), drawTemporalError(b, meter.lastErrorMap(), labels));
+        }
+        previous = std::move(current);
     }
     c.temporal = meter.result();
+    if (!o.explain.empty()) c.causes = causes.result();
     if (in.frameCount > 0 && out.frameCount > 0 && in.frameCount != out.frameCount &&
         (o.frames <= 0 || std::min(in.frameCount, out.frameCount) < o.frames))
         c.leftOver = std::abs(in.frameCount - out.frameCount);
@@ -92,6 +111,14 @@ void printReport(const EvalOptions& o, const Comparison& c, const std::optional<
         std::printf("stroke survival: mean %.4f, min %.4f\n", strokes->meanSurvival, strokes->minSurvival);
         std::printf("births per frame: %.2f\n", strokes->meanBirths);
         std::printf("deaths per frame: %.2f\n", strokes->meanDeaths);
+    }
+    if (c.causes) {
+        const ErrorCauses& e = *c.causes;
+        std::printf("where the error comes from (%d frames; part of E, x the floor, share of the pixels):\n", e.frames);
+        for (size_t k = 0; k < kErrorCauseCount; ++k)
+            std::printf("  %-12s %9.6f %8.2fx %6.2f%%\n", toString(ErrorCause(k)), e.error[k],
+                        t.inputFloor > 0 ? e.error[k] / t.inputFloor : 0.0, 100.0 * e.pixelShare[k]);
+        std::printf("worst 5%% of the pixels hold %.1f%% of the error\n", 100.0 * e.worstFivePercentShare);
     }
 }
 
@@ -129,6 +156,17 @@ nlohmann::json reportJson(const EvalOptions& o, const Comparison& c, const std::
         s["per_frame"] = frames;
         j["strokes"] = s;
     }
+    if (c.causes) {
+        const ErrorCauses& e = *c.causes;
+        nlohmann::json causes = nlohmann::json::object();
+        for (size_t k = 0; k < kErrorCauseCount; ++k) {
+            nlohmann::json perFrame = nlohmann::json::array();
+            for (const auto& f : e.perFrame) perFrame.push_back(f[k]);
+            causes[toString(ErrorCause(k))] = {
+                {"error", e.error[k]}, {"pixel_share", e.pixelShare[k]}, {"per_frame", perFrame}};
+        }
+        j["explain"] = {{"frames", e.frames}, {"worst_5_percent_share", e.worstFivePercentShare}, {"causes", causes}};
+    }
     return j;
 }
 
@@ -139,6 +177,9 @@ void addEvalCommand(CLI::App& app, EvalOptions& o) {
     cmd->add_option("INPUT", o.input, "The clip that was painted (video, image pattern, folder or image)")->required();
     cmd->add_option("OUTPUT", o.output, "The painted clip")->required();
     cmd->add_option("--strokes", o.strokes, "A --dump-strokes folder: adds stroke survival, births and deaths");
+    cmd->add_option("--explain", o.explain,
+                    "With --strokes of a curly painting: charge the error to what happened to the strokes, and "
+                    "write DIR/temporal_error_00001.png ... (the error in the colour of its cause)");
     cmd->add_option("--frames", o.frames, "Compare only the first N frames");
     cmd->add_option("--json", o.json, "Also write the results to FILE as JSON");
 }
@@ -149,6 +190,17 @@ int runEval(const EvalOptions& o) {
     // The dump is quick to read and the clips are slow to compare: its errors come first.
     std::optional<StrokeStats> strokes;
     if (!o.strokes.empty()) strokes = readStrokeStats(o.strokes, o.frames);
+    if (!o.explain.empty()) {
+        if (o.strokes.empty()) throw UsageError("--explain needs --strokes: the --dump-strokes folder of the painting");
+        if (!fs::exists(strokeShapesPath(o.strokes, 0)))
+            throw Error("cannot explain: '" + o.strokes + "' holds no shapes_00000.csv (only curly paintings dump "
+                        "their shapes)");
+        std::error_code ec;
+        if (fs::exists(o.explain, ec) && !fs::is_directory(o.explain, ec))
+            throw UsageError("--explain '" + o.explain + "' is a file, not a folder");
+        fs::create_directories(o.explain, ec);
+        if (ec) throw Error("cannot create the folder '" + o.explain + "': " + ec.message());
+    }
 
     const Comparison c = compareClips(o);
     if (c.inputSize != c.outputSize)

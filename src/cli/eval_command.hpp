@@ -1,4 +1,4 @@
-// `impasto eval INPUT OUTPUT [--strokes DIR] [--frames N] [--json FILE]`: the coherence metrics of DESIGN.md
+// `impasto eval INPUT OUTPUT [--strokes DIR [--explain DIR]] [--frames N] [--json FILE]`: the coherence metrics of DESIGN.md
 // ("How quality is measured") for any input/output pair: the temporal warping error of OUTPUT against the
 // motion of INPUT, the input's own floor, and with a --dump-strokes folder the strokes' survival.
 #pragma once
@@ -12,6 +12,7 @@ namespace impasto::cli {
 struct EvalOptions {
     std::string input, output;
     std::string strokes;  // a --dump-strokes folder
+    std::string explain;  // a folder for the error pictures: charges the error to the strokes' changes
     std::string json;
     int frames = 0;  // 0 = all
 };

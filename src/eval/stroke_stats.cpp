@@ -86,6 +86,65 @@ std::vector<StrokeAnchor> readStrokeDump(const std::string& csvPath) {
 
 namespace {
 
+bool parseChange(const std::string& s, StrokeChange& out) {
+    for (StrokeChange c : {StrokeChange::Born, StrokeChange::GapFill, StrokeChange::Kept, StrokeChange::Extended,
+                           StrokeChange::Shortened, StrokeChange::Reshaped, StrokeChange::Retiring})
+        if (s == toString(c)) {
+            out = c;
+            return true;
+        }
+    return false;
+}
+
+}  // namespace
+
+std::vector<StrokeShape> readStrokeShapes(const std::string& csvPath) {
+    static const char* kHeader = "id,layer,change,opacity,width,r,g,b,points";
+    std::ifstream in(csvPath, std::ios::binary);
+    if (!in) throw Error("cannot read '" + csvPath + "': no such file");
+    auto failure = [&](int line, const std::string& why) {
+        return Error("cannot read '" + csvPath + "': line " + std::to_string(line) + ": " + why);
+    };
+    std::string line;
+    if (!std::getline(in, line) || trimmed(line) != kHeader)
+        throw failure(1, std::string("expected the header ") + kHeader);
+    std::vector<StrokeShape> shapes;
+    for (int number = 2; std::getline(in, line); ++number) {
+        if (trimmed(line).empty()) continue;
+        const auto f = splitFields(line);
+        if (f.size() != 9) throw failure(number, "expected 9 fields, found " + std::to_string(f.size()));
+        StrokeShape s;
+        long long id = 0, layer = 0;
+        double v[5];
+        if (!parseInteger(f[0], 0, UINT32_MAX, id)) throw failure(number, "id '" + f[0] + "' is not a stroke id");
+        if (!parseInteger(f[1], 0, 1 << 20, layer)) throw failure(number, "layer '" + f[1] + "' is not a layer index");
+        if (!parseChange(f[2], s.change)) throw failure(number, "'" + f[2] + "' is not a stroke change");
+        for (int i = 0; i < 5; ++i)
+            if (!parseReal(f[size_t(3 + i)], v[i])) throw failure(number, "'" + f[size_t(3 + i)] + "' is not a number");
+        s.id = uint32_t(id);
+        s.layer = int(layer);
+        s.opacity = float(v[0]);
+        s.widthPx = float(v[1]);
+        s.colour = {float(v[2]), float(v[3]), float(v[4])};
+        size_t start = 0;
+        while (start < f[8].size()) {
+            const size_t end = std::min(f[8].find(';', start), f[8].size());
+            const std::string point = f[8].substr(start, end - start);
+            const size_t space = point.find(' ');
+            double x = 0, y = 0;
+            if (space == std::string::npos || !parseReal(point.substr(0, space), x) || !parseReal(point.substr(space + 1), y))
+                throw failure(number, "point '" + point + "' is not 'x y'");
+            s.points.push_back({float(x), float(y)});
+            start = end + 1;
+        }
+        if (s.points.empty()) throw failure(number, "the stroke has no points");
+        shapes.push_back(std::move(s));
+    }
+    return shapes;
+}
+
+namespace {
+
 // Frames one at a time, keeping only the previous frame's keys: a long dump never sits in memory whole.
 class StrokeTally {
 public:

@@ -7,6 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "strokes/stroke.hpp"
+
 namespace impasto {
 
 struct StrokeAnchor {
@@ -18,6 +23,19 @@ struct StrokeAnchor {
 // One CSV of a dump. Error "cannot read 'DIR/strokes_00003.csv': line 7: <problem>" for a missing or
 // wrong header, a line without four fields, a field that is not a number, or a (layer, id) given twice.
 std::vector<StrokeAnchor> readStrokeDump(const std::string& csvPath);
+
+// One row of a curly dump's DIR/shapes_00000.csv (io/stroke_dump.hpp), in draw order.
+struct StrokeShape {
+    uint32_t id = 0;
+    int layer = 0;
+    StrokeChange change = StrokeChange::Born;
+    float opacity = 1.f, widthPx = 1.f;
+    glm::vec3 colour{0.f};
+    std::vector<glm::vec2> points;  // the control points C0 .. Cn
+};
+
+// Error "cannot read 'PATH': line N: <problem>" as readStrokeDump.
+std::vector<StrokeShape> readStrokeShapes(const std::string& csvPath);
 
 struct StrokeFrameStats {
     int strokes = 0;

@@ -29,9 +29,11 @@ cv::Mat unitFloat(const cv::Mat& rgb8) {
     return f;
 }
 
-// Mean over mask of the squared RGB distance between current and previous-warped-along-map.
+// Mean over mask of the squared RGB distance between current and previous-warped-along-map; with perPixel,
+// also each pixel's distance (CV_32F, 0 where the mask drops it).
 double maskedWarpError(const cv::Mat& current, const cv::Mat& previous, const cv::Mat& map, const cv::Mat& mask,
-                       int kept) {
+                       int kept, cv::Mat* perPixel = nullptr) {
+    if (perPixel) *perPixel = cv::Mat::zeros(current.size(), CV_32F);
     if (kept == 0) return 0;
     cv::Mat warped;
     cv::remap(previous, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
@@ -40,10 +42,12 @@ double maskedWarpError(const cv::Mat& current, const cv::Mat& previous, const cv
         const auto* c = current.ptr<cv::Vec3f>(y);
         const auto* w = warped.ptr<cv::Vec3f>(y);
         const auto* m = mask.ptr<uint8_t>(y);
+        float* p = perPixel ? perPixel->ptr<float>(y) : nullptr;
         for (int x = 0; x < current.cols; ++x) {
             if (!m[x]) continue;
             const cv::Vec3f d = c[x] - w[x];
             sum += double(d.dot(d));
+            if (p) p[x] = d.dot(d);
         }
     }
     return sum / kept;
@@ -101,9 +105,11 @@ void TemporalErrorMeter::add(const cv::Mat& inputRgb, const cv::Mat& outputRgb) 
         flow_->calc(prevGrey_, grey, backward);
         const cv::Mat mask = consistentFlowMask(forward, backward);
         const cv::Mat map = targetsOf(forward);
+        lastMask_ = mask;
+        lastBackward_ = backward;
         const int kept = cv::countNonZero(mask);
         // A frame the mask empties (a cut, a flash) has nothing to compare: it counts as 0, like a still.
-        const double e = maskedWarpError(output, prevOutput_, map, mask, kept);
+        const double e = maskedWarpError(output, prevOutput_, map, mask, kept, &lastError_);
         const double floor = maskedWarpError(input, prevInput_, map, mask, kept);
         progress_.perFrame.push_back(e);
         progress_.perFrameFloor.push_back(floor);

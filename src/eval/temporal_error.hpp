@@ -32,10 +32,16 @@ public:
     // CV_8UC3 RGB, input and output of one size, the same for every frame; Error otherwise.
     void add(const cv::Mat& inputRgb, const cv::Mat& outputRgb);
     TemporalError result() const;
+    // The last frame's ||O_t - W(O_t-1)||^2 per pixel (CV_32F, 0 where the mask drops the pixel); empty
+    // until a second frame is added. Its masked mean is that frame's E_t.
+    const cv::Mat& lastErrorMap() const { return lastError_; }
+    const cv::Mat& lastMask() const { return lastMask_; }          // CV_8U, 255 where the pixel counts
+    const cv::Mat& lastBackwardFlow() const { return lastBackward_; }  // CV_32FC2, frame t-1 -> t
 
 private:
     cv::Ptr<cv::DISOpticalFlow> flow_;
     cv::Mat prevGrey_, prevInput_, prevOutput_;  // CV_8U, CV_32FC3 in [0,1], CV_32FC3 in [0,1]
+    cv::Mat lastError_, lastMask_, lastBackward_;
     TemporalError progress_;
     double validSum_ = 0;
 };

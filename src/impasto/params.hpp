@@ -83,9 +83,9 @@ struct CoherenceParams {
     float reshapeWeight = 0.5f;      // §3.4: weight of the previous frame's shape in the blend
     float reshapeTolerance = 0.5f;   // x stroke width: fresh traces closer than this to the carried shape
                                      // barely move it (sensor noise); 0 = the paper's plain blend
-    float stopHysteresis = 0.3f;     // a carried stroke's re-trace: stop thresholds eased by this share up to
+    float stopHysteresis = 0.5f;     // a carried stroke's re-trace: stop thresholds eased by this share up to
                                      // its old length and tightened beyond, so noise does not flip lengths
-    int fadeFrames = 4;              // new strokes fade in and retiring strokes fade out over this many frames
+    int fadeFrames = 6;              // new strokes fade in and retiring strokes fade out over this many frames
     float colourSmoothing = 0.3f;    // weight of this frame's colour in a stroke's running colour
     float minAnchorSpacing = 0.3f;   // density: a stroke closer than this x cellPx to an older one retires
     float boilPx = 0.f;              // deliberate per-frame anchor jitter (0 = steady)

@@ -1,5 +1,8 @@
 // --dump-strokes: one CSV per frame, header `id,layer,x,y` (DESIGN.md): the stable stroke id, its
-// layer and its anchor in pixels of that frame (curly: the first control point C0).
+// layer and its anchor in pixels of that frame (curly: the first control point C0). Curly strokes also get
+// DIR/shapes_00000.csv, header `id,layer,change,opacity,width,r,g,b,points`, in draw order: what the frame did
+// to the stroke (toString(StrokeChange)), its opacity, width in px, colour in [0,1] and control points as
+// `x y;x y;...`, for `impasto eval --explain`.
 #pragma once
 
 #include <string>
@@ -10,7 +13,8 @@
 
 namespace impasto {
 
-std::string strokeDumpPath(const std::string& dir, int frameIndex);  // DIR/strokes_00000.csv
+std::string strokeDumpPath(const std::string& dir, int frameIndex);    // DIR/strokes_00000.csv
+std::string strokeShapesPath(const std::string& dir, int frameIndex);  // DIR/shapes_00000.csv
 // Fails before any work when `dir` exists but is not a folder, or cannot be created.
 void prepareStrokeDumpDir(const std::string& dir);
 void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes);

@@ -66,17 +66,19 @@ float detailThreshold(const FieldParams& f, DetailClass c) {
     return c == DetailClass::High ? f.detailHigh : c == DetailClass::Middle ? f.detailMiddle : 0.f;
 }
 
-// Whether a carried shape still paints what it painted: every control point inside the image and
-// its region, and of the stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule).
-bool stillFits(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
-               const ReferenceImage& reference, const TraceRegion& region) {
+// Whether a carried shape still paints what it painted: every control point inside the image, on
+// detail of at least minDetail (the layer's bound eased by kDetailHysteresis: the detail map's regions
+// are fixed in the frame while the scene moves under them), and of the stroke's colour within
+// `tolerance` (Chen 2011 §3.3's stop rule).
+size_t fittingPrefix(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
+                     const ReferenceImage& reference, const DetailMap* detail, float minDetail) {
     for (size_t i = 1; i < controls.size(); ++i) {
         glm::vec2 p = controls[i];
-        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.width) || p.y >= float(reference.height)) return false;
-        if (!region.allows(p)) return false;
-        if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return false;
+        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.width) || p.y >= float(reference.height)) return i;
+        if (detail && minDetail > 0.f && detail->magnitudeAt(p) < minDetail) return i;
+        if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return i;
     }
-    return true;
+    return controls.size();
 }
 
 bool inside(glm::vec2 p, int width, int height) {
@@ -152,6 +154,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         s.stroke.colour = t.colour;
         s.stroke.widthPx = layer.widthPx;
         s.stroke.opacity = opacity;
+        s.stroke.change = StrokeChange::Born;
         markPainted(s);
         spacing.insert(anchor);
         next.push_back(std::move(s));
@@ -172,6 +175,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         LiveStroke* s = carried[index];
         auto retire = [&] {
             s->retiring = true;
+            s->stroke.change = StrokeChange::Retiring;
             s->stroke.opacity -= fadeStep;
             strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);
         };
@@ -179,7 +183,10 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             s->stroke.opacity -= fadeStep;
             strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);  // still drawn, where the warp moved it
         } else if (!inside(s->anchor, width, height)) {
-            s->stroke.opacity = 0.f;  // out of view: nothing to fade
+            // Its anchor left the view: a stroke still partly in view fades out, one wholly out goes.
+            const auto& cp = s->stroke.controlPoints;
+            if (std::any_of(cp.begin(), cp.end(), [&](glm::vec2 p) { return inside(p, width, height); })) retire();
+            else s->stroke.opacity = 0.f;
             ++st.retiredOutOfFrame;
         } else if (map && layer.minDetail != DetailClass::Textureless &&
                    map->magnitudeAt(s->anchor) < kDetailHysteresis * detailThreshold(curly.field, layer.minDetail)) {
@@ -215,13 +222,21 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             hint.hysteresis = coherence.stopHysteresis;
             hint.colour = &colour;
             TraceResult t = trace(start, hint);
-            if (coherence.boilPx > 0.f || !stillFits(cp, colour, tolerance, layer.colourSpace, reference, region)) {
+            const float minDetail = kDetailHysteresis * detailThreshold(curly.field, layer.minDetail);
+            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, reference, map, minDetail);
+            if (coherence.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer.minSteps)) {
+                s->stroke.controlPoints.resize(fits);
+                s->stroke.change = StrokeChange::Shortened;
+                ++st.reshapedStrokes;
+            } else if (coherence.boilPx > 0.f || fits < cp.size()) {
                 s->stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence.reshapeWeight,
                                                       coherence.reshapeTolerance * layer.widthPx);
+                s->stroke.change = StrokeChange::Reshaped;
                 ++st.reshapedStrokes;
             } else {
                 const float freshLength = polylineLength(t.controlPoints);
-                if (freshLength > carriedLength + 1.f)
+                s->stroke.change = freshLength > carriedLength + layer.stepPx ? StrokeChange::Extended : StrokeChange::Kept;
+                if (s->stroke.change == StrokeChange::Extended)
                     s->stroke.controlPoints = extendShape(
                         cp, t.controlPoints,
                         carriedLength + (1.f - coherence.reshapeWeight) * (freshLength - carriedLength));
@@ -271,6 +286,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             for (int x = 0; x < painted.width(); ++x) {
                 if (painted.marked(x, y)) continue;
                 born(painted.centre(x, y), 1.f);
+                next.back().stroke.change = StrokeChange::GapFill;
                 painted.mark(x, y);
                 ++st.gapFillStrokes;
             }
@@ -357,17 +373,18 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     next.reserve(total);
     for (size_t li = 0; li < layerCount; ++li) {
         LayerOutcome& l = layers[li];
-        for (size_t i = 0; i < l.strokes.size(); ++i) {
+        // The strokes born this frame go beneath the layer's carried ones: a new stroke then shows only
+        // where its layer left a hole or a stroke above it fades out, and never covers paint at once.
+        for (size_t i = l.firstBorn; i < l.strokes.size(); ++i) {
             LiveStroke& s = l.strokes[i];
-            if (i >= l.firstBorn) {
-                // Ids in birth order, layer by layer, as painting the layers one after another gives.
-                s.stroke.id = nextId_++;
-                s.stroke.brush = curly_.brushCount > 0
-                                     ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
-                                     : 0u;
-            }
+            // Ids in birth order, layer by layer, as painting the layers one after another gives.
+            s.stroke.id = nextId_++;
+            s.stroke.brush = curly_.brushCount > 0
+                                 ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
+                                 : 0u;
             next.push_back(std::move(s));
         }
+        for (size_t i = 0; i < l.firstBorn; ++i) next.push_back(std::move(l.strokes[i]));
         const PlanStats& ls = l.stats;
         st.anchorsPerLayer[li] = ls.anchorsPerLayer[li];
         st.skippedPaintedPerLayer[li] = ls.skippedPaintedPerLayer[li];

@@ -9,6 +9,18 @@
 
 namespace impasto {
 
+// What the last frame did to a stroke (Chen 2011 §3.2-3.4), for the stroke dumps and `impasto eval --explain`.
+enum class StrokeChange : uint8_t {
+    Born,      // new where its layer had become sparse (every stroke of a first frame or a cut)
+    GapFill,   // new, to close a hole in the coarse layer's coverage
+    Kept,      // carried: the warp moved it, its shape still fits
+    Extended,  // carried and still fitting, grown where the fresh trace reached further
+    Shortened, // carried, its end no longer fitting: cut back to the part that still does
+    Reshaped,  // carried, no longer fitting: re-traced and blended with its warped shape (§3.4)
+    Retiring   // fading out: left the frame, crowds an older stroke, or its detail is gone
+};
+const char* toString(StrokeChange c);
+
 struct Stroke {
     uint32_t id = 0;                       // stable across frames
     int layer = 0;                         // index into CurlyParams::layers, coarse = 0
@@ -17,6 +29,7 @@ struct Stroke {
     float widthPx = 1.f;
     uint32_t brush = 0;                    // procedural brush style index
     float opacity = 1.f;
+    StrokeChange change = StrokeChange::Born;
 };
 
 }  // namespace impasto
