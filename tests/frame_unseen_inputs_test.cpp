@@ -128,11 +128,12 @@ TEST_P(NoisyStill, StaysStill) {
         worst = std::max(worst, d);
     }
     const double mean = sum / double(painted.paintings.size() - 1);
-    // The goal is 0.8 on every photo. The one short of it: HappyFish (259x194, upscaled 2.5x) in the
-    // impressionist style, whose many weak gradients' directions wobble with the noise; it is held to
-    // where it stands so that it does not slip further.
+    // The goal is 0.8 on every photo, and curly holds 0.6. The one short of it: HappyFish (259x194,
+    // upscaled 2.5x) in the impressionist style, whose many weak gradients' directions wobble with the
+    // noise; it is held to where it stands so that it does not slip further.
     const bool shortOfGoal = style == Style::Impressionist && std::string(photo) == "HappyFish.jpg";
-    EXPECT_LE(mean, shortOfGoal ? 0.85 : 0.8) << "mean absolute change between consecutive frames (0-255)";
+    const double bound = style == Style::Curly ? 0.6 : shortOfGoal ? 0.85 : 0.8;
+    EXPECT_LE(mean, bound) << "mean absolute change between consecutive frames (0-255)";
     std::printf("%s, %s + sigma 3 noise: mean change %.3f, worst %.3f (input itself %.3f)\n", styleName(style), photo,
                 mean, worst, meanAbsoluteDifference(frames[0], frames[1]));
 }
@@ -165,17 +166,26 @@ INSTANTIATE_TEST_SUITE_P(OpencvDoc, FlatNoisyStill, ::testing::Values("pic1.png"
                              return n.substr(0, n.find('.'));
                          });
 
+std::string noisyStillName(const ::testing::TestParamInfo<std::tuple<Style, const char*>>& info) {
+    std::string name = std::string(styleName(std::get<0>(info.param))) + "_" + std::get<1>(info.param);
+    std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
+    return name;
+}
+
 // Small (upscaled to 640x480) and large, smooth and textured, colour and near-grey.
 INSTANTIATE_TEST_SUITE_P(
     OpencvDoc, NoisyStill,
     ::testing::Combine(::testing::Values(Style::Curly, Style::Impressionist),
                        ::testing::Values("baboon.jpg", "starry_night.jpg", "smarties.png", "sudoku.png", "HappyFish.jpg",
                                          "orange.jpg", "left01.jpg", "building.jpg", "pic1.png", "messi5.jpg")),
-    [](const auto& info) {
-        std::string name = std::string(styleName(std::get<0>(info.param))) + "_" + std::get<1>(info.param);
-        std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
-        return name;
-    });
+    noisyStillName);
+
+// Photos where, under the noise, carried curly strokes lie across the edges of the detail map's regions:
+// their shapes hold only with the region check's hysteresis. Curly only.
+INSTANTIATE_TEST_SUITE_P(
+    Unseen, NoisyStill,
+    ::testing::Combine(::testing::Values(Style::Curly), ::testing::Values("aero1.jpg", "butterfly.jpg")),
+    noisyStillName);
 
 }  // namespace
 }  // namespace impasto

@@ -114,6 +114,25 @@ TEST_P(KnownMotion, AnchorsRideTheTrueMotionAndStrokesSurvive) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, KnownMotion, ::testing::Values(cv::Size(640, 480), cv::Size(1024, 768)));
 
+// Chen 2011's point is coherence: on a hand-held walk over photos, curly flickers within a small multiple of
+// what the input's own flow errors cost (an ideal painter, its strokes moved by the true motion, scores
+// about 9), and far below painting each frame anew.
+class CurlyCoherence : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(CurlyCoherence, WarpingErrorStaysNearTheInputsFloor) {
+    const testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath(GetParam()), {640, 480}, 20);
+    const TemporalError e = temporalWarpingError(clip.frames, paintAll(ctx(), clip.frames, defaultParams()));
+    const double ratio = e.error / e.inputFloor;
+    EXPECT_LE(ratio, 13.0) << "error " << e.error << " floor " << e.inputFloor;
+    std::printf("curly on %s, walk 640x480 x 20: error / floor %.2f\n", GetParam(), ratio);
+}
+
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, CurlyCoherence, ::testing::Values("squirrel_cls.jpg", "aero3.jpg", "leuvenB.jpg"),
+                         [](const auto& info) {
+                             std::string n = info.param;
+                             return n.substr(0, n.find('.'));
+                         });
+
 class RealClip : public GpuTest, public ::testing::WithParamInterface<const char*> {};
 
 TEST_P(RealClip, CoherenceHalvesTheWarpingErrorOnTheFirst30Frames) {
