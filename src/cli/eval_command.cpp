@@ -63,13 +63,14 @@ Comparison compareClips(const EvalOptions& o) {
     TemporalErrorMeter meter;
     ErrorCauseMeter causes;
     std::vector<StrokeShape> previous, current;
+    bool explaining = !o.explain.empty();
     cv::Mat a, b;
     for (int i = 0; o.frames <= 0 || i < o.frames; ++i) {
         if (!input->read(a) || !output->read(b)) break;
         meter.add(matchOutputSize(a, c.outputSize), b);
-        if (o.explain.empty()) continue;
-        const std::string shapes = strokeShapesPath(o.strokes, i);
-        if (!fs::exists(shapes)) break;  // the dump is shorter than the clips: explain what it covers
+        const std::string shapes = explaining ? strokeShapesPath(o.strokes, i) : "";
+        explaining = explaining && fs::exists(shapes);  // a dump shorter than the clips: explain what it covers
+        if (!explaining) continue;
         current = readStrokeShapes(shapes);
         if (i > 0) {
             const cv::Mat labels = errorCauseLabels(b.size(), previous, current, meter.lastBackwardFlow());

@@ -66,10 +66,10 @@ float detailThreshold(const FieldParams& f, DetailClass c) {
     return c == DetailClass::High ? f.detailHigh : c == DetailClass::Middle ? f.detailMiddle : 0.f;
 }
 
-// Whether a carried shape still paints what it painted: every control point inside the image, on
-// detail of at least minDetail (the layer's bound eased by kDetailHysteresis: the detail map's regions
-// are fixed in the frame while the scene moves under them), and of the stroke's colour within
-// `tolerance` (Chen 2011 §3.3's stop rule).
+// How many control points of a carried shape, from C0 on, still paint what they painted (all of them:
+// controls.size()): inside the image, on detail of at least minDetail (the layer's bound eased by
+// kDetailHysteresis: the detail map's regions are fixed in the frame while the scene moves under
+// them), and of the stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule).
 size_t fittingPrefix(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
                      const ReferenceImage& reference, const DetailMap* detail, float minDetail) {
     for (size_t i = 1; i < controls.size(); ++i) {
@@ -203,10 +203,12 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             ++st.retiredDensity;
         } else {
             // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
-            // when the old shape no longer fits this frame. One that still does (its colour still
-            // matches along it, it stays in its region) keeps the form the warp gave it, and only
-            // grows where the fresh trace reaches further: blending it would let sensor noise and
-            // the field's small changes make it wobble.
+            // when the old shape no longer fits this frame within its first steps. One whose end alone
+            // no longer fits is cut back to the part that does. One that still fits (its colour still
+            // matches along it, it stays on its detail) keeps the form the warp gave it, and grows only
+            // where the fresh trace reaches a whole step further: blending it, or following every
+            // small change of its length, would let sensor noise and the field's small changes make
+            // it wobble.
             glm::vec2 start = s->anchor;
             if (coherence.boilPx > 0.f) {
                 start += boilJitter(seed, s->stroke.id, frame.index, coherence.boilPx);

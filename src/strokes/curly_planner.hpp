@@ -39,7 +39,7 @@ struct PlanStats {
     bool coarseCoverageComplete = false;     // every coverage cell marked after layer 0
     // Video frames after the first (Chen 2011 §3.2): what happened to the strokes carried over.
     int carriedStrokes = 0;      // carried over at their warped anchors
-    int reshapedStrokes = 0;     // ... of which no longer fitted and were re-traced and blended (§3.4)
+    int reshapedStrokes = 0;     // ... of which no longer fitted: re-traced and blended (§3.4), or cut back
     int bornStrokes = 0;         // new grid anchors where the layer had become sparse
     int retiredOutOfFrame = 0;   // anchors that left the frame
     int retiredDensity = 0;      // crowding an older stroke (over-dense regions)
