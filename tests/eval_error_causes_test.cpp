@@ -102,12 +102,13 @@ TEST(ErrorCauses, ChangesAreToldApart) {
     const std::vector<StrokeShape> before{
         shape(1, StrokeChange::Kept, {{5, 5}, {20, 5}}), shape(2, StrokeChange::Kept, {{5, 15}, {20, 15}}),
         shape(3, StrokeChange::Kept, {{5, 25}, {20, 25}}), shape(4, StrokeChange::Kept, {{5, 35}, {20, 35}}, 0.5f),
-        shape(5, StrokeChange::Kept, {{40, 5}, {60, 5}})};
+        shape(5, StrokeChange::Kept, {{40, 5}, {60, 5}}), shape(8, StrokeChange::Kept, {{25, 46}, {60, 46}})};
     const std::vector<StrokeShape> now{
         shape(1, StrokeChange::Reshaped, {{5, 5}, {20, 5}}), shape(2, StrokeChange::Extended, {{5, 15}, {28, 15}}),
         shape(3, StrokeChange::Kept, {{5, 25}, {20, 25}}, 1.f, {0.6f, 0.5f, 0.5f}),
         shape(4, StrokeChange::Kept, {{5, 35}, {20, 35}}, 0.75f), shape(5, StrokeChange::Retiring, {{40, 5}, {60, 5}}, 0.5f),
-        shape(6, StrokeChange::GapFill, {{45, 30}}), shape(7, StrokeChange::Born, {{45, 40}, {55, 40}})};
+        shape(6, StrokeChange::GapFill, {{45, 30}}), shape(7, StrokeChange::Born, {{45, 40}, {55, 40}}),
+        shape(8, StrokeChange::Shortened, {{25, 46}, {40, 46}})};
     const cv::Mat labels = errorCauseLabels(kSize, before, now, noMotion());
     EXPECT_EQ(at(labels, 12, 5), ErrorCause::Reshaped);
     EXPECT_EQ(at(labels, 25, 15), ErrorCause::Extended);
@@ -116,6 +117,8 @@ TEST(ErrorCauses, ChangesAreToldApart) {
     EXPECT_EQ(at(labels, 50, 5), ErrorCause::FadingOut);
     EXPECT_EQ(at(labels, 45, 30), ErrorCause::GapFill);
     EXPECT_EQ(at(labels, 50, 40), ErrorCause::BornOpaque);
+    EXPECT_EQ(at(labels, 30, 46), ErrorCause::Shortened);
+    EXPECT_EQ(at(labels, 55, 46), ErrorCause::Shortened);  // where its cut-off end was
 }
 
 TEST(ErrorCauses, ThePartsAddUpToTheFramesError) {

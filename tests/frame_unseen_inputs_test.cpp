@@ -161,10 +161,7 @@ TEST_P(FlatNoisyStill, FlowIsNotTakenWhereItCannotBeMeasured) {
 }
 
 INSTANTIATE_TEST_SUITE_P(OpencvDoc, FlatNoisyStill, ::testing::Values("pic1.png", "smarties.png"),
-                         [](const auto& info) {
-                             std::string n = info.param;
-                             return n.substr(0, n.find('.'));
-                         });
+                         testing::photoName);
 
 std::string noisyStillName(const ::testing::TestParamInfo<std::tuple<Style, const char*>>& info) {
     std::string name = std::string(styleName(std::get<0>(info.param))) + "_" + std::get<1>(info.param);

@@ -115,8 +115,7 @@ TEST_P(KnownMotion, AnchorsRideTheTrueMotionAndStrokesSurvive) {
 INSTANTIATE_TEST_SUITE_P(Sizes, KnownMotion, ::testing::Values(cv::Size(640, 480), cv::Size(1024, 768)));
 
 // Chen 2011's point is coherence: on a hand-held walk over photos, curly flickers within a small multiple of
-// what the input's own flow errors cost (an ideal painter, its strokes moved by the true motion, scores
-// about 9), and far below painting each frame anew.
+// what the input's own flow errors and resampling cost (the floor, eval/temporal_error.hpp).
 class CurlyCoherence : public GpuTest, public ::testing::WithParamInterface<const char*> {};
 
 TEST_P(CurlyCoherence, WarpingErrorStaysNearTheInputsFloor) {
@@ -128,10 +127,7 @@ TEST_P(CurlyCoherence, WarpingErrorStaysNearTheInputsFloor) {
 }
 
 INSTANTIATE_TEST_SUITE_P(OpencvDoc, CurlyCoherence, ::testing::Values("squirrel_cls.jpg", "aero3.jpg", "leuvenB.jpg"),
-                         [](const auto& info) {
-                             std::string n = info.param;
-                             return n.substr(0, n.find('.'));
-                         });
+                         testing::photoName);
 
 class RealClip : public GpuTest, public ::testing::WithParamInterface<const char*> {};
 
@@ -292,10 +288,7 @@ TEST_P(TrackingLoss, AnchorsWaitThenResumeOrAreReinitialised) {
 }
 
 INSTANTIATE_TEST_SUITE_P(OpencvDoc, TrackingLoss, ::testing::Values("baboon.jpg", "fruits.jpg", "building.jpg"),
-                         [](const auto& info) {
-                             std::string n = info.param;
-                             return n.substr(0, n.find('.'));
-                         });
+                         testing::photoName);
 
 TEST_F(GpuTest, CoherenceOffRepaintsEveryFrame) {
     testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), {320, 240}, 3);

@@ -9,13 +9,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eval/debug_views.hpp"
 #include "eval/error_causes.hpp"
 #include "eval/stroke_stats.hpp"
 #include "eval/temporal_error.hpp"
 #include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
-#include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
 
 namespace impasto::cli {
@@ -77,7 +77,7 @@ Comparison compareClips(const EvalOptions& o) {
             causes.add(meter.lastErrorMap(), meter.lastMask(), labels);
             char name[40];
             std::snprintf(name, sizeof name, "temporal_error_%05d.png", i);
-            writeImageAtomic((fs::path(o.explain) / name).string(), drawTemporalError(b, meter.lastErrorMap(), labels));
+            writeDebugPng(o.explain, name, drawTemporalError(b, meter.lastErrorMap(), labels));
         }
         previous = std::move(current);
     }
@@ -196,11 +196,7 @@ int runEval(const EvalOptions& o) {
         if (!fs::exists(strokeShapesPath(o.strokes, 0)))
             throw Error("cannot explain: '" + o.strokes + "' holds no shapes_00000.csv (only curly paintings dump "
                         "their shapes)");
-        std::error_code ec;
-        if (fs::exists(o.explain, ec) && !fs::is_directory(o.explain, ec))
-            throw UsageError("--explain '" + o.explain + "' is a file, not a folder");
-        fs::create_directories(o.explain, ec);
-        if (ec) throw Error("cannot create the folder '" + o.explain + "': " + ec.message());
+        prepareOutputFolder(o.explain, "--explain");
     }
 
     const Comparison c = compareClips(o);

@@ -1,6 +1,7 @@
-// `impasto eval INPUT OUTPUT [--strokes DIR [--explain DIR]] [--frames N] [--json FILE]`: the coherence metrics of DESIGN.md
-// ("How quality is measured") for any input/output pair: the temporal warping error of OUTPUT against the
-// motion of INPUT, the input's own floor, and with a --dump-strokes folder the strokes' survival.
+// `impasto eval INPUT OUTPUT [--strokes DIR [--explain DIR]] [--frames N] [--json FILE]`: how steady a
+// painted clip is, for any input/output pair: the temporal warping error of OUTPUT against the motion of
+// INPUT, the input's own floor, with a --dump-strokes folder the strokes' survival, and with --explain
+// the error charged to what happened to the strokes.
 #pragma once
 
 #include <string>

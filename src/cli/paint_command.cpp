@@ -17,6 +17,7 @@
 #include "gpu/context.hpp"
 #include "impasto/config.hpp"
 #include "impasto/error.hpp"
+#include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
 #include "io/timings_json.hpp"
@@ -70,7 +71,7 @@ OutputKind checkOutputs(const PaintOptions& o) {
         if (!dir.empty() && !fs::is_directory(dir, ec))
             throw Error("cannot write timings '" + o.timings + "': folder '" + dir.string() + "' does not exist");
     }
-    if (!o.dumpStrokes.empty()) prepareStrokeDumpDir(o.dumpStrokes);
+    if (!o.dumpStrokes.empty()) prepareOutputFolder(o.dumpStrokes, "--dump-strokes");
     return kind;
 }
 

@@ -46,8 +46,9 @@ double maskedWarpError(const cv::Mat& current, const cv::Mat& previous, const cv
         for (int x = 0; x < current.cols; ++x) {
             if (!m[x]) continue;
             const cv::Vec3f d = c[x] - w[x];
-            sum += double(d.dot(d));
-            if (p) p[x] = d.dot(d);
+            const float e = d.dot(d);
+            sum += double(e);
+            if (p) p[x] = e;
         }
     }
     return sum / kept;

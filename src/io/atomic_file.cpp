@@ -77,4 +77,12 @@ void checkWritableTarget(const std::string& path) {
     if (fs::is_directory(fs::status(target, ec))) throw Error("cannot write '" + path + "': it is an existing folder");
 }
 
+void prepareOutputFolder(const std::string& dir, const std::string& option) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        throw UsageError(option + " '" + dir + "' is a file, not a folder");
+    fs::create_directories(dir, ec);
+    if (ec) throw Error("cannot create the " + option + " folder '" + dir + "': " + ec.message());
+}
+
 }  // namespace impasto

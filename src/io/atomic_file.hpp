@@ -37,4 +37,8 @@ void writeTextAtomic(const std::string& path, const std::string& text);
 // folder or not writable, or the path itself an existing folder. Creates nothing.
 void checkWritableTarget(const std::string& path);
 
+// A folder for files written frame by frame, made before any work: UsageError (exit 2) "OPTION 'dir' is
+// a file, not a folder", Error (exit 1) when it cannot be created.
+void prepareOutputFolder(const std::string& dir, const std::string& option);
+
 }  // namespace impasto

@@ -15,15 +15,6 @@ std::string strokeDumpPath(const std::string& dir, int frameIndex) {
     return (std::filesystem::path(dir) / name).string();
 }
 
-void prepareStrokeDumpDir(const std::string& dir) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-        throw UsageError("--dump-strokes '" + dir + "' is a file, not a folder");
-    fs::create_directories(dir, ec);
-    if (ec) throw Error("cannot create the stroke dump folder '" + dir + "': " + ec.message());
-}
-
 namespace {
 
 template <class Strokes, class Row>

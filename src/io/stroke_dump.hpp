@@ -15,8 +15,7 @@ namespace impasto {
 
 std::string strokeDumpPath(const std::string& dir, int frameIndex);    // DIR/strokes_00000.csv
 std::string strokeShapesPath(const std::string& dir, int frameIndex);  // DIR/shapes_00000.csv
-// Fails before any work when `dir` exists but is not a folder, or cannot be created.
-void prepareStrokeDumpDir(const std::string& dir);
+// Make the folder first with prepareOutputFolder (io/atomic_file.hpp).
 void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<Stroke>& strokes);
 // Impressionist strokes: one layer (0), x,y the stroke's centre.
 void writeStrokeDump(const std::string& dir, int frameIndex, const std::vector<ImpressionistStroke>& strokes);

@@ -66,6 +66,10 @@ float detailThreshold(const FieldParams& f, DetailClass c) {
     return c == DetailClass::High ? f.detailHigh : c == DetailClass::Middle ? f.detailMiddle : 0.f;
 }
 
+bool inside(glm::vec2 p, int width, int height) {
+    return p.x >= 0.f && p.y >= 0.f && p.x < float(width) && p.y < float(height);
+}
+
 // How many control points of a carried shape, from C0 on, still paint what they painted (all of them:
 // controls.size()): inside the image, on detail of at least minDetail (the layer's bound eased by
 // kDetailHysteresis: the detail map's regions are fixed in the frame while the scene moves under
@@ -73,16 +77,12 @@ float detailThreshold(const FieldParams& f, DetailClass c) {
 size_t fittingPrefix(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
                      const ReferenceImage& reference, const DetailMap* detail, float minDetail) {
     for (size_t i = 1; i < controls.size(); ++i) {
-        glm::vec2 p = controls[i];
-        if (p.x < 0.f || p.y < 0.f || p.x >= float(reference.width) || p.y >= float(reference.height)) return i;
+        const glm::vec2 p = controls[i];
+        if (!inside(p, reference.width, reference.height)) return i;
         if (detail && minDetail > 0.f && detail->magnitudeAt(p) < minDetail) return i;
         if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return i;
     }
     return controls.size();
-}
-
-bool inside(glm::vec2 p, int width, int height) {
-    return p.x >= 0.f && p.y >= 0.f && p.x < float(width) && p.y < float(height);
 }
 
 void resetStats(PlanStats& st, size_t layers) {
@@ -132,6 +132,8 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
     const int layerIndex = int(li);
     const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
     const TraceRegion region{map, layer.minDetail};
+    // A carried stroke keeps to its detail down to this magnitude: the hysteresis of kDetailHysteresis.
+    const float keptDetail = map ? kDetailHysteresis * detailThreshold(curly.field, layer.minDetail) : 0.f;
     CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
     SpacingIndex spacing(width, height, coherence.minAnchorSpacing * layer.cellPx);
 
@@ -188,8 +190,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             if (std::any_of(cp.begin(), cp.end(), [&](glm::vec2 p) { return inside(p, width, height); })) retire();
             else s->stroke.opacity = 0.f;
             ++st.retiredOutOfFrame;
-        } else if (map && layer.minDetail != DetailClass::Textureless &&
-                   map->magnitudeAt(s->anchor) < kDetailHysteresis * detailThreshold(curly.field, layer.minDetail)) {
+        } else if (keptDetail > 0.f && map->magnitudeAt(s->anchor) < keptDetail) {
             // The detail it painted is gone: a finer layer yields to the coarser one below. The
             // hysteresis keeps strokes on regions that hover at the class boundary as they move.
             retire();
@@ -224,8 +225,7 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             hint.hysteresis = coherence.stopHysteresis;
             hint.colour = &colour;
             TraceResult t = trace(start, hint);
-            const float minDetail = kDetailHysteresis * detailThreshold(curly.field, layer.minDetail);
-            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, reference, map, minDetail);
+            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, reference, map, keptDetail);
             if (coherence.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer.minSteps)) {
                 s->stroke.controlPoints.resize(fits);
                 s->stroke.change = StrokeChange::Shortened;

@@ -40,13 +40,12 @@ cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod me
     return flow;
 }
 
-double noiseSigma(const cv::Mat& grey8) {
+double noiseSigma(const cv::Mat& grey8, cv::Mat& response) {
     if (grey8.type() != CV_8U || grey8.rows < 3 || grey8.cols < 3) throw Error("noiseSigma: expected a CV_8U frame");
     // The mask cancels planes and so smooth content; on Gaussian noise its response has 6 sigma of
     // spread (the root of the squared weights' sum, 36). Its median absolute value, 0.6745 of that,
     // ignores the edges and fine texture that bias a mean.
     const cv::Matx33f mask(1, -2, 1, -2, 4, -2, 1, -2, 1);
-    cv::Mat response;
     cv::filter2D(grey8, response, CV_16S, mask);
     constexpr int kMax = 16 * 255;
     std::vector<int> histogram(kMax + 1, 0);
@@ -75,7 +74,7 @@ void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& 
     cv::boxFilter(b.xx, b.xx, -1, window);
     cv::boxFilter(b.yy, b.yy, -1, window);
     cv::boxFilter(b.xy, b.xy, -1, window);
-    const double sigma = noiseSigma(grey8);
+    const double sigma = noiseSigma(grey8, b.noise);
     const float needed = float(textureToNoise * 12.0 * sigma * sigma);
     for (int y = 0; y < flow.rows; ++y) {
         const float* xx = b.xx.ptr<float>(y);

@@ -19,7 +19,8 @@ cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod me
 
 // The noise of a grey frame, as a standard deviation on the 0..255 scale (after Immerkaer 1996: the
 // response to a mask that cancels smooth content, here its median, which edges and texture barely move).
-double noiseSigma(const cv::Mat& grey8);
+// `response` holds that response (CV_16S), kept by a caller that measures every frame.
+double noiseSigma(const cv::Mat& grey8, cv::Mat& response);
 
 // Keeps of the flow only what `grey8` (the frame it starts from) lets be measured, next to its own noise;
 // the rest follows the shared motion (a 2x3 map of previous -> current points). The aperture problem
@@ -31,6 +32,7 @@ double noiseSigma(const cv::Mat& grey8);
 // Its images, kept by a caller that does this every frame so they are not allocated (and faulted in)
 // again each time.
 struct FlowTextureBuffers {
+    cv::Mat noise;       // CV_16S, noiseSigma's response
     cv::Mat gx, gy;      // CV_16S Sobel derivatives
     cv::Mat xx, yy, xy;  // CV_32F structure tensor over the window
 };

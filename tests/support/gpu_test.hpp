@@ -27,5 +27,10 @@ private:
 // A photo from Debian's opencv-doc (tests/install_deps.sh installs it), as RGB8, resized if asked.
 cv::Mat loadPhoto(const std::string& name, cv::Size size = {});
 std::string photoPath(const std::string& name);
+// A test suite parameterised by photo file names names its tests by the photo without its extension.
+inline std::string photoName(const ::testing::TestParamInfo<const char*>& info) {
+    const std::string name = info.param;
+    return name.substr(0, name.find('.'));
+}
 
 }  // namespace impasto::testing
