@@ -128,11 +128,8 @@ TEST_P(NoisyStill, StaysStill) {
         worst = std::max(worst, d);
     }
     const double mean = sum / double(painted.paintings.size() - 1);
-    // The goal is 0.8 on every photo, and curly holds 0.6. The one short of it: HappyFish (259x194,
-    // upscaled 2.5x) in the impressionist style, whose many weak gradients' directions wobble with the
-    // noise; it is held to where it stands so that it does not slip further.
-    const bool shortOfGoal = style == Style::Impressionist && std::string(photo) == "HappyFish.jpg";
-    const double bound = style == Style::Curly ? 0.6 : shortOfGoal ? 0.85 : 0.8;
+    // The goal is 0.8 on every photo; curly holds 0.6.
+    const double bound = style == Style::Curly ? 0.6 : 0.8;
     EXPECT_LE(mean, bound) << "mean absolute change between consecutive frames (0-255)";
     std::printf("%s, %s + sigma 3 noise: mean change %.3f, worst %.3f (input itself %.3f)\n", styleName(style), photo,
                 mean, worst, meanAbsoluteDifference(frames[0], frames[1]));
@@ -178,11 +175,62 @@ INSTANTIATE_TEST_SUITE_P(
     noisyStillName);
 
 // Photos where, under the noise, carried curly strokes lie across the edges of the detail map's regions:
-// their shapes hold only with the region check's hysteresis. Curly only.
+// their shapes hold only with the region check's hysteresis.
 INSTANTIATE_TEST_SUITE_P(
     Unseen, NoisyStill,
     ::testing::Combine(::testing::Values(Style::Curly), ::testing::Values("aero1.jpg", "butterfly.jpg")),
     noisyStillName);
+
+// Photos with wide areas of weak gradient or smooth shading, whose impressionist strokes turn with the
+// noise unless the near-zero test is measured against the frame's noise and holds its verdicts.
+INSTANTIATE_TEST_SUITE_P(
+    WeakGradients, NoisyStill,
+    ::testing::Combine(::testing::Values(Style::Impressionist), ::testing::Values("box.png", "aero1.jpg", "apple.jpg")),
+    noisyStillName);
+
+// The causes on those photos, measured directly: without either rule the headings turn several
+// times as far each frame. Gradients below the noise's own point where the noise does
+// (directionToNoise); gradients at the threshold flip in and out of the fill's support, which turns
+// whole filled regions at once (nearZeroHysteresis).
+class WeakGradientNoisyStill : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(WeakGradientNoisyStill, HeadingsHoldWhereTheGradientIsNoise) {
+    const std::vector<cv::Mat> frames = testing::stillWithNoise(testing::loadPhoto(GetParam(), {640, 480}), 6, 3.0);
+    const PaintParams both = styleParams(Style::Impressionist);
+    PaintParams noNoiseTest = both, noHysteresis = both;
+    noNoiseTest.impressionist.directionToNoise = 0.f;
+    noHysteresis.impressionist.nearZeroHysteresis = 0.f;
+    // The mean turn of a stroke between consecutive frames, in degrees (axial: at most 90).
+    const auto meanTurn = [&](const PaintParams& p) {
+        FramePainter painter(ctx(), 640, 480, p);
+        std::map<uint32_t, float> last;
+        double sum = 0;
+        long n = 0;
+        for (const cv::Mat& f : frames) {
+            FrameResult r = painter.paint(f);
+            std::map<uint32_t, float> now;
+            for (const ImpressionistStroke& s : *r.impressionist) {
+                now[s.id] = s.angle;
+                const auto before = last.find(s.id);
+                if (before == last.end()) continue;
+                const double turn = std::fmod(std::abs(double(s.angle - before->second)), M_PI);
+                sum += std::min(turn, M_PI - turn) * 180.0 / M_PI;
+                ++n;
+            }
+            last = std::move(now);
+        }
+        return n ? sum / double(n) : 0.0;
+    };
+    const double with = meanTurn(both), withoutNoiseTest = meanTurn(noNoiseTest), withoutHysteresis = meanTurn(noHysteresis);
+    EXPECT_LE(with, 0.6 * withoutNoiseTest) << "with " << with << " deg, without the noise test " << withoutNoiseTest;
+    EXPECT_LE(with, 0.6 * withoutHysteresis) << "with " << with << " deg, without hysteresis " << withoutHysteresis;
+    std::printf("impressionist, %s + sigma 3 noise: strokes turn %.2f deg a frame; %.2f without the noise test, "
+                "%.2f without hysteresis\n",
+                GetParam(), with, withoutNoiseTest, withoutHysteresis);
+}
+
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, WeakGradientNoisyStill, ::testing::Values("HappyFish.jpg", "orange.jpg"),
+                         testing::photoName);
 
 }  // namespace
 }  // namespace impasto

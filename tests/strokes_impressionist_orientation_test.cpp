@@ -75,6 +75,27 @@ TEST_P(FlatBandFill, FillsAFlatAreaWithTheSurroundingDirection) {
 
 INSTANTIATE_TEST_SUITE_P(BothFills, FlatBandFill, ::testing::Values(GradientFill::ThinPlate, GradientFill::PullPush));
 
+// The near-zero test on a noisy frame: the gain is the measured spread of the gradient of pure noise,
+// and the threshold is the paper's until the noise's own gradient, times directionToNoise, exceeds it.
+TEST(ImpressionistOrientation, NearZeroThresholdFollowsTheNoisesOwnGradient) {
+    ImpressionistParams p;
+    cv::Mat noise(480, 640, CV_32F);
+    cv::RNG rng(7);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+    const cv::Mat gradient = orientationGradient(noise, p);
+    cv::Scalar mean, spread;
+    cv::meanStdDev(gradient, mean, spread);
+    const float gain = gradientNoiseGain(p);
+    EXPECT_NEAR(spread[0], gain, 0.05 * gain);
+    EXPECT_NEAR(spread[1], gain, 0.05 * gain);
+
+    EXPECT_EQ(nearZeroThreshold(p, -1.0), p.nearZeroGradient);  // not measured: the paper's
+    EXPECT_EQ(nearZeroThreshold(p, 0.2), p.nearZeroGradient);   // a clean frame: the paper's
+    EXPECT_FLOAT_EQ(nearZeroThreshold(p, 3.0), p.directionToNoise * gain * 3.f);
+    p.directionToNoise = 0.f;
+    EXPECT_EQ(nearZeroThreshold(p, 3.0), p.nearZeroGradient);
+}
+
 TEST(ImpressionistOrientation, ConstantAngleOption) {
     ImpressionistParams p;
     p.constantAngle = true;

@@ -23,9 +23,11 @@ layout(std430, binding = 2) writeonly buffer BlockTensor { vec4 blockTensor[]; }
 layout(std430, binding = 3) readonly buffer Frame { uint rgba[]; };
 layout(std430, binding = 4) writeonly buffer RegionTensor { vec4 regionTensor[]; };  // summed over 4 x 4
 layout(std430, binding = 5) writeonly buffer Magnitude { float magnitude[]; };         // P alone, per pixel
+// Each pixel's verdict on the frame before (0 none, 1 weak, 2 strong), when the threshold has hysteresis.
+layout(std430, binding = 6) buffer Verdict { uint verdict[]; };
 layout(push_constant) uniform Push {
     uint width; uint height; float threshold; uint writePixels; uint writeBlocks; uint writeRegions;
-    uint writeMagnitude;
+    uint writeMagnitude; float hysteresis;
 } pc;
 
 const int kRun = 8;  // rows per invocation, a multiple of 4: must match kSobelRun in gpu_tensor_field.cpp
@@ -42,11 +44,20 @@ float[6] row(int x0, int y) {
 }
 
 // (a, b, P, assigned) of the pixel whose 3 x 3 neighbourhood is the rows above, here and below.
-vec4 tensor(vec3 above, vec3 here, vec3 below) {
+// With hysteresis, a pixel keeps the frame before's verdict unless P leaves the band of +-hysteresis
+// around the threshold: on a noisy still, pixels whose gradient sits at the threshold would otherwise
+// flip every frame, and every region filled from them would turn.
+vec4 tensor(vec3 above, vec3 here, vec3 below, uint i) {
     float gx = 2.0 * (here.z - here.x) + (below.z - below.x) + (above.z - above.x);
     float gy = (below.x + 2.0 * below.y + below.z) - (above.x + 2.0 * above.y + above.z);
     float P = sqrt(gx * gx + gy * gy);
-    bool strong = P > pc.threshold;
+    float threshold = pc.threshold;
+    if (pc.hysteresis > 0.0) {
+        uint before = verdict[i];
+        if (before != 0u) threshold *= before == 2u ? 1.0 - pc.hysteresis : 1.0 + pc.hysteresis;
+    }
+    bool strong = P > threshold;
+    if (pc.hysteresis > 0.0) verdict[i] = strong ? 2u : 1u;
     // Eq. 5, P (cos 2θ, sin 2θ) with θ = atan(gy, gx) (eq. 4), without the angle: cos θ = gx / P and
     // sin θ = gy / P turn the double-angle formulas into (gx² - gy², 2 gx gy) / P. The same tensor, and
     // atan, cos and sin were most of what this pass cost a CPU driver per pixel.
@@ -67,11 +78,11 @@ void main() {
         if (y >= int(pc.height)) break;
         float below[6] = row(x0, y + 1);
         for (int c = 0; c < 4; ++c) {
+            uint i = uint(y) * pc.width + uint(x0 + c);
             vec4 t = c < columns ? tensor(vec3(above[c], above[c + 1], above[c + 2]),
                                           vec3(here[c], here[c + 1], here[c + 2]),
-                                          vec3(below[c], below[c + 1], below[c + 2]))
+                                          vec3(below[c], below[c + 1], below[c + 2]), i)
                                  : vec4(0.0);
-            uint i = uint(y) * pc.width + uint(x0 + c);
             if (pc.writePixels != 0u && c < columns) pixelTensor[i] = t;
             if (pc.writeMagnitude != 0u && c < columns) magnitude[i] = t.z;
             block[c / 2] += t;

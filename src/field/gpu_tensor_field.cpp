@@ -21,6 +21,7 @@ struct SobelPush {
     uint32_t width, height;
     float threshold;
     uint32_t writePixels, writeBlocks, writeRegions, writeMagnitude;
+    float hysteresis;
 };
 // Outputs per invocation, which must match the shaders': gaussian_blur.comp's kRun along the blur,
 // sobel_tensor.comp's kRun rows of four columns, pyramid_fill.comp's kRun regions down a column.
@@ -66,7 +67,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
       readMagnitude_(outputs != FieldOutputs::Pyramid),
       luminance_(ctx, "luminance.comp", 2, sizeof(SizePush)),
       blur_(ctx, "gaussian_blur.comp", 2, sizeof(BlurPush)),
-      sobel_(ctx, "sobel_tensor.comp", 6, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
+      sobel_(ctx, "sobel_tensor.comp", 7, sizeof(SobelPush), {params.blurSigma > 0.f ? 0 : 1}),
       regionSum_(ctx, "region_sum.comp", 2, sizeof(RegionPush)),
       base_(ctx, "pyramid_base.comp", 2, sizeof(BasePush)),
       fill_(ctx, "pyramid_fill.comp", 2, sizeof(FillPush)),
@@ -97,6 +98,8 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     pixelTensor_ = gpu::Buffer(ctx, writePixels_ ? pixels * vec4 : vec4, kStorage, MemoryUse::Device, "pixel tensors");
     magnitude_ = gpu::Buffer(ctx, readMagnitude_ ? pixels * 4 : 4, kStorage, MemoryUse::Device, "magnitude");
     blockTensor_ = gpu::Buffer(ctx, blockSums_ ? blocks * vec4 : vec4, kStorage, MemoryUse::Device, "2x2 block tensors");
+    verdict_ = gpu::Buffer(ctx, params.edgeHysteresis > 0.f ? pixels * 4 : 4, kStorage, MemoryUse::Device,
+                           "edge verdicts");
     // Without the pyramid its buffers are placeholders of one entry, which the descriptor sets of
     // the passes never recorded still point at.
     const VkDeviceSize baseBytes = readPyramid_ ? VkDeviceSize(levels_[0].width) * levels_[0].height * vec4 : vec4;
@@ -128,7 +131,7 @@ GpuTensorField::GpuTensorField(const gpu::Context& ctx, const gpu::Buffer& frame
     luminanceSet_ = set(luminance_, {&frame, &luma_});
     blurHSet_ = set(blur_, {&luma_, &blurTemp_});
     blurVSet_ = set(blur_, {&blurTemp_, &luma_});
-    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame, &baseSums_, &magnitude_});
+    sobelSet_ = set(sobel_, {&luma_, &pixelTensor_, &blockTensor_, &frame, &baseSums_, &magnitude_, &verdict_});
     const gpu::Buffer& summed = blockSums_ ? blockTensor_ : pixelTensor_;
     baseSumSet_ = set(regionSum_, {&summed, &baseSums_});
     layerSumSet_ = set(regionSum_, {&summed, &layerSums_});
@@ -147,6 +150,18 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     const Readback& readback = readbacks_.at(slot);
     // The previous frame's passes (the same scratch buffers, earlier in the queue) finish first.
     computeToCompute(ctx_, cmd);
+    if (forgetVerdicts_ && params_.edgeHysteresis > 0.f) {
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                       VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT)});
+        vkCmdFillBuffer(cmd, verdict_.handle(), 0, VK_WHOLE_SIZE, 0);
+        pipelineBarrier(ctx_, cmd,
+                        {memoryBarrier(VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                       VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT)});
+    }
+    forgetVerdicts_ = false;
     if (params_.blurSigma > 0.f) {
         {
             TimedPass t(ctx_, timer, cmd, "luminance");
@@ -166,7 +181,8 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
     }
     {
         TimedPass t(ctx_, timer, cmd, "sobel_tensor");
-        SobelPush p{width_, height_, params_.edgeThreshold, writePixels_, blockSums_, baseFromSobel_, readMagnitude_};
+        SobelPush p{width_,         height_,        params_.edgeThreshold, writePixels_,
+                    blockSums_,     baseFromSobel_, readMagnitude_,        params_.edgeHysteresis};
         sobel_.dispatch(cmd, sobelSet_, &p, divUp(width_, kSobelColumns), divUp(height_, kSobelRun));
         computeToCompute(ctx_, cmd);
     }

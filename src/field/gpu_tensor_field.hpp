@@ -41,6 +41,11 @@ public:
 
     // Records every pass the outputs need, from the frame buffer to the slot's readback buffers.
     void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot = 0);
+    // The Sobel magnitude below which a pixel holds no tensor, from the next record on (until set:
+    // FieldParams::edgeThreshold).
+    void setEdgeThreshold(float threshold) { params_.edgeThreshold = threshold; }
+    // The next record starts without the verdicts of earlier frames (FieldParams::edgeHysteresis).
+    void forgetVerdicts() { forgetVerdicts_ = true; }
     // After the fence of the submission that recorded the slot; each needs its output.
     TensorPyramid pyramid(uint32_t slot = 0) const;
     std::vector<DetailMap> detailMaps(uint32_t slot = 0) const;
@@ -69,12 +74,14 @@ private:
     std::vector<LayerRegions> layers_;
     uint32_t pyramidEntries_ = 0, layerEntries_ = 0;
 
-    gpu::Buffer luma_, pixelTensor_, magnitude_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_;
+    gpu::Buffer luma_, pixelTensor_, magnitude_, blockTensor_, baseSums_, layerSums_, raw_, filled_, blurTemp_,
+        verdict_;
     std::vector<Readback> readbacks_;
     bool readPyramid_, readMagnitude_;
     bool blockSums_ = false;      // regions summed from 2 x 2 block sums (every region side even)
     bool writePixels_ = true;     // the per-pixel tensors are kept, for region_sum to sum directly
     bool baseFromSobel_ = false;  // the pyramid base's 4 x 4 region sums come from the Sobel pass
+    bool forgetVerdicts_ = true;  // verdict_ is cleared before the next Sobel pass
     size_t topLevel_ = 0;         // the lowest pyramid level pyramid_top.comp does (with all above)
     gpu::ComputePipeline luminance_, blur_, sobel_, regionSum_, base_, fill_, pull_, push_, top_;
     gpu::DescriptorPool pool_;

@@ -34,6 +34,7 @@ FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
     FrameResult result;
     // 1. The analysis on the GPU; the CPU tracks meanwhile.
     input_.upload(rgb8);
+    stages_->preview(rgb8);
     VkCommandBuffer cmd = recorder_.begin();
     timer_.reset(cmd);
     input_.recordUpload(cmd, timer_);

@@ -34,6 +34,7 @@ FieldParams orientationField(const ImpressionistParams& p) {
     FieldParams f;
     f.blurSigma = orientationBlurSigma(p);
     f.edgeThreshold = p.nearZeroGradient / 255.f;
+    f.edgeHysteresis = p.nearZeroHysteresis;
     f.regionPx = 2;
     return f;
 }
@@ -57,6 +58,20 @@ void ImpressionistStages::reset() {
     tracker_.reset();
     previousGrey_.release();
     lastHistogram_.release();
+    noiseSigma_ = previousNoise_ = -1.0;
+    previewed_ = false;
+    orientField_.forgetVerdicts();
+}
+
+void ImpressionistStages::measureNoise(const cv::Mat& rgb8) {
+    grey_ = flowGrey(rgb8);
+    previousNoise_ = noiseSigma_;
+    noiseSigma_ = noiseSigma(grey_, noiseResponse_);
+}
+
+void ImpressionistStages::preview(const cv::Mat& rgb8) {
+    measureNoise(rgb8);
+    previewed_ = true;
 }
 
 // Each GPU field runs only when something reads it: the edges when strokes are clipped, the orientation
@@ -68,7 +83,10 @@ bool ImpressionistStages::gpuOrientation() const {
 
 void ImpressionistStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
     if (params_.impressionist.clip) clipField_.record(cmd, timer, slot);
-    if (gpuOrientation()) orientField_.record(cmd, timer, slot);
+    if (gpuOrientation()) {
+        orientField_.setEdgeThreshold(nearZeroThreshold(params_.impressionist, noiseSigma_) / 255.f);
+        orientField_.record(cmd, timer, slot);
+    }
 }
 
 cv::Mat ImpressionistStages::directionsFromPyramid(const TensorPyramid& pyramid) const {
@@ -95,7 +113,8 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
                        {"readback", 0}};
     auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
-    grey_ = flowGrey(rgb8);
+    if (!previewed_) measureNoise(rgb8);
+    previewed_ = false;
     flow_.release();
     histogram_.release();
     if (coherent) histogram_ = SceneCutDetector::histogram(rgb8);
@@ -109,8 +128,8 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (carry_) {
         flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
         sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
-        keepMeasurableFlow(flow_, previousGrey_, sharedMotion_, params_.impressionist.flowTextureToNoise,
-                           flowTexture_);
+        keepMeasurableFlow(flow_, previousGrey_, previousNoise_, sharedMotion_,
+                           params_.impressionist.flowTextureToNoise, flowTexture_);
     }
     result.stagesMs["flow"] += msSince(t0);
 }
@@ -144,7 +163,8 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         if (gpuOrientation()) {
             shading.directions = directionsFromPyramid(orientation);
         } else {
-            shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate);
+            shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate,
+                                                           {}, noiseSigma_);
         }
     }
     result.stagesMs["orientation"] += msSince(t0);

@@ -20,6 +20,8 @@ class ImpressionistStages : public PaintStages {
 public:
     ImpressionistStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);
 
+    // The frame's noise, for its near-zero gradient (else the analysis takes the frame before's).
+    void preview(const cv::Mat& rgb8) override;
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
     // The optical flow from the last frame (and the scene-cut test).
     void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
@@ -29,6 +31,7 @@ public:
 private:
     cv::Mat directionsFromPyramid(const TensorPyramid& pyramid) const;
     bool gpuOrientation() const;
+    void measureNoise(const cv::Mat& rgb8);
 
     uint32_t width_, height_;
     PaintParams params_;
@@ -37,6 +40,11 @@ private:
     FeatureTracker tracker_;  // measures the motion the frame shares (dominantMotion)
     FlowTextureBuffers flowTexture_;
     cv::Mat previousGrey_, lastHistogram_;
+    // The noise of the newest frame measured and of the one before (negative: none), which set the
+    // near-zero gradient of the orientation field and what the flow can measure.
+    double noiseSigma_ = -1.0, previousNoise_ = -1.0;
+    bool previewed_ = false;  // grey_ and noiseSigma_ are this frame's already
+    cv::Mat noiseResponse_;
     int frameIndex_ = 0;
     bool fresh_ = true;
     QuadBatch batch_;

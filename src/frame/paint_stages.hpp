@@ -1,8 +1,8 @@
 // One style's work on a frame, cut where the GPU hands over to the CPU and back, so that two hosts
 // drive the same code: the own-device painter (FramePainter: the CLI, the benchmark, the tests) and
 // a host engine's command buffers (impasto::PostProcess). A frame goes
-//   FrameInput fills the frame -> recordAnalysis -> (submit) beginCpu -> (the slot's fence) finishCpu
-//   -> StrokeRenderer draws the quads
+//   FrameInput fills the frame -> [preview] -> recordAnalysis -> (submit) beginCpu -> (the slot's fence)
+//   finishCpu -> StrokeRenderer draws the quads
 // and each frame in flight ("slot") has its own readback buffers.
 #pragma once
 
@@ -25,6 +25,9 @@ namespace impasto {
 class PaintStages {
 public:
     virtual ~PaintStages() = default;
+    // The frame's pixels (CV_8UC3 RGB), from a caller that holds them before recordAnalysis (a host
+    // engine's frame is on the GPU until then): what the analysis can take from the CPU's side.
+    virtual void preview(const cv::Mat& rgb8) { (void)rgb8; }
     // Records the GPU analysis (tensor field, edges) of the frame in the FrameInput's buffer, read back
     // into the slot's buffers.
     virtual void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) = 0;

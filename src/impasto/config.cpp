@@ -305,6 +305,8 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     r.read("clipBlurSigma", m.clipBlurSigma);
     r.read("orientationExtraRadiusPx", m.orientationExtraRadiusPx);
     r.read("nearZeroGradient", m.nearZeroGradient);
+    r.read("directionToNoise", m.directionToNoise);
+    r.read("nearZeroHysteresis", m.nearZeroHysteresis);
     r.read("constantAngle", m.constantAngle);
     r.read("angleDeg", m.angleDeg);
     r.readEnum("gradientFill", kGradientFills, m.gradientFill);
@@ -337,6 +339,8 @@ void readImpressionist(ObjectReader& r, ImpressionistParams& m) {
     require(m.clipBlurSigma >= 0.f, r.keyPath("clipBlurSigma"), ">= 0");
     require(m.orientationExtraRadiusPx >= 0.f, r.keyPath("orientationExtraRadiusPx"), ">= 0");
     require(m.nearZeroGradient >= 0.f, r.keyPath("nearZeroGradient"), ">= 0");
+    require(m.directionToNoise >= 0.f && m.directionToNoise <= 100.f, r.keyPath("directionToNoise"), "in [0, 100]");
+    require(m.nearZeroHysteresis >= 0.f && m.nearZeroHysteresis < 1.f, r.keyPath("nearZeroHysteresis"), "in [0, 1)");
     require(m.thinPlatePoints >= 3 && m.thinPlatePoints <= 4000, r.keyPath("thinPlatePoints"), "in [3, 4000]");
     require(m.endExtendPx >= 0.f, r.keyPath("endExtendPx"), ">= 0");
     require(m.maxTriangleAreaPx2 >= 0.25f, r.keyPath("maxTriangleAreaPx2"), ">= 0.25");
@@ -365,6 +369,8 @@ json impressionistToJson(const ImpressionistParams& m) {
                 {"clipBlurSigma", m.clipBlurSigma},
                 {"orientationExtraRadiusPx", m.orientationExtraRadiusPx},
                 {"nearZeroGradient", m.nearZeroGradient},
+                {"directionToNoise", m.directionToNoise},
+                {"nearZeroHysteresis", m.nearZeroHysteresis},
                 {"constantAngle", m.constantAngle},
                 {"angleDeg", m.angleDeg},
                 {"gradientFill", nameOf(kGradientFills, m.gradientFill)},
@@ -516,6 +522,8 @@ PaintParams plate5Preset() {
     p.impressionist.gradientFill = GradientFill::ThinPlate;
     p.impressionist.flowNoisePx = 0.f;   // every displacement as the flow gives it
     p.impressionist.flowTextureToNoise = 0.f;  // ... wherever the frame is flat, too
+    p.impressionist.directionToNoise = 0.f;    // the paper's near-zero test alone, frame by frame
+    p.impressionist.nearZeroHysteresis = 0.f;
     p.impressionist.coverRadiusPx = 0.f;      // new strokes by the area bound alone
     p.impressionist.redundantFraction = 0.f;  // deletion by the closeness test alone
     p.impressionist.colourFollow = 0.f;  // colours and directions re-sampled every frame, as the paper does

@@ -24,6 +24,10 @@ struct FieldParams {
     float detailMiddle = 0.15f;   // mean P over a layer region at or above which it is "middle-detailed"
     float detailHigh = 0.30f;     // ... and "highly detailed"
     float blurSigma = 0.f;        // Gaussian blur of the luminance before the gradient (0 = none)
+    // A pixel keeps the frame before's verdict (a tensor or none) unless P passes the threshold by this
+    // fraction either way; 0 = each frame on its own. Set by the impressionist style from
+    // nearZeroHysteresis, not read from the curly style's config.
+    float edgeHysteresis = 0.f;
 };
 
 // Brush properties of one painting layer (Chen 2011 §3.3, after Hertzmann 1998).
@@ -112,6 +116,15 @@ struct ImpressionistParams {
     float clipBlurSigma = 1.5f;       // §3.A step 2: the user's Gaussian for edge finding (sigma, px)
     float orientationExtraRadiusPx = 4.f;  // §3.B: the orientation blur's radius exceeds the clipping one by this
     float nearZeroGradient = 3.f;     // §3.B: |Gx| and |Gy| both below this (3x3 Sobel, 0..255) = no direction
+    // Not in the paper, whose test is for clean images: on a frame with sensor noise a gradient weaker than
+    // this many times the noise's own (the standard deviation of one blurred Sobel component, from the
+    // noise measured on the frame before) points where the noise does, and counts as near zero too.
+    // 0 = the paper's test alone.
+    float directionToNoise = 16.f;
+    // Also not in the paper: a pixel's verdict (near zero or not) holds until its gradient passes the
+    // threshold by this fraction either way. Gradients at the threshold, common on smooth shading, would
+    // otherwise flip with the noise every frame, and every direction filled from them would turn.
+    float nearZeroHysteresis = 0.25f;
     bool constantAngle = false;       // Color Plates 2-3: every stroke at angleDeg (+ its dtheta)
     float angleDeg = 45.f;
     GradientFill gradientFill = GradientFill::PullPush;

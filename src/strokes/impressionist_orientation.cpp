@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <opencv2/core.hpp>
@@ -64,6 +65,30 @@ cv::Mat orientationGradient(const cv::Mat& intensity, const ImpressionistParams&
     cv::Sobel(blurred, g[1], CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
     cv::merge(g, 2, gradient);
     return gradient;
+}
+
+float gradientNoiseGain(const ImpressionistParams& p) {
+    // The Gaussian sampled out to 3 sigma (as the GPU blur samples it), convolved with each of the Sobel's separable factors:
+    // the 2-D kernel is their outer product, so its sum of squares is the product of theirs.
+    const double sigma = orientationBlurSigma(p);
+    const int radius = sigma > 0.0 ? int(std::ceil(3.0 * sigma)) : 0;
+    std::vector<double> g(size_t(2 * radius + 1));
+    double sum = 0.0;
+    for (int i = -radius; i <= radius; ++i) sum += g[size_t(i + radius)] = sigma > 0.0 ? std::exp(-i * i / (2.0 * sigma * sigma)) : 1.0;
+    const auto squaredNorm = [&](const double (&factor)[3]) {
+        std::vector<double> k(g.size() + 2, 0.0);
+        for (size_t i = 0; i < g.size(); ++i)
+            for (size_t j = 0; j < 3; ++j) k[i + j] += g[i] / sum * factor[j];
+        double q = 0.0;
+        for (double v : k) q += v * v;
+        return q;
+    };
+    return float(std::sqrt(squaredNorm({-1.0, 0.0, 1.0}) * squaredNorm({1.0, 2.0, 1.0})));
+}
+
+float nearZeroThreshold(const ImpressionistParams& p, double noiseSigma) {
+    if (noiseSigma <= 0.0 || p.directionToNoise <= 0.f) return p.nearZeroGradient;
+    return std::max(p.nearZeroGradient, p.directionToNoise * gradientNoiseGain(p) * float(noiseSigma));
 }
 
 cv::Mat nearZeroGradientMask(const cv::Mat& gradient, float threshold) {
@@ -268,9 +293,9 @@ cv::Mat fillPullPush(const cv::Mat& gradient, const cv::Mat& nearZero, float fal
 }
 
 cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& p, GradientFill fill,
-                         const GradientFillHook& pullPush) {
+                         const GradientFillHook& pullPush, double noiseSigma) {
     const cv::Mat gradient = orientationGradient(intensity, p);
-    const cv::Mat nearZero = nearZeroGradientMask(gradient, p.nearZeroGradient);
+    const cv::Mat nearZero = nearZeroGradientMask(gradient, nearZeroThreshold(p, noiseSigma));
     if (fill == GradientFill::ThinPlate) return fillThinPlate(gradient, nearZero, p.thinPlatePoints, p.angleDeg);
     if (pullPush) return pullPush(gradient, nearZero);
     return fillPullPush(gradient, nearZero, p.angleDeg);

@@ -30,6 +30,15 @@ float orientationBlurSigma(const ImpressionistParams& params);
 // near-zero test |Gx| < 3 and |Gy| < 3 was tuned on (the classic [Jain95] mask).
 cv::Mat orientationGradient(const cv::Mat& intensity, const ImpressionistParams& params);
 
+// The standard deviation of one component of orientationGradient where the intensity is white noise of
+// standard deviation 1: the root of the sum of squares of the blur-then-Sobel kernel.
+float gradientNoiseGain(const ImpressionistParams& params);
+
+// §3.B's near-zero threshold on frames with noise of standard deviation `noiseSigma` (0..255, as
+// noiseSigma measures it; negative: not measured): nearZeroGradient, or directionToNoise times the
+// noise's own gradient where that is larger.
+float nearZeroThreshold(const ImpressionistParams& params, double noiseSigma);
+
 // CV_8U, 255 where |Gx| < threshold and |Gy| < threshold (§3.B), else 0.
 cv::Mat nearZeroGradientMask(const cv::Mat& gradient, float threshold);
 
@@ -51,10 +60,11 @@ cv::Mat fillThinPlate(const cv::Mat& gradient, const cv::Mat& nearZero, int maxP
 // push back where the weight is below 1): the reference for the GPU tensor pyramid.
 cv::Mat fillPullPush(const cv::Mat& gradient, const cv::Mat& nearZero, float fallbackAngleDeg = 45.f);
 
-// The whole of §3.B: gradient of the wider blur, near-zero test, fill. PullPush uses `pullPush` when
-// given (the GPU pyramid), else fillPullPush. Returns CV_32FC2 unit stroke directions.
+// The whole of §3.B: gradient of the wider blur, near-zero test (nearZeroThreshold of `noiseSigma`),
+// fill. PullPush uses `pullPush` when given (the GPU pyramid), else fillPullPush. Returns CV_32FC2 unit
+// stroke directions.
 cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& params, GradientFill fill,
-                         const GradientFillHook& pullPush = {});
+                         const GradientFillHook& pullPush = {}, double noiseSigma = -1.0);
 
 // The stroke orientation at px (radians): the direction field sampled bilinearly in doubled-angle form.
 float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);

@@ -60,8 +60,8 @@ double noiseSigma(const cv::Mat& grey8, cv::Mat& response) {
     return double(median) / (0.6745 * 6.0);
 }
 
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise,
-                        FlowTextureBuffers& b) {
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, double sigma, const cv::Matx23f& shared,
+                        double textureToNoise, FlowTextureBuffers& b) {
     if (flow.type() != CV_32FC2 || grey8.type() != CV_8U || flow.size() != grey8.size())
         throw Error("keepMeasurableFlow: expected a CV_32FC2 flow and a CV_8U frame of its size");
     if (textureToNoise <= 0.0) return;
@@ -74,7 +74,6 @@ void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& 
     cv::boxFilter(b.xx, b.xx, -1, window);
     cv::boxFilter(b.yy, b.yy, -1, window);
     cv::boxFilter(b.xy, b.xy, -1, window);
-    const double sigma = noiseSigma(grey8, b.noise);
     const float needed = float(textureToNoise * 12.0 * sigma * sigma);
     for (int y = 0; y < flow.rows; ++y) {
         const float* xx = b.xx.ptr<float>(y);

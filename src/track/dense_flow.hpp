@@ -22,7 +22,8 @@ cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod me
 // `response` holds that response (CV_16S), kept by a caller that measures every frame.
 double noiseSigma(const cv::Mat& grey8, cv::Mat& response);
 
-// Keeps of the flow only what `grey8` (the frame it starts from) lets be measured, next to its own noise;
+// Keeps of the flow only what `grey8` (the frame it starts from) lets be measured, next to its own noise
+// (`noiseSigma`, as noiseSigma measures it);
 // the rest follows the shared motion (a 2x3 map of previous -> current points). The aperture problem
 // leaves a dense flow free there, and on a noisy flat area it follows the noise: steps of several pixels
 // that carry strokes off and open gaps. Over a 9x9 window of the structure tensor, an eigenvalue counts
@@ -32,11 +33,10 @@ double noiseSigma(const cv::Mat& grey8, cv::Mat& response);
 // Its images, kept by a caller that does this every frame so they are not allocated (and faulted in)
 // again each time.
 struct FlowTextureBuffers {
-    cv::Mat noise;       // CV_16S, noiseSigma's response
     cv::Mat gx, gy;      // CV_16S Sobel derivatives
     cv::Mat xx, yy, xy;  // CV_32F structure tensor over the window
 };
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, const cv::Matx23f& shared, double textureToNoise,
-                        FlowTextureBuffers& buffers);
+void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, double noiseSigma, const cv::Matx23f& shared,
+                        double textureToNoise, FlowTextureBuffers& buffers);
 
 }  // namespace impasto
