@@ -69,24 +69,80 @@ foreach(src IN LISTS SHADER_SOURCES)
 endforeach()
 configure_file(src/gpu/shader_registry.cpp.in ${SHADER_OUT}/shader_registry.cpp @ONLY)
 
-# --- The library: one room per pipeline stage (see README "Code map"). ----------------------
-file(GLOB IMPASTO_SOURCES CONFIGURE_DEPENDS
-  src/gpu/*.cpp src/field/*.cpp src/track/*.cpp src/strokes/*.cpp src/paint/*.cpp
-  src/frame/*.cpp src/io/*.cpp src/eval/*.cpp src/bench/*.cpp src/impasto/*.cpp)
-add_library(impasto STATIC ${IMPASTO_SOURCES} ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS})
-target_include_directories(impasto PUBLIC ${CMAKE_SOURCE_DIR}/src PRIVATE ${SHADER_OUT})
-target_link_libraries(impasto PUBLIC Vulkan::Vulkan glm::glm ${OpenCV_LIBS}
-  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
-target_include_directories(impasto SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# --- One library per room under src/ (README "Code map"), each linking only the rooms below it. ------
+# A room sees only its own headers and those of the rooms it links: its include path is a folder
+# holding a link to each (build/rooms/<room>/<room> -> src/<room>), so an upward include does not
+# compile. The core rooms are built position-independent with hidden visibility, for libimpasto.so;
+# io, eval, bench and cli are the tools around it, which link it.
 # `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (zero the rest) is the Vulkan idiom; -Wextra would flag each one.
 set(IMPASTO_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
-target_compile_options(impasto PRIVATE ${IMPASTO_WARNINGS})
-target_compile_definitions(impasto PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
+set(IMPASTO_ROOMS ${CMAKE_BINARY_DIR}/rooms)
+
+# A folder holding links to exactly `paths` (relative to src/), for an include path.
+function(impasto_room_view view)
+  file(REMOVE_RECURSE ${IMPASTO_ROOMS}/${view})
+  foreach(path IN LISTS ARGN)
+    get_filename_component(parent ${IMPASTO_ROOMS}/${view}/${path} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/src/${path} ${IMPASTO_ROOMS}/${view}/${path} SYMBOLIC)
+  endforeach()
+endfunction()
+
+# impasto_room(NAME [CORE] [SOURCES extra...] [ROOMS rooms it uses...] [LIBS packages...])
+function(impasto_room name)
+  cmake_parse_arguments(R "CORE" "" "SOURCES;ROOMS;LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(impasto_${name} STATIC ${sources} ${R_SOURCES})
+  impasto_room_view(${name} ${name})
+  target_include_directories(impasto_${name} PUBLIC ${IMPASTO_ROOMS}/${name})
+  list(TRANSFORM R_ROOMS PREPEND impasto_)
+  target_link_libraries(impasto_${name} PUBLIC ${R_ROOMS} ${R_LIBS})
+  target_compile_options(impasto_${name} PRIVATE ${IMPASTO_WARNINGS})
+  if(R_CORE)
+    set_target_properties(impasto_${name} PROPERTIES
+      POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+    # Vulkan only through gpu::Dispatch (gpu/dispatch.hpp): a direct call does not compile.
+    target_compile_definitions(impasto_${name} PRIVATE VK_NO_PROTOTYPES)
+    set_property(GLOBAL APPEND PROPERTY IMPASTO_CORE_ROOMS impasto_${name})
+  endif()
+endfunction()
+
+# The public API's two leaf headers, which the rooms that move a host's images include.
+impasto_room_view(public_leaf impasto/image_ref.hpp impasto/export.hpp)
+add_library(impasto_public_leaf INTERFACE)
+target_include_directories(impasto_public_leaf INTERFACE ${IMPASTO_ROOMS}/public_leaf)
+target_link_libraries(impasto_public_leaf INTERFACE Vulkan::Vulkan)
+
+set(CORE_OPENCV opencv_core opencv_imgproc opencv_features2d opencv_video)
+impasto_room(base CORE LIBS glm::glm)
+target_compile_definitions(impasto_base PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
+target_include_directories(impasto_base SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+impasto_room(gpu CORE SOURCES ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS}
+             ROOMS base LIBS impasto_public_leaf Vulkan::Vulkan opencv_core)
+target_include_directories(impasto_gpu PRIVATE ${SHADER_OUT})
+impasto_room(field CORE ROOMS gpu base)
+impasto_room(track CORE ROOMS base LIBS ${CORE_OPENCV})
+impasto_room(strokes CORE ROOMS field track base)
+impasto_room(paint CORE ROOMS gpu strokes base)
+impasto_room(frame CORE ROOMS paint field track strokes gpu base)
+impasto_room(config CORE ROOMS base LIBS nlohmann_json::nlohmann_json)
+impasto_room(impasto CORE ROOMS frame config gpu paint base)
+
+impasto_room(io ROOMS strokes base LIBS opencv_imgcodecs opencv_videoio OpenImageIO::OpenImageIO)
+impasto_room(eval ROOMS io field strokes track base)
+impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
+
+# Everything, for the command and the tests.
+add_library(impasto_all INTERFACE)
+target_link_libraries(impasto_all INTERFACE impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
+  impasto_frame impasto_paint impasto_strokes impasto_track impasto_field impasto_gpu impasto_base)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(impasto_cli ${CLI_SOURCES})
 set_target_properties(impasto_cli PROPERTIES OUTPUT_NAME impasto)
-target_link_libraries(impasto_cli PRIVATE impasto CLI11::CLI11)
+impasto_room_view(cli cli)
+target_include_directories(impasto_cli PRIVATE ${IMPASTO_ROOMS}/cli)
+target_link_libraries(impasto_cli PRIVATE impasto_all CLI11::CLI11)
 target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
 
 # libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.

@@ -14,10 +14,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/heap_tuning.hpp"
+#include "base/params.hpp"
 #include "cpu_bench.hpp"
 #include "frame/scene_cut.hpp"
-#include "impasto/heap_tuning.hpp"
-#include "impasto/params.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/anchor_warp.hpp"
 #include "strokes/curly_evolution.hpp"

@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "base/heap_tuning.hpp"
+#include "base/params.hpp"
 #include "cpu_bench.hpp"
-#include "impasto/heap_tuning.hpp"
-#include "impasto/params.hpp"
 #include "strokes/impressionist_coherence.hpp"
 #include "track/dense_flow.hpp"
 

@@ -7,7 +7,7 @@ add_library(impasto_test_support STATIC support/gpu_test.cpp support/tensor_fiel
             support/run_cli.cpp)
 target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>")
 target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(impasto_test_support PUBLIC impasto GTest::gtest)
+target_link_libraries(impasto_test_support PUBLIC impasto_all GTest::gtest)
 
 # Not tests: the CPU bench tools, which run without a Vulkan driver for callgrind (bench/cpu_stages.sh:
 # the curly CPU stages; bench/impressionist_mesh.sh: the impressionist bookkeeping). Linked as needed, so
@@ -25,7 +25,7 @@ impasto_cpu_bench(impressionist_mesh impasto_impressionist_mesh triangulation)
 
 # bench/curly_coherence.sh's clips: a virtual camera over a photo, written as frames for paint and eval.
 add_executable(impasto_known_motion_clip ${CMAKE_SOURCE_DIR}/bench/known_motion_clip.cpp)
-target_link_libraries(impasto_known_motion_clip PRIVATE impasto)
+target_link_libraries(impasto_known_motion_clip PRIVATE impasto_all)
 target_compile_options(impasto_known_motion_clip PRIVATE ${IMPASTO_WARNINGS})
 add_test(NAME bench.curly_coherence
          COMMAND bash ${CMAKE_SOURCE_DIR}/bench/curly_coherence.sh ${CMAKE_BINARY_DIR} 160x120 4 fruits.jpg)
@@ -145,7 +145,7 @@ target_compile_options(impasto_host_engine PRIVATE ${IMPASTO_WARNINGS})
 if(TARGET impasto_shared)
   set(POST_IMPASTO_LIB impasto_shared)
 else()
-  set(POST_IMPASTO_LIB impasto)
+  set(POST_IMPASTO_LIB impasto_impasto)
 endif()
 add_executable(post_process_test post_process_test.cpp)
 target_link_libraries(post_process_test PRIVATE ${POST_IMPASTO_LIB} impasto_host_engine GTest::gtest_main)

@@ -12,9 +12,9 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "bench/chart_svg.hpp"
 #include "bench/peers.hpp"
-#include "impasto/error.hpp"
 #include "io/image_io.hpp"
 #include "io/subprocess.hpp"
 

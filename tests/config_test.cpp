@@ -7,8 +7,8 @@
 
 #include <unistd.h>
 
-#include "impasto/config.hpp"
-#include "impasto/error.hpp"
+#include "base/error.hpp"
+#include "config/config.hpp"
 
 using namespace impasto;
 using nlohmann::json;

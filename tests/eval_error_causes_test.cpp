@@ -8,9 +8,9 @@
 #include <opencv2/core.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/error_causes.hpp"
 #include "eval/stroke_stats.hpp"
-#include "impasto/error.hpp"
 #include "io/stroke_dump.hpp"
 
 namespace fs = std::filesystem;

@@ -6,9 +6,9 @@
 #include <opencv2/core.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/debug_views.hpp"
 #include "eval/image_metrics.hpp"
-#include "impasto/error.hpp"
 #include "io/image_io.hpp"
 
 using namespace impasto;

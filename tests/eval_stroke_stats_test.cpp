@@ -8,8 +8,8 @@
 
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/stroke_stats.hpp"
-#include "impasto/error.hpp"
 #include "io/stroke_dump.hpp"
 
 namespace fs = std::filesystem;

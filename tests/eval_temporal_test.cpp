@@ -10,8 +10,8 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/temporal_error.hpp"
-#include "impasto/error.hpp"
 #include "io/image_io.hpp"
 #include "io/video_io.hpp"
 #include "support/known_motion.hpp"

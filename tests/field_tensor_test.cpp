@@ -9,12 +9,12 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "base/error.hpp"
 #include "field/gpu_tensor_field.hpp"
 #include "frame/frame_input.hpp"
 #include "gpu/barriers.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/error.hpp"
 #include "support/gpu_test.hpp"
 #include "support/tensor_field_reference.hpp"
 

@@ -9,10 +9,10 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "config/config.hpp"
 #include "eval/image_metrics.hpp"
 #include "eval/temporal_error.hpp"
 #include "frame/frame_painter.hpp"
-#include "impasto/config.hpp"
 #include "io/video_io.hpp"
 #include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"

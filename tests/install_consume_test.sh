@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # A host engine can use an installed Impasto with nothing but the install: `cmake --install` into a
 # fresh prefix, then
-#   - the prefix holds the public headers only, and libimpasto.so exports impasto:: symbols only
-#     (no OpenCV, no standard-library or other instantiations);
+#   - the prefix holds the public headers only, each compiling alone with only the Vulkan headers,
+#     and libimpasto.so exports impasto:: symbols only (no OpenCV, no standard-library or other
+#     instantiations) and loads none of the tools' libraries (image and video codecs, OpenImageIO);
 #   - tests/consumer builds with find_package(impasto) and runs;
 #   - the same main.cpp builds with plain `c++ $(pkg-config --cflags --libs impasto)` and runs;
 #   - the first ```cpp block of README "Use it from your engine" compiles against the installed headers.
@@ -25,10 +26,15 @@ echo "== cmake --install $build --prefix $prefix"
 "$cmake" --install "$build" --prefix "$prefix" >"$work/install.log" || { cat "$work/install.log"; fail "cmake --install"; }
 
 echo "== the installed headers are the public ones only"
-expected=$'include/impasto/export.hpp\ninclude/impasto/impasto.hpp\ninclude/impasto/post_process.hpp'
+expected=$'include/impasto/export.hpp\ninclude/impasto/image_ref.hpp\ninclude/impasto/impasto.hpp\ninclude/impasto/post_process.hpp'
 actual=$(cd "$prefix" && find include -type f | LC_ALL=C sort)
 [ "$actual" = "$expected" ] || fail "installed headers differ from the public API:"$'\n'"$actual"
 [ -x "$prefix/bin/impasto" ] || fail "the impasto command is not installed"
+for header in $actual; do
+    "$cxx" -std=c++17 -fsyntax-only -x c++ -I "$prefix/include" "$prefix/$header" ||
+        fail "$header does not compile alone with only the Vulkan headers"
+done
+echo "each header compiles alone"
 
 lib=$(find "$prefix" -name libimpasto.so -print -quit)
 [ -n "$lib" ] || fail "no libimpasto.so under $prefix"
@@ -49,6 +55,16 @@ if grep -q 'cv::' "$work/exports.txt"; then grep 'cv::' "$work/exports.txt" | he
 others=$(grep -v ' impasto::' "$work/exports.txt" || true)
 [ -z "$others" ] || { echo "$others" | head -20; fail "symbols outside the impasto namespace are exported"; }
 echo "$(wc -l <"$work/exports.txt") symbols, all impasto::"
+
+echo "== $soname loads the core's libraries only"
+ldd "$lib" >"$work/ldd.txt"
+loaded=$(wc -l <"$work/ldd.txt")
+[ "$loaded" -le 45 ] || { cat "$work/ldd.txt"; fail "libimpasto.so loads $loaded libraries (at most 45)"; }
+# OpenCV's dnn stays: Debian builds libopencv_video (the dense flow and KLT) against it.
+if grep -E 'OpenImageIO|libav(codec|format|util)|libswscale|gdal|hdf5|x264|opencv_(videoio|imgcodecs)' "$work/ldd.txt"; then
+    fail "libimpasto.so loads a tool's library"
+fi
+echo "$loaded libraries"
 
 echo "== the packages mention none of Impasto's private dependencies"
 mapfile -t pkgfiles < <(find "$prefix" -name 'impasto*.cmake' -o -name impasto.pc)

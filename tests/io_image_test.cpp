@@ -12,8 +12,8 @@
 #include <opencv2/core.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/image_metrics.hpp"
-#include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
 

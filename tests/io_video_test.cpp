@@ -13,8 +13,8 @@
 #include <opencv2/core.hpp>
 #include <unistd.h>
 
+#include "base/error.hpp"
 #include "eval/image_metrics.hpp"
-#include "impasto/error.hpp"
 #include "io/audio_mux.hpp"
 #include "io/image_io.hpp"
 #include "io/image_sequence.hpp"

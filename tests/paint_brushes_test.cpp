@@ -8,7 +8,7 @@
 
 #include <unistd.h>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_io.hpp"
 #include "paint/brush_layers.hpp"
 #include "paint/brushes.hpp"
@@ -114,7 +114,7 @@ TEST(Brushes, StylesDifferAndSeedsAreDeterministic) {
 TEST(Brushes, DebugPngShowsAlphaAndHeightSideBySide) {
     const auto p = std::filesystem::temp_directory_path() / ("impasto-brushes-" + std::to_string(::getpid()) + ".png");
     const BrushAtlas a = makeBrushAtlas(4);
-    writeBrushAtlasPng(a, p.string());
+    writeImageAtomic(p.string(), brushAtlasSheet(a));
     const cv::Mat sheet = readImageRgb8(p.string());
     std::filesystem::remove(p);
     EXPECT_GT(sheet.cols, 2 * a.width);

@@ -10,13 +10,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "base/error.hpp"
+#include "base/params.hpp"
 #include "frame/frame_input.hpp"
 #include "frame/frame_painter.hpp"
 #include "frame/gpu_frame.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/error.hpp"
-#include "impasto/params.hpp"
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 #include "paint/stroke_renderer.hpp"

@@ -4,9 +4,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/params.hpp"
 #include "eval/image_metrics.hpp"
 #include "frame/frame_painter.hpp"
-#include "impasto/params.hpp"
 #include "support/gpu_test.hpp"
 
 namespace impasto {

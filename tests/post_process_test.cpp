@@ -20,9 +20,11 @@
 //
 // Painted frames go to $IMPASTO_TEST_OUT (else the gtest temp dir)/impasto_post_process/ for looking at.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -473,6 +475,102 @@ TEST_F(PostProcess, PipelinedCurlyPaintsTheHostFrame) {
     // Once the pipeline is full the shapes come from a frame the GPU has finished: never the current one
     // (the host never waited for it), at most framesInFlight back.
     EXPECT_LT(frames.back().stats.shapeFrame, frames.back().index);
+}
+
+// What a Vulkan layer hands the library: a physical device of its own, which only its own dispatch
+// unwraps (the loader's exports would take it for one of theirs and abort). Every instance-level call
+// must come through the getInstanceProcAddr of the description, every device-level one through its
+// getDeviceProcAddr.
+namespace wrapped {
+
+constexpr uint64_t kMagic = 0x1a7e4ed0b5e55edull;
+struct PhysicalDevice {
+    uint64_t magic;
+    VkPhysicalDevice real;
+};
+PhysicalDevice gDevice{kMagic, VK_NULL_HANDLE};
+std::atomic<int> gUnwrapped{0}, gDeviceLookups{0};
+
+VkPhysicalDevice unwrap(VkPhysicalDevice pd) {
+    const auto* w = reinterpret_cast<const PhysicalDevice*>(pd);
+    if (w != &gDevice || w->magic != kMagic) {
+        std::fprintf(stderr, "a physical device that is not the wrapped one reached the wrapper\n");
+        std::abort();
+    }
+    ++gUnwrapped;
+    return w->real;
+}
+
+VKAPI_ATTR void VKAPI_CALL properties(VkPhysicalDevice pd, VkPhysicalDeviceProperties* p) {
+    vkGetPhysicalDeviceProperties(unwrap(pd), p);
+}
+VKAPI_ATTR void VKAPI_CALL properties2(VkPhysicalDevice pd, VkPhysicalDeviceProperties2* p) {
+    vkGetPhysicalDeviceProperties2(unwrap(pd), p);
+}
+VKAPI_ATTR void VKAPI_CALL features(VkPhysicalDevice pd, VkPhysicalDeviceFeatures* f) {
+    vkGetPhysicalDeviceFeatures(unwrap(pd), f);
+}
+VKAPI_ATTR void VKAPI_CALL memory(VkPhysicalDevice pd, VkPhysicalDeviceMemoryProperties* m) {
+    vkGetPhysicalDeviceMemoryProperties(unwrap(pd), m);
+}
+VKAPI_ATTR void VKAPI_CALL format(VkPhysicalDevice pd, VkFormat f, VkFormatProperties* p) {
+    vkGetPhysicalDeviceFormatProperties(unwrap(pd), f, p);
+}
+VKAPI_ATTR void VKAPI_CALL queueFamilies(VkPhysicalDevice pd, uint32_t* n, VkQueueFamilyProperties* p) {
+    vkGetPhysicalDeviceQueueFamilyProperties(unwrap(pd), n, p);
+}
+VKAPI_ATTR VkResult VKAPI_CALL extensions(VkPhysicalDevice pd, const char* layer, uint32_t* n,
+                                          VkExtensionProperties* p) {
+    return vkEnumerateDeviceExtensionProperties(unwrap(pd), layer, n, p);
+}
+
+VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL getInstanceProcAddr(VkInstance instance, const char* name) {
+    const std::pair<const char*, PFN_vkVoidFunction> own[] = {
+        {"vkGetPhysicalDeviceProperties", PFN_vkVoidFunction(properties)},
+        {"vkGetPhysicalDeviceProperties2", PFN_vkVoidFunction(properties2)},
+        {"vkGetPhysicalDeviceFeatures", PFN_vkVoidFunction(features)},
+        {"vkGetPhysicalDeviceMemoryProperties", PFN_vkVoidFunction(memory)},
+        {"vkGetPhysicalDeviceFormatProperties", PFN_vkVoidFunction(format)},
+        {"vkGetPhysicalDeviceQueueFamilyProperties", PFN_vkVoidFunction(queueFamilies)},
+        {"vkEnumerateDeviceExtensionProperties", PFN_vkVoidFunction(extensions)},
+    };
+    for (const auto& [n, f] : own)
+        if (std::strcmp(n, name) == 0) return f;
+    return vkGetInstanceProcAddr(instance, name);
+}
+
+VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL getDeviceProcAddr(VkDevice device, const char* name) {
+    ++gDeviceLookups;
+    return vkGetDeviceProcAddr(device, name);
+}
+
+}  // namespace wrapped
+
+TEST_F(PostProcess, RunsOnlyThroughTheHostsDispatch) {
+    impasto::PostProcessDesc d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Synchronous);
+    wrapped::gDevice.real = d.physicalDevice;
+    d.physicalDevice = reinterpret_cast<VkPhysicalDevice>(&wrapped::gDevice);
+    d.getInstanceProcAddr = wrapped::getInstanceProcAddr;
+    d.getDeviceProcAddr = wrapped::getDeviceProcAddr;
+    auto post = create(d);
+    ASSERT_TRUE(post);
+    EXPECT_GT(wrapped::gUnwrapped.load(), 0) << "the physical device was never asked about";
+    EXPECT_GE(wrapped::gDeviceLookups.load(), 40) << "the device functions did not come from the host";
+    Host host(engine(), kSmall);
+    const std::vector<Frame> frames = host.runSynchronous(*post, 2);
+    ASSERT_EQ(frames.size(), 2u);
+    for (const Frame& f : frames) expectPainted(f, "through the host's dispatch", PaintStyle::Curly);
+}
+
+// The wrapped device is one the loader's own exports cannot take: the test above is meaningful.
+TEST(PostProcessDeathTest, TheLoaderCannotTakeTheWrappedDevice) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_DEATH(
+        {
+            VkPhysicalDeviceProperties p;
+            vkGetPhysicalDeviceProperties(reinterpret_cast<VkPhysicalDevice>(&wrapped::gDevice), &p);
+        },
+        "");
 }
 
 TEST_F(PostProcess, SynchronousCurlyPaintsTheHostFrame) {

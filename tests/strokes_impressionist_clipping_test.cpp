@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_clipping.hpp"
 
 using namespace impasto;

@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_coherence.hpp"
 #include "strokes/impressionist_delaunay.hpp"
 #include "track/dense_flow.hpp"

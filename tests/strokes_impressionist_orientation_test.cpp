@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_orientation.hpp"
 

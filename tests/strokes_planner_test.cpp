@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/curly_evolution.hpp"
 #include "strokes/curly_planner.hpp"

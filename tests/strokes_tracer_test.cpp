@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/curly_tracer.hpp"
 #include "strokes/reference_image.hpp"
 #include "support/gpu_test.hpp"

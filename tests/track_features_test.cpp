@@ -15,9 +15,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
+#include "base/params.hpp"
 #include "frame/scene_cut.hpp"
-#include "impasto/error.hpp"
-#include "impasto/params.hpp"
 #include "track/corners.hpp"
 #include "track/feature_tracker.hpp"
 

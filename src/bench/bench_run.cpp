@@ -6,11 +6,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
 #include "bench/chart_svg.hpp"
 #include "eval/known_motion.hpp"
 #include "eval/temporal_error.hpp"
 #include "frame/frame_painter.hpp"
-#include "impasto/error.hpp"
 #include "io/frame_source.hpp"
 #include "io/timings_json.hpp"
 

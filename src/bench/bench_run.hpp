@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "bench/peers.hpp"
 #include "gpu/context.hpp"
-#include "impasto/params.hpp"
 #include "io/timings_json.hpp"
 
 namespace impasto {

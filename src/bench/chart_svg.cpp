@@ -6,7 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 namespace {

@@ -10,7 +10,7 @@
 #include <opencv2/photo.hpp>
 #include <opencv2/xphoto.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_io.hpp"
 #include "io/subprocess.hpp"
 

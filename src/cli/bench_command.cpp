@@ -5,11 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "base/error.hpp"
 #include "bench/bench_run.hpp"
+#include "cli/environment.hpp"
 #include "cli/size_option.hpp"
+#include "config/config.hpp"
 #include "gpu/context.hpp"
-#include "impasto/config.hpp"
-#include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
 
@@ -80,8 +81,7 @@ int runBench(const BenchCommandOptions& o) {
     fs::create_directories(work);
     b.workDir = work.string();
 
-    gpu::ContextOptions co;
-    co.device = o.device;
+    const gpu::ContextOptions co = contextOptionsFromEnvironment(o.device);
     gpu::Context ctx(co);
     std::vector<BenchRun> runs;
     try {

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "impasto/config.hpp"
+#include "config/config.hpp"
 
 namespace impasto::cli {
 

@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
 #include "eval/debug_views.hpp"
 #include "eval/error_causes.hpp"
 #include "eval/stroke_stats.hpp"
 #include "eval/temporal_error.hpp"
-#include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
 #include "io/stroke_dump.hpp"

@@ -5,12 +5,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "base/error.hpp"
+#include "base/heap_tuning.hpp"
 #include "cli/bench_command.hpp"
 #include "cli/config_command.hpp"
 #include "cli/eval_command.hpp"
 #include "cli/paint_command.hpp"
-#include "impasto/error.hpp"
-#include "impasto/heap_tuning.hpp"
 
 int main(int argc, char** argv) {
     impasto::keepFreedBlocksInHeap();  // each frame's large buffers are reused, not faulted in again

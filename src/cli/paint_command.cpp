@@ -9,20 +9,21 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
+#include "cli/environment.hpp"
 #include "cli/progress.hpp"
 #include "cli/size_option.hpp"
+#include "config/config.hpp"
 #include "eval/debug_views.hpp"
-#include "strokes/impressionist_clipping.hpp"
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
-#include "impasto/config.hpp"
-#include "impasto/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
 #include "io/timings_json.hpp"
 #include "io/video_io.hpp"
 #include "strokes/anchor_warp.hpp"
+#include "strokes/impressionist_clipping.hpp"
 
 namespace impasto::cli {
 namespace {
@@ -175,8 +176,7 @@ int runPaint(const PaintOptions& o) {
                          "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
     cv::Size frameSize = size ? *size : cv::Size(info.width, info.height);
 
-    gpu::ContextOptions contextOptions;
-    contextOptions.device = o.device;
+    const gpu::ContextOptions contextOptions = contextOptionsFromEnvironment(o.device);
     gpu::Context ctx(contextOptions);
     uint32_t limit = ctx.properties().limits.maxImageDimension2D;
     if (uint32_t(frameSize.width) > limit || uint32_t(frameSize.height) > limit)

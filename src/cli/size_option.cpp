@@ -2,7 +2,7 @@
 
 #include <regex>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto::cli {
 

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_io.hpp"
 
 namespace impasto {

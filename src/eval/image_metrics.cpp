@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 

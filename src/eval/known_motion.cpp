@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/frame_sink.hpp"
 #include "io/image_io.hpp"
 #include "strokes/rng.hpp"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <unordered_set>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_sequence.hpp"
 
 namespace impasto {

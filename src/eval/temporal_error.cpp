@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/frame_source.hpp"
 
 namespace impasto {

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <iterator>
 
+#include "base/error.hpp"
 #include "gpu/barriers.hpp"
-#include "impasto/error.hpp"
 
 namespace impasto {
 namespace {
@@ -155,7 +155,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
                         {memoryBarrier(VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                                        VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                                        VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT)});
-        vkCmdFillBuffer(cmd, verdict_.handle(), 0, VK_WHOLE_SIZE, 0);
+        ctx_.vk().CmdFillBuffer(cmd, verdict_.handle(), 0, VK_WHOLE_SIZE, 0);
         pipelineBarrier(ctx_, cmd,
                         {memoryBarrier(VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                        VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
@@ -194,13 +194,13 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
                                        VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT)});
         if (readPyramid_) {
             VkBufferCopy pyramidCopy{0, 0, readback.pyramid.size()};
-            vkCmdCopyBuffer(cmd, filled_.handle(), readback.pyramid.handle(), 1, &pyramidCopy);
+            ctx_.vk().CmdCopyBuffer(cmd, filled_.handle(), readback.pyramid.handle(), 1, &pyramidCopy);
             VkBufferCopy layerCopy{0, 0, readback.layers.size()};
-            vkCmdCopyBuffer(cmd, layerSums_.handle(), readback.layers.handle(), 1, &layerCopy);
+            ctx_.vk().CmdCopyBuffer(cmd, layerSums_.handle(), readback.layers.handle(), 1, &layerCopy);
         }
         if (readMagnitude_) {
             VkBufferCopy magnitudeCopy{0, 0, readback.magnitude.size()};
-            vkCmdCopyBuffer(cmd, magnitude_.handle(), readback.magnitude.handle(), 1, &magnitudeCopy);
+            ctx_.vk().CmdCopyBuffer(cmd, magnitude_.handle(), readback.magnitude.handle(), 1, &magnitudeCopy);
         }
         pipelineBarrier(ctx_, cmd,
                         {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

@@ -9,12 +9,12 @@
 #include <opencv2/core/mat.hpp>
 #include <vulkan/vulkan.h>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
 #include "gpu/compute_pipeline.hpp"
 #include "gpu/context.hpp"
 #include "gpu/resources.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/params.hpp"
 
 namespace impasto {
 

@@ -7,7 +7,7 @@
 
 #include <glm/vec2.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 

@@ -4,9 +4,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
 #include "gpu/barriers.hpp"
 #include "gpu/blit.hpp"
-#include "impasto/error.hpp"
 
 namespace impasto {
 namespace {
@@ -61,11 +61,11 @@ void FrameInput::recordUpload(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
                                    VK_ACCESS_2_TRANSFER_WRITE_BIT)});
     recordImageForWriting(cmd);
     VkBufferCopy copy{0, 0, upload_.size()};
-    vkCmdCopyBuffer(cmd, upload_.handle(), buffer_.handle(), 1, &copy);
+    ctx_.vk().CmdCopyBuffer(cmd, upload_.handle(), buffer_.handle(), 1, &copy);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    vkCmdCopyBufferToImage(cmd, upload_.handle(), image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    ctx_.vk().CmdCopyBufferToImage(cmd, upload_.handle(), image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
     pipelineBarrier(ctx_, cmd,
                     {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                                    VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT)},
@@ -87,7 +87,7 @@ void FrameInput::recordFromImage(VkCommandBuffer cmd, gpu::GpuTimer& timer, cons
     blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.dstOffsets[1] = {int32_t(width_), int32_t(height_), 1};
     const bool sameSize = input.extent.width == width_ && input.extent.height == height_;
-    vkCmdBlitImage(cmd, input.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image_.handle(),
+    ctx_.vk().CmdBlitImage(cmd, input.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image_.handle(),
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, sameSize ? VK_FILTER_NEAREST : VK_FILTER_LINEAR);
     // The host's image goes back to its layout, its blit read made safe for whatever comes next.
     pipelineBarrier(ctx_, cmd, {},
@@ -109,9 +109,9 @@ void FrameInput::recordImageToBuffers(VkCommandBuffer cmd, const gpu::Buffer* re
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    vkCmdCopyImageToBuffer(cmd, image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer_.handle(), 1, &region);
+    ctx_.vk().CmdCopyImageToBuffer(cmd, image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer_.handle(), 1, &region);
     if (readback)
-        vkCmdCopyImageToBuffer(cmd, image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback->handle(), 1,
+        ctx_.vk().CmdCopyImageToBuffer(cmd, image_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback->handle(), 1,
                                &region);
     pipelineBarrier(ctx_, cmd,
                     {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

@@ -14,7 +14,7 @@
 #include "gpu/context.hpp"
 #include "gpu/resources.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/post_process.hpp"
+#include "impasto/image_ref.hpp"
 
 namespace impasto {
 

@@ -9,13 +9,13 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "frame/frame_input.hpp"
 #include "frame/frame_result.hpp"
 #include "frame/paint_stages.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/params.hpp"
 #include "paint/stroke_renderer.hpp"
 
 namespace impasto {

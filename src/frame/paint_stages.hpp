@@ -12,11 +12,11 @@
 #include <opencv2/core/mat.hpp>
 #include <vulkan/vulkan.h>
 
+#include "base/params.hpp"
 #include "frame/frame_input.hpp"
 #include "frame/frame_result.hpp"
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/params.hpp"
 #include "paint/stroke_quads.hpp"
 #include "paint/stroke_renderer.hpp"
 

@@ -16,7 +16,7 @@ void blitToHostImage(const Context& ctx, VkCommandBuffer cmd, VkImage source, Vk
     blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.dstOffsets[1] = {int32_t(output.extent.width), int32_t(output.extent.height), 1};
     const bool sameSize = output.extent.width == sourceExtent.width && output.extent.height == sourceExtent.height;
-    vkCmdBlitImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, output.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+    ctx.vk().CmdBlitImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, output.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                    1, &blit, sameSize ? VK_FILTER_NEAREST : VK_FILTER_LINEAR);
     pipelineBarrier(ctx, cmd, {},
                     {imageBarrier(output.image, VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

@@ -4,7 +4,7 @@
 #include <vulkan/vulkan.h>
 
 #include "gpu/context.hpp"
-#include "impasto/post_process.hpp"
+#include "impasto/image_ref.hpp"
 
 namespace impasto::gpu {
 

@@ -5,7 +5,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto::gpu {
 

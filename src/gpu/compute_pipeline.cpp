@@ -13,7 +13,7 @@ VkShaderModule createShaderModule(const Context& ctx, const char* name) {
     info.codeSize = code.size() * sizeof(uint32_t);
     info.pCode = code.data();
     VkShaderModule module = VK_NULL_HANDLE;
-    check(vkCreateShaderModule(ctx.device(), &info, nullptr, &module),
+    check(ctx.vk().CreateShaderModule(ctx.device(), &info, nullptr, &module),
           (std::string("creating shader module ") + name).c_str());
     return module;
 }
@@ -26,10 +26,10 @@ DescriptorPool::DescriptorPool(const Context& ctx, uint32_t maxSets, uint32_t ma
     info.maxSets = maxSets;
     info.poolSizeCount = maxSamplers ? 2 : 1;
     info.pPoolSizes = sizes;
-    check(vkCreateDescriptorPool(ctx.device(), &info, nullptr, &pool_), "creating a descriptor pool");
+    check(ctx_.vk().CreateDescriptorPool(ctx.device(), &info, nullptr, &pool_), "creating a descriptor pool");
 }
 
-DescriptorPool::~DescriptorPool() { vkDestroyDescriptorPool(ctx_.device(), pool_, nullptr); }
+DescriptorPool::~DescriptorPool() { ctx_.vk().DestroyDescriptorPool(ctx_.device(), pool_, nullptr); }
 
 VkDescriptorSet DescriptorPool::allocate(VkDescriptorSetLayout layout) {
     VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
@@ -37,7 +37,7 @@ VkDescriptorSet DescriptorPool::allocate(VkDescriptorSetLayout layout) {
     info.descriptorSetCount = 1;
     info.pSetLayouts = &layout;
     VkDescriptorSet set = VK_NULL_HANDLE;
-    check(vkAllocateDescriptorSets(ctx_.device(), &info, &set), "allocating a descriptor set");
+    check(ctx_.vk().AllocateDescriptorSets(ctx_.device(), &info, &set), "allocating a descriptor set");
     return set;
 }
 
@@ -56,7 +56,7 @@ void writeBufferSet(const Context& ctx, VkDescriptorSet set, std::initializer_li
         w.pBufferInfo = &infos.back();
         writes.push_back(w);
     }
-    vkUpdateDescriptorSets(ctx.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
+    ctx.vk().UpdateDescriptorSets(ctx.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
 }
 
 ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount,
@@ -68,7 +68,7 @@ ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = bufferCount;
     setInfo.pBindings = bindings.data();
-    check(vkCreateDescriptorSetLayout(ctx.device(), &setInfo, nullptr, &setLayout_), "creating a descriptor layout");
+    check(ctx_.vk().CreateDescriptorSetLayout(ctx.device(), &setInfo, nullptr, &setLayout_), "creating a descriptor layout");
 
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushConstantBytes};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -76,7 +76,7 @@ ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_
     layoutInfo.pSetLayouts = &setLayout_;
     layoutInfo.pushConstantRangeCount = pushConstantBytes ? 1 : 0;
     layoutInfo.pPushConstantRanges = &range;
-    check(vkCreatePipelineLayout(ctx.device(), &layoutInfo, nullptr, &layout_), "creating a pipeline layout");
+    check(ctx_.vk().CreatePipelineLayout(ctx.device(), &layoutInfo, nullptr, &layout_), "creating a pipeline layout");
 
     VkShaderModule module = createShaderModule(ctx, shader);
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
@@ -91,24 +91,24 @@ ComputePipeline::ComputePipeline(const Context& ctx, const char* shader, uint32_
                                          values.data()};
     if (!values.empty()) info.stage.pSpecializationInfo = &constants;
     info.layout = layout_;
-    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
-    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    VkResult r = ctx_.vk().CreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
+    ctx_.vk().DestroyShaderModule(ctx.device(), module, nullptr);
     check(r, (std::string("creating compute pipeline ") + shader).c_str());
     ctx.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline_), shader);
 }
 
 ComputePipeline::~ComputePipeline() {
-    vkDestroyPipeline(ctx_.device(), pipeline_, nullptr);
-    vkDestroyPipelineLayout(ctx_.device(), layout_, nullptr);
-    vkDestroyDescriptorSetLayout(ctx_.device(), setLayout_, nullptr);
+    ctx_.vk().DestroyPipeline(ctx_.device(), pipeline_, nullptr);
+    ctx_.vk().DestroyPipelineLayout(ctx_.device(), layout_, nullptr);
+    ctx_.vk().DestroyDescriptorSetLayout(ctx_.device(), setLayout_, nullptr);
 }
 
 void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t x,
                                uint32_t y) const {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
-    if (pushBytes_) vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
-    vkCmdDispatch(cmd, (x + kLocalSize - 1) / kLocalSize, (y + kLocalSize - 1) / kLocalSize, 1);
+    ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+    ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+    if (pushBytes_) ctx_.vk().CmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes_, push);
+    ctx_.vk().CmdDispatch(cmd, (x + kLocalSize - 1) / kLocalSize, (y + kLocalSize - 1) / kLocalSize, 1);
 }
 
 }  // namespace impasto::gpu

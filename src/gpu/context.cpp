@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <vector>
 
 #include "gpu/check.hpp"
+
+// The loader's one export the library calls, for its own instance; everything else comes through it.
+extern "C" VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL vkGetInstanceProcAddr(VkInstance instance, const char* pName);
 
 namespace impasto::gpu {
 namespace {
@@ -30,34 +32,29 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onDebugMessage(VkDebugUtilsMessageSeverityFlagBit
     return VK_FALSE;
 }
 
-bool envFlag(const char* name) {
-    const char* v = std::getenv(name);
-    return v && *v && std::strcmp(v, "0") != 0;
-}
-
-bool hasLayer(const char* name) {
+bool hasLayer(const Dispatch& vk, const char* name) {
     uint32_t n = 0;
-    vkEnumerateInstanceLayerProperties(&n, nullptr);
+    vk.EnumerateInstanceLayerProperties(&n, nullptr);
     std::vector<VkLayerProperties> layers(n);
-    vkEnumerateInstanceLayerProperties(&n, layers.data());
+    vk.EnumerateInstanceLayerProperties(&n, layers.data());
     return std::any_of(layers.begin(), layers.end(),
                        [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
-bool hasInstanceExtension(const char* name) {
+bool hasInstanceExtension(const Dispatch& vk, const char* name) {
     uint32_t n = 0;
-    vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
+    vk.EnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
     std::vector<VkExtensionProperties> exts(n);
-    vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data());
+    vk.EnumerateInstanceExtensionProperties(nullptr, &n, exts.data());
     return std::any_of(exts.begin(), exts.end(),
                        [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
-std::vector<std::string> deviceExtensions(VkPhysicalDevice pd) {
+std::vector<std::string> deviceExtensions(const Dispatch& vk, VkPhysicalDevice pd) {
     uint32_t n = 0;
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr);
+    vk.EnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr);
     std::vector<VkExtensionProperties> exts(n);
-    vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, exts.data());
+    vk.EnumerateDeviceExtensionProperties(pd, nullptr, &n, exts.data());
     std::vector<std::string> names;
     for (auto& e : exts) names.emplace_back(e.extensionName);
     return names;
@@ -69,20 +66,20 @@ bool contains(const std::vector<std::string>& v, const char* s) {
 
 // A device Impasto can use: Vulkan 1.2+, one queue with graphics + compute, synchronization2 and
 // dynamic rendering (core in 1.3, extensions on 1.2).
-bool usable(VkPhysicalDevice pd, uint32_t* family) {
+bool usable(const Dispatch& vk, VkPhysicalDevice pd, uint32_t* family) {
     VkPhysicalDeviceProperties p;
-    vkGetPhysicalDeviceProperties(pd, &p);
+    vk.GetPhysicalDeviceProperties(pd, &p);
     if (p.apiVersion < VK_API_VERSION_1_2) return false;
     if (p.apiVersion < VK_API_VERSION_1_3) {
-        auto exts = deviceExtensions(pd);
+        auto exts = deviceExtensions(vk, pd);
         if (!contains(exts, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME) ||
             !contains(exts, VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME))
             return false;
     }
     uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
+    vk.GetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
-    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
+    vk.GetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
     for (uint32_t i = 0; i < n; ++i) {
         VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
         if ((families[i].queueFlags & need) == need && families[i].timestampValidBits > 0) {
@@ -107,33 +104,18 @@ int typeScore(VkPhysicalDeviceType t) {
 
 uint64_t Context::validationMessageCount() { return gValidationMessages.load(); }
 
-namespace {
-
-uint64_t memoryBudget(const ContextOptions& options) {
-    if (const char* mb = std::getenv("IMPASTO_GPU_MEMORY_BUDGET_MB"); mb && *mb) {
-        char* end = nullptr;
-        const unsigned long long v = std::strtoull(mb, &end, 10);
-        if (*end != '\0' || v == 0) throw Error(std::string("IMPASTO_GPU_MEMORY_BUDGET_MB='") + mb + "' is not a number of MiB > 0");
-        return uint64_t(v) << 20;
-    }
-    return options.memoryBudgetBytes;
-}
-
-}  // namespace
-
-Context::Context(const ContextOptions& options) {
-    validation_ = options.validation || envFlag("IMPASTO_VALIDATION");
-    ledger_ = std::make_unique<MemoryLedger>(memoryBudget(options));
+Context::Context(const ContextOptions& options) : lostAt_(options.deviceLostAtSubmission) {
+    validation_ = options.validation;
+    ledger_ = std::make_unique<MemoryLedger>(options.memoryBudgetBytes);
+    vk_.loadGlobal(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
     createInstance();
-    std::string wanted = options.device;
-    if (wanted.empty())
-        if (const char* env = std::getenv("IMPASTO_DEVICE")) wanted = env;
-    pickPhysicalDevice(wanted);
+    pickPhysicalDevice(options.device);
     createDevice();
 }
 
-Context::Context(const HostDevice& host, const ContextOptions& options) : owned_(false) {
-    ledger_ = std::make_unique<MemoryLedger>(memoryBudget(options));
+Context::Context(const HostDevice& host, const ContextOptions& options)
+    : owned_(false), lostAt_(options.deviceLostAtSubmission) {
+    ledger_ = std::make_unique<MemoryLedger>(options.memoryBudgetBytes);
     const auto need = [](bool ok, const char* what) {
         if (!ok) throw Error(std::string("the host device description lacks ") + what);
     };
@@ -154,10 +136,12 @@ Context::Context(const HostDevice& host, const ContextOptions& options) : owned_
     device_ = host.device;
     queue_ = host.queue;
     queueFamily_ = host.queueFamily;
+    vk_.loadGlobal(host.getInstanceProcAddr);
+    vk_.loadInstance(instance_);
     uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &n, nullptr);
+    vk_.GetPhysicalDeviceQueueFamilyProperties(physical_, &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
-    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &n, families.data());
+    vk_.GetPhysicalDeviceQueueFamilyProperties(physical_, &n, families.data());
     const VkQueueFlags graphicsCompute = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
     if (queueFamily_ >= n || (families[queueFamily_].queueFlags & graphicsCompute) != graphicsCompute)
         throw Error("queue family " + std::to_string(queueFamily_) + " of the host device lacks graphics and compute");
@@ -167,29 +151,32 @@ Context::Context(const HostDevice& host, const ContextOptions& options) : owned_
     apiVersion_ = std::min(host.apiVersion, uint32_t(VK_API_VERSION_1_3));
     pipelineStatistics_ = host.enabledFeatures && host.enabledFeatures->features.pipelineStatisticsQuery;
     // Debug labels stay off: whether the host enabled VK_EXT_debug_utils cannot be asked of its instance.
-    loadDeviceFunctions(host.getInstanceProcAddr, host.getDeviceProcAddr);
+    vk_.loadDevice(device_, host.getDeviceProcAddr);
+    loadDeviceFunctions();
 }
 
 Context::~Context() {
     if (!owned_) return;  // the host's handles are the host's
     if (device_) {
-        vkDeviceWaitIdle(device_);
-        vkDestroyDevice(device_, nullptr);
+        vk_.DeviceWaitIdle(device_);
+        vk_.DestroyDevice(device_, nullptr);
     }
     if (messenger_) {
         auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+            vk_.GetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
         if (destroy) destroy(instance_, messenger_, nullptr);
     }
-    if (instance_) vkDestroyInstance(instance_, nullptr);
+    if (instance_) vk_.DestroyInstance(instance_, nullptr);
 }
 
 void Context::createInstance() {
     const char* kValidation = "VK_LAYER_KHRONOS_validation";
-    if (validation_ && !hasLayer(kValidation))
+    if (!vk_.CreateInstance || !vk_.EnumerateInstanceLayerProperties || !vk_.EnumerateInstanceExtensionProperties)
+        throw Error("the Vulkan loader does not provide vkCreateInstance");
+    if (validation_ && !hasLayer(vk_, kValidation))
         throw Error("Vulkan validation was requested but VK_LAYER_KHRONOS_validation is not installed "
                     "(apt-get install vulkan-validationlayers)");
-    debugUtils_ = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    debugUtils_ = hasInstanceExtension(vk_, VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
 
     std::vector<const char*> layers;
     std::vector<const char*> extensions;
@@ -223,20 +210,21 @@ void Context::createInstance() {
     info.ppEnabledLayerNames = layers.data();
     info.enabledExtensionCount = uint32_t(extensions.size());
     info.ppEnabledExtensionNames = extensions.data();
-    check(vkCreateInstance(&info, nullptr, &instance_), "creating the Vulkan instance");
+    check(vk_.CreateInstance(&info, nullptr, &instance_), "creating the Vulkan instance");
+    vk_.loadInstance(instance_);
 
     if (validation_ && debugUtils_) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+            vk_.GetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
         check(create(instance_, &messengerInfo, nullptr, &messenger_), "creating the debug messenger");
     }
 }
 
 void Context::pickPhysicalDevice(const std::string& wanted) {
     uint32_t n = 0;
-    check(vkEnumeratePhysicalDevices(instance_, &n, nullptr), "listing Vulkan devices");
+    check(vk_.EnumeratePhysicalDevices(instance_, &n, nullptr), "listing Vulkan devices");
     std::vector<VkPhysicalDevice> devices(n);
-    check(vkEnumeratePhysicalDevices(instance_, &n, devices.data()), "listing Vulkan devices");
+    check(vk_.EnumeratePhysicalDevices(instance_, &n, devices.data()), "listing Vulkan devices");
     if (devices.empty())
         throw Error("no Vulkan device found (install mesa-vulkan-drivers for the CPU driver lavapipe)");
 
@@ -244,10 +232,10 @@ void Context::pickPhysicalDevice(const std::string& wanted) {
     std::string names;
     for (uint32_t i = 0; i < n; ++i) {
         VkPhysicalDeviceProperties p;
-        vkGetPhysicalDeviceProperties(devices[i], &p);
+        vk_.GetPhysicalDeviceProperties(devices[i], &p);
         names += (names.empty() ? "" : ", ") + std::to_string(i) + ": " + p.deviceName;
         uint32_t family;
-        if (!usable(devices[i], &family)) continue;
+        if (!usable(vk_, devices[i], &family)) continue;
         bool chosen = wanted.empty() || wanted == std::to_string(i) ||
                       std::string(p.deviceName).find(wanted) != std::string::npos;
         if (!chosen) continue;
@@ -260,17 +248,17 @@ void Context::pickPhysicalDevice(const std::string& wanted) {
                     names + ")");
     }
     physical_ = devices[size_t(best)];
-    usable(physical_, &queueFamily_);
+    usable(vk_, physical_, &queueFamily_);
     readProperties();
     apiVersion_ = std::min(properties_.apiVersion, uint32_t(VK_API_VERSION_1_3));
 }
 
 void Context::readProperties() {
-    vkGetPhysicalDeviceProperties(physical_, &properties_);
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    vk_.GetPhysicalDeviceProperties(physical_, &properties_);
+    vk_.GetPhysicalDeviceMemoryProperties(physical_, &memory_);
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
-    vkGetPhysicalDeviceProperties2(physical_, &props2);
+    vk_.GetPhysicalDeviceProperties2(physical_, &props2);
     driverInfo_ = std::string(driver.driverName) + " " + driver.driverInfo;
 }
 
@@ -295,7 +283,7 @@ void Context::createDevice() {
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &dynamic};
     // Fragment counts for the benchmark (StrokeRenderer's FragmentQueries), only where supported.
     VkPhysicalDeviceFeatures supported{};
-    vkGetPhysicalDeviceFeatures(physical_, &supported);
+    vk_.GetPhysicalDeviceFeatures(physical_, &supported);
     features.features.pipelineStatisticsQuery = supported.pipelineStatisticsQuery;
     pipelineStatistics_ = supported.pipelineStatisticsQuery == VK_TRUE;
 
@@ -304,13 +292,17 @@ void Context::createDevice() {
     info.pQueueCreateInfos = &queueInfo;
     info.enabledExtensionCount = uint32_t(extensions.size());
     info.ppEnabledExtensionNames = extensions.data();
-    check(vkCreateDevice(physical_, &info, nullptr, &device_), "creating the Vulkan device");
-    vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
+    check(vk_.CreateDevice(physical_, &info, nullptr, &device_), "creating the Vulkan device");
+    vk_.loadDevice(device_, reinterpret_cast<PFN_vkGetDeviceProcAddr>(
+                                vk_.GetInstanceProcAddr(instance_, "vkGetDeviceProcAddr")));
+    vk_.GetDeviceQueue(device_, queueFamily_, 0, &queue_);
 
-    loadDeviceFunctions(vkGetInstanceProcAddr, vkGetDeviceProcAddr);
+    loadDeviceFunctions();
 }
 
-void Context::loadDeviceFunctions(PFN_vkGetInstanceProcAddr instanceProc, PFN_vkGetDeviceProcAddr deviceProc) {
+void Context::loadDeviceFunctions() {
+    const PFN_vkGetInstanceProcAddr instanceProc = vk_.GetInstanceProcAddr;
+    const PFN_vkGetDeviceProcAddr deviceProc = vk_.GetDeviceProcAddr;
     const bool core13 = apiVersion_ >= VK_API_VERSION_1_3;
     auto load = [&](const char* core, const char* khr) {
         PFN_vkVoidFunction f = core13 ? deviceProc(device_, core) : nullptr;

@@ -10,12 +10,20 @@
 
 #include <vulkan/vulkan.h>
 
+#include "gpu/dispatch.hpp"
+
 namespace impasto::gpu {
 
+// What a context is made with; the library reads no environment (the impasto command maps its
+// IMPASTO_* variables onto these: cli/environment.hpp).
 struct ContextOptions {
-    bool validation = false;   // Khronos validation + synchronization validation; forced on by IMPASTO_VALIDATION=1
-    std::string device;        // "" = best device; else an index ("0") or a substring of the device name
-    uint64_t memoryBudgetBytes = 0;  // 0 = the device's own limit; IMPASTO_GPU_MEMORY_BUDGET_MB=N sets N MiB
+    bool validation = false;         // Khronos validation + synchronization validation
+    std::string device;              // "" = best device; else an index ("0") or a substring of the device name
+    uint64_t memoryBudgetBytes = 0;  // 0 = the device's own limit
+    // Fault injection: from this queue submission of the context on (1-based; 0 = never), submitting fails
+    // as it does after a real device loss, so that path can be tested on any driver.
+    uint64_t deviceLostAtSubmission = 0;
+    PFN_vkGetInstanceProcAddr getInstanceProcAddr = nullptr;  // null = the Vulkan loader's
 };
 
 // The device memory Impasto's buffers and images hold, against an optional budget. Going over the budget
@@ -76,6 +84,8 @@ public:
     uint32_t queueFamily() const { return queueFamily_; }
     const VkPhysicalDeviceProperties& properties() const { return properties_; }
     const DeviceFunctions& fn() const { return fn_; }
+    // Every other Vulkan function, through the dispatch this context was made with.
+    const Dispatch& vk() const { return vk_; }
     std::string deviceName() const { return properties_.deviceName; }
     std::string driverDescription() const { return driverInfo_; }
     bool validationEnabled() const { return validation_; }
@@ -85,6 +95,8 @@ public:
 
     uint32_t findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags wanted) const;
     MemoryLedger& memoryLedger() const { return *ledger_; }
+    // Counts a queue submission: true once ContextOptions::deviceLostAtSubmission is reached.
+    bool submissionFails() const { return lostAt_ > 0 && ++submissions_ >= lostAt_; }
     void setName(VkObjectType type, uint64_t handle, const char* name) const;
 
     // Validation messages (warnings and errors) seen by the debug messenger of any Context so far.
@@ -96,7 +108,7 @@ private:
     void pickPhysicalDevice(const std::string& wanted);
     void createDevice();
     void readProperties();
-    void loadDeviceFunctions(PFN_vkGetInstanceProcAddr instanceProc, PFN_vkGetDeviceProcAddr deviceProc);
+    void loadDeviceFunctions();
 
     bool owned_ = true;
     bool validation_ = false;
@@ -112,8 +124,11 @@ private:
     VkDevice device_ = VK_NULL_HANDLE;
     uint32_t queueFamily_ = 0;
     VkQueue queue_ = VK_NULL_HANDLE;
+    Dispatch vk_;
     DeviceFunctions fn_;
     std::unique_ptr<MemoryLedger> ledger_;
+    uint64_t lostAt_ = 0;
+    mutable std::atomic<uint64_t> submissions_{0};
 };
 
 // The chain's synchronization2 and dynamicRendering, whichever structs carry them (1.3 core or KHR).

@@ -19,7 +19,7 @@ VkDeviceMemory allocate(const Context& ctx, VkMemoryRequirements req, VkMemoryPr
     info.memoryTypeIndex = ctx.findMemoryType(req.memoryTypeBits, flags);
     ctx.memoryLedger().take(req.size, allocating(req.size, name));
     VkDeviceMemory memory = VK_NULL_HANDLE;
-    const VkResult r = vkAllocateMemory(ctx.device(), &info, nullptr, &memory);
+    const VkResult r = ctx.vk().AllocateMemory(ctx.device(), &info, nullptr, &memory);
     if (r != VK_SUCCESS) {
         ctx.memoryLedger().give(req.size);
         throw VulkanError(r, allocating(req.size, name));
@@ -39,7 +39,7 @@ void MemoryLedger::take(uint64_t bytes, const std::string& what) {
 }
 
 Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use, const char* name)
-    : device_(ctx.device()), size_(size) {
+    : vk_(&ctx.vk()), device_(ctx.device()), size_(size) {
     try {
         create(ctx, usage, use, name);
     } catch (...) {
@@ -53,11 +53,11 @@ void Buffer::create(const Context& ctx, VkBufferUsageFlags usage, MemoryUse use,
     info.size = size_;
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    check(vkCreateBuffer(device_, &info, nullptr, &buffer_), (std::string("creating buffer '") + name + "'").c_str());
+    check(ctx.vk().CreateBuffer(device_, &info, nullptr, &buffer_), (std::string("creating buffer '") + name + "'").c_str());
     ctx.setName(VK_OBJECT_TYPE_BUFFER, uint64_t(buffer_), name);
 
     VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(device_, buffer_, &req);
+    ctx.vk().GetBufferMemoryRequirements(device_, buffer_, &req);
     VkMemoryPropertyFlags flags = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
     if (use == MemoryUse::Upload) flags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
     if (use == MemoryUse::Readback) {
@@ -74,14 +74,15 @@ void Buffer::create(const Context& ctx, VkBufferUsageFlags usage, MemoryUse use,
     memory_ = allocate(ctx, req, flags, name);
     ledger_ = &ctx.memoryLedger();
     allocated_ = req.size;
-    check(vkBindBufferMemory(device_, buffer_, memory_, 0), "binding buffer memory");
-    if (use != MemoryUse::Device) check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "mapping a buffer");
+    check(ctx.vk().BindBufferMemory(device_, buffer_, memory_, 0), "binding buffer memory");
+    if (use != MemoryUse::Device) check(ctx.vk().MapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "mapping a buffer");
 }
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
     if (this != &o) {
         reset();
         std::swap(device_, o.device_);
+        std::swap(vk_, o.vk_);
         std::swap(buffer_, o.buffer_);
         std::swap(memory_, o.memory_);
         std::swap(size_, o.size_);
@@ -94,8 +95,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
 
 void Buffer::reset() {
     if (!device_) return;
-    if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
-    if (memory_) vkFreeMemory(device_, memory_, nullptr);  // unmaps implicitly
+    if (buffer_) vk_->DestroyBuffer(device_, buffer_, nullptr);
+    if (memory_) vk_->FreeMemory(device_, memory_, nullptr);  // unmaps implicitly
     if (ledger_) ledger_->give(allocated_);
     ledger_ = nullptr;
     allocated_ = 0;
@@ -107,7 +108,7 @@ void Buffer::reset() {
 
 Image::Image(const Context& ctx, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
              VkImageUsageFlags usage, const char* name)
-    : device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers) {
+    : vk_(&ctx.vk()), device_(ctx.device()), format_(format), width_(width), height_(height), layers_(layers) {
     try {
         create(ctx, usage, name);
     } catch (...) {
@@ -133,28 +134,29 @@ void Image::create(const Context& ctx, VkImageUsageFlags usage, const char* name
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
     info.usage = usage;
     info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    check(vkCreateImage(device_, &info, nullptr, &image_), (std::string("creating image '") + name + "'").c_str());
+    check(ctx.vk().CreateImage(device_, &info, nullptr, &image_), (std::string("creating image '") + name + "'").c_str());
     ctx.setName(VK_OBJECT_TYPE_IMAGE, uint64_t(image_), name);
 
     VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(device_, image_, &req);
+    ctx.vk().GetImageMemoryRequirements(device_, image_, &req);
     memory_ = allocate(ctx, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name);
     ledger_ = &ctx.memoryLedger();
     allocated_ = req.size;
-    check(vkBindImageMemory(device_, image_, memory_, 0), "binding image memory");
+    check(ctx.vk().BindImageMemory(device_, image_, memory_, 0), "binding image memory");
 
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view.image = image_;
     view.viewType = layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
     view.format = format;
     view.subresourceRange = {aspectOf(format), 0, 1, 0, layers};
-    check(vkCreateImageView(device_, &view, nullptr, &view_), "creating an image view");
+    check(ctx.vk().CreateImageView(device_, &view, nullptr, &view_), "creating an image view");
 }
 
 Image& Image::operator=(Image&& o) noexcept {
     if (this != &o) {
         reset();
         std::swap(device_, o.device_);
+        std::swap(vk_, o.vk_);
         std::swap(image_, o.image_);
         std::swap(view_, o.view_);
         std::swap(memory_, o.memory_);
@@ -170,9 +172,9 @@ Image& Image::operator=(Image&& o) noexcept {
 
 void Image::reset() {
     if (!device_) return;
-    if (view_) vkDestroyImageView(device_, view_, nullptr);
-    if (image_) vkDestroyImage(device_, image_, nullptr);
-    if (memory_) vkFreeMemory(device_, memory_, nullptr);
+    if (view_) vk_->DestroyImageView(device_, view_, nullptr);
+    if (image_) vk_->DestroyImage(device_, image_, nullptr);
+    if (memory_) vk_->FreeMemory(device_, memory_, nullptr);
     if (ledger_) ledger_->give(allocated_);
     ledger_ = nullptr;
     allocated_ = 0;

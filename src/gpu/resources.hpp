@@ -32,6 +32,7 @@ public:
 private:
     void create(const Context& ctx, VkBufferUsageFlags usage, MemoryUse use, const char* name);
     void reset();
+    const Dispatch* vk_ = nullptr;
     VkDevice device_ = VK_NULL_HANDLE;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
@@ -69,6 +70,7 @@ public:
 private:
     void create(const Context& ctx, VkImageUsageFlags usage, const char* name);
     void reset();
+    const Dispatch* vk_ = nullptr;
     VkDevice device_ = VK_NULL_HANDLE;
     VkImage image_ = VK_NULL_HANDLE;
     VkImageView view_ = VK_NULL_HANDLE;

@@ -10,20 +10,20 @@ GpuTimer::GpuTimer(const Context& ctx, uint32_t maxPasses) : ctx_(ctx), capacity
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
     info.queryCount = 2 * maxPasses;
-    check(vkCreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating a timestamp query pool");
+    check(ctx_.vk().CreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating a timestamp query pool");
     uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, nullptr);
+    ctx_.vk().GetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
-    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, families.data());
+    ctx_.vk().GetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, families.data());
     uint32_t bits = families[ctx.queueFamily()].timestampValidBits;
     validMask_ = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
     settleEachStamp_ = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
 }
 
-GpuTimer::~GpuTimer() { vkDestroyQueryPool(ctx_.device(), pool_, nullptr); }
+GpuTimer::~GpuTimer() { ctx_.vk().DestroyQueryPool(ctx_.device(), pool_, nullptr); }
 
 void GpuTimer::reset(VkCommandBuffer cmd) {
-    vkCmdResetQueryPool(cmd, pool_, 0, 2 * capacity_);
+    ctx_.vk().CmdResetQueryPool(cmd, pool_, 0, 2 * capacity_);
     names_.clear();
 }
 
@@ -41,7 +41,7 @@ void GpuTimer::stamp(VkCommandBuffer cmd, uint32_t query) {
     ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_, query);
     // An execution dependency only (no memory is made visible), so that the CPU driver takes the time here.
     if (settleEachStamp_)
-        vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
+        ctx_.vk().CmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
                              0, nullptr, 0, nullptr);
 }
 
@@ -49,7 +49,7 @@ std::vector<std::pair<std::string, double>> GpuTimer::results() const {
     std::vector<std::pair<std::string, double>> out;
     if (names_.empty()) return out;
     std::vector<uint64_t> ticks(2 * names_.size());
-    check(vkGetQueryPoolResults(ctx_.device(), pool_, 0, uint32_t(ticks.size()), ticks.size() * sizeof(uint64_t),
+    check(ctx_.vk().GetQueryPoolResults(ctx_.device(), pool_, 0, uint32_t(ticks.size()), ticks.size() * sizeof(uint64_t),
                                 ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
           "reading GPU timestamps");
     double period = ctx_.properties().limits.timestampPeriod;

@@ -12,6 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/error.hpp"
+#include "base/params.hpp"
+#include "config/config.hpp"
 #include "frame/frame_input.hpp"
 #include "frame/frame_result.hpp"
 #include "frame/gpu_frame.hpp"
@@ -20,9 +23,6 @@
 #include "gpu/check.hpp"
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/config.hpp"
-#include "impasto/error.hpp"
-#include "impasto/params.hpp"
 #include "paint/stroke_renderer.hpp"
 
 namespace impasto {
@@ -62,9 +62,9 @@ PaintParams resolveParams(const PostProcessDesc& desc) {
     return p;
 }
 
-bool formatSupports(VkPhysicalDevice pd, VkFormat format, VkFormatFeatureFlags needed) {
+bool formatSupports(const gpu::Context& ctx, VkFormat format, VkFormatFeatureFlags needed) {
     VkFormatProperties props{};
-    vkGetPhysicalDeviceFormatProperties(pd, format, &props);
+    ctx.vk().GetPhysicalDeviceFormatProperties(ctx.physicalDevice(), format, &props);
     return (props.optimalTilingFeatures & needed) == needed;
 }
 
@@ -91,14 +91,14 @@ struct PostProcess::Impl {
 
     ~Impl() {
         if (ctx)
-            for (VkEvent e : analysed) vkDestroyEvent(ctx->device(), e, nullptr);
+            for (VkEvent e : analysed) ctx->vk().DestroyEvent(ctx->device(), e, nullptr);
     }
 
     void checkImage(const ImageRef& image, const char* what, VkFormatFeatureFlags needed) const {
         const std::string name(what);
         if (!image.image) throw UsageError(name + ".image is VK_NULL_HANDLE");
         if (image.extent.width == 0 || image.extent.height == 0) throw UsageError(name + ".extent is empty");
-        if (!formatSupports(ctx->physicalDevice(), image.format, needed))
+        if (!formatSupports(*ctx, image.format, needed))
             throw UsageError(name + ".format " + std::to_string(int(image.format)) + " cannot be " +
                              (needed & VK_FORMAT_FEATURE_BLIT_SRC_BIT ? "blitted from" : "blitted to") +
                              " on this device");
@@ -126,7 +126,7 @@ struct PostProcess::Impl {
 
     // The host-side reset of the slot's event: its previous frame is finished (the host waited for it).
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, const ImageRef& in, uint32_t slot) {
-        gpu::check(vkResetEvent(ctx->device(), analysed[slot]), "resetting the analysis event");
+        gpu::check(ctx->vk().ResetEvent(ctx->device(), analysed[slot]), "resetting the analysis event");
         input->recordFromImage(cmd, timer, in, slot);
         stages->recordAnalysis(cmd, timer, slot);
         // Every readback copy (the frame's pixels, the fields) is done and visible to the host.
@@ -161,7 +161,7 @@ struct PostProcess::Impl {
         for (uint64_t k = frame; k-- > oldest;) {
             if (shaped && k <= *shaped) break;
             const bool waitedFor = frame >= slots && k == frame - slots;
-            if (waitedFor || vkGetEventStatus(ctx->device(), analysed[k % slots]) == VK_EVENT_SET) return k;
+            if (waitedFor || ctx->vk().GetEventStatus(ctx->device(), analysed[k % slots]) == VK_EVENT_SET) return k;
         }
         return std::nullopt;
     }
@@ -203,7 +203,7 @@ Result PostProcess::create(const PostProcessDesc& desc, std::unique_ptr<PostProc
         for (uint32_t s = 0; s < impl->slots; ++s) {
             VkEventCreateInfo info{VK_STRUCTURE_TYPE_EVENT_CREATE_INFO};
             VkEvent e = VK_NULL_HANDLE;
-            gpu::check(vkCreateEvent(ctx.device(), &info, nullptr, &e), "creating the analysis event");
+            gpu::check(ctx.vk().CreateEvent(ctx.device(), &info, nullptr, &e), "creating the analysis event");
             impl->analysed.push_back(e);
         }
     });
@@ -278,7 +278,7 @@ Result PostProcess::recordPaint(VkCommandBuffer cmd, uint64_t frameIndex, const 
                              " before its recordAnalysis (and the host's wait for it)");
         m.checkOutput(cmd, output, outputFinalLayout);
         const uint32_t slot = uint32_t(frameIndex % m.slots);
-        if (vkGetEventStatus(m.ctx->device(), m.analysed[slot]) != VK_EVENT_SET)
+        if (m.ctx->vk().GetEventStatus(m.ctx->device(), m.analysed[slot]) != VK_EVENT_SET)
             throw UsageError("recordPaint for frame " + std::to_string(frameIndex) +
                              ": its analysis has not finished on the GPU (submit it and wait for it first)");
         const double recordAnalysisMs = m.stats.recordMs;

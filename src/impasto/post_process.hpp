@@ -28,6 +28,7 @@
 #include <vulkan/vulkan.h>
 
 #include "impasto/export.hpp"
+#include "impasto/image_ref.hpp"
 
 namespace impasto {
 
@@ -84,17 +85,6 @@ struct PostProcessDesc {
     const char* configJson;  // null or a JSON object of parameters over the preset (the CLI's --config format)
     uint32_t seed;           // the strokes' jitter; the same seed and frames give the same painting
     Latency latency;
-};
-
-// One image the host owns, in the state it is in now.
-struct ImageRef {
-    VkImage image;
-    VkImageView view;              // may be VK_NULL_HANDLE: Impasto reads and writes the image with blits
-    VkFormat format;
-    VkExtent2D extent;
-    VkImageLayout layout;          // its current layout
-    VkPipelineStageFlags2 stage;   // the stages of its last use (what Impasto's first barrier waits for)
-    VkAccessFlags2 access;         // the accesses of its last use
 };
 
 // What the last record call did on the CPU.

@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/audio_mux.hpp"
 #include "io/image_io.hpp"

@@ -4,7 +4,7 @@
 #include <system_error>
 #include <vector>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_io.hpp"
 #include "io/image_sequence.hpp"
 #include "io/video_file_source.hpp"

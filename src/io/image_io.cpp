@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/muted_stderr.hpp"
 

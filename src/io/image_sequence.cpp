@@ -6,7 +6,7 @@
 #include <optional>
 #include <system_error>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/image_io.hpp"
 #include "io/video_info.hpp"
 

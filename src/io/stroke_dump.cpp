@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/atomic_file.hpp"
 
 namespace impasto {

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/ffmpeg_log.hpp"
 #include "io/muted_stderr.hpp"
 #include "io/stream_probe.hpp"

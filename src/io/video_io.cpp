@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 namespace {

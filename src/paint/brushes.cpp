@@ -6,8 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "impasto/error.hpp"
-#include "io/image_io.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 
@@ -207,7 +206,7 @@ BrushAtlas makeBrushAtlas(int count, uint64_t seed) {
     return atlas;
 }
 
-void writeBrushAtlasPng(const BrushAtlas& atlas, const std::string& path) {
+cv::Mat brushAtlasSheet(const BrushAtlas& atlas) {
     constexpr int gap = 4;
     cv::Mat sheet(atlas.count * (atlas.height + gap) + gap, 2 * atlas.width + 3 * gap, CV_8UC1, cv::Scalar(128));
     for (int b = 0; b < atlas.count; ++b) {
@@ -220,7 +219,7 @@ void writeBrushAtlasPng(const BrushAtlas& atlas, const std::string& path) {
             }
         }
     }
-    writeImageAtomic(path, sheet);
+    return sheet;
 }
 
 }  // namespace impasto

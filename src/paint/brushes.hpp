@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
+
 namespace impasto {
 
 constexpr int kBrushAtlasWidth = 256;  // u, along the stroke
@@ -39,7 +41,8 @@ const char* brushStyleName(BrushStyle style);
 // run (own PRNG, no std distributions).
 BrushAtlas makeBrushAtlas(int count, uint64_t seed = 7);
 
-// For looking at the brushes: one row per brush, its alpha mask on the left and its height map on the right.
-void writeBrushAtlasPng(const BrushAtlas& atlas, const std::string& path);
+// For looking at the brushes: one row per brush, its alpha mask on the left and its height map on the
+// right (CV_8UC1, for a tool to write).
+cv::Mat brushAtlasSheet(const BrushAtlas& atlas);
 
 }  // namespace impasto

@@ -5,7 +5,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/bspline.hpp"
 #include "strokes/curly_planner.hpp"
 

@@ -7,7 +7,7 @@
 
 #include <glm/vec4.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/bspline.hpp"
 #include "strokes/stroke.hpp"
 

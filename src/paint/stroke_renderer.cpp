@@ -9,11 +9,11 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/error.hpp"
 #include "gpu/barriers.hpp"
 #include "gpu/blit.hpp"
 #include "gpu/check.hpp"
 #include "gpu/commands.hpp"
-#include "impasto/error.hpp"
 #include "paint/brush_layers.hpp"
 
 namespace impasto {
@@ -26,7 +26,7 @@ constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
 bool depthSupported(const gpu::Context& ctx) {
     VkFormatProperties props{};
-    vkGetPhysicalDeviceFormatProperties(ctx.physicalDevice(), kDepthFormat, &props);
+    ctx.vk().GetPhysicalDeviceFormatProperties(ctx.physicalDevice(), kDepthFormat, &props);
     return (props.optimalTilingFeatures & VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT) != 0;
 }
 
@@ -45,29 +45,29 @@ FragmentQueries::FragmentQueries(const gpu::Context& ctx, uint32_t slots) : ctx_
     info.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
     info.queryCount = slots;
     info.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
-    gpu::check(vkCreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating the fragment count query pool");
+    gpu::check(ctx_.vk().CreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating the fragment count query pool");
 }
 
-FragmentQueries::~FragmentQueries() { vkDestroyQueryPool(ctx_.device(), pool_, nullptr); }
+FragmentQueries::~FragmentQueries() { ctx_.vk().DestroyQueryPool(ctx_.device(), pool_, nullptr); }
 
 void FragmentQueries::reset(VkCommandBuffer cmd, uint32_t slot) {
-    if (pool_) vkCmdResetQueryPool(cmd, pool_, slot, 1);
+    if (pool_) ctx_.vk().CmdResetQueryPool(cmd, pool_, slot, 1);
 }
 
 void FragmentQueries::begin(VkCommandBuffer cmd, uint32_t slot) {
     if (!pool_) return;
-    vkCmdBeginQuery(cmd, pool_, slot, 0);
+    ctx_.vk().CmdBeginQuery(cmd, pool_, slot, 0);
     recorded_[slot] = true;
 }
 
 void FragmentQueries::end(VkCommandBuffer cmd, uint32_t slot) {
-    if (pool_) vkCmdEndQuery(cmd, pool_, slot);
+    if (pool_) ctx_.vk().CmdEndQuery(cmd, pool_, slot);
 }
 
 uint64_t FragmentQueries::result(uint32_t slot) const {
     if (!pool_ || !recorded_[slot]) return 0;
     uint64_t count = 0;
-    gpu::check(vkGetQueryPoolResults(ctx_.device(), pool_, slot, 1, sizeof(count), &count, sizeof(count),
+    gpu::check(ctx_.vk().GetQueryPoolResults(ctx_.device(), pool_, slot, 1, sizeof(count), &count, sizeof(count),
                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
                "reading the fragment count");
     return count;
@@ -109,7 +109,7 @@ void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     s.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.maxLod = 0.f;
-    gpu::check(vkCreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
+    gpu::check(ctx_.vk().CreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
 
     uploadBrushes(brushes);
     createLayouts();
@@ -133,17 +133,17 @@ StrokeRenderer::~StrokeRenderer() { destroyHandles(); }
 
 void StrokeRenderer::destroyHandles() {
     VkDevice d = ctx_.device();
-    vkDestroyDescriptorPool(d, pool_, nullptr);
-    vkDestroyPipeline(d, subcurvePipeline_, nullptr);
-    vkDestroyPipeline(d, corePipeline_, nullptr);
-    vkDestroyPipeline(d, straightPipeline_, nullptr);
-    vkDestroyPipeline(d, texturedStraightPipeline_, nullptr);
-    vkDestroyPipeline(d, rawSubcurvePipeline_, nullptr);
-    vkDestroyPipeline(d, rawStraightPipeline_, nullptr);
-    vkDestroyPipeline(d, maskSubcurvePipeline_, nullptr);
-    vkDestroyPipelineLayout(d, layout_, nullptr);
-    vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
-    vkDestroySampler(d, sampler_, nullptr);
+    ctx_.vk().DestroyDescriptorPool(d, pool_, nullptr);
+    ctx_.vk().DestroyPipeline(d, subcurvePipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, corePipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, straightPipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, texturedStraightPipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, rawSubcurvePipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, rawStraightPipeline_, nullptr);
+    ctx_.vk().DestroyPipeline(d, maskSubcurvePipeline_, nullptr);
+    ctx_.vk().DestroyPipelineLayout(d, layout_, nullptr);
+    ctx_.vk().DestroyDescriptorSetLayout(d, setLayout_, nullptr);
+    ctx_.vk().DestroySampler(d, sampler_, nullptr);
 }
 
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
@@ -168,7 +168,7 @@ void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE,
                                   VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
                                   VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, layers)});
-    vkCmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+    ctx_.vk().CmdCopyBufferToImage(cmd, staging.handle(), brushAtlas_.handle(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                            &region);
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(brushAtlas_.handle(), VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
@@ -186,7 +186,7 @@ void StrokeRenderer::createLayouts() {
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = 3;
     setInfo.pBindings = bindings;
-    gpu::check(vkCreateDescriptorSetLayout(d, &setInfo, nullptr, &setLayout_), "creating the stroke descriptor layout");
+    gpu::check(ctx_.vk().CreateDescriptorSetLayout(d, &setInfo, nullptr, &setLayout_), "creating the stroke descriptor layout");
 
     VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(StrokePush)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -194,7 +194,7 @@ void StrokeRenderer::createLayouts() {
     layoutInfo.pSetLayouts = &setLayout_;
     layoutInfo.pushConstantRangeCount = 1;
     layoutInfo.pPushConstantRanges = &range;
-    gpu::check(vkCreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
+    gpu::check(ctx_.vk().CreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
 
     const uint32_t n = uint32_t(slots_.size());
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n},
@@ -203,13 +203,13 @@ void StrokeRenderer::createLayouts() {
     poolInfo.maxSets = n;
     poolInfo.poolSizeCount = 2;
     poolInfo.pPoolSizes = sizes;
-    gpu::check(vkCreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
+    gpu::check(ctx_.vk().CreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
     for (Slot& slot : slots_) {
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         alloc.descriptorPool = pool_;
         alloc.descriptorSetCount = 1;
         alloc.pSetLayouts = &setLayout_;
-        gpu::check(vkAllocateDescriptorSets(d, &alloc, &slot.set), "allocating a stroke descriptor set");
+        gpu::check(ctx_.vk().AllocateDescriptorSets(d, &alloc, &slot.set), "allocating a stroke descriptor set");
     }
 }
 
@@ -294,9 +294,9 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
     info.pDynamicState = &dynamic;
     info.layout = layout_;
     VkPipeline pipeline = VK_NULL_HANDLE;
-    VkResult r = vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
-    vkDestroyShaderModule(d, vert, nullptr);
-    vkDestroyShaderModule(d, frag, nullptr);
+    VkResult r = ctx_.vk().CreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    ctx_.vk().DestroyShaderModule(d, vert, nullptr);
+    ctx_.vk().DestroyShaderModule(d, frag, nullptr);
     gpu::check(r, (std::string("creating the stroke pipeline ") + vertex).c_str());
     ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), vertex);
     return pipeline;
@@ -324,7 +324,7 @@ void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
         writes[0].pBufferInfo = &bufferInfo;
         writes[1].pImageInfo = &brushInfo;
         writes[2].pImageInfo = &frameInfo;
-        vkUpdateDescriptorSets(ctx_.device(), 3, writes, 0, nullptr);
+        ctx_.vk().UpdateDescriptorSets(ctx_.device(), 3, writes, 0, nullptr);
     }
     if (!batch.quads.empty())
         std::memcpy(slot.instances.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
@@ -425,19 +425,19 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.fn().cmdBeginRendering(cmd, &rendering);
         VkViewport vp{0.f, 0.f, float(width_), float(height_), 0.f, 1.f};
         VkRect2D scissor{{0, 0}, {width_, height_}};
-        vkCmdSetViewport(cmd, 0, 1, &vp);
-        vkCmdSetScissor(cmd, 0, 1, &scissor);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slot.set, 0, nullptr);
-        vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+        ctx_.vk().CmdSetViewport(cmd, 0, 1, &vp);
+        ctx_.vk().CmdSetScissor(cmd, 0, 1, &scissor);
+        ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+        ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slot.set, 0, nullptr);
+        ctx_.vk().CmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
         if (cores && quads > 0) {
             // Every layer's cores at once: depth keeps the latest at each pixel whatever the order.
             DebugLabel label(ctx_, cmd, "opaque_cores");
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_);
-            vkCmdDraw(cmd, 4, quads, 0, 0);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+            ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_);
+            ctx_.vk().CmdDraw(cmd, 4, quads, 0, 0);
+            ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         }
         // The fragment count: the layers' draws, not the cores' (lavapipe counts those too, with no
         // fragment shader to run), so painting and raw draw compare.
@@ -449,7 +449,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
             std::string name = (draw == Draw::Painting ? "paint_layer" : draw == Draw::Raw ? "raw_layer" : "mask_layer") +
                                std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
-            vkCmdDraw(cmd, 4, count, 0, first);
+            ctx_.vk().CmdDraw(cmd, 4, count, 0, first);
         }
         queries_.end(cmd, query);
         ctx_.fn().cmdEndRendering(cmd);
@@ -472,7 +472,7 @@ void StrokeRenderer::recordReadback(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {width_, height_, 1};
-    vkCmdCopyImageToBuffer(cmd, target_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1,
+    ctx_.vk().CmdCopyImageToBuffer(cmd, target_.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.handle(), 1,
                            &region);
     pipelineBarrier(ctx_, cmd,
                     {memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

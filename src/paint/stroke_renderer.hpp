@@ -14,12 +14,12 @@
 #include <opencv2/core/mat.hpp>
 #include <vulkan/vulkan.h>
 
+#include "base/params.hpp"
 #include "gpu/compute_pipeline.hpp"
 #include "gpu/context.hpp"
 #include "gpu/resources.hpp"
 #include "gpu/timestamps.hpp"
-#include "impasto/params.hpp"
-#include "impasto/post_process.hpp"
+#include "impasto/image_ref.hpp"
 #include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 

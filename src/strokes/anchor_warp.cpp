@@ -11,7 +11,7 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/delaunay_mesh.hpp"
 #include "strokes/parallel_tasks.hpp"
 

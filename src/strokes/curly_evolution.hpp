@@ -10,8 +10,8 @@
 #include <glm/vec2.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
-#include "impasto/params.hpp"
 #include "strokes/bspline.hpp"
 #include "strokes/curly_planner.hpp"
 #include "strokes/reference_image.hpp"

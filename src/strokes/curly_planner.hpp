@@ -8,8 +8,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
-#include "impasto/params.hpp"
 #include "strokes/bspline.hpp"
 #include "strokes/coverage_grid.hpp"
 #include "strokes/curly_tracer.hpp"

@@ -9,8 +9,8 @@
 #include <glm/vec3.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
-#include "impasto/params.hpp"
 #include "strokes/reference_image.hpp"
 
 namespace impasto {

@@ -4,7 +4,7 @@
 #include <string>
 #include <utility>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 

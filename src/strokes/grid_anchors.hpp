@@ -8,8 +8,8 @@
 
 #include <glm/vec2.hpp>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
-#include "impasto/params.hpp"
 
 namespace impasto {
 

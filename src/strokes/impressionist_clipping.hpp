@@ -8,7 +8,7 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_stroke.hpp"
 
 namespace impasto {

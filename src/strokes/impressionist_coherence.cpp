@@ -7,7 +7,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_delaunay.hpp"

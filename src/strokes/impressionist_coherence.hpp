@@ -12,7 +12,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_orientation.hpp"
 #include "strokes/impressionist_stroke.hpp"
 

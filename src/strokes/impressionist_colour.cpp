@@ -5,7 +5,7 @@
 #include <glm/common.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/impressionist_sampling.hpp"
 #include "strokes/parallel_tasks.hpp"
 

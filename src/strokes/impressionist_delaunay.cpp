@@ -11,7 +11,7 @@
 #include <glm/ext/vector_double2.hpp>
 #include <glm/geometric.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/delaunay_mesh.hpp"
 
 namespace impasto {

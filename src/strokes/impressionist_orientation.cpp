@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/impressionist_sampling.hpp"
 #include "strokes/parallel_tasks.hpp"
 

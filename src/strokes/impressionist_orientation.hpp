@@ -15,7 +15,7 @@
 #include <glm/vec2.hpp>
 #include <opencv2/core/mat.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "strokes/impressionist_stroke.hpp"
 
 namespace impasto {

@@ -4,7 +4,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "strokes/rng.hpp"
 
 namespace impasto {

@@ -8,7 +8,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 

@@ -8,7 +8,7 @@
 #include <glm/vec3.hpp>
 #include <opencv2/core/mat.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 

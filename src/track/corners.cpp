@@ -7,7 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 namespace {

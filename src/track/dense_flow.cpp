@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 #include "track/dominant_motion.hpp"
 
 namespace impasto {

@@ -6,7 +6,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 

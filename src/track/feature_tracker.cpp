@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 namespace {

@@ -8,7 +8,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/features2d.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 #include "track/corners.hpp"
 #include "track/feature_matches.hpp"
 

@@ -7,8 +7,8 @@
 #include <glm/vec4.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "field/tensor_pyramid.hpp"
-#include "impasto/params.hpp"
 
 namespace impasto::reference {
 

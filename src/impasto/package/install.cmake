@@ -2,28 +2,30 @@
 # headers, libimpasto.so, a CMake package (find_package(impasto) -> impasto::impasto) and impasto.pc
 # under the prefix, and the impasto command in bin/.
 #
-# The internal static library `impasto` (the CLI and the tests link it) drags OpenCV, OpenImageIO,
-# glm and nlohmann_json along; a host must not need any of them. So the installed library is a
-# shared one made of the same object files: they are compiled position-independent with hidden
-# visibility, only what the public headers mark IMPASTO_API (src/impasto/export.hpp) has default
-# visibility, and a version script exports nothing but impasto:: symbols — no OpenCV, standard
-# library or other template instantiations are re-exported. Its dependencies are linked privately;
-# its interface is the installed headers and Vulkan.
+# The core rooms (CMakeLists.txt: impasto_room ... CORE) are static libraries compiled
+# position-independent with hidden visibility; the installed library is a shared one made of their
+# object files. Only what the public headers mark IMPASTO_API (src/impasto/export.hpp) has default
+# visibility, and a version script exports nothing but impasto:: symbols: no OpenCV, standard library
+# or other template instantiations are re-exported. Its dependencies (OpenCV's core, imgproc,
+# features2d and video) are linked privately; its interface is the installed headers and Vulkan. The
+# tools' rooms (io, eval, bench, cli) and what they need (OpenImageIO, video and image codecs) are
+# not in it.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-
-set_target_properties(impasto PROPERTIES
-  POSITION_INDEPENDENT_CODE ON
-  CXX_VISIBILITY_PRESET hidden
-  VISIBILITY_INLINES_HIDDEN ON)
 
 # The public API: these headers only, installed to include/impasto/. They include nothing of src/.
 set(IMPASTO_PUBLIC_HEADERS
   src/impasto/impasto.hpp
   src/impasto/post_process.hpp
+  src/impasto/image_ref.hpp
   src/impasto/export.hpp)
 
-add_library(impasto_shared SHARED $<TARGET_OBJECTS:impasto>)
+get_property(IMPASTO_CORE_ROOMS GLOBAL PROPERTY IMPASTO_CORE_ROOMS)
+set(IMPASTO_CORE_OBJECTS)
+foreach(room IN LISTS IMPASTO_CORE_ROOMS)
+  list(APPEND IMPASTO_CORE_OBJECTS $<TARGET_OBJECTS:${room}>)
+endforeach()
+add_library(impasto_shared SHARED ${IMPASTO_CORE_OBJECTS})
 add_library(impasto::impasto ALIAS impasto_shared)
 # 0.x: every minor version may change the ABI, so the soname carries it (libimpasto.so.0.1).
 set_target_properties(impasto_shared PROPERTIES
@@ -33,11 +35,11 @@ set_target_properties(impasto_shared PROPERTIES
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   LINK_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/impasto.map)
 target_include_directories(impasto_shared INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<BUILD_INTERFACE:${IMPASTO_ROOMS}/impasto> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(impasto_shared PUBLIC Vulkan::Vulkan)
-# The objects' own dependencies (OpenCV, OpenImageIO, ...), private: the archive itself adds nothing,
-# every member is already in the link as an object.
-target_link_libraries(impasto_shared PRIVATE $<BUILD_INTERFACE:impasto>)
+# The objects' own dependencies, private: the archives themselves add nothing, every member is
+# already in the link as an object.
+target_link_libraries(impasto_shared PRIVATE $<BUILD_INTERFACE:impasto_impasto>)
 target_link_options(impasto_shared PRIVATE
   -Wl,--version-script=${CMAKE_CURRENT_LIST_DIR}/impasto.map -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 

@@ -14,7 +14,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 

@@ -1,4 +1,4 @@
-#include "impasto/config.hpp"
+#include "config/config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <utility>
 
-#include "impasto/error.hpp"
+#include "base/error.hpp"
 
 namespace impasto {
 using nlohmann::json;

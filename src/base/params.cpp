@@ -1,4 +1,4 @@
-#include "impasto/params.hpp"
+#include "base/params.hpp"
 
 namespace impasto {
 
