@@ -466,7 +466,7 @@ void expectPipelinedFrames(const std::vector<Frame>& frames, const std::string& 
 TEST_F(PostProcess, PipelinedCurlyPaintsTheHostFrame) {
     auto post = create(describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined));
     ASSERT_TRUE(post);
-    std::printf("device: %s (host engine: %s)\n", post->deviceDescription().c_str(), engine().deviceName().c_str());
+    std::printf("device: %s (host engine: %s)\n", post->deviceDescription(), engine().deviceName().c_str());
     Host host(engine(), kSmall);
     const std::vector<Frame> frames = host.runPipelined(*post, 8);
     ASSERT_EQ(frames.size(), 8u);
@@ -609,40 +609,41 @@ TEST_F(PostProcess, SynchronousImpressionistPaintsTheHostFrame) {
     }
 }
 
-// A failing call returns a Result with a VkResult other than VK_SUCCESS and a message, and leaves the
-// PostProcess (and the host's device) usable.
-void expectFails(const impasto::Result& r, const char* what) {
+// A failing call returns a Result with the Status of its kind, a VkResult other than VK_SUCCESS and a
+// message, and leaves the PostProcess (and the host's device) usable.
+void expectFails(const impasto::Result& r, impasto::Status expected, const char* what) {
     EXPECT_FALSE(r.ok()) << what << " should fail";
+    EXPECT_EQ(r.status, expected) << what << ": " << r.message;
     EXPECT_NE(r.vkResult, VK_SUCCESS) << what;
-    EXPECT_FALSE(r.message.empty()) << what << " failed without a message";
-    std::printf("%s -> VkResult %d: %s\n", what, int(r.vkResult), r.message.c_str());
+    EXPECT_NE(r.message[0], '\0') << what << " failed without a message";
+    std::printf("%s -> status %d, VkResult %d: %s\n", what, int(r.status), int(r.vkResult), r.message);
 }
 
 TEST_F(PostProcess, BadUseReturnsAFailingResult) {
     {
         auto d = describe(engine(), {0, 0}, PaintStyle::Curly, Latency::Pipelined);
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with maxExtent {0,0}");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::InvalidArgument, "create with maxExtent {0,0}");
         EXPECT_FALSE(post);
     }
     {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined);
         d.device = VK_NULL_HANDLE;
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create without a device");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::InvalidArgument, "create without a device");
         EXPECT_FALSE(post);
     }
     {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined);
         d.preset = "no-such-preset";
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with an unknown preset");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::InvalidArgument, "create with an unknown preset");
         EXPECT_FALSE(post);
     }
     {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined, "{\"canvas\": ");
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with broken configJson");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::InvalidArgument, "create with broken configJson");
         EXPECT_FALSE(post);
     }
     {
@@ -651,24 +652,24 @@ TEST_F(PostProcess, BadUseReturnsAFailingResult) {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined);
         d.enabledFeatures = &bare;
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with features lacking synchronization2");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::MissingFeature, "create with features lacking synchronization2");
         EXPECT_FALSE(post);
         d.enabledFeatures = nullptr;
-        expectFails(impasto::PostProcess::create(d, post), "create without enabledFeatures");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::MissingFeature, "create without enabledFeatures");
         EXPECT_FALSE(post);
     }
     {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined);
         d.apiVersion = VK_API_VERSION_1_1;
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with apiVersion 1.1");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::MissingFeature, "create with apiVersion 1.1");
         EXPECT_FALSE(post);
     }
     {
         auto d = describe(engine(), kSmall, PaintStyle::Curly, Latency::Pipelined);
         d.style = PaintStyle(7);
         std::unique_ptr<impasto::PostProcess> post;
-        expectFails(impasto::PostProcess::create(d, post), "create with style 7");
+        expectFails(impasto::PostProcess::create(d, post), impasto::Status::InvalidArgument, "create with style 7");
         EXPECT_FALSE(post);
     }
 
@@ -687,14 +688,14 @@ TEST_F(PostProcess, BadUseReturnsAFailingResult) {
         impasto::ImageRef badOutput = host.outputRef();
         badOutput.image = VK_NULL_HANDLE;
         expectFails(post->recordFrame(cmd, 0, host.inputRef(), badOutput, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordFrame with a null output image");
+                    impasto::Status::InvalidArgument, "recordFrame with a null output image");
         impasto::ImageRef badInput = host.inputRef();
         badInput.extent = {0, 0};
         expectFails(post->recordFrame(cmd, 0, badInput, host.outputRef(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordFrame with an empty input extent");
+                    impasto::Status::InvalidArgument, "recordFrame with an empty input extent");
         expectFails(post->recordFrame(VK_NULL_HANDLE, 0, host.inputRef(), host.outputRef(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordFrame without a command buffer");
-        expectFails(post->recordAnalysis(cmd, 0, host.inputRef()), "recordAnalysis on a Pipelined PostProcess");
+                    impasto::Status::InvalidArgument, "recordFrame without a command buffer");
+        expectFails(post->recordAnalysis(cmd, 0, host.inputRef()), impasto::Status::WrongOrder, "recordAnalysis on a Pipelined PostProcess");
         ASSERT_EQ(vkEndCommandBuffer(cmd), VK_SUCCESS);
     }
     {
@@ -702,16 +703,16 @@ TEST_F(PostProcess, BadUseReturnsAFailingResult) {
         ASSERT_TRUE(post);
         restart();
         expectFails(post->recordPaint(cmd, 0, host.outputRef(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordPaint before recordAnalysis");
+                    impasto::Status::WrongOrder, "recordPaint before recordAnalysis");
         expectFails(post->recordFrame(cmd, 0, host.inputRef(), host.outputRef(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordFrame on a Synchronous PostProcess");
+                    impasto::Status::WrongOrder, "recordFrame on a Synchronous PostProcess");
         // recordPaint before the host has submitted and waited for the analysis.
         host.recordScene(cmd, 0);
         impasto::Result r = post->recordAnalysis(cmd, 0, host.inputRef());
         ASSERT_TRUE(r.ok()) << r.message;
         expectFails(post->recordPaint(cmd, 0, host.outputRef(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
-                    "recordPaint before the analysis ran on the GPU");
-        expectFails(post->recordAnalysis(cmd, 0, host.inputRef()), "recordAnalysis twice");
+                    impasto::Status::WrongOrder, "recordPaint before the analysis ran on the GPU");
+        expectFails(post->recordAnalysis(cmd, 0, host.inputRef()), impasto::Status::WrongOrder, "recordAnalysis twice");
         ASSERT_EQ(vkEndCommandBuffer(cmd), VK_SUCCESS);
         engine().submitAndWait(cmd);
         // Now the same frame paints.
@@ -726,7 +727,7 @@ TEST_F(PostProcess, BadUseReturnsAFailingResult) {
         EXPECT_LT(canvasFraction(host.outputBgr()), 0.001);
         // Out of order: frame 5 after frame 0.
         restart();
-        expectFails(post->recordAnalysis(cmd, 5, host.inputRef()), "recordAnalysis with a frameIndex out of order");
+        expectFails(post->recordAnalysis(cmd, 5, host.inputRef()), impasto::Status::WrongOrder, "recordAnalysis with a frameIndex out of order");
         ASSERT_EQ(vkEndCommandBuffer(cmd), VK_SUCCESS);
         // After all the failures the same PostProcess still paints the next frame.
         const std::vector<Frame> frames = host.runSynchronous(*post, 1, 1);

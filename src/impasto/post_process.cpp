@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <new>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -30,6 +32,33 @@ namespace {
 
 constexpr VkResult kNotVulkan = VK_ERROR_INITIALIZATION_FAILED;  // for errors Vulkan did not report
 
+// An error of a kind other than a bad argument (which UsageError is).
+struct CallError : Error {
+    CallError(Status s, std::string message) : Error(std::move(message)), status(s) {}
+    Status status;
+};
+
+Status statusOf(VkResult r) {
+    switch (r) {
+        case VK_ERROR_OUT_OF_HOST_MEMORY:
+        case VK_ERROR_OUT_OF_DEVICE_MEMORY: return Status::OutOfMemory;
+        case VK_ERROR_DEVICE_LOST: return Status::DeviceLost;
+        case VK_ERROR_FEATURE_NOT_PRESENT:
+        case VK_ERROR_EXTENSION_NOT_PRESENT:
+        case VK_ERROR_FORMAT_NOT_SUPPORTED:
+        case VK_ERROR_INCOMPATIBLE_DRIVER: return Status::MissingFeature;
+        default: return Status::VulkanFailure;
+    }
+}
+
+Result failed(Status status, VkResult vkResult, const char* call, const char* what) {
+    Result r;
+    r.status = status;
+    r.vkResult = vkResult;
+    std::snprintf(r.message, sizeof r.message, "%s: %s", call, what);
+    return r;
+}
+
 // Runs f, turning whatever it throws into a Result: the boundary of the embedding API.
 template <class F>
 Result guarded(const char* call, F&& f) {
@@ -37,13 +66,19 @@ Result guarded(const char* call, F&& f) {
         f();
         return {};
     } catch (const gpu::VulkanError& e) {
-        return {e.result(), std::string(call) + ": " + e.what()};
+        return failed(statusOf(e.result()), e.result(), call, e.what());
     } catch (const std::bad_alloc&) {
-        return {VK_ERROR_OUT_OF_HOST_MEMORY, std::string(call) + ": out of host memory"};
+        return failed(Status::OutOfMemory, VK_ERROR_OUT_OF_HOST_MEMORY, call, "out of host memory");
+    } catch (const CallError& e) {
+        return failed(e.status, kNotVulkan, call, e.what());
+    } catch (const UsageError& e) {
+        return failed(Status::InvalidArgument, kNotVulkan, call, e.what());
     } catch (const std::exception& e) {
-        return {kNotVulkan, std::string(call) + ": " + e.what()};
+        return failed(Status::Internal, kNotVulkan, call, e.what());
     }
 }
+
+[[noreturn]] void wrongOrder(const std::string& what) { throw CallError(Status::WrongOrder, what); }
 
 PaintParams resolveParams(const PostProcessDesc& desc) {
     PaintParams p = presetParams(desc.preset && *desc.preset ? desc.preset : "default");
@@ -75,6 +110,7 @@ struct PostProcess::Impl {
     uint32_t slots = 2;
     PaintParams params;
     std::unique_ptr<gpu::Context> ctx;
+    std::string deviceDescription;  // what deviceDescription() hands out
     std::vector<std::unique_ptr<gpu::GpuTimer>> timers;  // per slot: a pool is reset only once its frame is done
     std::unique_ptr<FrameInput> input;
     std::unique_ptr<PaintStages> stages;
@@ -99,7 +135,7 @@ struct PostProcess::Impl {
         if (!image.image) throw UsageError(name + ".image is VK_NULL_HANDLE");
         if (image.extent.width == 0 || image.extent.height == 0) throw UsageError(name + ".extent is empty");
         if (!formatSupports(*ctx, image.format, needed))
-            throw UsageError(name + ".format " + std::to_string(int(image.format)) + " cannot be " +
+            throw CallError(Status::MissingFeature, name + ".format " + std::to_string(int(image.format)) + " cannot be " +
                              (needed & VK_FORMAT_FEATURE_BLIT_SRC_BIT ? "blitted from" : "blitted to") +
                              " on this device");
     }
@@ -120,7 +156,7 @@ struct PostProcess::Impl {
 
     void checkOrder(uint64_t frameIndex) const {
         if (frameIndex != nextFrame)
-            throw UsageError("frameIndex " + std::to_string(frameIndex) + " is out of order: expected " +
+            wrongOrder("frameIndex " + std::to_string(frameIndex) + " is out of order: expected " +
                              std::to_string(nextFrame));
     }
 
@@ -189,7 +225,19 @@ Result PostProcess::create(const PostProcessDesc& desc, std::unique_ptr<PostProc
         gpu::HostDevice host{desc.instance,  desc.physicalDevice,  desc.device,          desc.queueFamily,
                              desc.queue,     desc.apiVersion,      desc.enabledFeatures, desc.getInstanceProcAddr,
                              desc.getDeviceProcAddr};
-        impl->ctx = std::make_unique<gpu::Context>(host);
+        if (!desc.instance || !desc.physicalDevice || !desc.queue)
+            throw UsageError("PostProcessDesc.instance, physicalDevice and queue must all be the host's handles");
+        if (!desc.getInstanceProcAddr || !desc.getDeviceProcAddr)
+            throw UsageError("PostProcessDesc.getInstanceProcAddr and getDeviceProcAddr must be the host's");
+        try {
+            impl->ctx = std::make_unique<gpu::Context>(host);
+        } catch (const gpu::VulkanError&) {
+            throw;
+        } catch (const Error& e) {
+            // What the adopted device lacks: its version, features or queue family.
+            throw CallError(Status::MissingFeature, e.what());
+        }
+        impl->deviceDescription = impl->ctx->deviceName() + " (" + impl->ctx->driverDescription() + ")";
         const uint32_t limit = impl->ctx->properties().limits.maxImageDimension2D;
         if (desc.maxExtent.width > limit || desc.maxExtent.height > limit)
             throw UsageError("PostProcessDesc.maxExtent " + std::to_string(desc.maxExtent.width) + "x" +
@@ -217,7 +265,7 @@ Result PostProcess::recordFrame(VkCommandBuffer cmd, uint64_t frameIndex, const 
     return guarded("PostProcess::recordFrame", [&] {
         const auto t0 = std::chrono::steady_clock::now();
         if (m.latency != Latency::Pipelined)
-            throw UsageError("this PostProcess was created Latency::Synchronous: use recordAnalysis and recordPaint");
+            wrongOrder("this PostProcess was created Latency::Synchronous: use recordAnalysis and recordPaint");
         m.checkOrder(frameIndex);
         m.checkInput(cmd, input);
         m.checkOutput(cmd, output, outputFinalLayout);
@@ -251,9 +299,10 @@ Result PostProcess::recordAnalysis(VkCommandBuffer cmd, uint64_t frameIndex, con
     return guarded("PostProcess::recordAnalysis", [&] {
         const auto t0 = std::chrono::steady_clock::now();
         if (m.latency != Latency::Synchronous)
-            throw UsageError("this PostProcess was created Latency::Pipelined: use recordFrame");
-        if (m.analysisFrame) throw UsageError("recordAnalysis twice: frame " + std::to_string(*m.analysisFrame) +
-                                              " is analysed but not painted yet");
+            wrongOrder("this PostProcess was created Latency::Pipelined: use recordFrame");
+        if (m.analysisFrame)
+            wrongOrder("recordAnalysis twice: frame " + std::to_string(*m.analysisFrame) +
+                       " is analysed but not painted yet");
         m.checkOrder(frameIndex);
         m.checkInput(cmd, input);
         const uint32_t slot = uint32_t(frameIndex % m.slots);
@@ -272,15 +321,15 @@ Result PostProcess::recordPaint(VkCommandBuffer cmd, uint64_t frameIndex, const 
     return guarded("PostProcess::recordPaint", [&] {
         const auto t0 = std::chrono::steady_clock::now();
         if (m.latency != Latency::Synchronous)
-            throw UsageError("this PostProcess was created Latency::Pipelined: use recordFrame");
+            wrongOrder("this PostProcess was created Latency::Pipelined: use recordFrame");
         if (!m.analysisFrame || *m.analysisFrame != frameIndex)
-            throw UsageError("recordPaint for frame " + std::to_string(frameIndex) +
-                             " before its recordAnalysis (and the host's wait for it)");
+            wrongOrder("recordPaint for frame " + std::to_string(frameIndex) +
+                       " before its recordAnalysis (and the host's wait for it)");
         m.checkOutput(cmd, output, outputFinalLayout);
         const uint32_t slot = uint32_t(frameIndex % m.slots);
         if (m.ctx->vk().GetEventStatus(m.ctx->device(), m.analysed[slot]) != VK_EVENT_SET)
-            throw UsageError("recordPaint for frame " + std::to_string(frameIndex) +
-                             ": its analysis has not finished on the GPU (submit it and wait for it first)");
+            wrongOrder("recordPaint for frame " + std::to_string(frameIndex) +
+                       ": its analysis has not finished on the GPU (submit it and wait for it first)");
         const double recordAnalysisMs = m.stats.recordMs;
         m.stats = {};
         m.shape(frameIndex, slot);
@@ -307,8 +356,6 @@ void PostProcess::reset() {
 
 FrameStats PostProcess::lastFrameStats() const { return impl_->stats; }
 
-std::string PostProcess::deviceDescription() const {
-    return impl_->ctx->deviceName() + " (" + impl_->ctx->driverDescription() + ")";
-}
+const char* PostProcess::deviceDescription() const { return impl_->deviceDescription.c_str(); }
 
 }  // namespace impasto

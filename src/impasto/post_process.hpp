@@ -23,7 +23,6 @@
 
 #include <cstdint>
 #include <memory>
-#include <string>
 
 #include <vulkan/vulkan.h>
 
@@ -32,13 +31,29 @@
 
 namespace impasto {
 
-// A failed call's VkResult (VK_ERROR_INITIALIZATION_FAILED for errors that are not Vulkan's: a bad
-// preset, an unsupported format, a call out of order) and one readable line naming the problem.
-struct Result {
-    VkResult vkResult = VK_SUCCESS;
-    std::string message;
+// What kind of failure a call had, for a host to branch on; the message is for people.
+enum class Status : uint32_t {
+    Ok = 0,
+    InvalidArgument = 1,  // a field or argument the call cannot take: a null handle, an empty extent, an
+                          // unknown preset, configJson that does not parse
+    WrongOrder = 2,       // a call out of sequence: a frameIndex out of order, recordPaint before its
+                          // recordAnalysis, the call of the other Latency
+    MissingFeature = 3,   // the host's device lacks what Impasto needs: its Vulkan version, a feature, a
+                          // queue with graphics and compute, blits of an image's format
+    OutOfMemory = 4,      // host or device memory ran out
+    DeviceLost = 5,
+    VulkanFailure = 6,    // another Vulkan error: vkResult says which
+    Internal = 7,         // anything else
+};
 
-    bool ok() const { return vkResult == VK_SUCCESS; }
+// A call's outcome: its Status, the VkResult behind it (VK_ERROR_INITIALIZATION_FAILED for errors that
+// are not Vulkan's) and one readable line naming the problem ("" on success).
+struct Result {
+    Status status = Status::Ok;
+    VkResult vkResult = VK_SUCCESS;
+    char message[256] = {};
+
+    bool ok() const { return status == Status::Ok; }
     explicit operator bool() const { return ok(); }
 };
 
@@ -123,8 +138,8 @@ public:
     void reset();
 
     FrameStats lastFrameStats() const;
-    // "llvmpipe (LLVM 15.0.6, 256 bits)" and the like, and the driver, for logs.
-    std::string deviceDescription() const;
+    // "llvmpipe (LLVM 15.0.6, 256 bits)" and the like, and the driver, for logs; lives as long as this.
+    const char* deviceDescription() const;
 
     struct Impl;
 

@@ -10,12 +10,12 @@ int main() {
     impasto::PostProcessDesc desc{};  // no instance, no device: create must refuse it
     std::unique_ptr<impasto::PostProcess> post;
     impasto::Result r = impasto::PostProcess::create(desc, post);
-    if (r.ok() || r || r.message.empty() || post) {
+    if (r.ok() || r || r.message[0] == '\0' || r.status != impasto::Status::InvalidArgument || post) {
         std::fprintf(stderr, "consumer: create() without a device should fail with a message (ok=%d, message='%s', out=%s)\n",
-                     int(r.ok()), r.message.c_str(), post ? "set" : "empty");
+                     int(r.ok()), r.message, post ? "set" : "empty");
         return 1;
     }
-    std::printf("consumer: create() without a device fails as it should: %s (VkResult %d)\n", r.message.c_str(),
+    std::printf("consumer: create() without a device fails as it should: %s (VkResult %d)\n", r.message,
                 int(r.vkResult));
     return 0;
 }
