@@ -132,9 +132,15 @@ impasto_room(io ROOMS strokes base LIBS opencv_imgcodecs opencv_videoio OpenImag
 impasto_room(eval ROOMS io field strokes track base)
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
 
+# The edges that run the core for a program: the environment the command and the plugins read, and
+# the painter the plugins drive. Position-independent, for the plugins (src/edge/*/).
+impasto_room(edge ROOMS frame config gpu base)
+set_target_properties(impasto_edge PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+
 # Everything, for the command and the tests.
 add_library(impasto_all INTERFACE)
-target_link_libraries(impasto_all INTERFACE impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
+target_link_libraries(impasto_all INTERFACE impasto_edge impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
   impasto_frame impasto_paint impasto_strokes impasto_track impasto_field impasto_gpu impasto_base)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
@@ -144,6 +150,26 @@ impasto_room_view(cli cli)
 target_include_directories(impasto_cli PRIVATE ${IMPASTO_ROOMS}/cli)
 target_link_libraries(impasto_cli PRIVATE impasto_all CLI11::CLI11)
 target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
+
+# Plugins for other programs' video pipelines, each one module with the core inside and only its
+# entry points exported (src/edge/<host>/exports.map).
+function(impasto_plugin target output source)
+  add_library(${target} MODULE ${source})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output} PREFIX "" ${ARGN}
+    LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/edge/${target}.map)
+  target_link_libraries(${target} PRIVATE impasto_edge)
+  target_compile_options(${target} PRIVATE ${IMPASTO_WARNINGS})
+  target_link_options(${target} PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/edge/${target}.map
+    -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+endfunction()
+
+find_path(FREI0R_INCLUDE_DIR frei0r.h)
+if(FREI0R_INCLUDE_DIR)
+  # ffmpeg -vf frei0r, MLT (Shotcut, Kdenlive): FREI0R_PATH or lib/frei0r-1 under a prefix.
+  impasto_plugin(frei0r impasto src/edge/frei0r/impasto_frei0r.cpp LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/frei0r-1)
+  target_include_directories(frei0r SYSTEM PRIVATE ${FREI0R_INCLUDE_DIR})
+  install(TARGETS frei0r LIBRARY DESTINATION lib/frei0r-1)
+endif()
 
 # libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.
 include(src/impasto/package/install.cmake)

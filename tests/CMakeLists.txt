@@ -114,6 +114,13 @@ add_test(NAME InstallAndConsume
                  ${CMAKE_COMMAND} "${CMAKE_GENERATOR}" ${CMAKE_CXX_COMPILER})
 set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300)
 
+# --- the plugins, from an install, in the programs that load them (ffmpeg, gst-launch-1.0) ---
+if(TARGET frei0r)
+  add_test(NAME plugins.frei0r COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/frei0r_test.sh ${CMAKE_BINARY_DIR}
+                                       ${CMAKE_COMMAND})
+  set_tests_properties(plugins.frei0r PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "frei0r: all checks passed")
+endif()
+
 # --- BEGIN post-process in a host engine (issue 6) ---
 # The test is the host: tests/support/host_engine.* owns the instance, device, queue, images and its
 # own validation messenger, and draws a lit cube (tests/shaders/host_object.*) over a video frame

@@ -7,7 +7,7 @@
 
 #include "base/error.hpp"
 #include "bench/bench_run.hpp"
-#include "cli/environment.hpp"
+#include "edge/environment.hpp"
 #include "cli/size_option.hpp"
 #include "config/config.hpp"
 #include "gpu/context.hpp"

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.hpp"
-#include "cli/environment.hpp"
+#include "edge/environment.hpp"
 #include "cli/progress.hpp"
 #include "cli/size_option.hpp"
 #include "config/config.hpp"

@@ -1,4 +1,4 @@
-#include "cli/environment.hpp"
+#include "edge/environment.hpp"
 
 #include <cstdlib>
 #include <cstring>

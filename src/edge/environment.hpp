@@ -1,4 +1,5 @@
-// The impasto command's environment, read once at its edge: the library itself reads none.
+// The environment of the impasto command and of the plugins, read once at their edge: the library
+// itself reads none.
 //   IMPASTO_VALIDATION=1            Khronos validation and synchronization validation
 //   IMPASTO_DEVICE=NAME             the device when --device is not given
 //   IMPASTO_GPU_MEMORY_BUDGET_MB=N  allocations beyond N MiB fail as the driver's out-of-memory does
