@@ -171,6 +171,18 @@ if(FREI0R_INCLUDE_DIR)
   install(TARGETS frei0r LIBRARY DESTINATION lib/frei0r-1)
 endif()
 
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(GSTREAMER_VIDEO IMPORTED_TARGET gstreamer-video-1.0)
+endif()
+if(GSTREAMER_VIDEO_FOUND)
+  # gst-launch-1.0 ... ! impastopaint ! ...: GST_PLUGIN_PATH or lib/gstreamer-1.0 under a prefix.
+  impasto_plugin(gstreamer gstimpasto src/edge/gstreamer/gstimpasto.cpp PREFIX lib
+                 LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/gstreamer-1.0)
+  target_link_libraries(gstreamer PRIVATE PkgConfig::GSTREAMER_VIDEO)
+  install(TARGETS gstreamer LIBRARY DESTINATION lib/gstreamer-1.0)
+endif()
+
 # libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.
 include(src/impasto/package/install.cmake)
 

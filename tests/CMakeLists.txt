@@ -121,6 +121,12 @@ if(TARGET frei0r)
   set_tests_properties(plugins.frei0r PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "frei0r: all checks passed")
 endif()
 
+if(TARGET gstreamer)
+  add_test(NAME plugins.gstreamer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gstreamer_test.sh ${CMAKE_BINARY_DIR}
+                                          ${CMAKE_COMMAND})
+  set_tests_properties(plugins.gstreamer PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "gstreamer: all checks passed")
+endif()
+
 # --- BEGIN post-process in a host engine (issue 6) ---
 # The test is the host: tests/support/host_engine.* owns the instance, device, queue, images and its
 # own validation messenger, and draws a lit cube (tests/shaders/host_object.*) over a video frame
