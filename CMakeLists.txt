@@ -183,6 +183,18 @@ if(GSTREAMER_VIDEO_FOUND)
   install(TARGETS gstreamer LIBRARY DESTINATION lib/gstreamer-1.0)
 endif()
 
+# Any Vulkan application: VK_LAYER_IMPASTO_paint, an implicit layer (ENABLE_IMPASTO=1) whose manifest
+# names the library relative to itself, so an install under any prefix works.
+impasto_plugin(layer libVkLayer_impasto src/edge/layer/impasto_layer.cpp LIBRARY_OUTPUT_DIRECTORY
+               ${CMAKE_BINARY_DIR}/layer/lib)
+target_link_libraries(layer PRIVATE impasto_impasto)
+set(IMPASTO_LAYER_LIBRARY_PATH ../../../lib/libVkLayer_impasto.so)
+configure_file(src/edge/layer/VkLayer_IMPASTO_paint.json.in
+               ${CMAKE_BINARY_DIR}/layer/share/vulkan/implicit_layer.d/VkLayer_IMPASTO_paint.json @ONLY)
+install(TARGETS layer LIBRARY DESTINATION lib)
+install(FILES ${CMAKE_BINARY_DIR}/layer/share/vulkan/implicit_layer.d/VkLayer_IMPASTO_paint.json
+        DESTINATION share/vulkan/implicit_layer.d)
+
 # libimpasto.so for host engines, the headers, CMake and pkg-config packages, the CLI: cmake --install.
 include(src/impasto/package/install.cmake)
 

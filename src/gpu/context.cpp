@@ -107,8 +107,7 @@ uint64_t Context::validationMessageCount() { return gValidationMessages.load(); 
 Context::Context(const ContextOptions& options) : lostAt_(options.deviceLostAtSubmission) {
     validation_ = options.validation;
     ledger_ = std::make_unique<MemoryLedger>(options.memoryBudgetBytes);
-    vk_.loadGlobal(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
-    createInstance();
+    createInstance(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
     pickPhysicalDevice(options.device);
     createDevice();
 }
@@ -136,8 +135,7 @@ Context::Context(const HostDevice& host, const ContextOptions& options)
     device_ = host.device;
     queue_ = host.queue;
     queueFamily_ = host.queueFamily;
-    vk_.loadGlobal(host.getInstanceProcAddr);
-    vk_.loadInstance(instance_);
+    vk_.loadInstance(instance_, host.getInstanceProcAddr);
     uint32_t n = 0;
     vk_.GetPhysicalDeviceQueueFamilyProperties(physical_, &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
@@ -169,7 +167,8 @@ Context::~Context() {
     if (instance_) vk_.DestroyInstance(instance_, nullptr);
 }
 
-void Context::createInstance() {
+void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
+    vk_.loadGlobal(getInstanceProcAddr);
     const char* kValidation = "VK_LAYER_KHRONOS_validation";
     if (!vk_.CreateInstance || !vk_.EnumerateInstanceLayerProperties || !vk_.EnumerateInstanceExtensionProperties)
         throw Error("the Vulkan loader does not provide vkCreateInstance");
@@ -211,7 +210,7 @@ void Context::createInstance() {
     info.enabledExtensionCount = uint32_t(extensions.size());
     info.ppEnabledExtensionNames = extensions.data();
     check(vk_.CreateInstance(&info, nullptr, &instance_), "creating the Vulkan instance");
-    vk_.loadInstance(instance_);
+    vk_.loadInstance(instance_, getInstanceProcAddr);
 
     if (validation_ && debugUtils_) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(

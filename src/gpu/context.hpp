@@ -104,7 +104,7 @@ public:
     static uint64_t validationMessageCount();
 
 private:
-    void createInstance();
+    void createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr);
     void pickPhysicalDevice(const std::string& wanted);
     void createDevice();
     void readProperties();

@@ -16,13 +16,13 @@ void resolve(Fn& slot, PFN_vkVoidFunction f, const char* name) {
 }  // namespace
 
 void Dispatch::loadGlobal(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
-    GetInstanceProcAddr = getInstanceProcAddr;
 #define IMPASTO_VK_LOAD(name) name = reinterpret_cast<PFN_vk##name>(getInstanceProcAddr(VK_NULL_HANDLE, "vk" #name));
     IMPASTO_VK_GLOBAL_FUNCTIONS(IMPASTO_VK_LOAD)
 #undef IMPASTO_VK_LOAD
 }
 
-void Dispatch::loadInstance(VkInstance instance) {
+void Dispatch::loadInstance(VkInstance instance, PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
+    GetInstanceProcAddr = getInstanceProcAddr;
 #define IMPASTO_VK_LOAD(name) resolve(name, GetInstanceProcAddr(instance, "vk" #name), #name);
     IMPASTO_VK_INSTANCE_FUNCTIONS(IMPASTO_VK_LOAD)
 #undef IMPASTO_VK_LOAD

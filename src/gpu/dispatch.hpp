@@ -105,11 +105,11 @@ struct Dispatch {
     PFN_vkGetInstanceProcAddr GetInstanceProcAddr = nullptr;
     PFN_vkGetDeviceProcAddr GetDeviceProcAddr = nullptr;
 
-    // The global functions may stay null (a host's or a layer's dispatch need not give them: only an
-    // own instance is created with them); loadInstance and loadDevice throw Error naming the first
-    // function the driver does not provide.
+    // The functions that create an instance, for an own one only: a host's or a layer's dispatch is
+    // not asked for them (a layer below may not answer vkGetInstanceProcAddr(VK_NULL_HANDLE, ...)).
     void loadGlobal(PFN_vkGetInstanceProcAddr getInstanceProcAddr);
-    void loadInstance(VkInstance instance);                                       // after loadGlobal
+    // Each throws Error naming the first function the driver does not provide.
+    void loadInstance(VkInstance instance, PFN_vkGetInstanceProcAddr getInstanceProcAddr);
     void loadDevice(VkDevice device, PFN_vkGetDeviceProcAddr getDeviceProcAddr);  // after loadInstance
 };
 
