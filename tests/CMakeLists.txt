@@ -94,6 +94,9 @@ impasto_test(strokes_impressionist_stroke_test)
 impasto_test(strokes_impressionist_clipping_test)
 impasto_test(strokes_impressionist_orientation_test)
 impasto_test(strokes_impressionist_coherence_test)
+
+# --- the edges: the Vulkan layer's settings ---
+impasto_test(edge_layer_config_test)
 impasto_test(strokes_delaunay_mesh_test)
 
 # --- benchmark parts ---
@@ -125,6 +128,13 @@ if(TARGET gstreamer)
   add_test(NAME plugins.gstreamer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gstreamer_test.sh ${CMAKE_BINARY_DIR}
                                           ${CMAKE_COMMAND})
   set_tests_properties(plugins.gstreamer PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "gstreamer: all checks passed")
+endif()
+
+if(TARGET layer)
+  add_test(NAME plugins.vulkan_layer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_layer_test.sh ${CMAKE_BINARY_DIR}
+                                             ${CMAKE_COMMAND})
+  set_tests_properties(plugins.vulkan_layer PROPERTIES TIMEOUT 300 RUN_SERIAL ON
+                       PASS_REGULAR_EXPRESSION "vulkan layer: all checks passed")
 endif()
 
 # --- BEGIN post-process in a host engine (issue 6) ---

@@ -19,6 +19,10 @@ CommandRecorder::CommandRecorder(const Context& ctx) : ctx_(ctx) {
     alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     alloc.commandBufferCount = 1;
     check(ctx_.vk().AllocateCommandBuffers(ctx.device(), &alloc, &cmd_), "allocating a command buffer");
+    // A dispatchable handle made through a dispatch below the loader's (a layer's, or the driver's own
+    // vkGetDeviceProcAddr) carries no loader dispatch pointer yet; the layers below find their state by
+    // it. It is the device's, as the loader's own vkAllocateCommandBuffers and vkSetDeviceLoaderData set it.
+    *reinterpret_cast<void**>(cmd_) = *reinterpret_cast<void* const*>(ctx.device());
 
     VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;

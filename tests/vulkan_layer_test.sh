@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# VK_LAYER_IMPASTO_paint in a program no one here wrote: vkcube on lavapipe under an Xvfb this test
+# starts and stops by its process id, the layer installed into a fresh prefix and enabled the way a
+# user enables it (ENABLE_IMPASTO=1), validation and synchronization validation enabled through the
+# loader. vulkaninfo lists the layer and exits 0, vkcube exits 0; the window is painted (strokes on
+# vkcube's flat background, the composition and colours kept), the toggle key turns it off (vkcube's
+# own picture) and on again; a bad settings file is one line and vkcube runs unpainted.
+# Usage: vulkan_layer_test.sh BUILD_DIR CMAKE
+set -euo pipefail
+build=$(cd "$1" && pwd)
+cmake=${2:-cmake}
+fail() { echo "FAIL: $*" >&2; exit 1; }
+work=$build/vulkan_layer_test
+prefix=$work/prefix
+rm -rf "$work" && mkdir -p "$work"
+"$cmake" --install "$build" --prefix "$prefix" >"$work/install.log" || { cat "$work/install.log"; fail "cmake --install"; }
+manifest=$prefix/share/vulkan/implicit_layer.d/VkLayer_IMPASTO_paint.json
+[ -f "$manifest" ] && [ -f "$prefix/lib/libVkLayer_impasto.so" ] || fail "the layer is not installed"
+
+export XDG_RUNTIME_DIR=$work/run
+mkdir -m 700 "$XDG_RUNTIME_DIR"
+export XDG_DATA_DIRS=$prefix/share:${XDG_DATA_DIRS:-/usr/local/share:/usr/share}
+export ENABLE_IMPASTO=1
+export VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation
+export VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
+unset IMPASTO_VALIDATION  # the loader enables validation here, as a user would
+printf '# the test'"'"'s settings\nseed = 3\n[app:vkcube]\ntoggleKey = Home\n' >"$work/impasto.conf"
+export IMPASTO_CONFIG_FILE=$work/impasto.conf
+no_validation() {
+    if grep -E "Validation (Error|Warning)|VUID-|SYNC-HAZARD" "$1" >/dev/null; then
+        grep -E "Validation (Error|Warning)|VUID-|SYNC-HAZARD" "$1" | head -3; fail "$2: validation messages"
+    fi
+}
+
+display=
+for n in $(seq 91 120); do [ -e "/tmp/.X11-unix/X$n" ] || [ -e "/tmp/.X$n-lock" ] || { display=$n; break; }; done
+[ -n "$display" ] || fail "no free X display number"
+Xvfb ":$display" -screen 0 800x600x24 >"$work/xvfb.log" 2>&1 &
+xvfb=$!
+cube=
+cleanup() {
+    [ -n "$cube" ] && kill "$cube" 2>/dev/null || true
+    kill "$xvfb" 2>/dev/null || true
+    wait 2>/dev/null || true
+}
+trap cleanup EXIT
+export DISPLAY=:$display
+ready=
+for _ in $(seq 150); do
+    if xdpyinfo >/dev/null 2>&1; then ready=1; break; fi
+    kill -0 "$xvfb" 2>/dev/null || { cat "$work/xvfb.log"; fail "Xvfb :$display exited"; }
+    sleep 0.2
+done
+[ -n "$ready" ] || fail "Xvfb :$display did not accept connections within 30 s"
+
+echo "== vulkaninfo lists the layer and exits 0"
+code=0; vulkaninfo >"$work/vulkaninfo.txt" 2>&1 || code=$?
+[ "$code" -eq 0 ] || fail "vulkaninfo exited $code"
+grep -q VK_LAYER_IMPASTO_paint "$work/vulkaninfo.txt" || fail "vulkaninfo does not list VK_LAYER_IMPASTO_paint"
+
+echo "== vkcube runs painted and exits 0"
+code=0; vkcube --c 20 >"$work/cube_short.log" 2>&1 || code=$?
+[ "$code" -eq 0 ] || { tail -5 "$work/cube_short.log"; fail "vkcube exited $code"; }
+no_validation "$work/cube_short.log" "vkcube with the layer"
+
+shot() { xwd -root -silent | xwdtopnm 2>/dev/null | pnmtopng >"$1"; }
+# The spread of grey values (90th minus 10th percentile) over a region x:y:w:h of a screenshot.
+spread() {
+    ffmpeg -hide_banner -nostats -i "$1" -vf "crop=$2,signalstats,metadata=print:file=-" -f null - 2>/dev/null |
+        awk -F= '/YLOW/ { lo = $2 } /YHIGH/ { hi = $2 } END { print hi - lo }'
+}
+vkcube --c 100000 >"$work/cube.log" 2>&1 &
+cube=$!
+window=
+# vkcube's window has no name: it is the root's only child.
+for _ in $(seq 150); do
+    window=$(xwininfo -root -children 2>/dev/null | awk '/^ +0x[0-9a-f]+ / { print $1; exit }')
+    [ -n "$window" ] && break
+    sleep 0.2
+done
+[ -n "$window" ] || fail "vkcube's window did not appear"
+eval "$(xdotool getwindowgeometry --shell "$window")"
+# A corner of vkcube's background, which it draws in one flat colour.
+corner="64:64:$((X + 8)):$((Y + 8))"
+whole="$WIDTH:$HEIGHT:$X:$Y"
+sleep 8
+shot "$work/painted.png"
+painted=$(spread "$work/painted.png" "$corner")
+echo "background spread painted: $painted"
+awk -v s="$painted" 'BEGIN { exit !(s >= 4) }' || fail "no strokes on vkcube's background (spread $painted)"
+
+xdotool windowfocus --sync "$window" 2>/dev/null || xdotool windowfocus "$window"
+# Held long enough for a present to see it: the layer reads the key state at present (XQueryKeymap),
+# and under validation vkcube presents a few frames a second.
+press() { xdotool keydown Home; sleep 1.5; xdotool keyup Home; }
+press
+sleep 3
+shot "$work/off.png"
+off=$(spread "$work/off.png" "$corner")
+echo "background spread toggled off: $off"
+awk -v s="$off" 'BEGIN { exit !(s <= 1) }' || fail "toggled off, the background is not vkcube's flat colour (spread $off)"
+grep -q "impasto layer: painting off" "$work/cube.log" || fail "the layer did not say it stopped painting"
+
+press
+sleep 6
+shot "$work/on.png"
+on=$(spread "$work/on.png" "$corner")
+echo "background spread toggled on again: $on"
+awk -v s="$on" 'BEGIN { exit !(s >= 4) }' || fail "toggled on again, the background is not painted (spread $on)"
+# The painting keeps the frame's composition and colours: at 8x8 the painted and the unpainted window agree.
+small() { ffmpeg -loglevel error -y -i "$1" -vf "crop=$whole,scale=8:8:flags=area" "$2"; }
+small "$work/on.png" "$work/on8.png"
+small "$work/off.png" "$work/off8.png"
+psnr=$(ffmpeg -hide_banner -nostats -i "$work/on8.png" -i "$work/off8.png" -lavfi psnr -f null - 2>&1 |
+    sed -n 's/.*average:\([a-z0-9.]*\).*/\1/p')
+echo "painted against unpainted at 8x8: PSNR $psnr dB"
+awk -v p="$psnr" 'BEGIN { exit !(p == "inf" || p >= 18) }' || fail "the painting lost the frame's composition (PSNR $psnr dB)"
+kill "$cube"
+wait "$cube" 2>/dev/null || true
+cube=
+no_validation "$work/cube.log" "vkcube painted and toggled"
+
+echo "== a bad settings file: one line, vkcube runs unpainted"
+printf 'style = oil\n' >"$work/bad.conf"
+code=0; IMPASTO_CONFIG_FILE=$work/bad.conf vkcube --c 5 >"$work/cube_bad.log" 2>&1 || code=$?
+[ "$code" -eq 0 ] || fail "vkcube exited $code with a bad settings file"
+grep -q "impasto layer: .*bad.conf line 1: style must be curly or impressionist.*runs unpainted" "$work/cube_bad.log" ||
+    { cat "$work/cube_bad.log"; fail "the bad settings were not named"; }
+
+echo "vulkan layer: all checks passed"
