@@ -21,7 +21,8 @@ fps() {  # fps SIZE FRAMES [env...]
     shift 2
     local start end
     start=$(date +%s.%N)
-    env "$@" vkcube --c "$n" --width "$size" --height "$size" >/dev/null 2>&1
+    # (the fps include the layer's start: the PostProcess is made when the swapchain is)
+    env "$@" vkcube --c "$n" --width "$size" --height "$size" >"$work/cube.log" 2>&1
     end=$(date +%s.%N)
     awk -v n="$n" -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", n / (b - a) }'
 }
@@ -30,7 +31,11 @@ for size in 256 500; do
     printf 'style = curly\n' >"$work/curly.conf"
     printf 'style = impressionist\n' >"$work/impressionist.conf"
     off=$(fps "$size" $((frames * 5)) DISABLE_IMPASTO=1)
-    curly=$(fps "$size" "$frames" ENABLE_IMPASTO=1 IMPASTO_CONFIG_FILE="$work/curly.conf")
-    imp=$(fps "$size" "$frames" ENABLE_IMPASTO=1 IMPASTO_CONFIG_FILE="$work/impressionist.conf")
+    curly=$(fps "$size" "$frames" ENABLE_IMPASTO=1 IMPASTO_LAYER_STATS=1 IMPASTO_CONFIG_FILE="$work/curly.conf")
+    curlyHook=$(grep -o "the present hook took .*" "$work/cube.log" || true)
+    imp=$(fps "$size" "$frames" ENABLE_IMPASTO=1 IMPASTO_LAYER_STATS=1 IMPASTO_CONFIG_FILE="$work/impressionist.conf")
+    impHook=$(grep -o "the present hook took .*" "$work/cube.log" || true)
     printf '%-9s %12s %12s %14s\n' "${size}x$size" "$off fps" "$curly fps" "$imp fps"
+    echo "  curly: $curlyHook"
+    echo "  impressionist: $impHook"
 done

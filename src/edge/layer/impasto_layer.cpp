@@ -8,7 +8,9 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -130,6 +132,9 @@ struct DeviceData {
     };
     std::vector<Slot> slots;
     uint64_t presents = 0;
+    // Per painted present, in ms: the whole hook on the CPU (waiting for the slot included), and the
+    // painting's own CPU stages inside recordFrame (tracking, warping, tracing, the quads).
+    std::vector<double> hookMs, paintingMs;
 };
 
 struct Global {
@@ -142,6 +147,7 @@ struct Global {
     std::string configJson;
     std::unique_ptr<ToggleKey> toggle;
     bool enabled = true;
+    bool stats = false;  // IMPASTO_LAYER_STATS=1: a line of the present hook's CPU times at device destruction
 };
 
 Global& global() {
@@ -153,6 +159,8 @@ Global& global() {
 void readSettings(Global& g) {
     if (g.settingsRead) return;
     g.settingsRead = true;
+    const char* stats = std::getenv("IMPASTO_LAYER_STATS");
+    g.stats = stats && std::strcmp(stats, "1") == 0;
     try {
         g.settings = impasto::loadLayerSettings(impasto::executableName());
         if (!g.settings.configFile.empty()) {
@@ -358,6 +366,16 @@ VKAPI_ATTR void VKAPI_CALL DestroyDevice(VkDevice device, const VkAllocationCall
     data->swapchains.clear();
     destroySlots(*data);
     data->DestroyDevice(device, alloc);
+    if (g.stats && !data->hookMs.empty()) {
+        const auto median = [](std::vector<double> v) {
+            std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+            return v[v.size() / 2];
+        };
+        std::fprintf(stderr,
+                     "impasto layer: %zu frames painted; the present hook took %.2f ms of CPU a frame (median), "
+                     "%.2f ms of it the painting's CPU stages\n",
+                     data->hookMs.size(), median(data->hookMs), median(data->paintingMs));
+    }
 }
 
 VKAPI_ATTR void VKAPI_CALL GetDeviceQueue(VkDevice device, uint32_t family, uint32_t index, VkQueue* queue) {
@@ -471,6 +489,8 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
                           (d->families[family].queueFlags & need) == need && family == d->family;
     if (!canPaint || !makeSlots(*d)) return d->QueuePresentKHR(queue, present);
 
+    const auto start = std::chrono::steady_clock::now();
+    double paintingMs = 0.0;
     DeviceData::Slot& slot = d->slots[d->presents % d->slots.size()];
     d->WaitForFences(d->device, 1, &slot.fence, VK_TRUE, UINT64_MAX);
     d->ResetCommandBuffer(slot.cmd, 0);
@@ -495,6 +515,7 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
         if (r) {
             ++sc.frame;
             painted = true;
+            paintingMs += sc.post->lastFrameStats().cpuMs;
         } else {
             say(std::string(r.message) + ": this swapchain's frames pass unpainted from here");
             sc.post.reset();
@@ -518,7 +539,10 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
         say("submitting the painting failed (VkResult " + std::to_string(int(s)) + ")");
         return s;
     }
-    (void)painted;
+    if (painted) {
+        d->hookMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        d->paintingMs.push_back(paintingMs);
+    }
     VkPresentInfoKHR mine = *present;
     mine.waitSemaphoreCount = 1;
     mine.pWaitSemaphores = &slot.done;
