@@ -17,6 +17,7 @@ toggleKey = End
 [app:vkcube]
 style = curly
 enableOnLaunch = false
+latency = synchronous
 
 [app:other]
 preset = bold
@@ -26,12 +27,14 @@ TEST(LayerSettings, AnApplicationsSectionOverridesTheGlobalKeys) {
     const LayerSettings cube = parseLayerSettings(kSettings, "vkcube", "test.conf");
     EXPECT_EQ(cube.style, "curly");
     EXPECT_FALSE(cube.enableOnLaunch);
+    EXPECT_EQ(cube.latency, "synchronous");
     EXPECT_EQ(cube.seed, 7u);
     EXPECT_EQ(cube.toggleKey, "End");
     EXPECT_EQ(cube.preset, "");  // [app:other]'s
     const LayerSettings game = parseLayerSettings(kSettings, "game", "test.conf");
     EXPECT_EQ(game.style, "impressionist");
     EXPECT_TRUE(game.enableOnLaunch);
+    EXPECT_EQ(game.latency, "pipelined");
     EXPECT_EQ(game.preset, "");
     EXPECT_EQ(parseLayerSettings(kSettings, "other", "test.conf").preset, "bold");
 }
@@ -52,6 +55,7 @@ TEST(LayerSettings, ABadLineIsNamed) {
         {"\nseed = -3\n", "bad.conf line 2: seed must be a number"},
         {"enableOnLaunch = maybe\n", "enableOnLaunch must be true or false"},
         {"colour = red\n", "unknown key 'colour'"},
+        {"latency = fast\n", "latency must be pipelined or synchronous"},
         {"[vkcube]\n", "a section is [app:NAME]"},
         {"style curly\n", "expected key = value"},
     };

@@ -120,6 +120,20 @@ wait "$cube" 2>/dev/null || true
 cube=
 no_validation "$work/cube.log" "vkcube painted and toggled"
 
+echo "== the synchronous latency: painted, and validation says nothing"
+printf 'latency = synchronous\n' >"$work/sync.conf"
+IMPASTO_CONFIG_FILE=$work/sync.conf vkcube --c 100000 >"$work/cube_sync.log" 2>&1 &
+cube=$!
+sleep 10
+shot "$work/sync.png"
+kill "$cube"
+wait "$cube" 2>/dev/null || true
+cube=
+sync=$(spread "$work/sync.png" "$corner")
+echo "background spread, synchronous: $sync"
+awk -v s="$sync" 'BEGIN { exit !(s >= 4) }' || fail "synchronous: no strokes on vkcube's background (spread $sync)"
+no_validation "$work/cube_sync.log" "vkcube painted synchronously"
+
 echo "== a bad settings file: one line, vkcube runs unpainted"
 printf 'style = oil\n' >"$work/bad.conf"
 code=0; IMPASTO_CONFIG_FILE=$work/bad.conf vkcube --c 5 >"$work/cube_bad.log" 2>&1 || code=$?

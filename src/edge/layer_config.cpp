@@ -76,12 +76,16 @@ LayerSettings parseLayerSettings(const std::string& text, const std::string& exe
         } else if (key == "toggleKey") {
             if (value.empty()) throw Error(where + "toggleKey is empty");
             if (applies) s.toggleKey = value;
+        } else if (key == "latency") {
+            if (value != "pipelined" && value != "synchronous")
+                throw Error(where + "latency must be pipelined or synchronous, got '" + value + "'");
+            if (applies) s.latency = value;
         } else if (key == "enableOnLaunch") {
             bool b;
             if (!parseBool(value, b)) throw Error(where + "enableOnLaunch must be true or false, got '" + value + "'");
             if (applies) s.enableOnLaunch = b;
         } else {
-            throw Error(where + "unknown key '" + key + "' (style, preset, config, seed, toggleKey, enableOnLaunch)");
+            throw Error(where + "unknown key '" + key + "' (style, preset, config, seed, toggleKey, enableOnLaunch, latency)");
         }
     }
     return s;

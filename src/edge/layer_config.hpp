@@ -2,7 +2,7 @@
 // sections `[app:NAME]` whose keys apply only to the program whose executable is named NAME.
 //   style = curly | impressionist      preset = NAME          config = FILE.json (the CLI's --config)
 //   seed = N                           toggleKey = Home (an X11 keysym name)
-//   enableOnLaunch = true | false
+//   enableOnLaunch = true | false      latency = pipelined | synchronous
 // The file: IMPASTO_CONFIG_FILE, else ./impasto.conf, $XDG_CONFIG_HOME/impasto/impasto.conf,
 // ~/.config/impasto/impasto.conf, /etc/impasto/impasto.conf; none at all means the defaults.
 #pragma once
@@ -20,6 +20,7 @@ struct LayerSettings {
     uint32_t seed = 1;
     std::string toggleKey = "Home";
     bool enableOnLaunch = true;
+    std::string latency = "pipelined";  // impasto::Latency: shapes a frame late, or a GPU round trip a frame
     std::string source;  // the file they came from, "" for the defaults
 };
 

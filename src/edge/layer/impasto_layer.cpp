@@ -1,5 +1,5 @@
 // VK_LAYER_IMPASTO_paint: paints every frame an application presents, at vkQueuePresentKHR, with
-// impasto::PostProcess in its pipelined mode. It raises the instance to Vulkan 1.3 and turns on
+// impasto::PostProcess (pipelined, or synchronous as the settings say). It raises the instance to Vulkan 1.3 and turns on
 // synchronization2 and dynamic rendering at device creation (in the feature structs the application
 // chains, or in its own), adds the transfer usages to swapchain images, and at present records the
 // painting of each image, waits on the application's semaphores and presents after its own work.
@@ -420,7 +420,7 @@ VKAPI_ATTR VkResult VKAPI_CALL CreateSwapchainKHR(VkDevice device, const VkSwapc
     desc.preset = g.settings.preset.c_str();
     desc.configJson = g.configJson.c_str();
     desc.seed = g.settings.seed;
-    desc.latency = impasto::Latency::Pipelined;
+    desc.latency = g.settings.latency == "synchronous" ? impasto::Latency::Synchronous : impasto::Latency::Pipelined;
     const impasto::Result created = impasto::PostProcess::create(desc, sc->post);
     if (!created) say(std::string(created.message) + ": this swapchain's frames pass unpainted");
     std::lock_guard<std::mutex> lock(g.mutex);
@@ -490,39 +490,28 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
     if (!canPaint || !makeSlots(*d)) return d->QueuePresentKHR(queue, present);
 
     const auto start = std::chrono::steady_clock::now();
+    const bool synchronous = g.settings.latency == "synchronous";
     double paintingMs = 0.0;
     DeviceData::Slot& slot = d->slots[d->presents % d->slots.size()];
     d->WaitForFences(d->device, 1, &slot.fence, VK_TRUE, UINT64_MAX);
-    d->ResetCommandBuffer(slot.cmd, 0);
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    d->BeginCommandBuffer(slot.cmd, &begin);
-    bool painted = false;
+    // The images this present paints.
+    std::vector<std::pair<SwapchainData*, impasto::ImageRef>> targets;
     for (uint32_t i = 0; i < present->swapchainCount; ++i) {
         auto it = d->swapchains.find(present->pSwapchains[i]);
         if (it == d->swapchains.end() || !it->second->post) continue;
         SwapchainData& sc = *it->second;
         const uint32_t index = present->pImageIndices[i];
         if (index >= sc.images.size()) continue;
-        const impasto::ImageRef image{sc.images[index],
-                                      VK_NULL_HANDLE,
-                                      sc.format,
-                                      sc.extent,
-                                      VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                                      VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
-                                      VK_ACCESS_2_MEMORY_WRITE_BIT};
-        const impasto::Result r = sc.post->recordFrame(slot.cmd, sc.frame, image, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
-        if (r) {
-            ++sc.frame;
-            painted = true;
-            paintingMs += sc.post->lastFrameStats().cpuMs;
-        } else {
-            say(std::string(r.message) + ": this swapchain's frames pass unpainted from here");
-            sc.post.reset();
-        }
+        targets.push_back({&sc,
+                           {sc.images[index], VK_NULL_HANDLE, sc.format, sc.extent, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                            VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_WRITE_BIT}});
     }
-    d->EndCommandBuffer(slot.cmd);
-    // The painting waits on what the application's present waited on, and the present on the painting.
+    const auto failed = [&](SwapchainData& sc, const impasto::Result& r) {
+        say(std::string(r.message) + ": this swapchain's frames pass unpainted from here");
+        sc.post.reset();
+    };
     std::vector<VkPipelineStageFlags> stages(present->waitSemaphoreCount, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT);
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.waitSemaphoreCount = present->waitSemaphoreCount;
@@ -530,6 +519,41 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
     submit.pWaitDstStageMask = stages.data();
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &slot.cmd;
+    if (synchronous) {
+        // The analysis of this very frame, waited for here, then its painting: shapes from the frame
+        // presented, at the cost of a GPU round trip inside the present.
+        d->ResetCommandBuffer(slot.cmd, 0);
+        d->BeginCommandBuffer(slot.cmd, &begin);
+        for (auto& [sc, image] : targets)
+            if (const impasto::Result r = sc->post->recordAnalysis(slot.cmd, sc->frame, image); !r) failed(*sc, r);
+        d->EndCommandBuffer(slot.cmd);
+        d->ResetFences(d->device, 1, &slot.fence);
+        VkResult s = d->QueueSubmit(queue, 1, &submit, slot.fence);
+        if (s == VK_SUCCESS) s = d->WaitForFences(d->device, 1, &slot.fence, VK_TRUE, UINT64_MAX);
+        if (s != VK_SUCCESS) {
+            say("the painting's analysis failed (VkResult " + std::to_string(int(s)) + ")");
+            return s;
+        }
+        submit.waitSemaphoreCount = 0;  // the application's semaphores are spent
+    }
+    d->ResetCommandBuffer(slot.cmd, 0);
+    d->BeginCommandBuffer(slot.cmd, &begin);
+    bool painted = false;
+    for (auto& [sc, image] : targets) {
+        if (!sc->post) continue;
+        const impasto::Result r =
+            synchronous ? sc->post->recordPaint(slot.cmd, sc->frame, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
+                        : sc->post->recordFrame(slot.cmd, sc->frame, image, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
+        if (!r) {
+            failed(*sc, r);
+            continue;
+        }
+        ++sc->frame;
+        painted = true;
+        paintingMs += sc->post->lastFrameStats().cpuMs;
+    }
+    d->EndCommandBuffer(slot.cmd);
+    // The painting waits on what the application's present waited on, and the present on the painting.
     submit.signalSemaphoreCount = 1;
     submit.pSignalSemaphores = &slot.done;
     d->ResetFences(d->device, 1, &slot.fence);
