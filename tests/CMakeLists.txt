@@ -131,6 +131,13 @@ if(TARGET gstreamer)
 endif()
 
 if(TARGET layer)
+  # The still scene the layer's test paints: a Vulkan application of our own on an X11 window.
+  find_library(XCB_LIBRARY xcb REQUIRED)
+  add_executable(impasto_still_presenter support/still_presenter.cpp)
+  target_link_libraries(impasto_still_presenter PRIVATE Vulkan::Vulkan ${XCB_LIBRARY} opencv_imgcodecs opencv_imgproc
+                                                        opencv_core)
+  target_include_directories(impasto_still_presenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_options(impasto_still_presenter PRIVATE ${IMPASTO_WARNINGS})
   add_test(NAME plugins.vulkan_layer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_layer_test.sh ${CMAKE_BINARY_DIR}
                                              ${CMAKE_COMMAND})
   set_tests_properties(plugins.vulkan_layer PROPERTIES TIMEOUT 300 RUN_SERIAL ON

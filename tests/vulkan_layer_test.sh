@@ -4,7 +4,8 @@
 # user enables it (ENABLE_IMPASTO=1), validation and synchronization validation enabled through the
 # loader. vulkaninfo lists the layer and exits 0, vkcube exits 0; the window is painted (strokes on
 # vkcube's flat background, the composition and colours kept), the toggle key turns it off (vkcube's
-# own picture) and on again; a bad settings file is one line and vkcube runs unpainted.
+# own picture) and on again, in either latency; a still scene (impasto_still_presenter) painted
+# through the layer stays still; a bad settings file is one line and vkcube runs unpainted.
 # Usage: vulkan_layer_test.sh BUILD_DIR CMAKE
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -17,6 +18,7 @@ rm -rf "$work" && mkdir -p "$work"
 manifest=$prefix/share/vulkan/implicit_layer.d/VkLayer_IMPASTO_paint.json
 [ -f "$manifest" ] && [ -f "$prefix/lib/libVkLayer_impasto.so" ] || fail "the layer is not installed"
 
+photos=/usr/share/doc/opencv-doc/examples/data
 export XDG_RUNTIME_DIR=$work/run
 mkdir -m 700 "$XDG_RUNTIME_DIR"
 export XDG_DATA_DIRS=$prefix/share:${XDG_DATA_DIRS:-/usr/local/share:/usr/share}
@@ -133,6 +135,36 @@ sync=$(spread "$work/sync.png" "$corner")
 echo "background spread, synchronous: $sync"
 awk -v s="$sync" 'BEGIN { exit !(s >= 4) }' || fail "synchronous: no strokes on vkcube's background (spread $sync)"
 no_validation "$work/cube_sync.log" "vkcube painted synchronously"
+
+echo "== a still scene painted through the layer stays still"
+presenter=$build/tests/impasto_still_presenter
+DISABLE_IMPASTO=1 "$presenter" "$photos/fruits.jpg" 320 240 0 >"$work/still_off.log" 2>&1 &
+cube=$!
+sleep 3
+shot "$work/still_off.png"
+kill "$cube"
+wait "$cube" 2>/dev/null || true
+"$presenter" "$photos/fruits.jpg" 320 240 0 >"$work/still.log" 2>&1 &
+cube=$!
+sleep 8
+shot "$work/still_a.png"
+sleep 3
+shot "$work/still_b.png"
+kill "$cube"
+wait "$cube" 2>/dev/null || true
+cube=
+no_validation "$work/still.log" "the still scene painted"
+# The window of the presenter sits at the root's corner.
+mse() {
+    ffmpeg -hide_banner -nostats -i "$1" -i "$2" -lavfi "[0]crop=320:240:0:0[a];[1]crop=320:240:0:0[b];[a][b]psnr" \
+        -f null - 2>&1 | sed -n 's/.* average:\([a-z0-9.]*\).*/\1/p'
+}
+between=$(mse "$work/still_a.png" "$work/still_b.png")
+painted=$(mse "$work/still_a.png" "$work/still_off.png")
+echo "still scene: PSNR $between dB between two painted frames 3 s apart, $painted dB against the unpainted picture"
+awk -v p="$painted" 'BEGIN { exit !(p != "inf" && p < 30) }' || fail "the still scene was not painted (PSNR $painted dB)"
+# 48.13 dB is a mean squared change of 1 (0..255), which bounds the mean change by 1.
+awk -v p="$between" 'BEGIN { exit !(p == "inf" || p >= 48.13) }' || fail "the painted still scene moves (PSNR $between dB)"
 
 echo "== a bad settings file: one line, vkcube runs unpainted"
 printf 'style = oil\n' >"$work/bad.conf"
