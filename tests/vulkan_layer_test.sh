@@ -117,10 +117,26 @@ psnr=$(ffmpeg -hide_banner -nostats -i "$work/on8.png" -i "$work/off8.png" -lavf
     sed -n 's/.*average:\([a-z0-9.]*\).*/\1/p')
 echo "painted against unpainted at 8x8: PSNR $psnr dB"
 awk -v p="$psnr" 'BEGIN { exit !(p == "inf" || p >= 18) }' || fail "the painting lost the frame's composition (PSNR $psnr dB)"
+# A resized window: vkcube makes a new swapchain, and the layer paints that one.
+xdotool windowsize "$window" 300 200
+sleep 6
+shot "$work/resized.png"
+resized=$(spread "$work/resized.png" "64:64:$((X + 8)):$((Y + 8))")
+echo "background spread after a resize to 300x200: $resized"
+awk -v s="$resized" 'BEGIN { exit !(s >= 3) }' || fail "after a resize the background is not painted (spread $resized)"
 kill "$cube"
 wait "$cube" 2>/dev/null || true
 cube=
-no_validation "$work/cube.log" "vkcube painted and toggled"
+no_validation "$work/cube.log" "vkcube painted, toggled and resized"
+
+echo "== enabled explicitly instead"
+code=0
+env -u ENABLE_IMPASTO VK_LAYER_PATH="$prefix/share/vulkan/implicit_layer.d" \
+    VK_INSTANCE_LAYERS="VK_LAYER_IMPASTO_paint:VK_LAYER_KHRONOS_validation" IMPASTO_LAYER_STATS=1 \
+    vkcube --c 10 >"$work/cube_explicit.log" 2>&1 || code=$?
+[ "$code" -eq 0 ] || fail "vkcube exited $code with the layer enabled explicitly"
+grep -q "impasto layer: 10 frames painted" "$work/cube_explicit.log" || { cat "$work/cube_explicit.log"; fail "the explicit layer did not paint"; }
+no_validation "$work/cube_explicit.log" "vkcube with the layer enabled explicitly"
 
 echo "== the synchronous latency: painted, and validation says nothing"
 printf 'latency = synchronous\n' >"$work/sync.conf"
