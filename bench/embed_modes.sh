@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The embedding's two latency modes side by side (issue 6): per-frame record cost, CPU stages and
+# The embedding's two latency modes side by side: per-frame record cost, CPU stages and
 # latency of impasto::PostProcess at 1024x768, curly, in a host engine that owns its device (the
 # host-engine test's measuring case). Usage: bench/embed_modes.sh [BUILD_DIR]   (default build/release)
 set -euo pipefail

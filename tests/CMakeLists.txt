@@ -109,7 +109,7 @@ set_tests_properties(bench.gpu_goal PROPERTIES ENVIRONMENT IMPASTO_VALIDATION=1
                      PASS_REGULAR_EXPRESSION "GPU stages [0-9.]+ ms median .* = [0-9.]+ fps.*goal \\(>= 120 fps"
                      FAIL_REGULAR_EXPRESSION "vulkan validation")
 
-# --- install and consume (issue 6): `cmake --install` into a fresh prefix, then a host-engine build
+# --- install and consume: `cmake --install` into a fresh prefix, then a host-engine build
 # with find_package(impasto) and one with pkg-config, the README's embedding example, and the
 # exported symbols of libimpasto.so (impasto:: only). Needs the whole build (libimpasto.so, the CLI). ---
 add_test(NAME InstallAndConsume
@@ -144,7 +144,7 @@ if(TARGET layer)
                        PASS_REGULAR_EXPRESSION "vulkan layer: all checks passed")
 endif()
 
-# --- BEGIN post-process in a host engine (issue 6) ---
+# --- BEGIN post-process in a host engine ---
 # The test is the host: tests/support/host_engine.* owns the instance, device, queue, images and its
 # own validation messenger, and draws a lit cube (tests/shaders/host_object.*) over a video frame
 # before impasto::PostProcess paints it. Test names are prefixed "post_process." (ctest -R post).
@@ -189,4 +189,4 @@ add_test(NAME post_process.WithVkInstanceLayersSet
                  --gtest_filter=PostProcess.SynchronousCurlyPaintsTheHostFrame:PostProcess.PipelinedImpressionistPaintsTheHostFrame)
 set_tests_properties(post_process.WithVkInstanceLayersSet PROPERTIES
                      ENVIRONMENT "IMPASTO_VALIDATION=1;VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation" TIMEOUT 300)
-# --- END post-process in a host engine (issue 6) ---
+# --- END post-process in a host engine ---

@@ -1,4 +1,4 @@
-// The bad-input corpus of issue 7: `impasto paint` fed damaged files, odd images, impossible outputs and
+// The bad-input corpus: `impasto paint` fed damaged files, odd images, impossible outputs and
 // typos. Every input is made here, in a fresh folder per case (no committed binaries), and every case checks
 // the rules of the command line:
 // - usage errors exit 2, runtime errors exit 1, valid odd inputs (1x1, grey, 16-bit ...) exit 0; never a
@@ -96,7 +96,7 @@ void expectOnly(const fs::path& dir, const std::set<std::string>& names) {
 }
 
 void expectNoSignal(const testing::CliRun& r) {
-    // IMPASTO_SHOW_ERRORS=1 prints what each case said: the outcomes listed in issue 7's closing note.
+    // IMPASTO_SHOW_ERRORS=1 prints what each case said.
     if (std::getenv("IMPASTO_SHOW_ERRORS"))
         std::printf("    -> exit %d: %s%s", r.exitCode, r.err.c_str(), r.err.empty() || r.err.back() != '\n' ? "\n" : "");
     EXPECT_TRUE(r.exitCode == 0 || r.exitCode == 1 || r.exitCode == 2)

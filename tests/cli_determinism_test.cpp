@@ -1,4 +1,4 @@
-// Determinism (issue 7): the same input, seed and device give byte-identical frames, for both styles,
+// Determinism: the same input, seed and device give byte-identical frames, for both styles,
 // across runs and across --frames limits (frame k is the same whether the run stops at k or later), and
 // the stroke dumps agree too. Another seed gives other frames.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Vulkan faults (issue 7): running out of device memory is one clear line naming what was being
+// Vulkan faults: running out of device memory is one clear line naming what was being
 // allocated, exit 1, no output file and an existing one untouched, validation-clean (nothing leaked at
 // device destruction); a lost device is one line naming the stage. A budget (IMPASTO_GPU_MEMORY_BUDGET_MB)
 // and an injected loss (IMPASTO_FAULT_DEVICE_LOST_AT) make both happen on any device.

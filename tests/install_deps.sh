@@ -11,7 +11,7 @@ packages=(
   frei0r-plugins-dev
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools gstreamer1.0-plugins-base
   gstreamer1.0-plugins-good
-  vulkan-tools xvfb xdotool x11-apps x11-utils netpbm
+  vulkan-tools xvfb xdotool x11-apps x11-utils netpbm libxcb1-dev
 )
 missing=()
 for p in "${packages[@]}"; do

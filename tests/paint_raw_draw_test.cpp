@@ -1,4 +1,4 @@
-// The raw draw (issue 5 item 2): the renderer's own quads drawn with a flat colour, to time what the
+// The raw draw: the renderer's own quads drawn with a flat colour, to time what the
 // driver charges for the geometry alone, and the pipeline-statistics count of shaded fragments; and
 // the mask-only draw, the cheapest textured brush on the same quads.
 #include <algorithm>

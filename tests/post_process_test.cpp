@@ -1,4 +1,4 @@
-// Impasto as a post-process inside a host Vulkan engine (issue 6), tested from the host's side: the
+// Impasto as a post-process inside a host Vulkan engine, tested from the host's side: the
 // test owns the instance (validation + synchronization validation, its own messenger), the device
 // (Vulkan 1.3: synchronization2, dynamicRendering), the queue, the command buffers and fences, and
 // the images. Each frame it uploads a frame of vtest.avi into a B8G8R8A8 colour image, draws a lit

@@ -415,7 +415,7 @@ double meanOf(const std::vector<size_t>& v, size_t from, size_t to) {
 
 }  // namespace
 
-// The soak bar (issue 7): over a long clip the count must level off, not creep. Under the paper's rules
+// The soak bar: over a long clip the count must level off, not creep. Under the paper's rules
 // alone (area bound 2 px², closeness 0.25 px) every stretch splits the grid, whose triangles sit exactly at
 // the bound, and a stirred region needs ~1.6x the grid's density to keep all its triangles that small,
 // while no compression short of a collapse deletes anything: the count ratchets up. The default rules

@@ -3,7 +3,7 @@
 // Chen 2011 §3.1 step 2 for one level: every region with no tensor takes a radial-basis
 // interpolation of the assigned regions around it (pyramid.glsl). The weights come by squared
 // distance from the host rather than as an exp and a square root per tap, which a CPU driver pays a
-// polynomial for (pyramid_pull 6.6 -> 6.0 ms at 1024x768 on lavapipe).
+// polynomial for.
 //
 // Each invocation fills kRun regions down one column from a window that slides with it: five loads a
 // region instead of up to twenty-five, for a CPU driver pays a gather per load and lane.

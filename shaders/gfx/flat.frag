@@ -1,5 +1,5 @@
 #version 450
-// The raw draw (issue 5 item 2): the same quads as the real stroke pass, but one flat colour per
+// The raw draw: the same quads as the real stroke pass, but one flat colour per
 // fragment, no texture and no lighting, so the time it takes is what the driver charges for the
 // geometry alone. Opaque, so the canvas shows the quads' exact footprint; blending stays on in the
 // pipeline (as in the real pass) so the comparison is fair. Matches StrokeRenderer::kRawColour.

@@ -37,7 +37,7 @@ struct LevelPairPush { uint32_t childOffset, childW, childH, parentOffset, paren
 struct TopPush { uint32_t offset, w, h, levels; float weightAt[9]; };
 // pyramid_top.comp takes the levels from the first of at most this many entries up: its one
 // workgroup (an entry per invocation) does them all in less than a dispatch and a barrier per level
-// take (pyramid_pull 4.3 -> 3.8 ms at 1024x768 on lavapipe).
+// take.
 constexpr uint32_t kTopEntries = gpu::kLocalSize * gpu::kLocalSize;
 
 }  // namespace

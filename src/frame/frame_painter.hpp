@@ -30,10 +30,10 @@ public:
     FrameResult paint(const cv::Mat& rgb8, bool liveColour = false);
     // The next paint() starts a new painting (as after a scene cut).
     void reset() { stages_->reset(); }
-    // The driver's own limit for the last frame (issue 5): its quads drawn again with a flat shader, in GPU
+    // The driver's own limit for the last frame: its quads drawn again with a flat shader, in GPU
     // ms. Changes nothing the next paint() sees.
     double rawDrawMs();
-    // The cheapest textured brush for the last frame's curly quads (issue 5): the same quads with the
+    // The cheapest textured brush for the last frame's curly quads: the same quads with the
     // brush mask alone, no relief or light, in GPU ms; 0 for the impressionist style.
     double maskDrawMs();
 

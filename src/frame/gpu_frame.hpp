@@ -28,7 +28,7 @@ void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result);
 void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
                   const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result);
 
-// The driver's own limit (issue 5): draws the quads the renderer already holds (from its last
+// The driver's own limit: draws the quads the renderer already holds (from its last
 // setQuads) with the flat pipeline, waits, and returns the GPU milliseconds of the "raw_draw" pass.
 // The count of fragments it shaded is then renderer.rawFragmentInvocations().
 double rawDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer, glm::vec3 canvas);

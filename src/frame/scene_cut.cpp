@@ -17,9 +17,8 @@ cv::Mat SceneCutDetector::histogram(const cv::Mat& rgb8) {
         const cv::Size blocks(rgb8.cols / factor, rgb8.rows / factor);
         const cv::Mat whole = rgb8(cv::Rect(0, 0, blocks.width * factor, blocks.height * factor));
         if (factor % 2 == 0 && factor > 2) {
-            // Halved first: OpenCV's 2x2 average is vectorised, its f x f one is not (12 -> 7.7 M
-            // instructions a 1024x768 frame). Rounded twice, the histogram moves less than a few pixels of
-            // motion move it (tests/track_features_test.cpp).
+            // Halved first: OpenCV's 2x2 average is vectorised, its f x f one is not. Rounded twice, the
+            // histogram moves less than a few pixels of motion move it (tests/track_features_test.cpp).
             cv::Mat half;
             cv::resize(whole, half, cv::Size(whole.cols / 2, whole.rows / 2), 0, 0, cv::INTER_AREA);
             cv::resize(half, small, blocks, 0, 0, cv::INTER_AREA);

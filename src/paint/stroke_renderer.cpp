@@ -386,8 +386,8 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     bool straight = slot.kind == QuadKind::StraightStroke;
     // Curly strokes paint behind their opaque cores (stroke_core.vert): the depth is cleared to the
     // farthest each frame, after the last frame's tests are done with it. Not the impressionist
-    // strokes: their cores are a few pixels each, and a pass over 200k of them cost more than it
-    // saved (1024x768: painting 275 -> 343 ms).
+    // strokes: their cores are a few pixels each, and a pass over 200k of them costs more than it
+    // saves.
     const bool cores = draw == Draw::Painting && !straight && corePipeline_;
     VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     if (cores) {

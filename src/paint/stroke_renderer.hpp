@@ -5,7 +5,7 @@
 // sampled on the GPU from the frame image at each stroke's colour point. Curly strokes come as subcurve quads with the
 // bump-mapped brush atlas; impressionist strokes as one quad per straight stroke. The same quads
 // can also be drawn "raw" with a flat-colour fragment shader: what the driver charges for the
-// geometry alone (issue 5), and a pipeline-statistics query counts the fragments each draw shades.
+// geometry alone, and a pipeline-statistics query counts the fragments each draw shades.
 #pragma once
 
 #include <cstdint>
@@ -48,7 +48,7 @@ private:
     std::vector<bool> recorded_;
 };
 
-// The diagnostic draws (issue 5): the slot's quads again with another fragment shader. Raw: a flat
+// The diagnostic draws: the slot's quads again with another fragment shader. Raw: a flat
 // colour (flat.frag), what the driver charges for the geometry alone. MaskOnly, subcurve quads only:
 // the brush's alpha mask and the quad's colour, without relief or light (mask.frag), the cheapest
 // textured brush.

@@ -1,4 +1,4 @@
-// A minimal host Vulkan engine for testing Impasto as a post-process (issue 6), written against the
+// A minimal host Vulkan engine for testing Impasto as a post-process, written against the
 // Vulkan API only: it shares nothing with Impasto's own gpu::Context. It creates its own instance
 // (Khronos validation with synchronization validation, and its own debug messenger that counts every
 // warning and error), picks lavapipe (or the first Vulkan 1.3 device), creates a device with the 1.3
