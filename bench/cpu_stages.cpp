@@ -17,10 +17,12 @@
 #include "base/heap_tuning.hpp"
 #include "base/params.hpp"
 #include "cpu_bench.hpp"
+#include "edge/environment.hpp"
 #include "frame/scene_cut.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/anchor_warp.hpp"
 #include "strokes/curly_evolution.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "support/tensor_field_reference.hpp"
 #include "track/feature_tracker.hpp"
 
@@ -49,7 +51,10 @@ int main(int argc, char** argv) {
     std::vector<reference::ReferenceField> fields;
     for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
 
-    // The stages as CurlyStages runs them (src/frame/curly_stages.cpp), timed the same way.
+    // The stages as CurlyStages runs them (src/frame/curly_stages.cpp), timed the same way, on the
+    // threads a painter would give them.
+    WorkerPool pool(cpuThreadsFromEnvironment());
+    UsePool use(pool);
     FeatureTracker tracker(params.tracker);
     CurlyStrokeSet strokes(params.curly, params.coherence, params.seed);
     QuadBatch batch;

@@ -58,6 +58,7 @@ impasto_test(field_tensor_test)
 impasto_test(paint_still_test)
 impasto_test(paint_raw_draw_test)
 impasto_test(frame_video_test)
+impasto_test(frame_threads_test)
 impasto_test(frame_impressionist_video_test)
 impasto_test(frame_unseen_inputs_test)
 

@@ -89,7 +89,7 @@ std::vector<PeerOutput> runPeers(const std::vector<cv::Mat>& frames, const std::
 
 // Paints all frames with one style; measures frames [warmup, end).
 BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size, Style style, const PaintParams& params,
-                  const std::vector<cv::Mat>& frames, int warmup, std::vector<cv::Mat>& outputs,
+                  size_t cpuThreads, const std::vector<cv::Mat>& frames, int warmup, std::vector<cv::Mat>& outputs,
                   std::vector<FrameTiming>& timings) {
     BenchRun run;
     run.clip = clip.name;
@@ -97,7 +97,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     run.size = size;
     PaintParams p = params;
     p.style = style;
-    auto painter = makeFramePainter(ctx, uint32_t(size.width), uint32_t(size.height), p);
+    auto painter = makeFramePainter(ctx, uint32_t(size.width), uint32_t(size.height), p, cpuThreads);
     std::map<std::string, std::vector<double>> stages;
     std::vector<double> strokes, quads, fragments, raw, mask, painting, gpu;
     std::vector<std::vector<double>> perLayer;
@@ -176,7 +176,7 @@ std::vector<BenchRun> runBench(const gpu::Context& ctx, const BenchOptions& o, c
                 std::vector<cv::Mat> outputs;
                 std::vector<FrameTiming> timings;
                 BenchRun run = paintRun(ctx, clip, size, style, style == Style::Curly ? o.curly : o.impressionist,
-                                        frames, o.warmup, outputs, timings);
+                                        o.cpuThreads, frames, o.warmup, outputs, timings);
                 run.warpingError = warpingError(frames, outputs, 0, frames.size(), &run.warpingErrorFloor);
                 run.oursOnPeerFrames = warpingError(frames, outputs, peerFrom, peerCount);
                 // Our time on the peers' frames, for a ratio on the same frames.

@@ -37,6 +37,7 @@ struct BenchOptions {
     int peerFrames = 3;   // the peers paint this many of the measured frames (G'MIC takes seconds each)
     PaintParams curly, impressionist;  // the parameters of each style
     std::string workDir;  // scratch space for the G'MIC peer
+    size_t cpuThreads = 0;  // the painter's CPU threads (0 = the cores, at most 8)
 };
 
 struct StageStats {

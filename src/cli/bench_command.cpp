@@ -80,6 +80,7 @@ int runBench(const BenchCommandOptions& o) {
     const fs::path work = fs::temp_directory_path() / ("impasto_bench_" + std::to_string(::getpid()));
     fs::create_directories(work);
     b.workDir = work.string();
+    b.cpuThreads = cpuThreadsFromEnvironment();
 
     const gpu::ContextOptions co = contextOptionsFromEnvironment(o.device);
     gpu::Context ctx(co);

@@ -185,7 +185,8 @@ int runPaint(const PaintOptions& o) {
                     ": use --size to paint it smaller");
 
     std::unique_ptr<FramePainter> painter =
-        makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params);
+        makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params,
+                         cpuThreadsFromEnvironment());
     const char* styleName = params.style == Style::Impressionist ? "impressionist" : "curly";
     std::unique_ptr<FrameSink> sink;
     if (outputKind == OutputKind::Clip) {

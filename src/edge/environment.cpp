@@ -1,5 +1,6 @@
 #include "edge/environment.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -35,6 +36,11 @@ gpu::ContextOptions contextOptionsFromEnvironment(const std::string& device) {
     if (const char* v = variable("IMPASTO_FAULT_DEVICE_LOST_AT"))
         o.deviceLostAtSubmission = positiveNumber("IMPASTO_FAULT_DEVICE_LOST_AT", v, "submissions");
     return o;
+}
+
+size_t cpuThreadsFromEnvironment() {
+    const char* v = variable("IMPASTO_CPU_THREADS");
+    return v ? size_t(std::min<uint64_t>(positiveNumber("IMPASTO_CPU_THREADS", v, "threads"), 64)) : 0;
 }
 
 }  // namespace impasto

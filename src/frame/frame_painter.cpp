@@ -20,9 +20,11 @@ std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, cons
                                             input.image(), slots);
 }
 
-FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params)
+FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params,
+                           size_t cpuThreads)
     : ctx_(ctx),
       params_(params),
+      pool_(cpuThreads),
       recorder_(ctx),
       timer_(ctx, 32),
       input_(ctx, width, height, 1),
@@ -31,6 +33,7 @@ FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t hei
 
 FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
     auto start = FrameClock::now();
+    UsePool use(pool_);
     FrameResult result;
     // 1. The analysis on the GPU; the CPU tracks meanwhile.
     input_.upload(rgb8);
@@ -61,8 +64,8 @@ double FramePainter::maskDrawMs() {
 }
 
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
-                                               const PaintParams& params) {
-    return std::make_unique<FramePainter>(ctx, width, height, params);
+                                               const PaintParams& params, size_t cpuThreads) {
+    return std::make_unique<FramePainter>(ctx, width, height, params, cpuThreads);
 }
 
 }  // namespace impasto

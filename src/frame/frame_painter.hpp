@@ -17,13 +17,16 @@
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
 #include "paint/stroke_renderer.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 
 class FramePainter {
 public:
-    // Frames of width x height in params.style.
-    FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params);
+    // Frames of width x height in params.style; the CPU stages on `cpuThreads` threads, the caller's
+    // included (0 = the cores, at most 8; the paintings are the same on any number).
+    FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params,
+                 size_t cpuThreads = 0);
 
     // The next frame (CV_8UC3 RGB of the painter's size). liveColour: stroke colours sampled on the
     // GPU, as a host engine's pipelined mode paints them, instead of the CPU's.
@@ -40,6 +43,7 @@ public:
 private:
     const gpu::Context& ctx_;
     PaintParams params_;
+    WorkerPool pool_;
     gpu::CommandRecorder recorder_;
     gpu::GpuTimer timer_;
     FrameInput input_;
@@ -49,6 +53,6 @@ private:
 
 // The painter of params.style for frames of width x height.
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
-                                               const PaintParams& params);
+                                               const PaintParams& params, size_t cpuThreads = 0);
 
 }  // namespace impasto

@@ -26,6 +26,7 @@
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
 #include "paint/stroke_renderer.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 namespace {
@@ -110,6 +111,7 @@ struct PostProcess::Impl {
     uint32_t slots = 2;
     PaintParams params;
     std::unique_ptr<gpu::Context> ctx;
+    std::unique_ptr<WorkerPool> pool;  // the CPU stages' threads, this PostProcess's own
     std::string deviceDescription;  // what deviceDescription() hands out
     std::vector<std::unique_ptr<gpu::GpuTimer>> timers;  // per slot: a pool is reset only once its frame is done
     std::unique_ptr<FrameInput> input;
@@ -177,6 +179,7 @@ struct PostProcess::Impl {
     // The CPU stages on the analysis of `frame` (finished), and its quads into `slot`'s instance buffer.
     void shape(uint64_t frame, uint32_t slot) {
         const auto t0 = std::chrono::steady_clock::now();
+        UsePool use(*pool);
         const uint32_t from = uint32_t(frame % slots);
         cv::Mat rgb = input->pixels(from);
         FrameResult result;
@@ -238,6 +241,7 @@ Result PostProcess::create(const PostProcessDesc& desc, std::unique_ptr<PostProc
             throw CallError(Status::MissingFeature, e.what());
         }
         impl->deviceDescription = impl->ctx->deviceName() + " (" + impl->ctx->driverDescription() + ")";
+        impl->pool = std::make_unique<WorkerPool>(desc.cpuThreads);
         const uint32_t limit = impl->ctx->properties().limits.maxImageDimension2D;
         if (desc.maxExtent.width > limit || desc.maxExtent.height > limit)
             throw UsageError("PostProcessDesc.maxExtent " + std::to_string(desc.maxExtent.width) + "x" +

@@ -94,6 +94,7 @@ struct PostProcessDesc {
     // The painting's size. Inputs and outputs of other extents are scaled by a linear blit.
     VkExtent2D maxExtent;
     uint32_t framesInFlight;  // 0 means 2: the host's ring of command buffers
+    uint32_t cpuThreads;      // threads for the CPU stages, the caller's included: 0 = the cores, at most 8
 
     PaintStyle style;
     const char* preset;      // null or "" = the style's default; else a name of `impasto config --list`

@@ -8,7 +8,6 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
-#include <cstdlib>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -18,39 +17,42 @@
 
 namespace impasto {
 
-// Threads the curly CPU stages may use: the cores (at most 8), or IMPASTO_CPU_THREADS when set
-// (1 runs everything on the calling thread; the results are the same either way).
-inline size_t cpuThreads() {
-    static const size_t threads = [] {
-        if (const char* v = std::getenv("IMPASTO_CPU_THREADS")) {
-            const long n = std::strtol(v, nullptr, 10);
-            if (n >= 1) return size_t(std::min(n, 64L));
-        }
-        return std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
-    }();
-    return threads;
-}
-
-// Threads worth starting for `items` pieces of work when each thread should get at least
-// `minPerThread` of them: 1 .. cpuThreads().
-inline size_t workerCount(size_t items, size_t minPerThread) {
-    return std::clamp<size_t>(minPerThread ? items / minPerThread : items, 1, cpuThreads());
-}
-
-namespace detail {
-
-// Worker threads that live as long as the process, so that each frame's parallel work neither
-// starts threads nor gives their memory (allocator arenas, scratch buffers) back and faults it in
-// again. Jobs are run in the order they are queued.
+// Worker threads owned by a painter (FramePainter, a PostProcess): started with it and ended with it,
+// so that a frame's parallel work neither starts threads nor gives their memory (allocator arenas,
+// scratch buffers) back and faults it in again. Jobs run in the order they are queued.
 class WorkerPool {
 public:
-    static WorkerPool& instance() {
-        // Never destroyed: its threads sleep on the queue until the process ends.
-        static WorkerPool* pool = new WorkerPool(cpuThreads() > 1 ? cpuThreads() - 1 : 0);
-        return *pool;
+    // `threads` in all, the caller's included: 0 = the machine's cores, at most 8; 1 = no workers.
+    explicit WorkerPool(size_t threads = 0) {
+        if (threads == 0) threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
+        for (size_t i = 1; i < std::min<size_t>(threads, 64); ++i)
+            workers_.emplace_back([this] {
+                worker() = true;
+                for (;;) {
+                    std::function<void()> job;
+                    {
+                        std::unique_lock<std::mutex> lock(mutex_);
+                        wake_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+                        if (jobs_.empty()) return;  // stopping, and nothing left to do
+                        job = std::move(jobs_.front());
+                        jobs_.pop_front();
+                    }
+                    job();
+                }
+            });
     }
+    ~WorkerPool() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            stop_ = true;
+        }
+        wake_.notify_all();
+        for (std::thread& t : workers_) t.join();
+    }
+    WorkerPool(const WorkerPool&) = delete;
+    WorkerPool& operator=(const WorkerPool&) = delete;
 
-    size_t size() const { return threads_.size(); }
+    size_t threads() const { return workers_.size() + 1; }
     static bool onWorker() { return worker(); }
 
     void submit(std::function<void()> job) {
@@ -62,24 +64,6 @@ public:
     }
 
 private:
-    explicit WorkerPool(size_t n) {
-        for (size_t i = 0; i < n; ++i)
-            threads_.emplace_back([this] {
-                worker() = true;
-                for (;;) {
-                    std::function<void()> job;
-                    {
-                        std::unique_lock<std::mutex> lock(mutex_);
-                        wake_.wait(lock, [this] { return !jobs_.empty(); });
-                        job = std::move(jobs_.front());
-                        jobs_.pop_front();
-                    }
-                    job();
-                }
-            });
-        for (std::thread& t : threads_) t.detach();
-    }
-
     static bool& worker() {
         static thread_local bool flag = false;
         return flag;
@@ -88,10 +72,36 @@ private:
     std::mutex mutex_;
     std::condition_variable wake_;
     std::deque<std::function<void()>> jobs_;
-    std::vector<std::thread> threads_;
+    bool stop_ = false;
+    std::vector<std::thread> workers_;
 };
 
+namespace detail {
+inline WorkerPool*& currentPool() {
+    static thread_local WorkerPool* pool = nullptr;
+    return pool;
+}
 }  // namespace detail
+
+// The pool the stroke stages split their work over on this thread, while this lives; without one
+// they run on the calling thread alone.
+class UsePool {
+public:
+    explicit UsePool(WorkerPool& pool) : previous_(detail::currentPool()) { detail::currentPool() = &pool; }
+    ~UsePool() { detail::currentPool() = previous_; }
+    UsePool(const UsePool&) = delete;
+    UsePool& operator=(const UsePool&) = delete;
+
+private:
+    WorkerPool* previous_;
+};
+
+// Threads worth starting for `items` pieces of work when each thread should get at least
+// `minPerThread` of them: 1 .. the current pool's threads.
+inline size_t workerCount(size_t items, size_t minPerThread) {
+    const WorkerPool* pool = detail::currentPool();
+    return std::clamp<size_t>(minPerThread ? items / minPerThread : items, 1, pool ? pool->threads() : 1);
+}
 
 // Calls fn(i) once for each i in [0, count), on up to `threads` threads (the calling one and pool
 // workers), each taking the next unclaimed i in increasing order; returns when all are done. Put
@@ -99,8 +109,8 @@ private:
 // task itself, it runs everything on that thread.
 template <class Fn>
 void forEachTask(size_t count, size_t threads, Fn&& fn) {
-    detail::WorkerPool* pool = detail::WorkerPool::onWorker() ? nullptr : &detail::WorkerPool::instance();
-    threads = std::max<size_t>(1, std::min({threads, count, pool ? pool->size() + 1 : size_t(1)}));
+    WorkerPool* pool = WorkerPool::onWorker() ? nullptr : detail::currentPool();
+    threads = std::max<size_t>(1, std::min({threads, count, pool ? pool->threads() : size_t(1)}));
     if (threads == 1) {
         for (size_t i = 0; i < count; ++i) fn(i);
         return;
