@@ -5,6 +5,7 @@
 #include <vulkan/vulkan.h>
 
 #include "gpu/context.hpp"
+#include "gpu/handle.hpp"
 
 namespace impasto::gpu {
 
@@ -26,9 +27,9 @@ public:
 
 private:
     const Context& ctx_;
-    VkCommandPool pool_ = VK_NULL_HANDLE;
+    CommandPoolHandle pool_;  // frees cmd_ with it
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-    VkFence fence_ = VK_NULL_HANDLE;
+    FenceHandle fence_;
     bool pending_ = false;  // a submission the fence will signal has not been waited for
 };
 

@@ -9,6 +9,7 @@
 #include <vulkan/vulkan.h>
 
 #include "gpu/context.hpp"
+#include "gpu/handle.hpp"
 #include "gpu/resources.hpp"
 
 namespace impasto::gpu {
@@ -16,14 +17,13 @@ namespace impasto::gpu {
 class DescriptorPool {
 public:
     DescriptorPool(const Context& ctx, uint32_t maxSets, uint32_t maxBuffers, uint32_t maxSamplers = 0);
-    ~DescriptorPool();
     DescriptorPool(const DescriptorPool&) = delete;
     DescriptorPool& operator=(const DescriptorPool&) = delete;
     VkDescriptorSet allocate(VkDescriptorSetLayout layout);
 
 private:
     const Context& ctx_;
-    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    DescriptorPoolHandle pool_;
 };
 
 // Points binding i of a set at buffers[i] (whole buffer).
@@ -35,25 +35,24 @@ public:
     // a bool's is 0 or 1). Left out, each keeps the default the shader declares.
     ComputePipeline(const Context& ctx, const char* shader, uint32_t bufferCount, uint32_t pushConstantBytes,
                     std::initializer_list<int32_t> specialization = {});
-    ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
 
-    VkDescriptorSetLayout setLayout() const { return setLayout_; }
+    VkDescriptorSetLayout setLayout() const { return setLayout_.get(); }
     // Binds, pushes constants and dispatches enough groups of the shader's local size to cover x*y.
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t x, uint32_t y) const;
 
 private:
     const Context& ctx_;
     uint32_t pushBytes_;
-    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-    VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    DescriptorSetLayoutHandle setLayout_;
+    PipelineLayoutHandle layout_;
+    PipelineHandle pipeline_;
 };
 
 // Every compute shader in shaders/comp uses this local size (see shaders/comp/common.glsl).
 constexpr uint32_t kLocalSize = 16;
 
-VkShaderModule createShaderModule(const Context& ctx, const char* name);
+ShaderModuleHandle createShaderModule(const Context& ctx, const char* name);
 
 }  // namespace impasto::gpu

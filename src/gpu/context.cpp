@@ -107,9 +107,14 @@ uint64_t Context::validationMessageCount() { return gValidationMessages.load(); 
 Context::Context(const ContextOptions& options) : lostAt_(options.deviceLostAtSubmission) {
     validation_ = options.validation;
     ledger_ = std::make_unique<MemoryLedger>(options.memoryBudgetBytes);
-    createInstance(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
-    pickPhysicalDevice(options.device);
-    createDevice();
+    try {
+        createInstance(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
+        pickPhysicalDevice(options.device);
+        createDevice();
+    } catch (...) {
+        destroyOwned();  // a constructor that throws runs no destructor
+        throw;
+    }
 }
 
 Context::Context(const HostDevice& host, const ContextOptions& options)
@@ -153,18 +158,22 @@ Context::Context(const HostDevice& host, const ContextOptions& options)
     loadDeviceFunctions();
 }
 
-Context::~Context() {
+Context::~Context() { destroyOwned(); }
+
+void Context::destroyOwned() {
     if (!owned_) return;  // the host's handles are the host's
-    if (device_) {
-        vk_.DeviceWaitIdle(device_);
-        vk_.DestroyDevice(device_, nullptr);
-    }
+    // Only what was made, and only with functions already resolved: a failed load leaves some null.
+    if (device_ && vk_.DeviceWaitIdle) vk_.DeviceWaitIdle(device_);
+    if (device_ && vk_.DestroyDevice) vk_.DestroyDevice(device_, nullptr);
     if (messenger_) {
         auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
             vk_.GetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
         if (destroy) destroy(instance_, messenger_, nullptr);
     }
-    if (instance_) vk_.DestroyInstance(instance_, nullptr);
+    if (instance_ && vk_.DestroyInstance) vk_.DestroyInstance(instance_, nullptr);
+    device_ = VK_NULL_HANDLE;
+    messenger_ = VK_NULL_HANDLE;
+    instance_ = VK_NULL_HANDLE;
 }
 
 void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {

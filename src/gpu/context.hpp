@@ -105,6 +105,7 @@ public:
 
 private:
     void createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr);
+    void destroyOwned();
     void pickPhysicalDevice(const std::string& wanted);
     void createDevice();
     void readProperties();

@@ -215,8 +215,10 @@ void StrokeRenderer::createLayouts() {
 
 VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured) {
     VkDevice d = ctx_.device();
-    VkShaderModule vert = gpu::createShaderModule(ctx_, vertex);
-    VkShaderModule frag = fragment ? gpu::createShaderModule(ctx_, fragment) : VK_NULL_HANDLE;
+    const gpu::ShaderModuleHandle vertModule = gpu::createShaderModule(ctx_, vertex);
+    const gpu::ShaderModuleHandle fragModule =
+        fragment ? gpu::createShaderModule(ctx_, fragment) : gpu::ShaderModuleHandle();
+    const VkShaderModule vert = vertModule.get(), frag = fragModule.get();
     // stroke.frag's kWholeShininess (constant 0): a whole shininess in [0, 63] is raised by squaring
     // rather than pow(). Fragment shaders without the constant ignore it.
     // straight_stroke.frag's kTextured (constant 1): which brush its strokes have.
@@ -295,8 +297,6 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
     info.layout = layout_;
     VkPipeline pipeline = VK_NULL_HANDLE;
     VkResult r = ctx_.vk().CreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
-    ctx_.vk().DestroyShaderModule(d, vert, nullptr);
-    ctx_.vk().DestroyShaderModule(d, frag, nullptr);
     gpu::check(r, (std::string("creating the stroke pipeline ") + vertex).c_str());
     ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), vertex);
     return pipeline;
