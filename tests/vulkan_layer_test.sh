@@ -10,7 +10,8 @@
 set -euo pipefail
 build=$(cd "$1" && pwd)
 cmake=${2:-cmake}
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=plugin_checks.sh
+source "$(dirname "$0")/plugin_checks.sh"  # fail, psnr
 work=$build/vulkan_layer_test
 prefix=$work/prefix
 rm -rf "$work" && mkdir -p "$work"
@@ -71,6 +72,19 @@ spread() {
     ffmpeg -hide_banner -nostats -i "$1" -vf "crop=$2,signalstats,metadata=print:file=-" -f null - 2>/dev/null |
         awk -F= '/YLOW/ { lo = $2 } /YHIGH/ { hi = $2 } END { print hi - lo }'
 }
+# background SHOT MIN WHAT: a screenshot SHOT.png whose background corner has a grey spread of at
+# least MIN (painted), or at most 1 when MIN is 0 (vkcube's flat colour).
+background() {
+    shot "$work/$1.png"
+    local s
+    s=$(spread "$work/$1.png" "$corner")
+    echo "background spread $3: $s"
+    if [ "$2" -gt 0 ]; then
+        awk -v s="$s" -v m="$2" 'BEGIN { exit !(s >= m) }' || fail "$3: no strokes on vkcube's background (spread $s)"
+    else
+        awk -v s="$s" 'BEGIN { exit !(s <= 1) }' || fail "$3: the background is not vkcube's flat colour (spread $s)"
+    fi
+}
 vkcube --c 100000 >"$work/cube.log" 2>&1 &
 cube=$!
 window=
@@ -86,10 +100,7 @@ eval "$(xdotool getwindowgeometry --shell "$window")"
 corner="64:64:$((X + 8)):$((Y + 8))"
 whole="$WIDTH:$HEIGHT:$X:$Y"
 sleep 8
-shot "$work/painted.png"
-painted=$(spread "$work/painted.png" "$corner")
-echo "background spread painted: $painted"
-awk -v s="$painted" 'BEGIN { exit !(s >= 4) }' || fail "no strokes on vkcube's background (spread $painted)"
+background painted 4 "painted"
 
 xdotool windowfocus --sync "$window" 2>/dev/null || xdotool windowfocus "$window"
 # Held long enough for a present to see it: the layer reads the key state at present (XQueryKeymap),
@@ -97,33 +108,24 @@ xdotool windowfocus --sync "$window" 2>/dev/null || xdotool windowfocus "$window
 press() { xdotool keydown Home; sleep 1.5; xdotool keyup Home; }
 press
 sleep 3
-shot "$work/off.png"
-off=$(spread "$work/off.png" "$corner")
-echo "background spread toggled off: $off"
-awk -v s="$off" 'BEGIN { exit !(s <= 1) }' || fail "toggled off, the background is not vkcube's flat colour (spread $off)"
+background off 0 "toggled off"
 grep -q "impasto layer: painting off" "$work/cube.log" || fail "the layer did not say it stopped painting"
 
 press
 sleep 6
-shot "$work/on.png"
-on=$(spread "$work/on.png" "$corner")
-echo "background spread toggled on again: $on"
-awk -v s="$on" 'BEGIN { exit !(s >= 4) }' || fail "toggled on again, the background is not painted (spread $on)"
+background on 4 "toggled on again"
 # The painting keeps the frame's composition and colours: at 8x8 the painted and the unpainted window agree.
 small() { ffmpeg -loglevel error -y -i "$1" -vf "crop=$whole,scale=8:8:flags=area" "$2"; }
 small "$work/on.png" "$work/on8.png"
 small "$work/off.png" "$work/off8.png"
-psnr=$(ffmpeg -hide_banner -nostats -i "$work/on8.png" -i "$work/off8.png" -lavfi psnr -f null - 2>&1 |
-    sed -n 's/.*average:\([a-z0-9.]*\).*/\1/p')
-echo "painted against unpainted at 8x8: PSNR $psnr dB"
-awk -v p="$psnr" 'BEGIN { exit !(p == "inf" || p >= 18) }' || fail "the painting lost the frame's composition (PSNR $psnr dB)"
+composition=$(psnr "$work/on8.png" "$work/off8.png")
+echo "painted against unpainted at 8x8: PSNR $composition dB"
+awk -v p="$composition" 'BEGIN { exit !(p == "inf" || p >= 18) }' ||
+    fail "the painting lost the frame's composition (PSNR $composition dB)"
 # A resized window: vkcube makes a new swapchain, and the layer paints that one.
 xdotool windowsize "$window" 300 200
 sleep 6
-shot "$work/resized.png"
-resized=$(spread "$work/resized.png" "64:64:$((X + 8)):$((Y + 8))")
-echo "background spread after a resize to 300x200: $resized"
-awk -v s="$resized" 'BEGIN { exit !(s >= 3) }' || fail "after a resize the background is not painted (spread $resized)"
+background resized 3 "after a resize to 300x200"
 kill "$cube"
 wait "$cube" 2>/dev/null || true
 cube=
@@ -143,13 +145,10 @@ printf 'latency = synchronous\n' >"$work/sync.conf"
 IMPASTO_CONFIG_FILE=$work/sync.conf vkcube --c 100000 >"$work/cube_sync.log" 2>&1 &
 cube=$!
 sleep 10
-shot "$work/sync.png"
+background sync 4 "synchronous"
 kill "$cube"
 wait "$cube" 2>/dev/null || true
 cube=
-sync=$(spread "$work/sync.png" "$corner")
-echo "background spread, synchronous: $sync"
-awk -v s="$sync" 'BEGIN { exit !(s >= 4) }' || fail "synchronous: no strokes on vkcube's background (spread $sync)"
 no_validation "$work/cube_sync.log" "vkcube painted synchronously"
 
 echo "== a still scene painted through the layer stays still"
