@@ -86,16 +86,12 @@ bool PluginPainter::paint(const uint8_t* in, size_t inStride, double seconds, ui
         restart_ = false;
         lastSeconds_ = seconds;
         if (!painter_) painter_ = std::make_unique<FramePainter>(ctx_, width_, height_, params_);
-        cv::Mat rgb;
-        cv::cvtColor(rgba, rgb, cv::COLOR_RGBA2RGB);
-        const FrameResult r = painter_->paint(rgb);
-        // The painting's colour, the frame's own alpha.
-        const int fromTo[] = {0, 0, 1, 1, 2, 2};
-        cv::Mat painted(target.size(), CV_8UC4);
-        cv::mixChannels(&r.painting, 1, &painted, 1, fromTo, 3);
-        const int alpha[] = {3, 3};
-        cv::mixChannels(&rgba, 1, &painted, 1, alpha, 1);
-        painted.copyTo(target);
+        cv::cvtColor(rgba, rgb_, cv::COLOR_RGBA2RGB);
+        const FrameResult r = painter_->paint(rgb_);
+        // The painting's colour, the frame's own alpha, straight into the host's buffer.
+        const int colour[] = {0, 0, 1, 1, 2, 2}, alpha[] = {3, 3};
+        cv::mixChannels(&r.painting, 1, &target, 1, colour, 3);
+        if (in != out) cv::mixChannels(&rgba, 1, &target, 1, alpha, 1);
         ++painted_;
         return true;
     } catch (const std::exception& e) {

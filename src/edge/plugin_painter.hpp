@@ -10,6 +10,7 @@
 #include <string>
 
 #include <glm/vec3.hpp>
+#include <opencv2/core/mat.hpp>
 
 #include "base/params.hpp"
 #include "frame/frame_painter.hpp"
@@ -66,6 +67,7 @@ private:
     double lastSeconds_ = 0.0, stepSeconds_ = 0.0;
     uint64_t painted_ = 0;
     std::string lastError_;
+    cv::Mat rgb_;  // the frame without alpha, as the painter takes it; kept from frame to frame
 };
 
 }  // namespace impasto

@@ -65,8 +65,12 @@ void ImpressionistStages::reset() {
 
 void ImpressionistStages::measureNoise(const cv::Mat& rgb8) {
     grey_ = flowGrey(rgb8);
+    // Only for what reads it: the orientation's near-zero test, and what the flow can measure.
+    const ImpressionistParams& ip = params_.impressionist;
+    const bool read = (!ip.constantAngle && ip.directionToNoise > 0.f) ||
+                      (params_.coherence.enabled && ip.flowTextureToNoise > 0.f);
     previousNoise_ = noiseSigma_;
-    noiseSigma_ = noiseSigma(grey_, noiseResponse_);
+    noiseSigma_ = read ? noiseSigma(grey_, noiseResponse_) : -1.0;
 }
 
 void ImpressionistStages::preview(const cv::Mat& rgb8) {
