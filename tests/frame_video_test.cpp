@@ -114,20 +114,34 @@ TEST_P(KnownMotion, AnchorsRideTheTrueMotionAndStrokesSurvive) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, KnownMotion, ::testing::Values(cv::Size(640, 480), cv::Size(1024, 768)));
 
-// Chen 2011's point is coherence: on a hand-held walk over photos, curly flickers within a small multiple of
-// what the input's own flow errors and resampling cost (the floor, eval/temporal_error.hpp).
-class CurlyCoherence : public GpuTest, public ::testing::WithParamInterface<const char*> {};
+// Chen 2011's point is coherence: under a virtual camera over photos, curly flickers within a small multiple of
+// what the input's own flow errors and resampling cost (the floor, eval/temporal_error.hpp). The paths are
+// bench/known_motion_clip.cpp's walk (the default CameraPath) and fast one (9 px, 2% zoom, 1 degree a frame).
+struct CoherenceClip {
+    const char* photo;
+    bool fast;
+};
 
-TEST_P(CurlyCoherence, WarpingErrorStaysNearTheInputsFloor) {
-    const testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath(GetParam()), {640, 480}, 20);
+class CurlyCoherence : public GpuTest, public ::testing::WithParamInterface<CoherenceClip> {};
+
+TEST_P(CurlyCoherence, WarpingErrorStaysWithin12TimesTheInputsFloor) {
+    const CoherenceClip c = GetParam();
+    const testing::CameraPath path = c.fast ? testing::CameraPath{{9.0, -6.0}, 0.02, 1.0, {0, 0}, 2} : testing::CameraPath{};
+    const testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath(c.photo), {640, 480}, 20, path);
     const TemporalError e = temporalWarpingError(clip.frames, paintAll(ctx(), clip.frames, defaultParams()));
     const double ratio = e.error / e.inputFloor;
-    EXPECT_LE(ratio, 13.0) << "error " << e.error << " floor " << e.inputFloor;
-    std::printf("curly on %s, walk 640x480 x 20: error / floor %.2f\n", GetParam(), ratio);
+    EXPECT_LE(ratio, 12.0) << "error " << e.error << " floor " << e.inputFloor;
+    std::printf("curly on %s, %s 640x480 x 20: error / floor %.2f\n", c.photo, c.fast ? "fast" : "walk", ratio);
 }
 
-INSTANTIATE_TEST_SUITE_P(OpencvDoc, CurlyCoherence, ::testing::Values("squirrel_cls.jpg", "aero3.jpg", "leuvenB.jpg"),
-                         testing::photoName);
+INSTANTIATE_TEST_SUITE_P(OpencvDoc, CurlyCoherence,
+                         ::testing::Values(CoherenceClip{"squirrel_cls.jpg", false}, CoherenceClip{"aero3.jpg", false},
+                                           CoherenceClip{"leuvenB.jpg", false}, CoherenceClip{"leuvenB.jpg", true}),
+                         [](const ::testing::TestParamInfo<CoherenceClip>& info) {
+                             std::string name = info.param.photo;
+                             name = name.substr(0, name.find('.')) + (info.param.fast ? "_fast" : "_walk");
+                             return name;
+                         });
 
 class RealClip : public GpuTest, public ::testing::WithParamInterface<const char*> {};
 

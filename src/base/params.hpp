@@ -90,6 +90,11 @@ struct CoherenceParams {
     float stopHysteresis = 0.5f;     // a carried stroke's re-trace: stop thresholds eased by this share up to
                                      // its old length and tightened beyond, so noise does not flip lengths
     int fadeFrames = 6;              // new strokes fade in and retiring strokes fade out over this many frames
+    int growFrames = 3;              // a carried stroke grows once its fresh trace has reached a whole step
+                                     // further this many frames in a row (a stroke end's memory: one
+                                     // frame's longer trace is noise, and growing then cutting back flickers)
+    int misfitFrames = 2;            // a carried shape is cut back or re-traced once it has failed to fit
+                                     // the frame this many frames in a row
     float colourSmoothing = 0.3f;    // weight of this frame's colour in a stroke's running colour
     float minAnchorSpacing = 0.3f;   // density: a stroke closer than this x cellPx to an older one retires
     float boilPx = 0.f;              // deliberate per-frame anchor jitter (0 = steady)

@@ -275,6 +275,8 @@ void readCoherence(ObjectReader& r, CoherenceParams& c) {
     r.read("reshapeTolerance", c.reshapeTolerance);
     r.read("stopHysteresis", c.stopHysteresis);
     r.read("fadeFrames", c.fadeFrames);
+    r.read("growFrames", c.growFrames);
+    r.read("misfitFrames", c.misfitFrames);
     r.read("colourSmoothing", c.colourSmoothing);
     r.read("minAnchorSpacing", c.minAnchorSpacing);
     r.read("boilPx", c.boilPx);
@@ -285,6 +287,8 @@ void readCoherence(ObjectReader& r, CoherenceParams& c) {
     require(c.reshapeTolerance >= 0.f, r.keyPath("reshapeTolerance"), ">= 0");
     require(c.stopHysteresis >= 0.f && c.stopHysteresis < 1.f, r.keyPath("stopHysteresis"), "in [0, 1)");
     require(c.fadeFrames >= 0, r.keyPath("fadeFrames"), ">= 0");
+    require(c.growFrames >= 1, r.keyPath("growFrames"), ">= 1");
+    require(c.misfitFrames >= 1, r.keyPath("misfitFrames"), ">= 1");
     require(c.colourSmoothing > 0.f && c.colourSmoothing <= 1.f, r.keyPath("colourSmoothing"), "in (0, 1]");
     require(c.minAnchorSpacing >= 0.f && c.minAnchorSpacing < 1.f, r.keyPath("minAnchorSpacing"), "in [0, 1)");
     require(c.boilPx >= 0.f, r.keyPath("boilPx"), ">= 0");
@@ -398,6 +402,8 @@ json coherenceToJson(const CoherenceParams& c) {
                 {"reshapeTolerance", c.reshapeTolerance},
                 {"stopHysteresis", c.stopHysteresis},
                 {"fadeFrames", c.fadeFrames},
+                {"growFrames", c.growFrames},
+                {"misfitFrames", c.misfitFrames},
                 {"colourSmoothing", c.colourSmoothing},
                 {"minAnchorSpacing", c.minAnchorSpacing},
                 {"boilPx", c.boilPx},

@@ -71,16 +71,19 @@ bool inside(glm::vec2 p, int width, int height) {
 }
 
 // How many control points of a carried shape, from C0 on, still paint what they painted (all of them:
-// controls.size()): inside the image, on detail of at least minDetail (the layer's bound eased by
-// kDetailHysteresis: the detail map's regions are fixed in the frame while the scene moves under
-// them), and of the stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule).
+// controls.size()): on detail of at least minDetail (the layer's bound eased by kDetailHysteresis:
+// the detail map's regions are fixed in the frame while the scene moves under them), and of the
+// stroke's colour within `tolerance` (Chen 2011 §3.3's stop rule) from the step where the tracer
+// applies that rule on: it ignores colour over the first minSteps steps, so a shape that was traced
+// across a colour change there still fits. A point beyond the image's sides paints nothing to test
+// and fits: cutting it off would move the visible end of a stroke that merely leaves the view.
 size_t fittingPrefix(const std::vector<glm::vec2>& controls, glm::vec3 colour, float tolerance, ColourSpace space,
-                     const ReferenceImage& reference, const DetailMap* detail, float minDetail) {
+                     int minSteps, const ReferenceImage& reference, const DetailMap* detail, float minDetail) {
     for (size_t i = 1; i < controls.size(); ++i) {
         const glm::vec2 p = controls[i];
-        if (!inside(p, reference.width, reference.height)) return i;
+        if (!inside(p, reference.width, reference.height)) continue;
         if (detail && minDetail > 0.f && detail->magnitudeAt(p) < minDetail) return i;
-        if (colourDistance(sampleReference(reference, p), colour, space) > tolerance) return i;
+        if (i > size_t(minSteps) && colourDistance(sampleReference(reference, p), colour, space) > tolerance) return i;
     }
     return controls.size();
 }
@@ -205,11 +208,12 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
         } else {
             // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
             // when the old shape no longer fits this frame within its first steps. One whose end alone
-            // no longer fits is cut back to the part that does. One that still fits (its colour still
-            // matches along it, it stays on its detail) keeps the form the warp gave it, and grows only
-            // where the fresh trace reaches a whole step further: blending it, or following every
-            // small change of its length, would let sensor noise and the field's small changes make
-            // it wobble.
+            // no longer fits is cut back to the part that does. Either waits until the misfit has
+            // lasted misfitFrames frames. One that still fits (its colour still matches along it, it
+            // stays on its detail) keeps the form the warp gave it, and grows only once the fresh
+            // trace has reached a whole step further for growFrames frames: blending it, or following
+            // every small change of its length, would let sensor noise and the field's small changes
+            // make it wobble.
             glm::vec2 start = s->anchor;
             if (coherence.boilPx > 0.f) {
                 start += boilJitter(seed, s->stroke.id, frame.index, coherence.boilPx);
@@ -225,8 +229,13 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
             hint.hysteresis = coherence.stopHysteresis;
             hint.colour = &colour;
             TraceResult t = trace(start, hint);
-            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, reference, map, keptDetail);
-            if (coherence.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer.minSteps)) {
+            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, layer.minSteps, reference,
+                                              map, keptDetail);
+            s->misfitFrames = fits < cp.size() ? s->misfitFrames + 1 : 0;
+            const bool misfit = s->misfitFrames >= std::max(1, coherence.misfitFrames);
+            if (coherence.boilPx <= 0.f && fits < cp.size() && !misfit) {
+                s->stroke.change = StrokeChange::Kept;
+            } else if (coherence.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer.minSteps)) {
                 s->stroke.controlPoints.resize(fits);
                 s->stroke.change = StrokeChange::Shortened;
                 ++st.reshapedStrokes;
@@ -237,11 +246,15 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
                 ++st.reshapedStrokes;
             } else {
                 const float freshLength = polylineLength(t.controlPoints);
-                s->stroke.change = freshLength > carriedLength + layer.stepPx ? StrokeChange::Extended : StrokeChange::Kept;
-                if (s->stroke.change == StrokeChange::Extended)
+                s->longerFrames = freshLength > carriedLength + layer.stepPx ? s->longerFrames + 1 : 0;
+                const bool grows = s->longerFrames >= std::max(1, coherence.growFrames);
+                s->stroke.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
+                if (grows) {
+                    s->longerFrames = 0;
                     s->stroke.controlPoints = extendShape(
                         cp, t.controlPoints,
                         carriedLength + (1.f - coherence.reshapeWeight) * (freshLength - carriedLength));
+                }
             }
             const glm::vec3 anchorColour = sampleReference(reference, s->anchor) / 255.f;
             // A running colour: sensor noise averages out, real changes come through in a few frames.

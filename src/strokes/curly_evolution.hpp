@@ -24,6 +24,8 @@ struct LiveStroke {
     glm::vec2 anchor{0.f};    // where tracking puts the stroke; C0 is traced from here (plus any boil)
     int age = 0;              // frames since the stroke was born
     bool retiring = false;    // fading out: no longer traced, gone when its opacity reaches 0
+    int longerFrames = 0;     // frames in a row its fresh trace reached a whole step further (growFrames)
+    int misfitFrames = 0;     // frames in a row its shape failed to fit the frame (misfitFrames)
     // The sampled centre line of stroke.controlPoints (strokeCentreLine) as this frame evolved them:
     // coverage marking needs it, and the quads are cut from the same samples.
     std::vector<CurveSample> centreLine;
