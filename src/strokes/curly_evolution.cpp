@@ -113,201 +113,240 @@ struct LayerContext {
     bool fresh;
 };
 
-// One layer of CurlyStrokeSet::evolve, with its reference image (makeReferences). Layers share
-// nothing but read-only inputs: each has its own coverage grid and spacing index, and writes only
-// its own strokes and counts, so the layers of a frame can be evolved at the same time.
-LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
-                         const ReferenceImage& reference) {
-    const CurlyParams& curly = ctx.curly;
-    const CoherenceParams& coherence = ctx.coherence;
-    const uint64_t seed = ctx.seed;
-    const CurlyFrame& frame = ctx.frame;
-    const bool fresh = ctx.fresh;
-    LayerOutcome result;
-    PlanStats& st = result.stats;
-    resetStats(st, curly.layers.size());
-    std::vector<LiveStroke>& next = result.strokes;
-    next.reserve(carried.size() + 64);
-
-    const int width = frame.rgb8.cols, height = frame.rgb8.rows;
-    const float fadeStep = coherence.fadeFrames > 0 ? 1.f / float(coherence.fadeFrames) : 1.f;
-    const LayerParams& layer = curly.layers[li];
-    const int layerIndex = int(li);
-    const DetailMap* map = li < frame.detail.size() && frame.detail[li].width > 0 ? &frame.detail[li] : nullptr;
-    const TraceRegion region{map, layer.minDetail};
-    // A carried stroke keeps to its detail down to this magnitude: the hysteresis of kDetailHysteresis.
-    const float keptDetail = map ? kDetailHysteresis * detailThreshold(curly.field, layer.minDetail) : 0.f;
-    CoverageGrid painted(width, height, kCoverageCellPx, layer.cellPx);
-    SpacingIndex spacing(width, height, coherence.minAnchorSpacing * layer.cellPx);
-
-    auto trace = [&](glm::vec2 anchor, const TraceHint& hint = {}) {
-        TraceResult t = traceCurlyStroke(anchor, frame.field, layer, reference, region, hint);
-        ++st.stopReasons[size_t(t.reason)];
-        return t;
-    };
-    // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
-    auto markPainted = [&](LiveStroke& s) {
-        strokeCentreLine(s.stroke.controlPoints, curly, s.centreLine);
-        impasto::markPainted(painted, s.centreLine, layer.widthPx);
-    };
-    auto born = [&](glm::vec2 anchor, float opacity) {
-        TraceResult t = trace(anchor);
-        LiveStroke s;
-        s.anchor = anchor;
-        s.stroke.layer = layerIndex;
-        s.stroke.controlPoints = std::move(t.controlPoints);
-        s.stroke.colour = t.colour;
-        s.stroke.widthPx = layer.widthPx;
-        s.stroke.opacity = opacity;
-        s.stroke.change = StrokeChange::Born;
-        markPainted(s);
-        spacing.insert(anchor);
-        next.push_back(std::move(s));
-    };
-
-    // 1. The strokes this layer carries from the previous frame. Older strokes win the
-    //    density contest, so decide in age order; the draw order stays as it was.
-    std::vector<size_t> byAge(carried.size());
-    std::iota(byAge.begin(), byAge.end(), size_t(0));
-    std::stable_sort(byAge.begin(), byAge.end(),
-                     [&](size_t a, size_t b) { return carried[a]->age > carried[b]->age; });
-    std::vector<char> keep(carried.size(), 0);
-    const int gridCols = std::max(1, int(std::ceil(float(width) / layer.cellPx)));
-    const int gridRows = std::max(1, int(std::ceil(float(height) / layer.cellPx)));
-    auto cellX = [&](glm::vec2 p) { return std::clamp(int(p.x / layer.cellPx), 0, gridCols - 1); };
-    auto cellY = [&](glm::vec2 p) { return std::clamp(int(p.y / layer.cellPx), 0, gridRows - 1); };
-    for (size_t index : byAge) {
-        LiveStroke* s = carried[index];
-        auto retire = [&] {
-            s->retiring = true;
-            s->stroke.change = StrokeChange::Retiring;
-            s->stroke.opacity -= fadeStep;
-            strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);
-        };
-        if (s->retiring) {
-            s->stroke.opacity -= fadeStep;
-            strokeCentreLine(s->stroke.controlPoints, curly, s->centreLine);  // still drawn, where the warp moved it
-        } else if (!inside(s->anchor, width, height)) {
-            // Its anchor left the view: a stroke still partly in view fades out, one wholly out goes.
-            const auto& cp = s->stroke.controlPoints;
-            if (std::any_of(cp.begin(), cp.end(), [&](glm::vec2 p) { return inside(p, width, height); })) retire();
-            else s->stroke.opacity = 0.f;
-            ++st.retiredOutOfFrame;
-        } else if (keptDetail > 0.f && map->magnitudeAt(s->anchor) < keptDetail) {
-            // The detail it painted is gone: a finer layer yields to the coarser one below. The
-            // hysteresis keeps strokes on regions that hover at the class boundary as they move.
-            retire();
-            ++st.retiredDetail;
-        } else if (spacing.near(s->anchor) ||
-                   (s->age >= kSettledAge && painted.markedAt(s->anchor) &&
-                    painted.layerCellPainted(cellX(s->anchor), cellY(s->anchor)) >= kRetirePaintedShare)) {
-            // Density control (Chen 2011 §3.2.3): it crowds an older stroke, or older strokes already
-            // paint its region, as the still planner would have skipped it (§3.3).
-            retire();
-            ++st.retiredDensity;
-        } else {
-            // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape —
-            // when the old shape no longer fits this frame within its first steps. One whose end alone
-            // no longer fits is cut back to the part that does. Either waits until the misfit has
-            // lasted misfitFrames frames. One that still fits (its colour still matches along it, it
-            // stays on its detail) keeps the form the warp gave it, and grows only once the fresh
-            // trace has reached a whole step further for growFrames frames: blending it, or following
-            // every small change of its length, would let sensor noise and the field's small changes
-            // make it wobble.
-            glm::vec2 start = s->anchor;
-            if (coherence.boilPx > 0.f) {
-                start += boilJitter(seed, s->stroke.id, frame.index, coherence.boilPx);
-                start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width) - 1e-3f, float(height) - 1e-3f));
-            }
-            const glm::vec3 colour = s->stroke.colour * 255.f;
-            const float tolerance = layer.colourThreshold * (1.f + coherence.stopHysteresis);
-            const auto& cp = s->stroke.controlPoints;
-            const float carriedLength = polylineLength(cp);
-            TraceHint hint;
-            hint.heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
-            hint.carriedSteps = int(std::lround(carriedLength / layer.stepPx));
-            hint.hysteresis = coherence.stopHysteresis;
-            hint.colour = &colour;
-            TraceResult t = trace(start, hint);
-            const size_t fits = fittingPrefix(cp, colour, tolerance, layer.colourSpace, layer.minSteps, reference,
-                                              map, keptDetail);
-            s->misfitFrames = fits < cp.size() ? s->misfitFrames + 1 : 0;
-            const bool misfit = s->misfitFrames >= std::max(1, coherence.misfitFrames);
-            if (coherence.boilPx <= 0.f && fits < cp.size() && !misfit) {
-                s->stroke.change = StrokeChange::Kept;
-            } else if (coherence.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer.minSteps)) {
-                s->stroke.controlPoints.resize(fits);
-                s->stroke.change = StrokeChange::Shortened;
-                ++st.reshapedStrokes;
-            } else if (coherence.boilPx > 0.f || fits < cp.size()) {
-                s->stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence.reshapeWeight,
-                                                      coherence.reshapeTolerance * layer.widthPx);
-                s->stroke.change = StrokeChange::Reshaped;
-                ++st.reshapedStrokes;
-            } else {
-                const float freshLength = polylineLength(t.controlPoints);
-                s->longerFrames = freshLength > carriedLength + layer.stepPx ? s->longerFrames + 1 : 0;
-                const bool grows = s->longerFrames >= std::max(1, coherence.growFrames);
-                s->stroke.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
-                if (grows) {
-                    s->longerFrames = 0;
-                    s->stroke.controlPoints = extendShape(
-                        cp, t.controlPoints,
-                        carriedLength + (1.f - coherence.reshapeWeight) * (freshLength - carriedLength));
-                }
-            }
-            const glm::vec3 anchorColour = sampleReference(reference, s->anchor) / 255.f;
-            // A running colour: sensor noise averages out, real changes come through in a few frames.
-            s->stroke.colour += (anchorColour - s->stroke.colour) * coherence.colourSmoothing;
-            s->stroke.opacity = std::min(1.f, s->stroke.opacity + fadeStep);
-            ++s->age;
-            markPainted(*s);
-            spacing.insert(s->anchor);
-            ++st.carriedStrokes;
-        }
-        keep[index] = s->stroke.opacity > 0.f;
+// One layer of CurlyStrokeSet::evolve, with its reference image (makeReferences), in three steps:
+// carry or retire the strokes of the frame before, new strokes on the layer's grid, and (in the
+// coarse layer) gap fills. Layers share nothing but read-only inputs: each has its own coverage grid
+// and spacing index, and writes only its own strokes and counts, so the layers of a frame can be
+// evolved at the same time.
+class LayerEvolution {
+public:
+    LayerEvolution(const LayerContext& ctx, size_t li, size_t carriedCount, const ReferenceImage& reference)
+        : ctx_(ctx), curly_(ctx.curly), coherence_(ctx.coherence), layer_(ctx.curly.layers[li]),
+          layerIndex_(int(li)), reference_(reference), width_(ctx.frame.rgb8.cols), height_(ctx.frame.rgb8.rows),
+          fadeStep_(coherence_.fadeFrames > 0 ? 1.f / float(coherence_.fadeFrames) : 1.f),
+          map_(li < ctx.frame.detail.size() && ctx.frame.detail[li].width > 0 ? &ctx.frame.detail[li] : nullptr),
+          region_{map_, layer_.minDetail},
+          keptDetail_(map_ ? kDetailHysteresis * detailThreshold(curly_.field, layer_.minDetail) : 0.f),
+          gridCols_(std::max(1, int(std::ceil(float(width_) / layer_.cellPx)))),
+          gridRows_(std::max(1, int(std::ceil(float(height_) / layer_.cellPx)))),
+          painted_(width_, height_, kCoverageCellPx, layer_.cellPx),
+          spacing_(width_, height_, coherence_.minAnchorSpacing * layer_.cellPx) {
+        resetStats(out_.stats, curly_.layers.size());
+        out_.strokes.reserve(carriedCount + 64);
     }
-    for (size_t i = 0; i < carried.size(); ++i)
-        if (keep[i]) next.push_back(std::move(*carried[i]));
-    result.firstBorn = next.size();
 
-    // Regions of the layer's grid that hold the anchor of a stroke carried over.
-    std::vector<char> occupied(size_t(gridCols) * size_t(gridRows), 0);
-    for (const LiveStroke& s : next)
-        if (s.stroke.layer == layerIndex && !s.retiring)
-            occupied[size_t(cellY(s.anchor)) * size_t(gridCols) + size_t(cellX(s.anchor))] = 1;
+    // 1. The strokes this layer carries from the previous frame. Older strokes win the density
+    //    contest, so decide in age order; the draw order stays as it was.
+    void carry(const std::vector<LiveStroke*>& carried) {
+        std::vector<size_t> byAge(carried.size());
+        std::iota(byAge.begin(), byAge.end(), size_t(0));
+        std::stable_sort(byAge.begin(), byAge.end(),
+                         [&](size_t a, size_t b) { return carried[a]->age > carried[b]->age; });
+        std::vector<char> keep(carried.size(), 0);
+        for (size_t index : byAge) {
+            carryOrRetire(*carried[index]);
+            keep[index] = carried[index]->stroke.opacity > 0.f;
+        }
+        for (size_t i = 0; i < carried.size(); ++i)
+            if (keep[i]) out_.strokes.push_back(std::move(*carried[i]));
+        out_.firstBorn = out_.strokes.size();
+    }
 
     // 2. New strokes where the layer's grid anchors are not painted yet. In the coarse layer they
     //    fill holes, so they appear at once; finer ones land on paint and fade in.
-    const float newOpacity = fresh || li == 0 ? 1.f : fadeStep;
-    std::vector<GridAnchor> anchors = gridAnchors(width, height, layer, map, curly.anchorJitter, seed, layerIndex);
-    st.anchorsPerLayer[li] = int(anchors.size());
-    for (const GridAnchor& a : anchors) {
-        // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
-        // without gets a new stroke unless the layer's strokes already paint it.
-        if (occupied[size_t(a.cellY) * size_t(gridCols) + size_t(a.cellX)]) continue;
-        if (painted.layerCellPainted(a.cellX, a.cellY) >= (fresh ? kSkipPaintedShare : kBirthPaintedShare)) {
-            ++st.skippedPaintedPerLayer[li];
-            continue;
+    void bearOnGrid() {
+        PlanStats& st = out_.stats;
+        // Regions of the layer's grid that hold the anchor of a stroke carried over.
+        std::vector<char> occupied(size_t(gridCols_) * size_t(gridRows_), 0);
+        for (const LiveStroke& s : out_.strokes)
+            if (s.stroke.layer == layerIndex_ && !s.retiring)
+                occupied[size_t(cellY(s.anchor)) * size_t(gridCols_) + size_t(cellX(s.anchor))] = 1;
+
+        const float newOpacity = ctx_.fresh || layerIndex_ == 0 ? 1.f : fadeStep_;
+        std::vector<GridAnchor> anchors =
+            gridAnchors(width_, height_, layer_, map_, curly_.anchorJitter, ctx_.seed, layerIndex_);
+        st.anchorsPerLayer[size_t(layerIndex_)] = int(anchors.size());
+        for (const GridAnchor& a : anchors) {
+            // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
+            // without gets a new stroke unless the layer's strokes already paint it.
+            if (occupied[size_t(a.cellY) * size_t(gridCols_) + size_t(a.cellX)]) continue;
+            if (painted_.layerCellPainted(a.cellX, a.cellY) >= (ctx_.fresh ? kSkipPaintedShare : kBirthPaintedShare)) {
+                ++st.skippedPaintedPerLayer[size_t(layerIndex_)];
+                continue;
+            }
+            if (spacing_.near(a.position)) continue;
+            bear(a.position, newOpacity);
+            if (!ctx_.fresh) ++st.bornStrokes;
         }
-        if (spacing.near(a.position)) continue;
-        born(a.position, newOpacity);
-        if (!fresh) ++st.bornStrokes;
     }
+
     // 3. No canvas may show through (DESIGN "Coverage"): a coarse stroke from every hole. Marks are
     //    never removed, so one raster pass closes them all; each stroke marks at least its own cell.
-    if (li == 0) {
-        for (int y = 0; y < painted.height(); ++y)
-            for (int x = 0; x < painted.width(); ++x) {
-                if (painted.marked(x, y)) continue;
-                born(painted.centre(x, y), 1.f);
-                next.back().stroke.change = StrokeChange::GapFill;
-                painted.mark(x, y);
+    void fillGaps() {
+        PlanStats& st = out_.stats;
+        for (int y = 0; y < painted_.height(); ++y)
+            for (int x = 0; x < painted_.width(); ++x) {
+                if (painted_.marked(x, y)) continue;
+                bear(painted_.centre(x, y), 1.f);
+                out_.strokes.back().stroke.change = StrokeChange::GapFill;
+                painted_.mark(x, y);
                 ++st.gapFillStrokes;
             }
-        st.coarseCoverageComplete = painted.complete();
+        st.coarseCoverageComplete = painted_.complete();
     }
-    return result;
+
+    LayerOutcome finish() { return std::move(out_); }
+
+private:
+    TraceResult trace(glm::vec2 anchor, const TraceHint& hint = {}) {
+        TraceResult t = traceCurlyStroke(anchor, ctx_.frame.field, layer_, reference_, region_, hint);
+        ++out_.stats.stopReasons[size_t(t.reason)];
+        return t;
+    }
+
+    // Chen 2011 §3.3: what a stroke covers is painted for the rest of the layer.
+    void markPainted(LiveStroke& s) {
+        strokeCentreLine(s.stroke.controlPoints, curly_, s.centreLine);
+        impasto::markPainted(painted_, s.centreLine, layer_.widthPx);
+    }
+
+    void bear(glm::vec2 anchor, float opacity) {
+        TraceResult t = trace(anchor);
+        LiveStroke s;
+        s.anchor = anchor;
+        s.stroke.layer = layerIndex_;
+        s.stroke.controlPoints = std::move(t.controlPoints);
+        s.stroke.colour = t.colour;
+        s.stroke.widthPx = layer_.widthPx;
+        s.stroke.opacity = opacity;
+        s.stroke.change = StrokeChange::Born;
+        markPainted(s);
+        spacing_.insert(anchor);
+        out_.strokes.push_back(std::move(s));
+    }
+
+    void retire(LiveStroke& s) {
+        s.retiring = true;
+        s.stroke.change = StrokeChange::Retiring;
+        s.stroke.opacity -= fadeStep_;
+        strokeCentreLine(s.stroke.controlPoints, curly_, s.centreLine);
+    }
+
+    void carryOrRetire(LiveStroke& s) {
+        PlanStats& st = out_.stats;
+        if (s.retiring) {
+            s.stroke.opacity -= fadeStep_;
+            strokeCentreLine(s.stroke.controlPoints, curly_, s.centreLine);  // still drawn, where the warp moved it
+        } else if (!inside(s.anchor, width_, height_)) {
+            // Its anchor left the view: a stroke still partly in view fades out, one wholly out goes.
+            const auto& cp = s.stroke.controlPoints;
+            if (std::any_of(cp.begin(), cp.end(), [&](glm::vec2 p) { return inside(p, width_, height_); })) retire(s);
+            else s.stroke.opacity = 0.f;
+            ++st.retiredOutOfFrame;
+        } else if (keptDetail_ > 0.f && map_->magnitudeAt(s.anchor) < keptDetail_) {
+            // The detail it painted is gone: a finer layer yields to the coarser one below. The
+            // hysteresis keeps strokes on regions that hover at the class boundary as they move.
+            retire(s);
+            ++st.retiredDetail;
+        } else if (spacing_.near(s.anchor) ||
+                   (s.age >= kSettledAge && painted_.markedAt(s.anchor) &&
+                    painted_.layerCellPainted(cellX(s.anchor), cellY(s.anchor)) >= kRetirePaintedShare)) {
+            // Density control (Chen 2011 §3.2.3): it crowds an older stroke, or older strokes already
+            // paint its region, as the still planner would have skipped it (§3.3).
+            retire(s);
+            ++st.retiredDensity;
+        } else {
+            refit(s);
+            const glm::vec3 anchorColour = sampleReference(reference_, s.anchor) / 255.f;
+            // A running colour: sensor noise averages out, real changes come through in a few frames.
+            s.stroke.colour += (anchorColour - s.stroke.colour) * coherence_.colourSmoothing;
+            s.stroke.opacity = std::min(1.f, s.stroke.opacity + fadeStep_);
+            ++s.age;
+            markPainted(s);
+            spacing_.insert(s.anchor);
+            ++st.carriedStrokes;
+        }
+    }
+
+    // Chen 2011 §3.4: trace afresh at the warped anchor and blend with the warped old shape — when the
+    // old shape no longer fits this frame within its first steps. One whose end alone no longer fits is
+    // cut back to the part that does. Either waits until the misfit has lasted misfitFrames frames. One
+    // that still fits (its colour still matches along it, it stays on its detail) keeps the form the
+    // warp gave it, and grows only once the fresh trace has reached a whole step further for growFrames
+    // frames: blending it, or following every small change of its length, would let sensor noise and
+    // the field's small changes make it wobble.
+    void refit(LiveStroke& s) {
+        glm::vec2 start = s.anchor;
+        if (coherence_.boilPx > 0.f) {
+            start += boilJitter(ctx_.seed, s.stroke.id, ctx_.frame.index, coherence_.boilPx);
+            start = glm::clamp(start, glm::vec2(0.f), glm::vec2(float(width_) - 1e-3f, float(height_) - 1e-3f));
+        }
+        const glm::vec3 colour = s.stroke.colour * 255.f;
+        const float tolerance = layer_.colourThreshold * (1.f + coherence_.stopHysteresis);
+        const auto& cp = s.stroke.controlPoints;
+        const float carriedLength = polylineLength(cp);
+        TraceHint hint;
+        hint.heading = cp.size() >= 2 ? cp[1] - cp[0] : glm::vec2(0.f);
+        hint.carriedSteps = int(std::lround(carriedLength / layer_.stepPx));
+        hint.hysteresis = coherence_.stopHysteresis;
+        hint.colour = &colour;
+        TraceResult t = trace(start, hint);
+        const size_t fits =
+            fittingPrefix(cp, colour, tolerance, layer_.colourSpace, layer_.minSteps, reference_, map_, keptDetail_);
+        s.misfitFrames = fits < cp.size() ? s.misfitFrames + 1 : 0;
+        const bool misfit = s.misfitFrames >= std::max(1, coherence_.misfitFrames);
+        if (coherence_.boilPx <= 0.f && fits < cp.size() && !misfit) {
+            s.stroke.change = StrokeChange::Kept;
+        } else if (coherence_.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer_.minSteps)) {
+            s.stroke.controlPoints.resize(fits);
+            s.stroke.change = StrokeChange::Shortened;
+            ++out_.stats.reshapedStrokes;
+        } else if (coherence_.boilPx > 0.f || fits < cp.size()) {
+            s.stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
+                                                 coherence_.reshapeTolerance * layer_.widthPx);
+            s.stroke.change = StrokeChange::Reshaped;
+            ++out_.stats.reshapedStrokes;
+        } else {
+            const float freshLength = polylineLength(t.controlPoints);
+            s.longerFrames = freshLength > carriedLength + layer_.stepPx ? s.longerFrames + 1 : 0;
+            const bool grows = s.longerFrames >= std::max(1, coherence_.growFrames);
+            s.stroke.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
+            if (grows) {
+                s.longerFrames = 0;
+                s.stroke.controlPoints = extendShape(
+                    cp, t.controlPoints,
+                    carriedLength + (1.f - coherence_.reshapeWeight) * (freshLength - carriedLength));
+            }
+        }
+    }
+
+    int cellX(glm::vec2 p) const { return std::clamp(int(p.x / layer_.cellPx), 0, gridCols_ - 1); }
+    int cellY(glm::vec2 p) const { return std::clamp(int(p.y / layer_.cellPx), 0, gridRows_ - 1); }
+
+    const LayerContext& ctx_;
+    const CurlyParams& curly_;
+    const CoherenceParams& coherence_;
+    const LayerParams& layer_;
+    const int layerIndex_;
+    const ReferenceImage& reference_;
+    const int width_, height_;
+    const float fadeStep_;
+    const DetailMap* map_;
+    const TraceRegion region_;
+    const float keptDetail_;  // a carried stroke keeps to its detail down to this: kDetailHysteresis
+    const int gridCols_, gridRows_;
+    CoverageGrid painted_;
+    SpacingIndex spacing_;
+    LayerOutcome out_;
+};
+
+LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
+                         const ReferenceImage& reference) {
+    LayerEvolution layer(ctx, li, carried.size(), reference);
+    layer.carry(carried);
+    layer.bearOnGrid();
+    if (li == 0) layer.fillGaps();
+    return layer.finish();
 }
 
 }  // namespace
