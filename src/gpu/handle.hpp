@@ -50,6 +50,8 @@ using DescriptorSetLayoutHandle = DeviceHandle<VkDescriptorSetLayout, &Dispatch:
 using FenceHandle = DeviceHandle<VkFence, &Dispatch::DestroyFence>;
 using PipelineHandle = DeviceHandle<VkPipeline, &Dispatch::DestroyPipeline>;
 using PipelineLayoutHandle = DeviceHandle<VkPipelineLayout, &Dispatch::DestroyPipelineLayout>;
+using QueryPoolHandle = DeviceHandle<VkQueryPool, &Dispatch::DestroyQueryPool>;
+using SamplerHandle = DeviceHandle<VkSampler, &Dispatch::DestroySampler>;
 using ShaderModuleHandle = DeviceHandle<VkShaderModule, &Dispatch::DestroyShaderModule>;
 
 }  // namespace impasto::gpu

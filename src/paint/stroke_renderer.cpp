@@ -39,40 +39,6 @@ struct StrokePush {
 
 }  // namespace
 
-FragmentQueries::FragmentQueries(const gpu::Context& ctx, uint32_t slots) : ctx_(ctx), recorded_(slots, false) {
-    if (!ctx.pipelineStatistics()) return;
-    VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    info.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
-    info.queryCount = slots;
-    info.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
-    gpu::check(ctx_.vk().CreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating the fragment count query pool");
-}
-
-FragmentQueries::~FragmentQueries() { ctx_.vk().DestroyQueryPool(ctx_.device(), pool_, nullptr); }
-
-void FragmentQueries::reset(VkCommandBuffer cmd, uint32_t slot) {
-    if (pool_) ctx_.vk().CmdResetQueryPool(cmd, pool_, slot, 1);
-}
-
-void FragmentQueries::begin(VkCommandBuffer cmd, uint32_t slot) {
-    if (!pool_) return;
-    ctx_.vk().CmdBeginQuery(cmd, pool_, slot, 0);
-    recorded_[slot] = true;
-}
-
-void FragmentQueries::end(VkCommandBuffer cmd, uint32_t slot) {
-    if (pool_) ctx_.vk().CmdEndQuery(cmd, pool_, slot);
-}
-
-uint64_t FragmentQueries::result(uint32_t slot) const {
-    if (!pool_ || !recorded_[slot]) return 0;
-    uint64_t count = 0;
-    gpu::check(ctx_.vk().GetQueryPoolResults(ctx_.device(), pool_, slot, 1, sizeof(count), &count, sizeof(count),
-                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
-               "reading the fragment count");
-    return count;
-}
-
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                                const LightParams& light, const gpu::Image& frameImage, uint32_t slots,
                                bool opaqueCores)
@@ -82,18 +48,11 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
       light_(light),
       frameImage_(frameImage),
       slots_(std::max(1u, slots)),
+      sampler_(ctx),
+      setLayout_(ctx),
+      layout_(ctx),
+      pool_(ctx),
       queries_(ctx, kDraws * std::max(1u, slots)) {
-    try {
-        create(brushes, opaqueCores);
-    } catch (...) {
-        destroyHandles();  // a constructor that throws runs no destructor: free the raw handles made so far
-        throw;
-    }
-}
-
-void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
-    const gpu::Context& ctx = ctx_;
-    const uint32_t width = width_, height = height_;
     target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
     if (ctx.ownsDevice())
@@ -109,7 +68,7 @@ void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     s.addressModeV = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     s.maxLod = 0.f;
-    gpu::check(ctx_.vk().CreateSampler(ctx.device(), &s, nullptr, &sampler_), "creating the brush sampler");
+    gpu::check(ctx_.vk().CreateSampler(ctx.device(), &s, nullptr, sampler_.out()), "creating the brush sampler");
 
     uploadBrushes(brushes);
     createLayouts();
@@ -123,27 +82,6 @@ void StrokeRenderer::create(const BrushAtlas& brushes, bool opaqueCores) {
     if (cores) corePipeline_ = createPipeline("stroke_core.vert", nullptr, Depth::WriteCores);
     straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
     texturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true);
-    // The raw draw: the same vertex shaders (so the same geometry) and the same blend state.
-    rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
-    rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat_straight.frag");
-    maskSubcurvePipeline_ = createPipeline("stroke.vert", "mask.frag");
-}
-
-StrokeRenderer::~StrokeRenderer() { destroyHandles(); }
-
-void StrokeRenderer::destroyHandles() {
-    VkDevice d = ctx_.device();
-    ctx_.vk().DestroyDescriptorPool(d, pool_, nullptr);
-    ctx_.vk().DestroyPipeline(d, subcurvePipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, corePipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, straightPipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, texturedStraightPipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, rawSubcurvePipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, rawStraightPipeline_, nullptr);
-    ctx_.vk().DestroyPipeline(d, maskSubcurvePipeline_, nullptr);
-    ctx_.vk().DestroyPipelineLayout(d, layout_, nullptr);
-    ctx_.vk().DestroyDescriptorSetLayout(d, setLayout_, nullptr);
-    ctx_.vk().DestroySampler(d, sampler_, nullptr);
 }
 
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
@@ -186,15 +124,15 @@ void StrokeRenderer::createLayouts() {
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = 3;
     setInfo.pBindings = bindings;
-    gpu::check(ctx_.vk().CreateDescriptorSetLayout(d, &setInfo, nullptr, &setLayout_), "creating the stroke descriptor layout");
+    gpu::check(ctx_.vk().CreateDescriptorSetLayout(d, &setInfo, nullptr, setLayout_.out()), "creating the stroke descriptor layout");
 
     VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(StrokePush)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &setLayout_;
+    layoutInfo.pSetLayouts = setLayout_.address();
     layoutInfo.pushConstantRangeCount = 1;
     layoutInfo.pPushConstantRanges = &range;
-    gpu::check(ctx_.vk().CreatePipelineLayout(d, &layoutInfo, nullptr, &layout_), "creating the stroke pipeline layout");
+    gpu::check(ctx_.vk().CreatePipelineLayout(d, &layoutInfo, nullptr, layout_.out()), "creating the stroke pipeline layout");
 
     const uint32_t n = uint32_t(slots_.size());
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n},
@@ -203,17 +141,17 @@ void StrokeRenderer::createLayouts() {
     poolInfo.maxSets = n;
     poolInfo.poolSizeCount = 2;
     poolInfo.pPoolSizes = sizes;
-    gpu::check(ctx_.vk().CreateDescriptorPool(d, &poolInfo, nullptr, &pool_), "creating the stroke descriptor pool");
+    gpu::check(ctx_.vk().CreateDescriptorPool(d, &poolInfo, nullptr, pool_.out()), "creating the stroke descriptor pool");
     for (Slot& slot : slots_) {
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-        alloc.descriptorPool = pool_;
+        alloc.descriptorPool = pool_.get();
         alloc.descriptorSetCount = 1;
-        alloc.pSetLayouts = &setLayout_;
+        alloc.pSetLayouts = setLayout_.address();
         gpu::check(ctx_.vk().AllocateDescriptorSets(d, &alloc, &slot.set), "allocating a stroke descriptor set");
     }
 }
 
-VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured) {
+gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured) {
     VkDevice d = ctx_.device();
     const gpu::ShaderModuleHandle vertModule = gpu::createShaderModule(ctx_, vertex);
     const gpu::ShaderModuleHandle fragModule =
@@ -294,11 +232,11 @@ VkPipeline StrokeRenderer::createPipeline(const char* vertex, const char* fragme
     info.pMultisampleState = &multisample;
     info.pColorBlendState = &blending;
     info.pDynamicState = &dynamic;
-    info.layout = layout_;
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    VkResult r = ctx_.vk().CreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    info.layout = layout_.get();
+    gpu::PipelineHandle pipeline(ctx_);
+    VkResult r = ctx_.vk().CreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &info, nullptr, pipeline.out());
     gpu::check(r, (std::string("creating the stroke pipeline ") + vertex).c_str());
-    ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), vertex);
+    ctx_.setName(VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.get()), vertex);
     return pipeline;
 }
 
@@ -311,8 +249,8 @@ void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
         slot.instances = gpu::Buffer(ctx_, bytes + bytes / 2, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                      gpu::MemoryUse::Upload, "quad instances");
         VkDescriptorBufferInfo bufferInfo{slot.instances.handle(), 0, VK_WHOLE_SIZE};
-        VkDescriptorImageInfo brushInfo{sampler_, brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        VkDescriptorImageInfo frameInfo{sampler_, frameImage_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkDescriptorImageInfo brushInfo{sampler_.get(), brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkDescriptorImageInfo frameInfo{sampler_.get(), frameImage_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         VkWriteDescriptorSet writes[3];
         for (uint32_t i = 0; i < 3; ++i) {
             writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -341,19 +279,6 @@ void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
 void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot,
                             bool liveColour) {
     drawLayers(cmd, timer, canvas, slot, Draw::Painting, liveColour);
-}
-
-void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack,
-                               uint32_t slot) {
-    drawLayers(cmd, timer, canvas, slot, Draw::Raw, false);
-    if (readBack) recordReadback(cmd, timer);
-}
-
-void StrokeRenderer::recordDiagnostic(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, DiagnosticDraw draw,
-                                      uint32_t slot) {
-    if (draw == DiagnosticDraw::MaskOnly && slots_.at(slot).kind == QuadKind::StraightStroke)
-        throw Error("internal error: the mask-only draw is for curly quads; straight strokes have no brush to fetch");
-    drawLayers(cmd, timer, canvas, slot, draw == DiagnosticDraw::Raw ? Draw::Raw : Draw::MaskOnly, false);
 }
 
 void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slotIndex,
@@ -388,7 +313,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     // farthest each frame, after the last frame's tests are done with it. Not the impressionist
     // strokes: their cores are a few pixels each, and a pass over 200k of them costs more than it
     // saves.
-    const bool cores = draw == Draw::Painting && !straight && corePipeline_;
+    const bool cores = draw == Draw::Painting && !straight && corePipeline_.get() != VK_NULL_HANDLE;
     VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     if (cores) {
         constexpr VkPipelineStageFlags2 tests =
@@ -413,10 +338,12 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
                     {light_.diffuse, light_.specular, light_.shininess, liveColour ? 1.f : 0.f},
                     {h.x, h.y, h.z, std::pow(h.z, light_.shininess)},
                     {float(width_), float(height_)}};
-    VkPipeline pipeline = draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
-                          : draw == Draw::MaskOnly ? maskSubcurvePipeline_
-                          : straight               ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_)
-                                                   : subcurvePipeline_;
+    const gpu::PipelineHandle& chosen =
+        draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
+        : draw == Draw::MaskOnly ? maskSubcurvePipeline_
+        : straight               ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_)
+                                 : subcurvePipeline_;
+    const VkPipeline pipeline = chosen.get();
     const char* pass = draw == Draw::Raw ? "raw_draw" : draw == Draw::MaskOnly ? "mask_draw" : "painting";
     uint32_t query = kDraws * slotIndex + uint32_t(draw);
     {
@@ -428,14 +355,14 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.vk().CmdSetViewport(cmd, 0, 1, &vp);
         ctx_.vk().CmdSetScissor(cmd, 0, 1, &scissor);
         ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-        ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slot.set, 0, nullptr);
-        ctx_.vk().CmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+        ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.get(), 0, 1, &slot.set, 0, nullptr);
+        ctx_.vk().CmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
         if (cores && quads > 0) {
             // Every layer's cores at once: depth keeps the latest at each pixel whatever the order.
             DebugLabel label(ctx_, cmd, "opaque_cores");
-            ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_);
+            ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_.get());
             ctx_.vk().CmdDraw(cmd, 4, quads, 0, 0);
             ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         }

@@ -17,36 +17,15 @@
 #include "base/params.hpp"
 #include "gpu/compute_pipeline.hpp"
 #include "gpu/context.hpp"
+#include "gpu/handle.hpp"
 #include "gpu/resources.hpp"
 #include "gpu/timestamps.hpp"
 #include "impasto/image_ref.hpp"
 #include "paint/brushes.hpp"
+#include "paint/fragment_queries.hpp"
 #include "paint/stroke_quads.hpp"
 
 namespace impasto {
-
-// A pipeline-statistics query pool counting fragment shader invocations, one query per slot; a
-// null pool where the device lacks the pipelineStatisticsQuery feature (every count reads 0).
-class FragmentQueries {
-public:
-    FragmentQueries(const gpu::Context& ctx, uint32_t slots);
-    ~FragmentQueries();
-    FragmentQueries(const FragmentQueries&) = delete;
-    FragmentQueries& operator=(const FragmentQueries&) = delete;
-
-    // The reset outside a rendering instance, in the command buffer of the submission that then
-    // begins and ends the query, both inside that rendering instance.
-    void reset(VkCommandBuffer cmd, uint32_t slot);
-    void begin(VkCommandBuffer cmd, uint32_t slot);
-    void end(VkCommandBuffer cmd, uint32_t slot);
-    // After the fence of the submission that recorded the slot; 0 if never recorded or unsupported.
-    uint64_t result(uint32_t slot) const;
-
-private:
-    const gpu::Context& ctx_;
-    VkQueryPool pool_ = VK_NULL_HANDLE;
-    std::vector<bool> recorded_;
-};
 
 // The diagnostic draws: the slot's quads again with another fragment shader. Raw: a flat
 // colour (flat.frag), what the driver charges for the geometry alone. MaskOnly, subcurve quads only:
@@ -65,7 +44,6 @@ public:
     StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                    const LightParams& light, const gpu::Image& frameImage, uint32_t slots = 1,
                    bool opaqueCores = true);
-    ~StrokeRenderer();
     StrokeRenderer(const StrokeRenderer&) = delete;
     StrokeRenderer& operator=(const StrokeRenderer&) = delete;
 
@@ -96,14 +74,15 @@ public:
     uint64_t rawFragmentInvocations(uint32_t slot = 0) const { return queries_.result(kDraws * slot + 1); }
 
 private:
-    void create(const BrushAtlas& brushes, bool opaqueCores);
-    void destroyHandles();  // every raw handle below; null ones are skipped by vkDestroy*
     void createLayouts();
     // How a pipeline uses the opaque-core depth: not at all, writing the cores, or painting behind them.
     enum class Depth { None, WriteCores, TestCores };
     // fragment may be null (WriteCores: depth only); textured: straight_stroke.frag's brush.
-    VkPipeline createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None,
-                              bool textured = false);
+    gpu::PipelineHandle createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None,
+                                       bool textured = false);
+    // The diagnostic draws' pipelines, made at the first diagnostic draw (diagnostic_draws.cpp): a
+    // painter that never draws one never compiles them.
+    void createDiagnosticPipelines();
     void uploadBrushes(const BrushAtlas& brushes);
     // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
     enum class Draw { Painting, Raw, MaskOnly };
@@ -129,15 +108,13 @@ private:
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
     std::vector<Slot> slots_;
-    VkSampler sampler_ = VK_NULL_HANDLE;
-    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-    VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline subcurvePipeline_ = VK_NULL_HANDLE, straightPipeline_ = VK_NULL_HANDLE;
-    VkPipeline texturedStraightPipeline_ = VK_NULL_HANDLE;
-    VkPipeline corePipeline_ = VK_NULL_HANDLE;  // the curly quads' opaque cores, depth only; none without depth_
-    VkPipeline rawSubcurvePipeline_ = VK_NULL_HANDLE, rawStraightPipeline_ = VK_NULL_HANDLE;
-    VkPipeline maskSubcurvePipeline_ = VK_NULL_HANDLE;
-    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    gpu::SamplerHandle sampler_;
+    gpu::DescriptorSetLayoutHandle setLayout_;
+    gpu::PipelineLayoutHandle layout_;
+    gpu::DescriptorPoolHandle pool_;  // the slots' sets are freed with it
+    gpu::PipelineHandle subcurvePipeline_, straightPipeline_, texturedStraightPipeline_;
+    gpu::PipelineHandle corePipeline_;  // the curly quads' opaque cores, depth only; none without depth_
+    gpu::PipelineHandle rawSubcurvePipeline_, rawStraightPipeline_, maskSubcurvePipeline_;  // diagnostic
     FragmentQueries queries_;
 };
 
