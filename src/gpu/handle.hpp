@@ -47,6 +47,7 @@ private:
 using CommandPoolHandle = DeviceHandle<VkCommandPool, &Dispatch::DestroyCommandPool>;
 using DescriptorPoolHandle = DeviceHandle<VkDescriptorPool, &Dispatch::DestroyDescriptorPool>;
 using DescriptorSetLayoutHandle = DeviceHandle<VkDescriptorSetLayout, &Dispatch::DestroyDescriptorSetLayout>;
+using EventHandle = DeviceHandle<VkEvent, &Dispatch::DestroyEvent>;
 using FenceHandle = DeviceHandle<VkFence, &Dispatch::DestroyFence>;
 using PipelineHandle = DeviceHandle<VkPipeline, &Dispatch::DestroyPipeline>;
 using PipelineLayoutHandle = DeviceHandle<VkPipelineLayout, &Dispatch::DestroyPipelineLayout>;

@@ -6,11 +6,11 @@
 
 namespace impasto::gpu {
 
-GpuTimer::GpuTimer(const Context& ctx, uint32_t maxPasses) : ctx_(ctx), capacity_(maxPasses) {
+GpuTimer::GpuTimer(const Context& ctx, uint32_t maxPasses) : ctx_(ctx), pool_(ctx), capacity_(maxPasses) {
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
     info.queryCount = 2 * maxPasses;
-    check(ctx_.vk().CreateQueryPool(ctx.device(), &info, nullptr, &pool_), "creating a timestamp query pool");
+    check(ctx_.vk().CreateQueryPool(ctx.device(), &info, nullptr, pool_.out()), "creating a timestamp query pool");
     uint32_t n = 0;
     ctx_.vk().GetPhysicalDeviceQueueFamilyProperties(ctx.physicalDevice(), &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
@@ -20,10 +20,8 @@ GpuTimer::GpuTimer(const Context& ctx, uint32_t maxPasses) : ctx_(ctx), capacity
     settleEachStamp_ = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
 }
 
-GpuTimer::~GpuTimer() { ctx_.vk().DestroyQueryPool(ctx_.device(), pool_, nullptr); }
-
 void GpuTimer::reset(VkCommandBuffer cmd) {
-    ctx_.vk().CmdResetQueryPool(cmd, pool_, 0, 2 * capacity_);
+    ctx_.vk().CmdResetQueryPool(cmd, pool_.get(), 0, 2 * capacity_);
     names_.clear();
 }
 
@@ -38,7 +36,7 @@ uint32_t GpuTimer::begin(VkCommandBuffer cmd, const char* name) {
 void GpuTimer::end(VkCommandBuffer cmd, uint32_t pass) { stamp(cmd, 2 * pass + 1); }
 
 void GpuTimer::stamp(VkCommandBuffer cmd, uint32_t query) {
-    ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_, query);
+    ctx_.fn().cmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_.get(), query);
     // An execution dependency only (no memory is made visible), so that the CPU driver takes the time here.
     if (settleEachStamp_)
         ctx_.vk().CmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
@@ -49,7 +47,7 @@ std::vector<std::pair<std::string, double>> GpuTimer::results() const {
     std::vector<std::pair<std::string, double>> out;
     if (names_.empty()) return out;
     std::vector<uint64_t> ticks(2 * names_.size());
-    check(ctx_.vk().GetQueryPoolResults(ctx_.device(), pool_, 0, uint32_t(ticks.size()), ticks.size() * sizeof(uint64_t),
+    check(ctx_.vk().GetQueryPoolResults(ctx_.device(), pool_.get(), 0, uint32_t(ticks.size()), ticks.size() * sizeof(uint64_t),
                                 ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
           "reading GPU timestamps");
     double period = ctx_.properties().limits.timestampPeriod;

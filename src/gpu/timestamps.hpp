@@ -17,13 +17,13 @@
 
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
+#include "gpu/handle.hpp"
 
 namespace impasto::gpu {
 
 class GpuTimer {
 public:
     GpuTimer(const Context& ctx, uint32_t maxPasses);
-    ~GpuTimer();
     GpuTimer(const GpuTimer&) = delete;
     GpuTimer& operator=(const GpuTimer&) = delete;
 
@@ -37,7 +37,7 @@ private:
     void stamp(VkCommandBuffer cmd, uint32_t query);
 
     const Context& ctx_;
-    VkQueryPool pool_ = VK_NULL_HANDLE;
+    QueryPoolHandle pool_;
     uint32_t capacity_;
     std::vector<std::string> names_;
     uint64_t validMask_;

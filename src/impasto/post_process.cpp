@@ -23,6 +23,7 @@
 #include "frame/paint_stages.hpp"
 #include "gpu/barriers.hpp"
 #include "gpu/check.hpp"
+#include "gpu/handle.hpp"
 #include "gpu/context.hpp"
 #include "gpu/timestamps.hpp"
 #include "paint/stroke_renderer.hpp"
@@ -117,7 +118,7 @@ struct PostProcess::Impl {
     std::unique_ptr<FrameInput> input;
     std::unique_ptr<PaintStages> stages;
     std::unique_ptr<StrokeRenderer> renderer;
-    std::vector<VkEvent> analysed;  // per slot: set by the GPU once the slot's analysis is read back
+    std::vector<gpu::EventHandle> analysed;  // per slot: set by the GPU once the slot's analysis is read back
 
     uint64_t nextFrame = 0;                 // the frameIndex the next frame must have
     uint64_t paintingStart = 0;             // the first frame of the current painting (after reset())
@@ -126,11 +127,6 @@ struct PostProcess::Impl {
     std::optional<uint64_t> analysisFrame;  // synchronous mode: analysed, not painted yet
     QuadBatch quads;                        // the strokes of `shaped`, redrawn until newer ones come
     FrameStats stats;
-
-    ~Impl() {
-        if (ctx)
-            for (VkEvent e : analysed) ctx->vk().DestroyEvent(ctx->device(), e, nullptr);
-    }
 
     void checkImage(const ImageRef& image, const char* what, VkFormatFeatureFlags needed) const {
         const std::string name(what);
@@ -164,7 +160,7 @@ struct PostProcess::Impl {
 
     // The host-side reset of the slot's event: its previous frame is finished (the host waited for it).
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, const ImageRef& in, uint32_t slot) {
-        gpu::check(ctx->vk().ResetEvent(ctx->device(), analysed[slot]), "resetting the analysis event");
+        gpu::check(ctx->vk().ResetEvent(ctx->device(), analysed[slot].get()), "resetting the analysis event");
         input->recordFromImage(cmd, timer, in, slot);
         stages->recordAnalysis(cmd, timer, slot);
         // Every readback copy (the frame's pixels, the fields) is done and visible to the host.
@@ -173,7 +169,7 @@ struct PostProcess::Impl {
         VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
         dep.memoryBarrierCount = 1;
         dep.pMemoryBarriers = &toHost;
-        ctx->fn().cmdSetEvent2(cmd, analysed[slot], &dep);
+        ctx->fn().cmdSetEvent2(cmd, analysed[slot].get(), &dep);
     }
 
     // The CPU stages on the analysis of `frame` (finished), and its quads into `slot`'s instance buffer.
@@ -200,7 +196,7 @@ struct PostProcess::Impl {
         for (uint64_t k = frame; k-- > oldest;) {
             if (shaped && k <= *shaped) break;
             const bool waitedFor = frame >= slots && k == frame - slots;
-            if (waitedFor || ctx->vk().GetEventStatus(ctx->device(), analysed[k % slots]) == VK_EVENT_SET) return k;
+            if (waitedFor || ctx->vk().GetEventStatus(ctx->device(), analysed[k % slots].get()) == VK_EVENT_SET) return k;
         }
         return std::nullopt;
     }
@@ -254,9 +250,9 @@ Result PostProcess::create(const PostProcessDesc& desc, std::unique_ptr<PostProc
         impl->renderer = makeStrokeRenderer(ctx, *impl->input, impl->params, impl->slots);
         for (uint32_t s = 0; s < impl->slots; ++s) {
             VkEventCreateInfo info{VK_STRUCTURE_TYPE_EVENT_CREATE_INFO};
-            VkEvent e = VK_NULL_HANDLE;
-            gpu::check(ctx.vk().CreateEvent(ctx.device(), &info, nullptr, &e), "creating the analysis event");
-            impl->analysed.push_back(e);
+            gpu::EventHandle e(ctx);
+            gpu::check(ctx.vk().CreateEvent(ctx.device(), &info, nullptr, e.out()), "creating the analysis event");
+            impl->analysed.push_back(std::move(e));
         }
     });
     if (r) out.reset(new PostProcess(std::move(impl)));
@@ -331,7 +327,7 @@ Result PostProcess::recordPaint(VkCommandBuffer cmd, uint64_t frameIndex, const 
                        " before its recordAnalysis (and the host's wait for it)");
         m.checkOutput(cmd, output, outputFinalLayout);
         const uint32_t slot = uint32_t(frameIndex % m.slots);
-        if (m.ctx->vk().GetEventStatus(m.ctx->device(), m.analysed[slot]) != VK_EVENT_SET)
+        if (m.ctx->vk().GetEventStatus(m.ctx->device(), m.analysed[slot].get()) != VK_EVENT_SET)
             wrongOrder("recordPaint for frame " + std::to_string(frameIndex) +
                        ": its analysis has not finished on the GPU (submit it and wait for it first)");
         const double recordAnalysisMs = m.stats.recordMs;
