@@ -18,6 +18,8 @@ endif()
 
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d video videoio photo xphoto)
 find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -128,7 +130,17 @@ impasto_room(frame CORE ROOMS paint field track strokes gpu base)
 impasto_room(config CORE ROOMS base LIBS nlohmann_json::nlohmann_json)
 impasto_room(impasto CORE ROOMS frame config gpu paint base)
 
-impasto_room(io ROOMS strokes base LIBS opencv_imgcodecs opencv_videoio OpenImageIO::OpenImageIO)
+impasto_room(io ROOMS strokes base LIBS PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+set_target_properties(impasto_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(impasto_io PRIVATE IMPASTO_MEDIA_MODULE="$<TARGET_FILE:impasto_media>")
+# The formats that need OpenImageIO or OpenCV's FFmpeg video I/O: a module the io room loads when an
+# input or output needs it (io/media_backend.hpp), so a PNG or JPEG still never loads those libraries.
+file(GLOB MEDIA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/media/*.cpp)
+add_library(impasto_media MODULE ${MEDIA_SOURCES})
+set_target_properties(impasto_media PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(impasto_media PRIVATE impasto_io opencv_imgproc opencv_videoio OpenImageIO::OpenImageIO)
+target_compile_options(impasto_media PRIVATE ${IMPASTO_WARNINGS})
+target_link_options(impasto_media PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
 impasto_room(eval ROOMS io field strokes track base)
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
 
@@ -140,6 +152,7 @@ set_target_properties(impasto_edge PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_V
 
 # Everything, for the command and the tests.
 add_library(impasto_all INTERFACE)
+add_dependencies(impasto_all impasto_media)
 target_link_libraries(impasto_all INTERFACE impasto_edge impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
   impasto_frame impasto_paint impasto_strokes impasto_track impasto_field impasto_gpu impasto_base)
 

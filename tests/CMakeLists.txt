@@ -7,7 +7,7 @@ add_library(impasto_test_support STATIC support/gpu_test.cpp support/tensor_fiel
             support/run_cli.cpp)
 target_compile_definitions(impasto_test_support PRIVATE IMPASTO_EXE="$<TARGET_FILE:impasto_cli>")
 target_include_directories(impasto_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(impasto_test_support PUBLIC impasto_all GTest::gtest)
+target_link_libraries(impasto_test_support PUBLIC impasto_all GTest::gtest opencv_imgcodecs opencv_videoio OpenImageIO::OpenImageIO)
 
 # Not tests: the CPU bench tools, which run without a Vulkan driver for callgrind (bench/cpu_stages.sh:
 # the curly CPU stages; bench/impressionist_mesh.sh: the impressionist bookkeeping). Linked as needed, so

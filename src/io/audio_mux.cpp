@@ -4,11 +4,21 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <system_error>
 
+#include "io/image_io.hpp"
 #include "io/stream_probe.hpp"
+#include "io/video_io.hpp"
 #include "io/subprocess.hpp"
 
 namespace impasto {
+
+bool couldLendAudio(const std::string& path) {
+    std::error_code ec;
+    return !path.empty() && !isSequencePattern(path) && std::filesystem::is_regular_file(path, ec) &&
+           !(isImagePath(path) && !isVideoPath(path));
+}
+
 namespace {
 
 std::string firstLine(const std::string& text) {

@@ -7,6 +7,10 @@
 
 namespace impasto {
 
+// Whether the file could lend a painted video its sound: one FFmpeg can demux, not an image, a folder
+// or a pattern.
+bool couldLendAudio(const std::string& path);
+
 // Whether the file has at least one audio stream, asked of ffprobe; nullopt when ffprobe is not installed.
 // A file ffprobe cannot read counts as having none.
 std::optional<bool> probeHasAudio(const std::string& path);

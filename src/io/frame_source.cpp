@@ -7,7 +7,7 @@
 #include "base/error.hpp"
 #include "io/image_io.hpp"
 #include "io/image_sequence.hpp"
-#include "io/video_file_source.hpp"
+#include "io/media_backend.hpp"
 
 namespace impasto {
 namespace fs = std::filesystem;
@@ -68,7 +68,7 @@ std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
     if (!isVideoPath(path) && !isImagePath(path) && isImageFile(path))
         return std::make_unique<ImageListSource>(path, std::vector<std::string>{path});
     // Videos, and files whose extension says nothing: FFmpeg recognises containers by their content.
-    return openVideoFile(path);
+    return mediaBackend().openVideoFile(path);
 }
 
 }  // namespace impasto

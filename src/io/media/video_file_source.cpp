@@ -1,4 +1,4 @@
-#include "io/video_file_source.hpp"
+#include "io/media/media_formats.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -114,6 +114,10 @@ private:
 
 }  // namespace
 
+namespace media {
+
 std::unique_ptr<FrameSource> openVideoFile(const std::string& path) { return std::make_unique<VideoFileSource>(path); }
+
+}  // namespace media
 
 }  // namespace impasto
