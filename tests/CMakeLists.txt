@@ -83,6 +83,10 @@ impasto_test(strokes_anchor_warp_test)
 add_test(NAME ReadmeQuickStartMatchesCi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh
          ${CMAKE_SOURCE_DIR})
 
+add_test(NAME CliLoadsOnlyWhatTheInputNeeds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_loads_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(CliLoadsOnlyWhatTheInputNeeds PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1"
+                     FAIL_REGULAR_EXPRESSION "vulkan validation")
+
 # --- video I/O and the coherence metrics: sources, sinks, sound, temporal error, stroke stats, `impasto eval` ---
 impasto_test(io_video_test)
 impasto_test(eval_temporal_test)

@@ -16,6 +16,7 @@
 #include "eval/image_metrics.hpp"
 #include "io/atomic_file.hpp"
 #include "io/image_io.hpp"
+#include "io/media_backend.hpp"
 
 namespace fs = std::filesystem;
 using namespace impasto;
@@ -346,3 +347,28 @@ TEST_F(ImageIoTest, TextIsWrittenAtomically) {
     }  // not committed: the temporary goes, the target never appears
     EXPECT_EQ(listing(), std::vector<std::string>{"t.json"});
 }
+
+// The common stills go through libpng/libjpeg without the media module (io/png_jpeg.hpp): on the real
+// photos of both formats they read as the module's OpenImageIO reads them, and a PNG written either way
+// is the same file.
+TEST_F(ImageIoTest, CommonStillsReadAndWriteAsTheMediaModuleDoes) {
+    const std::string data = "/usr/share/doc/opencv-doc/examples/data/";
+    int compared = 0;
+    for (const char* name : {"fruits.jpg", "baboon.jpg", "HappyFish.jpg", "lena.jpg", "building.jpg", "messi5.jpg",
+                             "starry_night.jpg", "box.png", "pic1.png", "graf1.png", "rubberwhale1.png", "smarties.png"}) {
+        const std::string path = data + name;
+        if (!fs::exists(path)) continue;
+        const cv::Mat common = readImageRgb8(path), media = mediaBackend().readImageRgb8(path);
+        ASSERT_EQ(common.size(), media.size()) << name;
+        EXPECT_EQ(cv::norm(common, media, cv::NORM_INF), 0.0) << name;
+        const std::string a = (dir_ / "common.png").string(), b = (dir_ / "media.png").string();
+        writeImageAtomic(a, common);
+        mediaBackend().writeImageAtomic(b, common);
+        std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+        const std::string bytesA((std::istreambuf_iterator<char>(fa)), {}), bytesB((std::istreambuf_iterator<char>(fb)), {});
+        EXPECT_TRUE(bytesA == bytesB) << name << ": " << bytesA.size() << " and " << bytesB.size() << " bytes";
+        ++compared;
+    }
+    EXPECT_GE(compared, 10);
+}
+
