@@ -58,6 +58,7 @@ foreach(src IN LISTS SHADER_SOURCES)
   add_custom_command(
     OUTPUT ${out}
     COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders
+            -I${CMAKE_SOURCE_DIR}/src
             --vn spv_${var} --depfile ${out}.d -o ${out} ${CMAKE_SOURCE_DIR}/${src}
     DEPENDS ${CMAKE_SOURCE_DIR}/${src}
     DEPFILE ${out}.d

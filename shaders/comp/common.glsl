@@ -1,10 +1,10 @@
-// Shared by every compute pass: the workgroup size (kLocalSize in src/gpu/compute_pipeline.hpp)
-// and the tensor helpers. A tensor is stored as (a, b) = P (cos 2θ, sin 2θ) (Chen 2011 eq. 5).
+// Shared by every compute pass: the workgroup size and the constants the host shares
+// (src/gpu/shader_constants.h), and the tensor helpers. A tensor is stored as (a, b) = P (cos 2θ, sin 2θ) (Chen 2011 eq. 5).
 #ifndef IMPASTO_COMMON_GLSL
 #define IMPASTO_COMMON_GLSL
 
-#define LOCAL_SIZE 16
-layout(local_size_x = LOCAL_SIZE, local_size_y = LOCAL_SIZE, local_size_z = 1) in;
+#include "gpu/shader_constants.h"
+layout(local_size_x = kLocalSize, local_size_y = kLocalSize, local_size_z = 1) in;
 
 // A pyramid entry: xy = tensor, z = 1 when the entry holds a value, w = how it got it
 // (0 none, 1 region's own edges, 2 filled from the 5x5 window, 3 pulled, 4 pushed from above).

@@ -11,7 +11,7 @@ layout(std430, binding = 0) readonly buffer Source { float source[]; };
 layout(std430, binding = 1) writeonly buffer Target { float target[]; };
 layout(push_constant) uniform Push { uint width; uint height; int radius; float sigma; uint vertical; } pc;
 
-const int kRun = 8;  // must match kBlurRun in gpu_tensor_field.cpp
+const int kRun = kBlurRun;  // gpu/shader_constants.h
 
 float at(ivec2 q) {
     q = clamp(q, ivec2(0), ivec2(int(pc.width) - 1, int(pc.height) - 1));

@@ -15,7 +15,7 @@ layout(std430, binding = 1) writeonly buffer Filled { vec4 filled[]; };
 #include "pyramid.glsl"
 layout(push_constant) uniform Push { uint offset; uint w; uint h; float weightAt[9]; } pc;  // by dx² + dy²
 
-const int kRun = 8;  // regions per invocation: must match kFillRun in gpu_tensor_field.cpp
+const int kRun = kFillRun;  // regions per invocation (gpu/shader_constants.h)
 
 void main() {
     int x = int(gl_GlobalInvocationID.x), y0 = int(gl_GlobalInvocationID.y) * kRun;

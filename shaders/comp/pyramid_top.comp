@@ -20,7 +20,7 @@ layout(push_constant) uniform Push {
 
 // Levels from the lowest up: a level of n entries has at most log2(n) + 1 (256 entries: 9).
 const uint kMaxLevels = 16;
-const uint kInvocations = LOCAL_SIZE * LOCAL_SIZE;
+const uint kInvocations = uint(kLocalSize * kLocalSize);
 
 // The writes of every invocation seen by every other before the next step.
 void step() {

@@ -30,7 +30,7 @@ layout(push_constant) uniform Push {
     uint writeMagnitude; float hysteresis;
 } pc;
 
-const int kRun = 8;  // rows per invocation, a multiple of 4: must match kSobelRun in gpu_tensor_field.cpp
+const int kRun = kSobelRun;  // rows per invocation (gpu/shader_constants.h)
 
 float intensity(uint i) { return kFromFrame ? luminanceOf(rgba[i]) : luma[i]; }
 

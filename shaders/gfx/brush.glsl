@@ -6,11 +6,11 @@
 #define IMPASTO_BRUSH_GLSL
 
 layout(binding = 1) uniform sampler2DArray brushes;
-const ivec2 kBrushAtlasSize = ivec2(256, 64);  // texels of one brush, u x v: must match brushes.hpp
-const uint kReliefLevels = 7u;                 // layers per brush: must match brush_layers.hpp
+#include "gpu/shader_constants.h"
+const ivec2 kBrushAtlasSize = ivec2(kBrushAtlasWidth, kBrushAtlasHeight);  // texels of one brush, u x v
 
 // The layer of a brush's relief at a mip level of its height map, in [0, kReliefLevels).
-uint atlasLayer(uint brush, uint reliefLevel) { return brush * kReliefLevels + reliefLevel; }
+uint atlasLayer(uint brush, uint reliefLevel) { return brush * uint(kReliefLevels) + reliefLevel; }
 
 float brushU(float s, float strokeLength, float cap) {
     if (s < 0.0) return 0.25 * (1.0 + s / cap);
@@ -23,9 +23,8 @@ float brushU(float s, float strokeLength, float cap) {
 // baked per level of the height map (B = left - right, A = bottom - top, one texel apart at that
 // level), so minified strokes see smoothed relief, not aliasing, and the mask and the relief cost one
 // fetch (on lavapipe each fetch costs about what a raw draw's whole fragment does).
-const float kSlopeScale = 2.0;  // must match brush_layers.hpp
 vec3 bumpNormal(vec2 slopeTexel, float strength) {
-    vec2 slope = (slopeTexel - 127.5 / 255.0) * (255.0 / kSlopeScale);  // in 0..255 height units
+    vec2 slope = (slopeTexel - 127.5 / 255.0) * (255.0 / kReliefSlopeScale);  // in 0..255 height units
     return normalize(vec3(slope * (strength / 255.0), 1.0));
 }
 

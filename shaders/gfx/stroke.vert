@@ -37,6 +37,6 @@ void main() {
     // read a level sharper than a fetch of their own would be).
     float along = 0.5 * float(kBrushAtlasSize.x) / max(q.arc.z, 1e-3);
     float across = float(kBrushAtlasSize.y) / max(2.0 * q.arc.w, 1e-3);
-    uint level = uint(clamp(floor(log2(max(along, across)) + 0.5), 0.0, float(kReliefLevels - 1u)));
+    uint level = uint(clamp(floor(log2(max(along, across)) + 0.5), 0.0, float(kReliefLevels - 1)));
     outLayer = atlasLayer(q.brush, level);
 }

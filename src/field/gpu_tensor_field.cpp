@@ -23,11 +23,8 @@ struct SobelPush {
     uint32_t writePixels, writeBlocks, writeRegions, writeMagnitude;
     float hysteresis;
 };
-// Outputs per invocation, which must match the shaders': gaussian_blur.comp's kRun along the blur,
-// sobel_tensor.comp's kRun rows of four columns, pyramid_fill.comp's kRun regions down a column.
-constexpr uint32_t kBlurRun = 8;
-constexpr uint32_t kSobelRun = 8, kSobelColumns = 4;
-constexpr uint32_t kFillRun = 8;
+// sobel_tensor.comp's invocation makes four columns of kSobelRun rows (gpu/shader_constants.h).
+constexpr uint32_t kSobelColumns = 4;
 struct BlurPush { uint32_t width, height; int32_t radius; float sigma; uint32_t vertical; };
 struct RegionPush { uint32_t width, height, regionPx, regionsX, regionsY, offset; };
 struct BasePush { uint32_t regionsX, regionsY; };
@@ -38,7 +35,7 @@ struct TopPush { uint32_t offset, w, h, levels; float weightAt[9]; };
 // pyramid_top.comp takes the levels from the first of at most this many entries up: its one
 // workgroup (an entry per invocation) does them all in less than a dispatch and a barrier per level
 // take.
-constexpr uint32_t kTopEntries = gpu::kLocalSize * gpu::kLocalSize;
+constexpr uint32_t kTopEntries = kLocalSize * kLocalSize;
 
 }  // namespace
 
@@ -248,7 +245,7 @@ void GpuTensorField::recordPyramid(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
         const PyramidLevelLayout& top = levels_[topLevel_];
         TopPush tp{top.offset, top.width, top.height, uint32_t(levels_.size() - topLevel_), {}};
         std::copy(std::begin(f.weightAt), std::end(f.weightAt), std::begin(tp.weightAt));
-        top_.dispatch(cmd, topSet_, &tp, gpu::kLocalSize, gpu::kLocalSize);  // one workgroup
+        top_.dispatch(cmd, topSet_, &tp, kLocalSize, kLocalSize);  // one workgroup
         computeToCompute(ctx_, cmd);
     }
     {

@@ -11,6 +11,7 @@
 #include "gpu/context.hpp"
 #include "gpu/handle.hpp"
 #include "gpu/resources.hpp"
+#include "gpu/shader_constants.h"
 
 namespace impasto::gpu {
 
@@ -49,9 +50,6 @@ private:
     PipelineLayoutHandle layout_;
     PipelineHandle pipeline_;
 };
-
-// Every compute shader in shaders/comp uses this local size (see shaders/comp/common.glsl).
-constexpr uint32_t kLocalSize = 16;
 
 ShaderModuleHandle createShaderModule(const Context& ctx, const char* name);
 

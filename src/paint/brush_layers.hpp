@@ -9,9 +9,8 @@
 
 namespace impasto {
 
-// Levels of relief per brush: the box-filtered mip levels of a kBrushAtlasWidth x kBrushAtlasHeight
-// height map down to one texel across (64 -> 1). Must match brush.glsl.
-constexpr int kReliefLevels = 7;
+// kReliefLevels levels of relief per brush (gpu/shader_constants.h): the box-filtered mip levels of a
+// kBrushAtlasWidth x kBrushAtlasHeight height map down to one texel across.
 static_assert((kBrushAtlasHeight >> (kReliefLevels - 1)) == 1 && kBrushAtlasWidth >= kBrushAtlasHeight);
 
 // Layer brush * kReliefLevels + level, each kBrushAtlasWidth x kBrushAtlasHeight RGBA8 texels:
@@ -21,7 +20,6 @@ static_assert((kBrushAtlasHeight >> (kReliefLevels - 1)) == 1 && kBrushAtlasWidt
 //     difference / 255 (clamped), and resampled bilinearly to full resolution: what a fetch of
 //     that level would read, give or take rounding and a texel's blur.
 // Texel (layer, x, y) starts at byte ((layer * height + y) * width + x) * 4.
-constexpr float kReliefSlopeScale = 2.0f;  // must match brush.glsl
 std::vector<uint8_t> bakeBrushLayers(const BrushAtlas& atlas);
 
 }  // namespace impasto

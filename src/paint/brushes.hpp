@@ -8,10 +8,11 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "gpu/shader_constants.h"
+
 namespace impasto {
 
-constexpr int kBrushAtlasWidth = 256;  // u, along the stroke
-constexpr int kBrushAtlasHeight = 64;  // v, across the stroke
+// kBrushAtlasWidth (u, along the stroke) x kBrushAtlasHeight (v, across it): gpu/shader_constants.h.
 
 // How the renderer maps the texture onto a stroke of width w through C0..Cn:
 //   u in [0, 0.25]    start cap, drawn over the w/2 before C0
