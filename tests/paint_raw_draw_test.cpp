@@ -164,7 +164,7 @@ TEST_F(GpuTest, CurlyPaintingCountsFragmentsAndDrawsRaw) {
     // Same vertex shaders, same quads: the rasterizer visits the same pixels.
     EXPECT_EQ(raw, painted.fragments);
     std::printf("fruits 320x240: %zu quads, painting %.2f ms, raw %.2f ms (validation on), %llu fragments\n",
-                batch.quads.size(), again.stagesMs["painting"], rawMs, (unsigned long long)raw);
+                batch.quads.size(), again.stagesMs[Stage::Painting], rawMs, (unsigned long long)raw);
 
     // The mask-only draw of the same quads runs (validation-clean, as every GPU test), and the painter
     // that drew them measures it too.

@@ -95,10 +95,11 @@ TEST_F(GpuTest, FixedTessellationDrawsFourQuadsPerSegment) {
 TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
     cv::Mat rgb = testing::loadPhoto("home.jpg", {320, 240});
     FrameResult r = paint(ctx(), rgb, defaultParams());
-    for (const char* stage : {"tensor_field", "tracking", "warping", "tracing", "painting", "readback"})
-        EXPECT_TRUE(r.stagesMs.count(stage)) << stage;
-    EXPECT_GT(r.stagesMs["tensor_field"], 0.0);
-    EXPECT_GT(r.stagesMs["painting"], 0.0);
+    for (Stage stage : {Stage::TensorField, Stage::Tracking, Stage::Warping, Stage::Tracing, Stage::Painting,
+                        Stage::Readback})
+        EXPECT_TRUE(r.stagesMs.count(stage)) << stageName(stage);
+    EXPECT_GT(r.stagesMs[Stage::TensorField], 0.0);
+    EXPECT_GT(r.stagesMs[Stage::Painting], 0.0);
     EXPECT_GT(r.totalMs, 0.0);
     for (const char* pass : {"sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push", "painting"})
         EXPECT_TRUE(r.passesMs.count(pass)) << pass;

@@ -110,7 +110,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
         FrameResult r = painter->paint(frames[i]);
         cv::cvtColor(r.painting, outputs[i], cv::COLOR_RGBA2RGB);
         if (int(i) < warmup) continue;
-        for (const auto& [stage, ms] : r.stagesMs) stages[stage].push_back(ms);
+        for (const auto& [stage, ms] : r.stagesMs) stages[stageName(stage)].push_back(ms);
         stages["total"].push_back(r.totalMs);
         double q = 0;
         for (size_t l = 0; l < r.quadsPerLayer.size(); ++l) {
@@ -128,13 +128,13 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
         raw.push_back(painter->rawDrawMs());
         // And the cheapest textured brush: what one brush fetch costs, and what the relief costs on top.
         if (style == Style::Curly) mask.push_back(painter->maskDrawMs());
-        painting.push_back(r.stagesMs.count("painting") ? r.stagesMs.at("painting") : 0.0);
+        painting.push_back(r.stagesMs.count(Stage::Painting) ? r.stagesMs.at(Stage::Painting) : 0.0);
 
         FrameTiming t;
         t.index = int(i);
         t.strokes = strokeCount(r);
         t.quadsPerLayer = r.quadsPerLayer;
-        t.stagesMs = r.stagesMs;
+        t.stagesMs = stageTimesByName(r.stagesMs);
         t.passesMs = r.passesMs;
         t.totalMs = r.totalMs;
         timings.push_back(std::move(t));

@@ -238,7 +238,7 @@ int runPaint(const PaintOptions& o) {
         }
         if (!o.timings.empty())
             report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
-                                     result.quadsPerLayer, result.stagesMs, result.passesMs, result.totalMs});
+                                     result.quadsPerLayer, stageTimesByName(result.stagesMs), result.passesMs, result.totalMs});
         if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb, previous, result);
         if (!o.debugDir.empty() && params.style == Style::Impressionist)
             writeImpressionistDebugViews(o.debugDir, rgb, result, params.impressionist);

@@ -50,8 +50,8 @@ void CurlyStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint
 
 void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.index = frameIndex_;
-    result.stagesMs = {{"tensor_field", 0}, {"tracking", 0}, {"warping", 0},
-                       {"tracing", 0},      {"painting", 0}, {"readback", 0}};
+    result.stagesMs = {{Stage::TensorField, 0}, {Stage::Tracking, 0}, {Stage::Warping, 0},
+                       {Stage::Tracing, 0},     {Stage::Painting, 0}, {Stage::Readback, 0}};
     auto t0 = FrameClock::now();
     matches_ = {};
     histogram_.release();
@@ -63,7 +63,7 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
         histogram_ = SceneCutDetector::histogram(rgb8);
     }
     result.matches = int(matches_.current.size());
-    result.stagesMs["tracking"] += msSince(t0);
+    result.stagesMs[Stage::Tracking] += msSince(t0);
 
     // From scratch, or carried over (Chen 2011 §3.2-3.4): known before the tensor field is, so the
     // anchors move while the GPU still works on it.
@@ -89,7 +89,7 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
         result.warpedPoints = strokes_.trackedPoints();
         strokes_.moveInto(warpAnchors(result.warpedPoints, matches_));
         for (const LiveStroke& s : strokes_.live()) result.anchorsAfter.push_back(s.anchor);
-        result.stagesMs["warping"] += msSince(t0);
+        result.stagesMs[Stage::Warping] += msSince(t0);
     }
 }
 
@@ -97,7 +97,7 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
     auto t0 = FrameClock::now();
     result.field = field_.pyramid(slot);
     result.detail = field_.detailMaps(slot);
-    result.stagesMs["readback"] += msSince(t0);
+    result.stagesMs[Stage::Readback] += msSince(t0);
 
     CurlyFrame frame{rgb8, result.field, result.detail, frameIndex_};
     t0 = FrameClock::now();
@@ -105,7 +105,7 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
         strokes_.restart(frame, &result.plan);
     else
         strokes_.advance(frame, &result.plan);
-    result.stagesMs["tracing"] += msSince(t0);
+    result.stagesMs[Stage::Tracing] += msSince(t0);
     // While tracking is lost the last tracked frame stays the reference for spotting a new scene.
     if (params_.coherence.enabled && !lost_) lastTrackedHistogram_ = histogram_;
     result.featureMatches = std::move(matches_);
@@ -116,7 +116,7 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
     result.strokes = strokes_.drawable();
     const auto centreLines = strokes_.centreLines();
     buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly, batch_, &centreLines);
-    result.stagesMs["tracing"] += msSince(t0);
+    result.stagesMs[Stage::Tracing] += msSince(t0);
     return batch_;
 }
 

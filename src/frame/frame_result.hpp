@@ -27,6 +27,29 @@ enum class FrameEvent {
 };
 const char* toString(FrameEvent e);
 
+// The stages a frame's time is reported by. Curly: TensorField, Tracking, Warping, Tracing, Painting,
+// Readback; impressionist: TensorField, Flow, Triangulation, Orientation, Clipping, Colour, Quads,
+// Painting, Readback.
+enum class Stage {
+    TensorField,
+    Tracking,
+    Warping,
+    Tracing,
+    Flow,
+    Triangulation,
+    Orientation,
+    Clipping,
+    Colour,
+    Quads,
+    Painting,
+    Readback,
+};
+// The stage's name in reports: the keys of --timings' "stages_ms" and of the bench figures
+// ("tensor_field", "tracking", ...).
+const char* stageName(Stage s);
+// Stage times keyed by stageName(), as the reports write them.
+std::map<std::string, double> stageTimesByName(const std::map<Stage, double>& stagesMs);
+
 struct FrameResult {
     int index = 0;
     FrameEvent event = FrameEvent::First;
@@ -47,7 +70,7 @@ struct FrameResult {
     PlanStats plan;
     std::vector<uint32_t> quadsPerLayer;
     uint64_t fragments = 0;  // fragment shader invocations of the painting (0 where the device cannot count)
-    std::map<std::string, double> stagesMs;  // DESIGN.md stage names: tensor_field, tracing, painting, ...
+    std::map<Stage, double> stagesMs;        // every stage of the style, 0 where it did nothing
     std::map<std::string, double> passesMs;  // every timed GPU pass by its debug-label name
     double totalMs = 0;
 

@@ -5,9 +5,9 @@ namespace impasto {
 void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result) {
     for (auto& [pass, ms] : timer.results()) {
         result.passesMs[pass] += ms;
-        const char* stage = pass == "painting"                                                 ? "painting"
-                            : pass == "readback" || pass == "readback_field" || pass == "output" ? "readback"
-                                                                                                 : "tensor_field";
+        const Stage stage = pass == "painting"                                                 ? Stage::Painting
+                            : pass == "readback" || pass == "readback_field" || pass == "output" ? Stage::Readback
+                                                                                                 : Stage::TensorField;
         result.stagesMs[stage] += ms;
     }
 }
@@ -24,7 +24,7 @@ void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRe
     result.fragments = renderer.fragmentInvocations();
     auto t0 = FrameClock::now();
     result.painting = renderer.readback();
-    result.stagesMs["readback"] += msSince(t0);
+    result.stagesMs[Stage::Readback] += msSince(t0);
 }
 
 double diagnosticDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,

@@ -21,7 +21,8 @@ inline double msSince(FrameClock::time_point t0) {
 }
 
 // Adds the timer's passes of the last submission to result.passesMs, and to the stages: the stroke
-// pass to "painting", the copies to the host to "readback", every other pass to "tensor_field".
+// pass to Stage::Painting, the copies to the host to Stage::Readback, every other pass to
+// Stage::TensorField.
 void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result);
 
 // Draws the batch over the canvas colour, waits, and reads the painting into result.painting.

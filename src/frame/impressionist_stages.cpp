@@ -112,9 +112,9 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.index = frameIndex_;
     // tensor_field: the GPU blur + Sobel (+ pull-push) passes for clipping and orientation; orientation,
     // clipping and colour: the CPU sampling per stroke (orientation includes the direction image).
-    result.stagesMs = {{"tensor_field", 0}, {"flow", 0},   {"triangulation", 0}, {"orientation", 0},
-                       {"clipping", 0},     {"colour", 0}, {"quads", 0},         {"painting", 0},
-                       {"readback", 0}};
+    result.stagesMs = {{Stage::TensorField, 0}, {Stage::Flow, 0},     {Stage::Triangulation, 0},
+                       {Stage::Orientation, 0}, {Stage::Clipping, 0}, {Stage::Colour, 0},
+                       {Stage::Quads, 0},       {Stage::Painting, 0}, {Stage::Readback, 0}};
     auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
     if (!previewed_) measureNoise(rgb8);
@@ -135,7 +135,7 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
         keepMeasurableFlow(flow_, previousGrey_, previousNoise_, sharedMotion_,
                            params_.impressionist.flowTextureToNoise, flowTexture_);
     }
-    result.stagesMs["flow"] += msSince(t0);
+    result.stagesMs[Stage::Flow] += msSince(t0);
 }
 
 const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
@@ -145,10 +145,10 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     if (ip.clip) shading.magnitude = clipField_.magnitude(slot);
     TensorPyramid orientation;
     if (gpuOrientation()) orientation = orientField_.pyramid(slot);
-    result.stagesMs["readback"] += msSince(t0);
+    result.stagesMs[Stage::Readback] += msSince(t0);
     t0 = FrameClock::now();
     shading.colourSource = impressionistColourSource(rgb8);
-    result.stagesMs["colour"] += msSince(t0);
+    result.stagesMs[Stage::Colour] += msSince(t0);
 
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
     t0 = FrameClock::now();
@@ -160,7 +160,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
         strokes_.place(rgb8.cols, rgb8.rows);
     }
-    result.stagesMs["triangulation"] += msSince(t0);
+    result.stagesMs[Stage::Triangulation] += msSince(t0);
 
     t0 = FrameClock::now();
     if (!ip.constantAngle) {
@@ -171,11 +171,11 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
                                                            {}, noiseSigma_);
         }
     }
-    result.stagesMs["orientation"] += msSince(t0);
+    result.stagesMs[Stage::Orientation] += msSince(t0);
     strokes_.shade(shading, &stats);
-    result.stagesMs["orientation"] += stats.orientationMs;
-    result.stagesMs["clipping"] += stats.clippingMs;
-    result.stagesMs["colour"] += stats.colourMs;
+    result.stagesMs[Stage::Orientation] += stats.orientationMs;
+    result.stagesMs[Stage::Clipping] += stats.clippingMs;
+    result.stagesMs[Stage::Colour] += stats.colourMs;
     if (params_.coherence.enabled) lastHistogram_ = histogram_;
     previousGrey_ = grey_;
     fresh_ = false;
@@ -218,7 +218,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     if (published_->capacity() < strokes.size()) published_->reserve(strokes.size() + strokes.size() / 8);
     published_->assign(strokes.begin(), strokes.end());
     result.impressionist = published_;
-    result.stagesMs["quads"] += msSince(t0);
+    result.stagesMs[Stage::Quads] += msSince(t0);
 
     return batch_;
 }
