@@ -186,6 +186,14 @@ TEST(CliPaint, HelpExplainsTheCommands) {
         EXPECT_NE(r.out.find(word), std::string::npos) << word;
 }
 
+TEST(CliPaint, ConfigDescribesEveryParameter) {
+    auto r = runImpasto("config --preset fine --describe");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    for (const char* part : {"curly.layers[].cellPx", "= 10, 8, 4.5, 3", "(number >= 1)", "impressionist.flow",
+                             "tracker.kind", "(sift | klt)", "canvas", "#FFFFFF"})
+        EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
+}
+
 TEST(CliPaint, ConfigRoundTripsThroughAFile) {
     fs::path dir = freshDir("config");
     auto dump = runImpasto("config --preset bold");

@@ -2,13 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include <unistd.h>
 
 #include "base/error.hpp"
 #include "config/config.hpp"
+#include "config/enum_names.hpp"
+#include "config/param_table.hpp"
 
 using namespace impasto;
 using nlohmann::json;
@@ -212,4 +216,86 @@ TEST(Config, TrackerKindAndRangesAreChecked) {
     EXPECT_TRUE(contains(msg, "'tracker.kind' must be one of sift, klt")) << msg;
     msg = usageErrorOf([] { paramsFromJson(json::parse(R"({"tracker": {"ratio": 1.5}})"), defaultParams()); });
     EXPECT_TRUE(contains(msg, "'tracker.ratio' must be in (0, 1]")) << msg;
+}
+
+namespace {
+
+// The keys toJson writes, as "a.b.c" paths; a list's elements as "a[]".
+void jsonPaths(const json& j, const std::string& prefix, std::set<std::string>& out) {
+    for (const auto& [key, value] : j.items()) {
+        const std::string path = prefix + key;
+        if (value.is_object()) {
+            jsonPaths(value, path + ".", out);
+        } else if (value.is_array() && !value.empty() && value[0].is_object()) {
+            for (const json& e : value) jsonPaths(e, path + "[].", out);
+        } else {
+            out.insert(path);
+        }
+    }
+}
+
+void tablePaths(const std::vector<ParamDesc>& table, const std::string& prefix, std::set<std::string>& out) {
+    for (const ParamDesc& d : table) {
+        if (d.kind == ParamKind::Group) tablePaths(*d.members, prefix + d.key + ".", out);
+        else if (d.kind == ParamKind::List) tablePaths(*d.members, prefix + d.key + "[].", out);
+        else out.insert(prefix + d.key);
+    }
+}
+
+}  // namespace
+
+TEST(ParamTable, DescribesEveryKeyOfTheJsonWithADocAndItsRule) {
+    std::set<std::string> fromJson, fromTable;
+    jsonPaths(toJson(defaultParams()), "", fromJson);
+    tablePaths(paintParamTable(), "", fromTable);
+    EXPECT_EQ(fromJson, fromTable);
+
+    const std::function<void(const std::vector<ParamDesc>&)> check = [&](const std::vector<ParamDesc>& table) {
+        for (const ParamDesc& d : table) {
+            EXPECT_GT(std::string(d.doc).size(), 8u) << d.key;
+            if (d.members) check(*d.members);
+            if (d.kind == ParamKind::Choice) {
+                EXPECT_GE(d.choices.size(), 2u) << d.key;
+            }
+        }
+    };
+    check(paintParamTable());
+
+    const std::string text = describeParams(presetParams("bold"));
+    EXPECT_TRUE(contains(text, "curly.field.blurSigma")) << text;
+    EXPECT_TRUE(contains(text, "number in [0, 32]")) << text;
+    EXPECT_TRUE(contains(text, "curly.layers[].widthPx")) << text;
+    EXPECT_TRUE(contains(text, "34, 17, 8.5")) << text;  // bold's three layer widths
+    EXPECT_TRUE(contains(text, "dis-ultrafast | dis-fast | dis-medium | farneback")) << text;
+    EXPECT_TRUE(contains(text, ">= 1 and >= minSteps")) << text;
+}
+
+TEST(ParamTable, EveryRuleIsCheckedAtItsBound) {
+    // A number just outside each plain interval is refused with the rule's own words; one at a closed
+    // end is taken.
+    const std::function<void(const std::vector<ParamDesc>&, const std::string&)> walk =
+        [&](const std::vector<ParamDesc>& table, const std::string& path) {
+            for (const ParamDesc& d : table) {
+                if (d.kind == ParamKind::Group) walk(*d.members, path + d.key + ".");
+                if (d.kind != ParamKind::Number && d.kind != ParamKind::Integer) continue;
+                if (!d.rule || d.holds || !d.bounds.min) continue;
+                const double outside = d.bounds.minOpen ? *d.bounds.min : *d.bounds.min - 1;
+                json j = json::object();
+                json* at = &j;
+                for (size_t start = 0, dot; (dot = path.find('.', start)) != std::string::npos; start = dot + 1)
+                    at = &(*at)[path.substr(start, dot - start)];
+                (*at)[d.key] = outside;
+                const std::string msg = usageErrorOf([&] { paramsFromJson(j, defaultParams()); });
+                EXPECT_TRUE(contains(msg, "'" + path + d.key + "' must be " + d.rule)) << msg;
+            }
+        };
+    walk(paintParamTable(), "");
+}
+
+TEST(EnumNames, EveryNameReadsBackAsItsValue) {
+    for (const auto& [value, name] : enumNames<FlowMethod>()) EXPECT_EQ(enumFromName<FlowMethod>(name), value);
+    for (const auto& [value, name] : enumNames<Style>()) EXPECT_EQ(enumName(value), std::string(name));
+    EXPECT_FALSE(enumFromName<TrackerKind>("orb"));
+    EXPECT_EQ(enumNameList<Style>(", ", " or "), "curly or impressionist");
+    EXPECT_EQ(enumNameList<DetailClass>(), "textureless, middle, high");
 }

@@ -1,4 +1,7 @@
 // Every parameter of a painting, with the defaults a newcomer gets. Plain data: no Vulkan, no OpenCV.
+// What each member means, its unit and the values it accepts: its line in src/config/param_table.cpp,
+// which the config files, `impasto config --describe` and the range checks all read. The comments here
+// say why a default is what it is, where that takes more than a line.
 #pragma once
 
 #include <cstdint>
@@ -18,12 +21,12 @@ enum class DetailClass : uint8_t { Textureless = 0, Middle = 1, High = 2 };
 
 // Tensor field construction (Chen 2011 §3.1).
 struct FieldParams {
-    float edgeThreshold = 0.2f;   // Sobel magnitude P (luminance in [0,1]) below which a pixel holds no tensor
-    int regionPx = 4;             // side of a pyramid base region
-    float fillSigma = 1.0f;       // radial weight exp(-d/sigma) of the 5x5 fill window, d in regions
-    float detailMiddle = 0.15f;   // mean P over a layer region at or above which it is "middle-detailed"
-    float detailHigh = 0.30f;     // ... and "highly detailed"
-    float blurSigma = 0.f;        // Gaussian blur of the luminance before the gradient (0 = none)
+    float edgeThreshold = 0.2f;
+    int regionPx = 4;
+    float fillSigma = 1.0f;
+    float detailMiddle = 0.15f;
+    float detailHigh = 0.30f;
+    float blurSigma = 0.f;
     // A pixel keeps the frame before's verdict (a tensor or none) unless P passes the threshold by this
     // fraction either way; 0 = each frame on its own. Set by the impressionist style from
     // nearZeroHysteresis, not read from the curly style's config.
@@ -33,35 +36,38 @@ struct FieldParams {
 // Brush properties of one painting layer (Chen 2011 §3.3, after Hertzmann 1998).
 struct LayerParams {
     std::string name;
-    float cellPx = 16.f;            // anchor grid spacing and region size of this layer
-    float widthPx = 16.f;           // stroke width
-    float stepPx = 8.f;             // length of one travel step
-    int minSteps = 2;               // colour and angle stops are ignored before this many steps
+    float cellPx = 16.f;
+    float widthPx = 16.f;
+    float stepPx = 8.f;
+    int minSteps = 2;
     int maxSteps = 16;
-    float colourThreshold = 40.f;   // stop when the colour differs more than this (0-255 RGB distance, or HSV)
+    float colourThreshold = 40.f;
     ColourSpace colourSpace = ColourSpace::Rgb;
-    float cutoffDeg = 30.f;         // stop when two successive directions differ more than this
-    int fieldLevel = 1;             // pyramid level whose tensors guide this layer (0 = finest)
-    float blurSigma = 4.f;          // blur of the reference image that strokes take colours from
-    DetailClass minDetail = DetailClass::Textureless;  // regions below this class get no anchors here
+    float cutoffDeg = 30.f;
+    int fieldLevel = 1;
+    float blurSigma = 4.f;
+    DetailClass minDetail = DetailClass::Textureless;
 };
 
 struct LightParams {
-    glm::vec3 direction{-0.4f, -0.5f, 0.77f};  // towards the light, in image space (x right, y down, z up)
-    float bumpStrength = 1.5f;                 // scales the height differences of the bump normal
+    glm::vec3 direction{-0.4f, -0.5f, 0.77f};
+    float bumpStrength = 1.5f;
     float diffuse = 0.55f;
     float specular = 0.12f;
     float shininess = 24.f;
 };
 
+// The default three layers: coarse strokes everywhere, finer ones only where the image has detail.
+std::vector<LayerParams> defaultCurlyLayers();
+
 struct CurlyParams {
     FieldParams field;
-    std::vector<LayerParams> layers;  // coarse to fine
-    float anchorJitter = 0.3f;        // anchors move up to this fraction of a cell from the grid centre
+    std::vector<LayerParams> layers = defaultCurlyLayers();
+    float anchorJitter = 0.3f;
     Tessellation tessellation = Tessellation::Adaptive;
-    float adaptiveTolerancePx = 0.35f;  // adaptive: max distance of the curve from a quad's chord
-    float adaptiveMaxLengthPx = 48.f;   // adaptive: longest quad along the stroke
-    int brushCount = 4;               // procedural brush styles in use
+    float adaptiveTolerancePx = 0.35f;
+    float adaptiveMaxLengthPx = 48.f;
+    int brushCount = 4;
     LightParams light;
 };
 
@@ -71,35 +77,31 @@ enum class TrackerKind { Sift, Klt };
 
 struct TrackerParams {
     TrackerKind kind = TrackerKind::Klt;
-    int maxCorners = 500;           // strongest Harris corners kept per frame
-    float cornerFraction = 0.2f;    // corner threshold = this x the frame's strongest response (Fig. 6: max/5)
-    float minSpacingPx = 10.f;      // no two kept corners closer than this
-    float ratio = 0.75f;            // SIFT: Lowe's ratio test, best / second-best descriptor distance
-    float forwardBackwardPx = 1.0f; // KLT: largest round-trip error of a forward then backward track
-    int kltWindow = 21;             // KLT: side of the search window in pixels
-    int kltLevels = 3;              // KLT: pyramid levels above the full-size image
+    int maxCorners = 500;
+    float cornerFraction = 0.2f;
+    float minSpacingPx = 10.f;
+    float ratio = 0.75f;
+    float forwardBackwardPx = 1.0f;
+    int kltWindow = 21;
+    int kltLevels = 3;
 };
 
 // Frame-to-frame coherence of the curly style (Chen 2011 §3.2, §3.4) and what video users ask for
 // beyond the paper: fades instead of pops, steady colours, optional deliberate boil.
 struct CoherenceParams {
-    bool enabled = true;             // false: every frame painted from scratch (the flickering baseline)
-    float reshapeWeight = 0.5f;      // §3.4: weight of the previous frame's shape in the blend
-    float reshapeTolerance = 0.5f;   // x stroke width: fresh traces closer than this to the carried shape
-                                     // barely move it (sensor noise); 0 = the paper's plain blend
-    float stopHysteresis = 0.5f;     // a carried stroke's re-trace: stop thresholds eased by this share up to
-                                     // its old length and tightened beyond, so noise does not flip lengths
-    int fadeFrames = 6;              // new strokes fade in and retiring strokes fade out over this many frames
-    int growFrames = 3;              // a carried stroke grows once its fresh trace has reached a whole step
-                                     // further this many frames in a row (a stroke end's memory: one
-                                     // frame's longer trace is noise, and growing then cutting back flickers)
-    int misfitFrames = 2;            // a carried shape is cut back or re-traced once it has failed to fit
-                                     // the frame this many frames in a row
-    float colourSmoothing = 0.3f;    // weight of this frame's colour in a stroke's running colour
-    float minAnchorSpacing = 0.3f;   // density: a stroke closer than this x cellPx to an older one retires
-    float boilPx = 0.f;              // deliberate per-frame anchor jitter (0 = steady)
-    int minMatches = 8;              // fewer feature matches than this: tracking is lost, anchors stay
-    float cutThreshold = 0.45f;      // Bhattacharyya distance of colour histograms above which a cut repaints
+    bool enabled = true;
+    float reshapeWeight = 0.5f;
+    float reshapeTolerance = 0.5f;  // a fresh trace that close to the carried shape differs by sensor noise
+    float stopHysteresis = 0.5f;    // so that noise does not flip a carried stroke's length frame to frame
+    int fadeFrames = 6;
+    // A stroke end's memory: one frame's longer trace is noise, and growing then cutting back flickers.
+    int growFrames = 3;
+    int misfitFrames = 2;
+    float colourSmoothing = 0.3f;
+    float minAnchorSpacing = 0.3f;
+    float boilPx = 0.f;
+    int minMatches = 8;
+    float cutThreshold = 0.45f;
 };
 
 // The impressionist style (Litwinowicz 1997). Defaults are the paper's (Table 1, §3.A-C).
@@ -109,18 +111,18 @@ enum class GradientFill { ThinPlate, PullPush };          // §3.B fill of near-
 enum class FlowMethod { DisUltrafast, DisFast, DisMedium, Farneback };  // §3.C dense optical flow
 
 struct ImpressionistParams {
-    float spacingPx = 2.f;            // §3.A: initial stroke centres every this many px in x and y
-    float radiusMin = 1.5f;           // Table 1: brush radius (or texture offset) range, px
+    float spacingPx = 2.f;
+    float radiusMin = 1.5f;
     float radiusMax = 2.0f;
-    float lengthMin = 4.f;            // Table 1: stroke length range, px
+    float lengthMin = 4.f;
     float lengthMax = 10.f;
-    float colourJitter = 15.f;        // §3.A: dr, dg, db in [-this, this] on the 0..255 scale
-    float intensityMin = 0.85f;       // §3.A: the perturbed colour is scaled by a value in this range
+    float colourJitter = 15.f;
+    float intensityMin = 0.85f;
     float intensityMax = 1.15f;
-    float angleJitterDeg = 15.f;      // §3.A: dtheta in [-this, this]
-    float clipBlurSigma = 1.5f;       // §3.A step 2: the user's Gaussian for edge finding (sigma, px)
-    float orientationExtraRadiusPx = 4.f;  // §3.B: the orientation blur's radius exceeds the clipping one by this
-    float nearZeroGradient = 3.f;     // §3.B: |Gx| and |Gy| both below this (3x3 Sobel, 0..255) = no direction
+    float angleJitterDeg = 15.f;
+    float clipBlurSigma = 1.5f;
+    float orientationExtraRadiusPx = 4.f;
+    float nearZeroGradient = 3.f;
     // Not in the paper, whose test is for clean images: on a frame with sensor noise a gradient weaker than
     // this many times the noise's own (the standard deviation of one blurred Sobel component, from the
     // noise measured on the frame before) points where the noise does, and counts as near zero too.
@@ -130,18 +132,16 @@ struct ImpressionistParams {
     // threshold by this fraction either way. Gradients at the threshold, common on smooth shading, would
     // otherwise flip with the noise every frame, and every direction filled from them would turn.
     float nearZeroHysteresis = 0.25f;
-    bool constantAngle = false;       // Color Plates 2-3: every stroke at angleDeg (+ its dtheta)
+    bool constantAngle = false;
     float angleDeg = 45.f;
     GradientFill gradientFill = GradientFill::PullPush;
-    int thinPlatePoints = 400;        // ThinPlate: good gradients kept as spline centres (cost ~ this^3)
-    bool clip = true;                 // §3.A: clip strokes to edges (false = Color Plate 2)
-    bool clipAtPeaksOnly = false;     // false = Appendix A as written (stop at any decrease of the Sobel
-                                      // magnitude); true = stop only after passing a magnitude peak
-    float endExtendPx = 1.0f;         // §3.A: drawn this far past the clipped end points
+    int thinPlatePoints = 400;
+    bool clip = true;
+    bool clipAtPeaksOnly = false;
+    float endExtendPx = 1.0f;
     ImpressionistBrush brush = ImpressionistBrush::Antialiased;
-    float maxTriangleAreaPx2 = 2.0f;  // §3.C: Delaunay triangles larger than this get new strokes (all of
-                                      // them if coverRadiusPx is 0, else those along the frame sides)
-    float closenessPx = 0.25f;        // §3.C: of two strokes closer than this, the one further back goes
+    float maxTriangleAreaPx2 = 2.0f;
+    float closenessPx = 0.25f;
     // Not in the paper (0 = the area rule everywhere, as in the plate5 preset): new strokes go where a
     // triangle of three stroke centres has a circumcircle wider than this radius, i.e. where a pixel lies
     // further than this from every centre (the area rule stays for the triangles along the frame sides,
@@ -188,15 +188,13 @@ struct ImpressionistParams {
 struct PaintParams {
     Style style = Style::Curly;
     uint64_t seed = 1;
-    glm::vec3 canvas{1.0f, 1.0f, 1.0f};  // canvas colour under the strokes, in [0,1]
+    glm::vec3 canvas{1.0f, 1.0f, 1.0f};
     CurlyParams curly;
     TrackerParams tracker;
     CoherenceParams coherence;
     ImpressionistParams impressionist;
 };
 
-// The default three layers: coarse strokes everywhere, finer ones only where the image has detail.
-std::vector<LayerParams> defaultCurlyLayers();
-PaintParams defaultParams();
+PaintParams defaultParams();  // PaintParams{}
 
 }  // namespace impasto

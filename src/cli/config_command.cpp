@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "config/config.hpp"
+#include "config/param_table.hpp"
 
 namespace impasto::cli {
 
@@ -12,12 +13,17 @@ void addConfigCommand(CLI::App& app, ConfigOptions& o) {
     CLI::App* cmd = app.add_subcommand("config", "Print the parameters of a preset (and a config file) as JSON");
     cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
     cmd->add_option("--config", o.config, "JSON file whose keys override the preset");
+    cmd->add_flag("--describe", o.describe,
+                  "Instead of the JSON, every parameter: its key, value, kind and accepted values, and what it does");
 }
 
 int runConfig(const ConfigOptions& o) {
     PaintParams p = presetParams(o.preset);
     if (!o.config.empty()) p = loadConfigFile(o.config, p);
-    std::printf("%s\n", toJson(p).dump(2).c_str());
+    if (o.describe)
+        std::printf("%s", describeParams(p).c_str());
+    else
+        std::printf("%s\n", toJson(p).dump(2).c_str());
     return 0;
 }
 

@@ -1,6 +1,7 @@
 // Parameters as JSON: the --config file format, the named --preset sets, and "#RRGGBB" colours.
 //
-// The JSON mirrors params.hpp one to one (same names, nested the same way), e.g.
+// The JSON mirrors params.hpp one to one (same names, nested the same way; each key's kind, rule and
+// meaning are in param_table.hpp), e.g.
 //   {"style": "curly", "seed": 1, "canvas": "#FFFFFF",
 //    "curly": {"anchorJitter": 0.3, "tessellation": "adaptive",
 //              "field": {"edgeThreshold": 0.12, ...}, "light": {"direction": [-0.4, -0.5, 0.77], ...},
