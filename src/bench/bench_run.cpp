@@ -8,6 +8,7 @@
 
 #include "base/error.hpp"
 #include "bench/chart_svg.hpp"
+#include "config/enum_names.hpp"
 #include "eval/known_motion.hpp"
 #include "eval/temporal_error.hpp"
 #include "frame/frame_painter.hpp"
@@ -17,7 +18,7 @@
 namespace impasto {
 namespace {
 
-const char* styleName(Style s) { return s == Style::Impressionist ? "impressionist" : "curly"; }
+const char* styleName(Style s) { return enumName(s); }
 
 // Whether the figures come from a real GPU: on a CPU driver the "GPU" passes share the CPU's cores.
 const char* deviceTypeName(VkPhysicalDeviceType t) {

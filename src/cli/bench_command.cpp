@@ -10,6 +10,7 @@
 #include "edge/environment.hpp"
 #include "cli/size_option.hpp"
 #include "config/config.hpp"
+#include "config/enum_names.hpp"
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_source.hpp"
@@ -48,10 +49,13 @@ void addBenchCommand(CLI::App& app, BenchCommandOptions& o) {
 
 int runBench(const BenchCommandOptions& o) {
     BenchOptions b;
-    if (o.style == "both") b.styles = {Style::Curly, Style::Impressionist};
-    else if (o.style == "curly") b.styles = {Style::Curly};
-    else if (o.style == "impressionist") b.styles = {Style::Impressionist};
-    else throw UsageError("unknown --style '" + o.style + "': expected curly, impressionist or both");
+    if (o.style == "both") {
+        for (const auto& [style, name] : enumNames<Style>()) b.styles.push_back(style);
+    } else if (const std::optional<Style> style = enumFromName<Style>(o.style)) {
+        b.styles = {*style};
+    } else {
+        throw UsageError("unknown --style '" + o.style + "': expected " + enumNameList<Style>() + " or both");
+    }
     for (const std::string& s : o.sizes.empty() ? std::vector<std::string>{"640x480", "1024x768", "1440x1050", "1920x1080"}
                                                 : o.sizes)
         b.sizes.push_back(parseSize(s));

@@ -14,6 +14,7 @@
 #include "cli/progress.hpp"
 #include "cli/size_option.hpp"
 #include "config/config.hpp"
+#include "config/enum_names.hpp"
 #include "eval/debug_views.hpp"
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
@@ -36,17 +37,20 @@ PaintParams resolveParams(const PaintOptions& o) {
     if (o.seed) p.seed = *o.seed;
     if (o.canvas) p.canvas = parseHexColour(*o.canvas);
     if (o.style) {
-        if (*o.style == "curly") p.style = Style::Curly;
-        else if (*o.style == "impressionist") p.style = Style::Impressionist;
-        else throw UsageError("unknown --style '" + *o.style + "': expected curly or impressionist");
+        const std::optional<Style> style = enumFromName<Style>(*o.style);
+        if (!style)
+            throw UsageError("unknown --style '" + *o.style + "': expected " + enumNameList<Style>(", ", " or "));
+        p.style = *style;
     }
     if (o.coherence != "on" && o.coherence != "off")
         throw UsageError("invalid --coherence '" + o.coherence + "': expected on or off");
     p.coherence.enabled = o.coherence == "on";
     if (o.tracker) {
-        if (*o.tracker == "sift") p.tracker.kind = TrackerKind::Sift;
-        else if (*o.tracker == "klt") p.tracker.kind = TrackerKind::Klt;
-        else throw UsageError("unknown --tracker '" + *o.tracker + "': expected sift or klt");
+        const std::optional<TrackerKind> kind = enumFromName<TrackerKind>(*o.tracker);
+        if (!kind)
+            throw UsageError("unknown --tracker '" + *o.tracker + "': expected " +
+                             enumNameList<TrackerKind>(", ", " or "));
+        p.tracker.kind = *kind;
     }
     if (o.boil) {
         if (!(*o.boil >= 0.f && *o.boil <= 100.f)) throw UsageError("invalid --boil: expected pixels in [0, 100]");
@@ -187,7 +191,7 @@ int runPaint(const PaintOptions& o) {
     std::unique_ptr<FramePainter> painter =
         makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params,
                          cpuThreadsFromEnvironment());
-    const char* styleName = params.style == Style::Impressionist ? "impressionist" : "curly";
+    const char* styleName = enumName(params.style);
     std::unique_ptr<FrameSink> sink;
     if (outputKind == OutputKind::Clip) {
         VideoInfo outInfo = info;

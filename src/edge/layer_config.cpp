@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "base/error.hpp"
+#include "config/enum_names.hpp"
 
 namespace impasto {
 namespace {
@@ -61,8 +62,8 @@ LayerSettings parseLayerSettings(const std::string& text, const std::string& exe
         const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
         const bool applies = section.empty() || section == executable;
         if (key == "style") {
-            if (value != "curly" && value != "impressionist")
-                throw Error(where + "style must be curly or impressionist, got '" + value + "'");
+            if (!enumFromName<Style>(value))
+                throw Error(where + "style must be " + enumNameList<Style>(", ", " or ") + ", got '" + value + "'");
             if (applies) s.style = value;
         } else if (key == "preset") {
             if (applies) s.preset = value;
