@@ -50,6 +50,7 @@ void addBenchCommand(CLI::App& app, BenchCommandOptions& o) {
 int runBench(const BenchCommandOptions& o) {
     BenchOptions b;
     if (o.style == "both") {
+        b.styles.clear();
         for (const auto& [style, name] : enumNames<Style>()) b.styles.push_back(style);
     } else if (const std::optional<Style> style = enumFromName<Style>(o.style)) {
         b.styles = {*style};
