@@ -13,8 +13,7 @@ layout(location = 0) out vec4 outColour;
 
 // The shininess when it is a whole number in [0, 63], else -1 (set at pipeline creation,
 // stroke_renderer.cpp). pow() costs a CPU driver a log and an exp per fragment; with the exponent
-// known, the squarings below unroll and fold to a few multiplies (x^24: five), ~8% of the painting
-// on lavapipe at 1024x768.
+// known, the squarings below unroll and fold to a few multiplies (x^24: five).
 layout(constant_id = 0) const int kWholeShininess = -1;
 
 float specularPower(float x) {

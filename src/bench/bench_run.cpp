@@ -104,7 +104,7 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
     std::vector<std::vector<double>> perLayer;
     // The paintings are kept for the warping error; their memory is taken (and faulted in) before the
     // clock starts, or every kept frame grows the heap and the painter's next allocations land on fresh
-    // pages: on this VM that added up to 10 ms to a 1024x768 frame's tracking and tracing.
+    // pages, which the stages' times would then include.
     outputs.resize(frames.size());
     for (cv::Mat& o : outputs) o = cv::Mat(size, CV_8UC3, cv::Scalar::all(0));
     for (size_t i = 0; i < frames.size(); ++i) {

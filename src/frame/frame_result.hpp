@@ -63,7 +63,7 @@ struct FrameResult {
     std::vector<Stroke> strokes;                      // curly
     // Impressionist, in display order; null for curly. Shared with the painter, which refills the same
     // buffer the next frame unless a caller still holds this one: a fresh copy of every stroke each
-    // frame cost ~100 ms of page faults at 1440x1050 (387k strokes).
+    // frame costs page faults on every frame (bench/README.md has the figure).
     std::shared_ptr<const std::vector<ImpressionistStroke>> impressionist;
     TensorPyramid field;
     std::vector<DetailMap> detail;

@@ -10,10 +10,9 @@
 // affine map, continuous: neighbouring points stay neighbours. The mesh covers a box around the
 // matches and the anchors, with a ring of vertices on the box's sides that move as the nearest-
 // matches rule (below) moves points there: between the matches' hull and the box the warp blends
-// the hull's edge with that extrapolation. Tracked matches on a real photo under a known camera step
-// (tests/strokes_anchor_warp_test.cpp): error median 0.094 / p90 0.30 px (KLT) where the nearest-
-// matches rule alone gives 0.104 / 0.42; on vtest at 1024x768 a ninth of its instructions
-// (bench/cpu_stages.sh --callgrind).
+// the hull's edge with that extrapolation. It is both more accurate than the nearest-matches rule on
+// tracked matches under a known camera step (tests/strokes_anchor_warp_test.cpp) and cheaper
+// (bench/cpu_stages.sh --callgrind; the figures are in bench/README.md).
 #pragma once
 
 #include <array>

@@ -18,7 +18,7 @@ int64_t orient(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64
 
 // True when d lies strictly inside the circle through the positively oriented a b c. Exact: the lifted
 // terms and their cofactors are at most 2^61, so the sum of the three products stays below 2^124. (A
-// floating-point filter in front saved ~3% of the mesh's instructions: not worth its subtlety.)
+// floating-point filter in front saves too few of the mesh's instructions to be worth its subtlety.)
 bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx, int64_t dy) {
     using I = __int128;
     const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;

@@ -3,8 +3,8 @@
 // one at a time (Lawson's flips), each found by a walk from the triangle of the point before, so
 // spatially sorted input costs O(1) per point.
 //
-// Why our own and not cv::Subdiv2D: Subdiv2D spends ~12k instructions on an insertion (its quad-edge
-// records and float predicates), ~75% of the impressionist frame's bookkeeping at 200k strokes; and it
+// Why our own and not cv::Subdiv2D: Subdiv2D's insertions (its quad-edge records and float predicates)
+// were most of the impressionist frame's bookkeeping (bench/README.md has the figures); and it
 // triangulates inside three far "outer" vertices instead of the frame. This mesh starts from the
 // frame's two triangles, so every triangle is a real one and the frame's sides are its boundary.
 //

@@ -137,7 +137,7 @@ FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameStat
     if (from.empty()) return m;
 
     // Harris peaks found independently in two frames disagree by up to a few pixels on rounded or
-    // textured corners (measured: 5-12% of matches off by 1-4 px). The descriptor match says which
+    // textured corners (a few percent of matches off by a pixel or more). The descriptor match says which
     // point it is; one Lucas-Kanade step from the matched corner says precisely where it went.
     std::vector<cv::Point2f> refined = to;
     std::vector<uchar> ok;

@@ -66,7 +66,7 @@ private:
     CornerBuffers cornerBuffers_;
     // The pyramid of the frame before the previous one, whose buffers the next frame's is built in:
     // a fresh pyramid (4 MB at 1024x768) is fresh memory to fault in whenever the heap has given its
-    // last one away, which in the bench took the pyramid from 1 ms to 12-18 ms.
+    // last one away, which costs more than building the pyramid.
     std::vector<cv::Mat> sparePyramid_;
     bool hasPrevious_ = false;
     FrameState previous_;
