@@ -73,7 +73,7 @@ configure_file(src/gpu/shader_registry.cpp.in ${SHADER_OUT}/shader_registry.cpp 
 # A room sees only its own headers and those of the rooms it links: its include path is a folder
 # holding a link to each (build/rooms/<room>/<room> -> src/<room>), so an upward include does not
 # compile. The core rooms are built position-independent with hidden visibility, for libimpasto.so;
-# io, eval, bench and cli are the tools around it, which link it.
+# io, eval, bench, farm and cli are the tools around it, which link it.
 # `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (zero the rest) is the Vulkan idiom; -Wextra would flag each one.
 set(IMPASTO_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 set(IMPASTO_ROOMS ${CMAKE_BINARY_DIR}/rooms)
@@ -131,6 +131,9 @@ impasto_room(impasto CORE ROOMS frame config gpu paint base)
 impasto_room(io ROOMS strokes base LIBS opencv_imgcodecs opencv_videoio OpenImageIO::OpenImageIO)
 impasto_room(eval ROOMS io field strokes track base)
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
+# A film in chunks across machines: the plan (scene cuts first), the join, the work folder's job
+# scripts, Slurm and the local runner.
+impasto_room(farm ROOMS io frame base LIBS nlohmann_json::nlohmann_json)
 
 # The edges that run the core for a program: the environment the command and the plugins read, and
 # the painter the plugins drive. Position-independent, for the plugins (src/edge/*/).
@@ -140,7 +143,7 @@ set_target_properties(impasto_edge PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_V
 
 # Everything, for the command and the tests.
 add_library(impasto_all INTERFACE)
-target_link_libraries(impasto_all INTERFACE impasto_edge impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
+target_link_libraries(impasto_all INTERFACE impasto_edge impasto_farm impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
   impasto_frame impasto_paint impasto_strokes impasto_track impasto_field impasto_gpu impasto_base)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)

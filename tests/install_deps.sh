@@ -3,6 +3,7 @@
 # are present already it changes nothing and does not touch the network.
 set -euo pipefail
 # openimageio-tools: OpenImageIO's CMake package refers to its tools (iconvert...) and fails without them.
+# slurm-wlm, munge: the farm test runs a one-node Slurm cluster on localhost (tests/farm_slurm_test.sh).
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
@@ -12,6 +13,7 @@ packages=(
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools gstreamer1.0-plugins-base
   gstreamer1.0-plugins-good
   vulkan-tools xvfb xdotool x11-apps x11-utils netpbm libxcb1-dev
+  slurm-wlm munge
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -46,9 +46,12 @@ StageStats statsOf(std::vector<double> v) {
 std::vector<cv::Mat> clipFrames(const BenchClip& clip, cv::Size size, int count) {
     if (!clip.knownMotionPhoto.empty()) return makeKnownMotionClip(clip.knownMotionPhoto, size, count).frames;
     auto source = FrameSource::open(clip.path);
+    checkRangeInClip(clip.range, source->info().frameCount, clip.path);
+    skipTo(*source, clip.range.begin);
+    const int available = clip.range.length(-1);
     cv::Mat f;
     std::vector<cv::Mat> all;
-    while (int(all.size()) < count && source->read(f)) {
+    while (int(all.size()) < count && (available < 0 || int(all.size()) < available) && source->read(f)) {
         cv::Mat g;
         cv::resize(f, g, size, 0, 0, f.cols > size.width ? cv::INTER_AREA : cv::INTER_CUBIC);
         all.push_back(g);

@@ -15,6 +15,7 @@
 #include "base/params.hpp"
 #include "bench/peers.hpp"
 #include "gpu/context.hpp"
+#include "io/frame_range.hpp"
 #include "io/timings_json.hpp"
 
 namespace impasto {
@@ -25,6 +26,7 @@ struct BenchClip {
     std::string path;                  // a video, sequence or image (FrameSource); empty for a photo clip
     std::string knownMotionPhoto;      // a photo: a virtual camera moving over it (eval/known_motion)
     bool peers = true;                 // the peers paint this clip too (BenchOptions::peers permitting)
+    FrameRange range;                  // the frames of `path` to paint (bench --range)
 };
 
 struct BenchOptions {

@@ -12,6 +12,7 @@
 #include "config/config.hpp"
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_range.hpp"
 #include "io/frame_source.hpp"
 
 namespace impasto::cli {
@@ -35,6 +36,7 @@ void addBenchCommand(CLI::App& app, BenchCommandOptions& o) {
     cmd->add_option("--style", o.style, "curly, impressionist or both")->capture_default_str();
     cmd->add_option("--size", o.sizes, "WxH, repeatable (default 640x480 1024x768 1440x1050 1920x1080)");
     cmd->add_option("--frames", o.frames, "Measured frames per run")->capture_default_str();
+    cmd->add_option("--range", o.range, "A:B paints the input's frames [A, B) (from 0), looped when a run needs more");
     cmd->add_option("--warmup", o.warmup, "Frames painted first and not measured")->capture_default_str();
     cmd->add_option("--peers", o.peers, "on|off: G'MIC fx_brushify, OpenCV oilPainting and stylization")
         ->capture_default_str();
@@ -68,8 +70,9 @@ int runBench(const BenchCommandOptions& o) {
     std::error_code ec;
     // Every input form paint takes (image, video, pattern, folder), checked by the one reader before
     // the long work, with its errors.
-    FrameSource::open(o.input);
-    b.clips.push_back({fs::path(o.input).filename().string(), o.input, "", true});
+    const FrameRange range = o.range.empty() ? FrameRange{} : parseFrameRange(o.range);
+    checkRangeInClip(range, FrameSource::open(o.input)->info().frameCount, o.input);
+    b.clips.push_back({fs::path(o.input).filename().string(), o.input, "", true, range});
     if (!o.knownMotion.empty()) {
         if (!fs::exists(o.knownMotion, ec)) throw Error("cannot read '" + o.knownMotion + "': no such file");
         // The peers' figures come from the real clip; on this one they would double the (long) G'MIC time.

@@ -12,6 +12,7 @@ namespace impasto::cli {
 
 struct BenchCommandOptions {
     std::string input;
+    std::string range;  // "A:B": the input's frames [A, B), looped when the run needs more
     std::string knownMotion;  // a photo: also paint a virtual camera moving over it
     std::string style = "both";
     std::vector<std::string> sizes;

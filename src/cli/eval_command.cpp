@@ -1,5 +1,6 @@
 #include "cli/eval_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "eval/stroke_stats.hpp"
 #include "eval/temporal_error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_range.hpp"
 #include "io/frame_source.hpp"
 #include "io/stroke_dump.hpp"
 
@@ -51,6 +53,7 @@ struct Comparison {
     std::optional<ErrorCauses> causes;  // --explain
     cv::Size inputSize, outputSize;
     std::optional<int> leftOver;  // frames one side still had when the other ended (known counts only)
+    int firstFrame = 0;           // --range's start: the per-frame figures' indices are the clip's
 };
 
 Comparison compareClips(const EvalOptions& o) {
@@ -60,12 +63,19 @@ Comparison compareClips(const EvalOptions& o) {
     const VideoInfo in = input->info(), out = output->info();
     c.inputSize = {in.width, in.height};
     c.outputSize = {out.width, out.height};
+    const FrameRange range = o.range.empty() ? FrameRange{} : parseFrameRange(o.range);
+    checkRangeInClip(range, in.frameCount, o.input);
+    checkRangeInClip(range, out.frameCount, o.output);
+    skipTo(*input, range.begin);
+    skipTo(*output, range.begin);
+    c.firstFrame = range.begin;
+    const int limit = o.frames > 0 ? o.frames : std::max(0, range.length(-1));  // 0 = to the end
     TemporalErrorMeter meter;
     ErrorCauseMeter causes;
     std::vector<StrokeShape> previous, current;
     bool explaining = !o.explain.empty();
     cv::Mat a, b;
-    for (int i = 0; o.frames <= 0 || i < o.frames; ++i) {
+    for (int i = 0; limit == 0 || i < limit; ++i) {
         if (!input->read(a) || !output->read(b)) break;
         meter.add(matchOutputSize(a, c.outputSize), b);
         const std::string shapes = explaining ? strokeShapesPath(o.strokes, i) : "";
@@ -83,7 +93,7 @@ Comparison compareClips(const EvalOptions& o) {
     }
     c.temporal = meter.result();
     if (!o.explain.empty()) c.causes = causes.result();
-    if (in.frameCount > 0 && out.frameCount > 0 && in.frameCount != out.frameCount &&
+    if (range.whole() && in.frameCount > 0 && out.frameCount > 0 && in.frameCount != out.frameCount &&
         (o.frames <= 0 || std::min(in.frameCount, out.frameCount) < o.frames))
         c.leftOver = std::abs(in.frameCount - out.frameCount);
     return c;
@@ -138,7 +148,7 @@ nlohmann::json reportJson(const EvalOptions& o, const Comparison& c, const std::
     j["valid_share"] = t.validShare;
     nlohmann::json perFrame = nlohmann::json::array();
     for (size_t i = 0; i < t.perFrame.size(); ++i)
-        perFrame.push_back({{"index", i + 1}, {"error", t.perFrame[i]}, {"floor", t.perFrameFloor[i]}});
+        perFrame.push_back({{"index", c.firstFrame + int(i) + 1}, {"error", t.perFrame[i]}, {"floor", t.perFrameFloor[i]}});
     j["per_frame"] = perFrame;
     if (strokes) {
         nlohmann::json s;
@@ -182,12 +192,17 @@ void addEvalCommand(CLI::App& app, EvalOptions& o) {
                     "With --strokes of a curly painting: charge the error to what happened to the strokes, and "
                     "write DIR/temporal_error_00001.png ... (the error in the colour of its cause)");
     cmd->add_option("--frames", o.frames, "Compare only the first N frames");
+    cmd->add_option("--range", o.range, "A:B compares frames [A, B) of both clips (from 0; A: to the end)");
     cmd->add_option("--json", o.json, "Also write the results to FILE as JSON");
 }
 
 int runEval(const EvalOptions& o) {
     if (o.frames < 0) throw UsageError("invalid --frames " + std::to_string(o.frames) + ": must be 0 or more");
     checkJsonPath(o.json);
+    if (!o.range.empty() && o.frames > 0)
+        throw UsageError("--frames and --range cannot be combined: --range A:B compares B - A frames");
+    if (!o.range.empty() && !o.strokes.empty())
+        throw UsageError("--range cannot be combined with --strokes: the stroke statistics cover the whole dump");
     // The dump is quick to read and the clips are slow to compare: its errors come first.
     std::optional<StrokeStats> strokes;
     if (!o.strokes.empty()) strokes = readStrokeStats(o.strokes, o.frames);

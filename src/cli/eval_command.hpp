@@ -15,7 +15,8 @@ struct EvalOptions {
     std::string strokes;  // a --dump-strokes folder
     std::string explain;  // a folder for the error pictures: charges the error to the strokes' changes
     std::string json;
-    int frames = 0;  // 0 = all
+    int frames = 0;     // 0 = all
+    std::string range;  // "A:B": compare frames [A, B) of both clips; empty = all
 };
 
 void addEvalCommand(CLI::App& app, EvalOptions& options);

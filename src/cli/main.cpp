@@ -10,6 +10,8 @@
 #include "cli/bench_command.hpp"
 #include "cli/config_command.hpp"
 #include "cli/eval_command.hpp"
+#include "cli/farm_command.hpp"
+#include "cli/join_command.hpp"
 #include "cli/paint_command.hpp"
 
 int main(int argc, char** argv) {
@@ -25,6 +27,10 @@ int main(int argc, char** argv) {
     impasto::cli::addEvalCommand(app, eval);
     impasto::cli::BenchCommandOptions bench;
     impasto::cli::addBenchCommand(app, bench);
+    impasto::cli::JoinOptions join;
+    impasto::cli::addJoinCommand(app, join);
+    impasto::cli::FarmOptions farm;
+    impasto::cli::addFarmCommand(app, farm);
     // CLI11 answers an unknown first word ("impasto sculpt ...") with "A subcommand is required", which
     // does not say which word was wrong; name it, as every other usage error names what it rejects.
     if (argc > 1 && argv[1][0] != '-') {
@@ -32,7 +38,7 @@ int main(int argc, char** argv) {
         for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
             known = known || sub->check_name(argv[1]);
         if (!known) {
-            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config, eval or bench (see impasto --help)\n",
+            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config, eval, bench, join or farm (see impasto --help)\n",
                          argv[1]);
             return 2;
         }
@@ -52,6 +58,8 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("config")) return impasto::cli::runConfig(config);
         if (app.got_subcommand("eval")) return impasto::cli::runEval(eval);
         if (app.got_subcommand("bench")) return impasto::cli::runBench(bench);
+        if (app.got_subcommand("join")) return impasto::cli::runJoin(join);
+        if (app.got_subcommand("farm")) return impasto::cli::runFarm(farm);
     } catch (const impasto::Error& e) {
         std::fprintf(stderr, "impasto: %s\n", e.what());
         return e.exitCode();

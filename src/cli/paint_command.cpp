@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,6 +19,7 @@
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_range.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
 #include "io/timings_json.hpp"
@@ -26,7 +28,6 @@
 #include "strokes/impressionist_clipping.hpp"
 
 namespace impasto::cli {
-namespace {
 
 namespace fs = std::filesystem;
 
@@ -55,6 +56,8 @@ PaintParams resolveParams(const PaintOptions& o) {
     if (p.curly.layers.empty()) throw UsageError("the parameters define no painting layers");
     return p;
 }
+
+namespace {
 
 enum class OutputKind { Image, Clip };
 
@@ -116,31 +119,64 @@ std::string plural(int n, const char* what) { return std::to_string(n) + " " + w
 
 }  // namespace
 
-void addPaintCommand(CLI::App& app, PaintOptions& o) {
+void addLookOptions(CLI::App& cmd, PaintOptions& o) {
     std::string presets;
     for (auto& n : presetNames()) presets += (presets.empty() ? "" : ", ") + n;
+    cmd.add_option("--style", o.style, "curly (Chen 2011, the default) or impressionist (Litwinowicz 1997)");
+    cmd.add_option("--seed", o.seed, "Random seed: same input + seed + device gives identical output");
+    cmd.add_option("--size", o.size, "Resize the input to WxH first, e.g. 1024x768");
+    cmd.add_option("--canvas", o.canvas, "Canvas colour under the strokes, #RRGGBB (default #FFFFFF)");
+    cmd.add_option("--coherence", o.coherence, "on|off: off paints every frame from scratch (the flickering baseline)")
+        ->capture_default_str();
+    cmd.add_option("--tracker", o.tracker,
+                   "Feature tracker for coherence: klt (default, fast) or sift. Curly: what the anchors ride on; "
+                   "impressionist: what measures the motion the whole frame shares");
+    cmd.add_option("--boil", o.boil,
+                   "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady); both styles");
+    cmd.add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
+    cmd.add_option("--config", o.config, "JSON parameter file (see `impasto config`); overrides the preset");
+}
+
+std::vector<std::string> lookArguments(const PaintOptions& o) {
+    std::vector<std::string> args;
+    auto add = [&](const char* option, const std::string& value) {
+        args.push_back(option);
+        args.push_back(value);
+    };
+    if (o.style) add("--style", *o.style);
+    if (o.seed) add("--seed", std::to_string(*o.seed));
+    if (!o.size.empty()) add("--size", o.size);
+    if (o.canvas) add("--canvas", *o.canvas);
+    add("--coherence", o.coherence);
+    if (o.tracker) add("--tracker", *o.tracker);
+    if (o.boil) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.9g", double(*o.boil));
+        add("--boil", text);
+    }
+    add("--preset", o.preset);
+    if (!o.config.empty()) add("--config", fs::absolute(o.config).string());
+    return args;
+}
+
+void addPaintCommand(CLI::App& app, PaintOptions& o) {
     CLI::App* cmd = app.add_subcommand("paint", "Paint an image or a video with brush strokes");
     cmd->add_option("INPUT", o.input,
                     "Image (png jpg tif exr ...), video (mp4 avi mkv mov ...), pattern (f_%05d.png) or folder")
         ->required();
     cmd->add_option("OUTPUT", o.output, "Image, video or pattern to write; the kind follows the extension")
         ->required();
-    cmd->add_option("--style", o.style, "curly (Chen 2011, the default) or impressionist (Litwinowicz 1997)");
-    cmd->add_option("--seed", o.seed, "Random seed: same input + seed + device gives identical output");
-    cmd->add_option("--size", o.size, "Resize the input to WxH first, e.g. 1024x768");
+    addLookOptions(*cmd, o);
     cmd->add_option("--frames", o.frames, "Stop after N frames (0 = all)");
-    cmd->add_option("--canvas", o.canvas, "Canvas colour under the strokes, #RRGGBB (default #FFFFFF)");
-    cmd->add_option("--coherence", o.coherence, "on|off: off paints every frame from scratch (the flickering baseline)")
+    cmd->add_option("--range", o.range,
+                    "A:B paints input frames [A, B) (from 0; A: to the end); a pattern's files keep the frames' "
+                    "numbers in the whole clip");
+    cmd->add_option("--overlap", o.overlap,
+                    "With --range: start W frames before A and write them too, so that `impasto join` can "
+                    "dissolve from the chunk before")
         ->capture_default_str();
-    cmd->add_option("--tracker", o.tracker,
-                    "Feature tracker for coherence: klt (default, fast) or sift. Curly: what the anchors ride on; "
-                    "impressionist: what measures the motion the whole frame shares");
-    cmd->add_option("--boil", o.boil,
-                    "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady); both styles");
     cmd->add_option("--dump-strokes", o.dumpStrokes, "Write DIR/strokes_00000.csv (id,layer,x,y) per frame");
     cmd->add_option("--timings", o.timings, "Write per-frame, per-stage milliseconds to FILE.json");
-    cmd->add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
-    cmd->add_option("--config", o.config, "JSON parameter file (see `impasto config`); overrides the preset");
     cmd->add_option("--debug-dir", o.debugDir,
                     "Write PNGs. Curly: tensor field, stroke skeletons, detail classes; feature matches and warped "
                     "anchors. Impressionist: edges, strokes unclipped and clipped, orientation field");
@@ -152,6 +188,7 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
                 "  impasto paint photo.jpg painted.png --size 1024x768 --preset bold --seed 7\n"
                 "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
                 "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
+                "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 8  (a chunk; see impasto join)\n"
                 "  impasto config --preset fine > mine.json               (then --config mine.json)");
 }
 
@@ -159,6 +196,14 @@ int runPaint(const PaintOptions& o) {
     // Everything that can be checked is checked before the long work, so a typo costs nothing.
     PaintParams params = resolveParams(o);
     if (o.frames < 0) throw UsageError("invalid --frames " + std::to_string(o.frames) + ": must be 0 or more");
+    const FrameRange range = o.range.empty() ? FrameRange{} : parseFrameRange(o.range);
+    if (o.overlap < 0) throw UsageError("invalid --overlap " + std::to_string(o.overlap) + ": must be 0 or more");
+    if (o.overlap > 0 && o.range.empty())
+        throw UsageError("--overlap needs --range: it is how many frames before the range's start are painted first");
+    if (o.frames > 0 && !o.range.empty())
+        throw UsageError("--frames and --range cannot be combined: --range A:B paints B - A frames");
+    // The frames before the range that settle the strokes (--overlap) are painted and written too.
+    const int first = std::max(0, range.begin - o.overlap);
     std::optional<cv::Size> size;
     if (!o.size.empty()) size = parseSize(o.size);
     std::error_code ec;
@@ -169,8 +214,11 @@ int runPaint(const PaintOptions& o) {
 
     std::unique_ptr<FrameSource> source = FrameSource::open(o.input);
     VideoInfo info = source->info();
-    int total = info.frameCount > 0 ? info.frameCount : 0;
-    if (o.frames > 0) total = total > 0 ? std::min(total, o.frames) : o.frames;
+    checkRangeInClip(range, info.frameCount, o.input);
+    // How many frames to paint: 0 = to the end of the clip.
+    const int frameLimit = o.frames > 0 ? o.frames : range.end >= 0 ? range.end - first : 0;
+    int total = info.frameCount > 0 ? info.frameCount - first : 0;
+    if (frameLimit > 0) total = total > 0 ? std::min(total, frameLimit) : frameLimit;
     if (outputKind == OutputKind::Image && total != 1)
         throw UsageError("output '" + o.output + "' is one image but '" + o.input +
                          "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
@@ -193,8 +241,10 @@ int runPaint(const PaintOptions& o) {
         VideoInfo outInfo = info;
         outInfo.width = frameSize.width;
         outInfo.height = frameSize.height;
-        sink = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "");
+        sink = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "", first);
     }
+    // After the device and the output are known to work, since a video decodes the frames it skips.
+    skipTo(*source, first);
     TimingReport report{ctx.deviceName(), ctx.driverDescription(), styleName, frameSize.width, frameSize.height, {}};
     Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), total);
 
@@ -215,7 +265,7 @@ int runPaint(const PaintOptions& o) {
             return false;
         }
     };
-    while ((o.frames == 0 || painted < o.frames) && nextFrame()) {
+    while ((frameLimit == 0 || painted < frameLimit) && nextFrame()) {
         cv::Mat rgb = fitted(frame, size);
         FrameResult result;
         try {
@@ -233,8 +283,8 @@ int runPaint(const PaintOptions& o) {
         if (sink) sink->write(out);
         else still = out;
         if (!o.dumpStrokes.empty()) {
-            if (result.impressionist) writeStrokeDump(o.dumpStrokes, painted, *result.impressionist);
-            else writeStrokeDump(o.dumpStrokes, painted, result.strokes);
+            if (result.impressionist) writeStrokeDump(o.dumpStrokes, first + painted, *result.impressionist);
+            else writeStrokeDump(o.dumpStrokes, first + painted, result.strokes);
         }
         if (!o.timings.empty())
             report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
@@ -257,8 +307,12 @@ int runPaint(const PaintOptions& o) {
     if (!brokeOff.empty())
         throw Error(brokeOff + "; wrote the " + plural(painted, "painted frame") + " to '" + o.output + "'");
     // Judged by what the decoder said and by the video stream's own count, never by a container's estimate.
-    const bool readToTheEnd = o.frames == 0 || painted < o.frames;
+    const bool readToTheEnd = frameLimit == 0 || painted < frameLimit;
     const std::string damage = source->damage(), decoder = damage.empty() ? "" : "; FFmpeg: " + damage;
+    if (range.end >= 0 && painted < frameLimit)
+        throw Error("'" + o.input + "' ended after " + plural(first + painted, "frame") + ", before the end of --range " +
+                    toString(range) + decoder + "; wrote the " + plural(painted, "painted frame") + " to '" +
+                    o.output + "'");
     if (readToTheEnd && source->endedEarly())
         throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " of " +
                     std::to_string(info.frameCount) + " (truncated or corrupt" + decoder + "); wrote the " +

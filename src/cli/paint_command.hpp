@@ -4,8 +4,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "base/params.hpp"
 
 namespace impasto::cli {
 
@@ -23,10 +26,21 @@ struct PaintOptions {
     std::optional<std::string> tracker;  // sift|klt
     std::optional<float> boil;
     int frames = 0;  // 0 = all
+    std::string range;  // "A:B": input frames [A, B); empty = all
+    int overlap = 0;    // frames painted (and written) before the range's start, for `impasto join`
     bool quiet = false, progress = false;
 };
 
 void addPaintCommand(CLI::App& app, PaintOptions& options);
 int runPaint(const PaintOptions& options);
+
+// The options that decide what a painting looks like (style, seed, size, preset, config, canvas,
+// coherence, tracker, boil): `impasto paint` and `impasto farm` take the same ones.
+void addLookOptions(CLI::App& cmd, PaintOptions& options);
+// The same options again as `impasto paint` arguments, for the farm's tasks: the config's path made
+// absolute, since a task may run in another folder.
+std::vector<std::string> lookArguments(const PaintOptions& options);
+// The parameters they give; UsageError for a bad one.
+PaintParams resolveParams(const PaintOptions& options);
 
 }  // namespace impasto::cli

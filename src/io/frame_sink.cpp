@@ -159,11 +159,11 @@ private:
 
 class SequenceSink final : public FrameSink {
 public:
-    SequenceSink(std::string pattern, std::string audioFrom)
-        : pattern_(std::move(pattern)), audioFrom_(std::move(audioFrom)) {}
+    SequenceSink(std::string pattern, std::string audioFrom, int firstNumber)
+        : pattern_(std::move(pattern)), audioFrom_(std::move(audioFrom)), firstNumber_(firstNumber) {}
 
     void write(const cv::Mat& rgb8) override {
-        const std::string path = formatSequencePath(pattern_, framesWritten_);
+        const std::string path = formatSequencePath(pattern_, firstNumber_ + framesWritten_);
         if (framesWritten_ == 0) size_ = rgb8.size();
         if (rgb8.size() != size_)
             throw Error("cannot write frame " + std::to_string(framesWritten_) + " of '" + pattern_ + "' ('" + path +
@@ -180,15 +180,16 @@ public:
 
 private:
     std::string pattern_, audioFrom_;
+    int firstNumber_;
     cv::Size size_;
 };
 
 }  // namespace
 
 std::unique_ptr<FrameSink> FrameSink::create(const std::string& path, const VideoInfo& info,
-                                             const std::string& audioFrom) {
+                                             const std::string& audioFrom, int firstNumber) {
     checkVideoOutputPath(path);
-    if (isSequencePattern(path)) return std::make_unique<SequenceSink>(path, audioFrom);
+    if (isSequencePattern(path)) return std::make_unique<SequenceSink>(path, audioFrom, firstNumber);
     return std::make_unique<VideoFileSink>(path, info, audioFrom);
 }
 

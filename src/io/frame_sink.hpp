@@ -13,7 +13,8 @@ namespace impasto {
 
 class FrameSink {
 public:
-    // path: a video (mp4 m4v mov avi mkv webm) or a pattern such as out/f_%05d.png (frames numbered from 0).
+    // path: a video (mp4 m4v mov avi mkv webm) or a pattern such as out/f_%05d.png (frames numbered from
+    // firstNumber).
     // info: fps for a video (<= 0 means 25); width/height when known, else the first frame decides.
     // audioFrom: a video whose first audio stream finish() copies into a video target (re-encoded to AAC;
     //   Opus for webm, PCM for avi). No sound there, or a non-video file, means a silent output.
@@ -21,9 +22,11 @@ public:
     // avi 'MJPG'; mkv 'avc1' then 'XVID'; webm 'VP90' then 'VP80'.
     // An odd width or height loses its last column or row: OpenCV's FFmpeg writer makes both even for the
     // 4:2:0 encoders (a pattern keeps every pixel).
+    // firstNumber: the number in a pattern's first file name, so that a range of a clip keeps the frames'
+    //   numbers in the whole clip (paint --range); a video ignores it.
     // Checks the path first (checkVideoOutputPath); Error when no codec can be opened.
     static std::unique_ptr<FrameSink> create(const std::string& path, const VideoInfo& info,
-                                             const std::string& audioFrom = "");
+                                             const std::string& audioFrom = "", int firstNumber = 0);
 
     virtual ~FrameSink() = default;
     FrameSink(const FrameSink&) = delete;

@@ -1,5 +1,6 @@
 #include "io/frame_source.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <system_error>
 #include <vector>
@@ -47,6 +48,13 @@ public:
         return true;
     }
 
+    int skip(int n) override {
+        const int skipped = std::max(0, std::min(n, int(files_.size()) - framesRead_));
+        if (skipped > 0) pending_.release();
+        framesRead_ += skipped;
+        return skipped;
+    }
+
 private:
     VideoInfo info_;
     std::vector<std::string> files_;
@@ -54,6 +62,13 @@ private:
 };
 
 }  // namespace
+
+int FrameSource::skip(int n) {
+    cv::Mat scratch;
+    int skipped = 0;
+    while (skipped < n && read(scratch)) ++skipped;
+    return skipped;
+}
 
 std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
     if (isSequencePattern(path)) return std::make_unique<ImageListSource>(path, listSequenceFrames(path));

@@ -42,6 +42,10 @@ public:
     //   end, so it fails in open() instead; a frame size that changes mid-stream throws, as for images.)
     virtual bool read(cv::Mat& rgb8) = 0;
 
+    // Passes over the next n frames without handing them out (they count in framesRead()); returns how
+    // many there were, fewer at the end of the clip. A sequence only counts its files; a video decodes them.
+    virtual int skip(int n);
+
     int framesRead() const { return framesRead_; }
 
     // After read() returned false: the video stopped more than a frame or two short of the count its

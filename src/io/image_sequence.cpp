@@ -60,7 +60,7 @@ bool naturalLess(const std::string& a, const std::string& b) {
     return a.size() - i < b.size() - j;
 }
 
-std::vector<std::string> listSequenceFrames(const std::string& pattern) {
+std::vector<std::string> listSequenceFrames(const std::string& pattern, int* firstNumber) {
     const fs::path asPath(pattern);
     const fs::path folder = asPath.parent_path().empty() ? fs::path(".") : asPath.parent_path();
     std::error_code ec;
@@ -84,6 +84,7 @@ std::vector<std::string> listSequenceFrames(const std::string& pattern) {
         }
     }
     if (!start) throw Error("cannot read '" + pattern + "': no files match the pattern");
+    if (firstNumber) *firstNumber = *start;
 
     std::vector<std::string> frames;
     for (int i = *start; exists(formatSequencePath(pattern, i)); ++i) frames.push_back(formatSequencePath(pattern, i));

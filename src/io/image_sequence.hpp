@@ -8,7 +8,8 @@ namespace impasto {
 
 // pattern(s), pattern(s+1) ... while the files exist; s = 0 or 1 when that file exists, otherwise the
 // smallest number among the folder's names that match. Error when the folder is missing or nothing matches.
-std::vector<std::string> listSequenceFrames(const std::string& pattern);
+// firstNumber, when given, receives s.
+std::vector<std::string> listSequenceFrames(const std::string& pattern, int* firstNumber = nullptr);
 
 // The folder's image files (by extension, see isImagePath), hidden ones (leading dot: our own temporaries)
 // skipped, in natural order: digit runs compare as numbers, so f2.png comes before f10.png.

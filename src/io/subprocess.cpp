@@ -6,10 +6,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cerrno>
 #include <cstdlib>
+#include <cstring>
+
+#include "base/error.hpp"
+
+extern char** environ;
 
 namespace impasto {
+namespace {
+
+int exitStatus(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+}  // namespace
 
 std::string findProgram(const std::string& name) {
     if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
@@ -95,8 +106,67 @@ ProgramResult runProgram(const std::vector<std::string>& argv) {
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    result.exitCode = exitStatus(status);
     return result;
+}
+
+namespace {
+
+bool unsetHere(const char* entry, const std::vector<std::string>& names) {
+    for (const std::string& n : names)
+        if (std::strncmp(entry, n.c_str(), n.size()) == 0 && entry[n.size()] == '=') return true;
+    return false;
+}
+
+}  // namespace
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& logPath,
+                           const std::vector<std::string>& setEnv, const std::vector<std::string>& unsetEnv) {
+    if (argv.empty()) throw Error("internal error: a child process without a program");
+    const std::string exe = findProgram(argv[0]);
+    if (exe.empty()) throw Error("cannot run '" + argv[0] + "': not found");
+    // Everything the child needs is made before fork(): after it, only async-signal-safe calls.
+    std::vector<std::string> names = unsetEnv;
+    for (const std::string& e : setEnv) names.push_back(e.substr(0, e.find('=')));
+    std::vector<char*> env;
+    for (char** e = environ; *e; ++e)
+        if (!unsetHere(*e, names)) env.push_back(*e);
+    for (const std::string& e : setEnv) env.push_back(const_cast<char*>(e.c_str()));
+    env.push_back(nullptr);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    const int log = ::open(logPath.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log < 0) throw Error("cannot write the log '" + logPath + "': " + std::strerror(errno));
+    pid_ = ::fork();
+    if (pid_ == 0) {
+        const int null = ::open("/dev/null", O_RDONLY);
+        if (null >= 0) ::dup2(null, STDIN_FILENO);
+        ::dup2(log, STDOUT_FILENO);
+        ::dup2(log, STDERR_FILENO);
+        ::execve(exe.c_str(), args.data(), env.data());
+        ::_exit(127);
+    }
+    ::close(log);
+    if (pid_ < 0) throw Error("cannot start '" + argv[0] + "': " + std::strerror(errno));
+}
+
+ChildProcess::~ChildProcess() {
+    if (pid_ <= 0 || status_) return;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+}
+
+std::optional<int> ChildProcess::poll() {
+    if (status_ || pid_ <= 0) return status_;
+    int status = 0;
+    pid_t r;
+    while ((r = ::waitpid(pid_, &status, WNOHANG)) < 0 && errno == EINTR) {
+    }
+    if (r == pid_) status_ = exitStatus(status);
+    return status_;
 }
 
 }  // namespace impasto

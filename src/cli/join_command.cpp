@@ -1,0 +1,93 @@
+#include "cli/join_command.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <system_error>
+
+#include "base/error.hpp"
+#include "cli/progress.hpp"
+#include "farm/chunk_join.hpp"
+#include "io/image_io.hpp"
+#include "io/video_io.hpp"
+
+namespace impasto::cli {
+
+namespace fs = std::filesystem;
+
+void addJoinCommand(CLI::App& app, JoinOptions& o) {
+    CLI::App* cmd = app.add_subcommand("join", "Join chunks painted with `paint --range` into one film, seamlessly");
+    cmd->add_option("OUTPUT", o.output, "The film: a video (with the input's sound) or a pattern (f_%05d.png)")
+        ->required();
+    cmd->add_option("CHUNKS", o.chunks,
+                    "The chunks, each a pattern whose files keep the film's frame numbers (as paint --range writes)")
+        ->required();
+    cmd->add_option("--input", o.input,
+                    "The clip that was painted: every one of its frames must be in a chunk; its frame rate and "
+                    "sound go to a video OUTPUT");
+    cmd->add_option("--frames", o.frames, "The film's frame count, when the input's own count is only an estimate");
+    cmd->add_option("--seam", o.seam,
+                    "dissolve: cross-dissolve over the frames two chunks share (the default); cut: the earlier "
+                    "chunk to its end, then the later one")
+        ->capture_default_str();
+    cmd->add_flag("--progress", o.progress, "Show progress even when stderr is not a terminal");
+    cmd->add_flag("--quiet,-q", o.quiet, "No progress and no summary on stderr");
+    cmd->footer("\nExample:\n"
+                "  impasto paint clip.mp4 'c0/f_%06d.png' --range 0:100\n"
+                "  impasto paint clip.mp4 'c1/f_%06d.png' --range 100:200 --overlap 8\n"
+                "  impasto join painted.mp4 'c0/f_%06d.png' 'c1/f_%06d.png' --input clip.mp4");
+}
+
+int runJoin(const JoinOptions& o) {
+    Seam seam;
+    if (o.seam == "dissolve") seam = Seam::Dissolve;
+    else if (o.seam == "cut") seam = Seam::Cut;
+    else throw UsageError("unknown --seam '" + o.seam + "': expected dissolve or cut");
+    if (o.frames < 0) throw UsageError("invalid --frames " + std::to_string(o.frames) + ": must be 0 or more");
+    if (!isVideoPath(o.output) && !isSequencePattern(o.output))
+        throw UsageError("output '" + o.output + "' is not a video or an image pattern: a film is joined into one");
+    checkVideoOutputPath(o.output);
+
+    VideoInfo film;
+    film.frameCount = -1;
+    if (!o.input.empty()) {
+        film = FrameSource::open(o.input)->info();
+        std::error_code ec;
+        if (fs::exists(o.output, ec) && fs::equivalent(o.input, o.output, ec))
+            throw UsageError("output '" + o.output + "' is the input: choose another output name");
+    }
+    if (o.frames > 0) film.frameCount = o.frames;
+    std::vector<ChunkFiles> chunks;
+    for (const std::string& c : o.chunks) chunks.push_back(findChunkFiles(c));
+    // Every frame is accounted for before the first is written.
+    const std::vector<JoinFrame> plan = planJoin(chunks, film.frameCount, seam);
+
+    const cv::Mat firstFrame = readImageRgb8(formatSequencePath(chunks[size_t(plan[0].from)].pattern, 0));
+    VideoInfo outInfo = film;
+    outInfo.width = firstFrame.cols;
+    outInfo.height = firstFrame.rows;
+    const std::string audioFrom = !o.input.empty() && isVideoPath(o.input) ? o.input : "";
+    std::unique_ptr<FrameSink> sink = FrameSink::create(o.output, outInfo, audioFrom);
+    Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), int(plan.size()));
+    int dissolved = 0;
+    for (size_t t = 0; t < plan.size(); ++t) {
+        const JoinFrame& f = plan[t];
+        const cv::Mat a = readImageRgb8(formatSequencePath(chunks[size_t(f.from)].pattern, int(t)));
+        const cv::Mat b = f.to >= 0 ? readImageRgb8(formatSequencePath(chunks[size_t(f.to)].pattern, int(t))) : cv::Mat();
+        sink->write(joinedFrame(f, a, b));
+        dissolved += f.to >= 0;
+        progress.frame(int(t) + 1);
+    }
+    progress.done();
+    sink->finish();
+    if (!o.quiet && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
+    if (!o.quiet)
+        std::fprintf(stderr, "impasto: joined %zu chunks -> '%s': %zu frames at %dx%d, %.3g fps, %d dissolved\n",
+                     chunks.size(), o.output.c_str(), plan.size(), outInfo.width, outInfo.height, outInfo.fps,
+                     dissolved);
+    return 0;
+}
+
+}  // namespace impasto::cli
