@@ -79,6 +79,13 @@ impasto_test(eval_metrics_test)
 impasto_test(track_features_test)
 impasto_test(strokes_anchor_warp_test)
 
+# --- a film in chunks across machines: plan, join, ranges, the local farm; and the farm on a real
+# one-node Slurm cluster of its own (needs root, skipped without) ---
+impasto_test(farm_test)
+add_test(NAME farm.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm_slurm_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(farm.slurm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON
+                     PASS_REGULAR_EXPRESSION "farm slurm: all checks passed")
+
 # --- the README's promises ---
 add_test(NAME ReadmeQuickStartMatchesCi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh
          ${CMAKE_SOURCE_DIR})

@@ -1,6 +1,7 @@
 #include "farm/chunk_join.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/core.hpp>
 
@@ -11,6 +12,8 @@
 namespace impasto {
 
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 std::string frameSpan(int first, int last) {
     return first == last ? "frame " + std::to_string(first)
@@ -55,12 +58,17 @@ std::vector<JoinFrame> planJoin(std::vector<ChunkFiles>& chunks, int frames, Sea
                 f.from = int(k);
                 continue;
             }
-            // The overlap's j-th frame (0-based) gives the later chunk (j + 1) / (overlap + 1), so that
-            // neither end of the dissolve repeats a frame of either chunk.
+            // A raised cosine over s = (j + 1) / (overlap + 1) for the overlap's j-th frame, so neither end
+            // repeats a frame of either chunk. Frame to frame, a mix changes by the two paintings' own
+            // changes, weighted ((1 - w)^2 + w^2 of their flicker, less than either alone), plus
+            // dw^2 |later - earlier|^2; the cosine's steps, dw proportional to sqrt(w (1 - w)), trade one
+            // for the other equally, so every frame of the dissolve flickers about as much as a frame
+            // of one chunk (a straight line makes its ends the unsteadiest frames and its middle calmer).
             const int j = t - c.first;
             if (seam == Seam::Cut) continue;
+            const double s = double(j + 1) / double(overlap + 1);
             f.to = int(k);
-            f.toWeight = float(j + 1) / float(overlap + 1);
+            f.toWeight = float(0.5 - 0.5 * std::cos(kPi * s));
         }
     }
     for (int t = 0; t < frames; ++t) {

@@ -1,7 +1,7 @@
 // Joining chunks painted with `paint --range A:B --overlap W` into one film: every frame of the film
 // comes from the one chunk that holds it, or, where two chunks hold it (the later one's overlap), from
-// both, the later one's share growing frame by frame so that the change from one painting to the other
-// is spread over the overlap instead of falling on one frame.
+// both, the later one's share growing frame by frame (a raised cosine) so that the change from one
+// painting to the other is spread over the overlap instead of falling on one frame.
 #pragma once
 
 #include <string>

@@ -156,7 +156,7 @@ void FarmWork::write(const FarmPlan& plan, const std::string& impasto) const {
              "  exit \"$status\"\n"
              "fi\n"
              "mv -T \"$partial\" \"$work/$name\" || exit 1\n"
-             "echo \"impasto farm: $name painted\"\n";
+             "echo \"impasto farm: $name painted in $SECONDS s\"\n";
     std::ostringstream join;
     join << "#!/bin/bash\n"
             "# Joins the chunks of the impasto farm plan in plan.json into the film, once every chunk is painted.\n"
