@@ -133,7 +133,7 @@ impasto_room(eval ROOMS io field strokes track base)
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
 # A film in chunks across machines: the plan (scene cuts first), the join, the work folder's job
 # scripts, Slurm and the local runner.
-impasto_room(farm ROOMS io frame base LIBS nlohmann_json::nlohmann_json)
+impasto_room(farm ROOMS eval io frame base LIBS nlohmann_json::nlohmann_json)
 
 # The edges that run the core for a program: the environment the command and the plugins read, and
 # the painter the plugins drive. Position-independent, for the plugins (src/edge/*/).

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "base/error.hpp"
 #include "eval/temporal_error.hpp"
 #include "farm/chunk_join.hpp"
@@ -104,6 +106,40 @@ TEST(FarmJoin, TheOverlapDissolvesIntoTheLaterChunk) {
     for (int t = 0; t < 12; ++t) EXPECT_EQ(cut[size_t(t)].to, -1) << t;
     EXPECT_EQ(cut[11].from, 0);
     EXPECT_EQ(cut[12].from, 1);
+}
+
+TEST(FarmJoin, ADissolveIsAsLongAsItsSeamNeeds) {
+    // A still input; the earlier painting flickers a little from frame to frame (noise), the later one
+    // is the same painting (nothing to hide: the shortest dissolve) or its negative (the whole span).
+    const cv::Mat photo = makeKnownMotionClip(kData + "fruits.jpg", {96, 72}, 1).frames[0];
+    const int span = 8;
+    SpanFrames same, negative;
+    for (int t = 0; t <= span; ++t) {
+        const cv::Mat earlier = addSensorNoise(photo, 2.0, uint64_t(t) + 1);
+        for (SpanFrames* f : {&same, &negative}) {
+            f->input.push_back(photo);
+            f->earlier.push_back(earlier);
+        }
+        if (t == 0) continue;
+        same.later.push_back(addSensorNoise(photo, 2.0, uint64_t(t) + 100));
+        cv::Mat inverted;
+        cv::bitwise_not(earlier, inverted);
+        negative.later.push_back(inverted);
+    }
+    EXPECT_LE(balancedDissolveLength(same), 3);
+    EXPECT_EQ(balancedDissolveLength(negative), span);
+
+    std::vector<ChunkFiles> chunks{{"a_%06d.png", 0, 12}, {"b_%06d.png", 4, 12}};
+    std::vector<JoinFrame> plan = planJoin(chunks, 16, Seam::Dissolve);
+    const std::vector<DissolveSpan> spans = dissolveSpans(plan);
+    ASSERT_EQ(spans.size(), 1u);
+    EXPECT_EQ(spans[0].first, 4);
+    EXPECT_EQ(spans[0].end, 12);
+    shortenDissolve(plan, spans[0], 3);
+    for (int t = 4; t < 9; ++t) EXPECT_EQ(plan[size_t(t)].to, -1) << t;  // the later chunk only settles
+    for (int t = 9; t < 12; ++t) EXPECT_EQ(plan[size_t(t)].to, 1) << t;
+    EXPECT_NEAR(plan[10].toWeight, 0.5f, 1e-6f);
+    EXPECT_EQ(dissolveSpans(plan)[0].first, 9);
 }
 
 TEST(FarmJoin, EveryFrameMustBeInAChunk) {

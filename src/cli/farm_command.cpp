@@ -53,7 +53,7 @@ std::string chunkList(const std::vector<int>& chunks) {
 class FarmProgress {
 public:
     FarmProgress(bool enabled, const FarmWork& work, const FarmPlan& plan)
-        : enabled_(enabled), work_(work), start_(std::chrono::steady_clock::now()) {
+        : enabled_(enabled), work_(work), plan_(plan), start_(std::chrono::steady_clock::now()) {
         for (const Chunk& c : plan.chunks) total_ += c.end - c.first;
     }
     ~FarmProgress() { done(); }
@@ -61,7 +61,7 @@ public:
     void tick(const std::string& what) {
         if (!enabled_) return;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-        std::fprintf(stderr, "\rimpasto farm: %s, %d/%d frames painted, %.0f s   ", what.c_str(), work_.framesOnDisk(),
+        std::fprintf(stderr, "\rimpasto farm: %s, %d/%d frames painted, %.0f s   ", what.c_str(), work_.framesOnDisk(plan_),
                      total_, s);
         std::fflush(stderr);
         printed_ = true;
@@ -79,6 +79,7 @@ public:
 private:
     bool enabled_, printed_ = false;
     const FarmWork& work_;
+    const FarmPlan& plan_;
     int total_ = 0;
     std::chrono::steady_clock::time_point start_;
 };
@@ -186,19 +187,17 @@ int runSlurm(const FarmOptions& o, const FarmWork& work, const FarmPlan& plan, c
     std::fflush(stdout);
     if (!o.wait) return 0;
 
-    std::map<std::string, int> restarts;  // per array task line, to say when one is painted again
+    std::map<std::string, int> restarts;  // per array task, to say when one is painted again
     SlurmJobState join;
     for (;;) {
         join = slurmJobStates(joinJob).front();
         if (join.ended()) break;
         if (!paintJob.empty()) {
-            const std::vector<SlurmJobState> tasks = slurmJobStates(paintJob);
-            for (size_t i = 0; i < tasks.size(); ++i) {
-                const std::string key = std::to_string(i);
-                if (tasks[i].restarts > restarts[key])
-                    progress.say("a chunk of job " + paintJob + " died and was requeued (restart " +
-                                 std::to_string(tasks[i].restarts) + ")");
-                restarts[key] = tasks[i].restarts;
+            for (const SlurmJobState& task : slurmJobStates(paintJob)) {
+                if (task.restarts > restarts[task.arrayTask])
+                    progress.say("chunk " + task.arrayTask + " (job " + paintJob + "_" + task.arrayTask +
+                                 ") died and was requeued (restart " + std::to_string(task.restarts) + ")");
+                restarts[task.arrayTask] = task.restarts;
             }
         }
         progress.tick(join.state == "RUNNING" ? "joining" : "painting");

@@ -14,7 +14,7 @@ namespace impasto::cli {
 
 // Frames a chunk that does not start at a scene cut paints before its range: its strokes settle, and
 // the join dissolves into it over them.
-constexpr int kDefaultOverlap = 8;
+constexpr int kDefaultOverlap = 16;
 
 struct FarmOptions {
     PaintOptions look;  // input, output and the options that decide the painting

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "base/error.hpp"
+#include "eval/temporal_error.hpp"
 #include "io/image_sequence.hpp"
 #include "io/video_info.hpp"
 
@@ -14,6 +15,11 @@ namespace impasto {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// The j-th of `length` dissolve frames: see planJoin.
+float dissolveWeight(int j, int length) {
+    return float(0.5 - 0.5 * std::cos(kPi * double(j + 1) / double(length + 1)));
+}
 
 std::string frameSpan(int first, int last) {
     return first == last ? "frame " + std::to_string(first)
@@ -64,11 +70,9 @@ std::vector<JoinFrame> planJoin(std::vector<ChunkFiles>& chunks, int frames, Sea
             // dw^2 |later - earlier|^2; the cosine's steps, dw proportional to sqrt(w (1 - w)), trade one
             // for the other equally, so every frame of the dissolve flickers about as much as a frame
             // of one chunk (a straight line makes its ends the unsteadiest frames and its middle calmer).
-            const int j = t - c.first;
             if (seam == Seam::Cut) continue;
-            const double s = double(j + 1) / double(overlap + 1);
             f.to = int(k);
-            f.toWeight = float(0.5 - 0.5 * std::cos(kPi * s));
+            f.toWeight = dissolveWeight(t - c.first, overlap);
         }
     }
     for (int t = 0; t < frames; ++t) {
@@ -88,6 +92,49 @@ cv::Mat joinedFrame(const JoinFrame& entry, const cv::Mat& a, const cv::Mat& b) 
     cv::Mat mixed;
     cv::addWeighted(a, 1.0 - double(entry.toWeight), b, double(entry.toWeight), 0.0, mixed);
     return mixed;
+}
+
+std::vector<DissolveSpan> dissolveSpans(const std::vector<JoinFrame>& plan) {
+    std::vector<DissolveSpan> spans;
+    for (size_t t = 0; t < plan.size(); ++t) {
+        if (plan[t].to < 0) continue;
+        if (spans.empty() || spans.back().end != int(t) || spans.back().to != plan[t].to)
+            spans.push_back({int(t), int(t), plan[t].from, plan[t].to});
+        spans.back().end = int(t) + 1;
+    }
+    return spans;
+}
+
+int balancedDissolveLength(const SpanFrames& frames) {
+    const int length = int(frames.later.size());
+    const size_t before = frames.earlier.size() - frames.later.size();  // 1, or 0 for a span at frame 0
+    if (length < 1 || frames.input.size() != frames.earlier.size() || before > 1 || frames.earlier.size() < 2)
+        throw Error("internal error: a dissolve span's frames do not line up");
+    TemporalErrorMeter meter;
+    for (size_t i = 0; i < frames.input.size(); ++i) meter.add(frames.input[i], frames.earlier[i]);
+    const double flicker = meter.result().error;
+    double difference = 0;
+    for (int j = 0; j < length; ++j) {
+        cv::Mat a, b, d;
+        frames.earlier[size_t(j) + before].convertTo(a, CV_32FC3, 1.0 / 255.0);
+        frames.later[size_t(j)].convertTo(b, CV_32FC3, 1.0 / 255.0);
+        cv::subtract(a, b, d);
+        const cv::Scalar squared = cv::mean(d.mul(d));
+        difference += (squared[0] + squared[1] + squared[2]) / length;
+    }
+    if (!(flicker > 0)) return length;  // a still painting: any change shows, so as long as it can be
+    const int balanced = int(std::ceil(kPi * std::sqrt(difference / (2.0 * flicker)))) - 1;
+    return std::clamp(balanced, 1, length);
+}
+
+void shortenDissolve(std::vector<JoinFrame>& plan, const DissolveSpan& span, int length) {
+    const int settle = span.end - span.first - length;
+    for (int t = span.first; t < span.end; ++t) {
+        JoinFrame& f = plan[size_t(t)];
+        const int j = t - span.first - settle;
+        f.to = j < 0 ? -1 : span.to;
+        f.toWeight = j < 0 ? 0.f : dissolveWeight(j, length);
+    }
 }
 
 }  // namespace impasto

@@ -54,7 +54,10 @@ std::string arrayOf(const std::vector<std::string>& items) {
 
 std::string joined(const std::vector<std::string>& words) {
     std::string s;
-    for (const std::string& w : words) s += " " + shellQuote(w);
+    for (const std::string& w : words) {
+        s += ' ';
+        s += shellQuote(w);
+    }
     return s;
 }
 
@@ -141,7 +144,7 @@ void FarmWork::write(const FarmPlan& plan, const std::string& impasto) const {
              "if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export IMPASTO_CPU_THREADS=$SLURM_CPUS_PER_TASK; fi\n"
              "echo \"impasto farm: painting $name: frames ${ranges[$task]}, overlap ${overlaps[$task]}, on $(hostname)\"\n"
           << shellQuote(impasto) << " paint " << shellQuote(plan.input)
-          << " \"$partial/f_%06d.png\" --range \"${ranges[$task]}\" --overlap \"${overlaps[$task]}\" --quiet"
+          << " \"$partial/f_%06d.png\" --range \"${ranges[$task]}\" --overlap \"${overlaps[$task]}\""
           << joined(plan.look) << "\n"
              "status=$?\n"
              "if [ \"$status\" -ne 0 ]; then\n"
@@ -164,7 +167,7 @@ void FarmWork::write(const FarmPlan& plan, const std::string& impasto) const {
             "#SBATCH --output=" << logs << "/join_%j.log\n"
             "#SBATCH --open-mode=append\n"
             "exec " << shellQuote(impasto) << " join " << shellQuote(plan.output) << joined(chunks)
-         << " --input " << shellQuote(plan.input) << " --quiet\n";
+         << " --input " << shellQuote(plan.input) << " --frames " << plan.frames << "\n";
     writeTextAtomic(paintScript(), paint.str());
     writeTextAtomic(joinScript(), join.str());
     for (const std::string& script : {paintScript(), joinScript()})
@@ -190,12 +193,13 @@ std::vector<bool> FarmWork::paintedChunks(const FarmPlan& plan, std::vector<std:
     return painted;
 }
 
-int FarmWork::framesOnDisk() const {
+int FarmWork::framesOnDisk(const FarmPlan& plan) const {
     int frames = 0;
     std::error_code ec;
+    for (size_t k = 0; k < plan.chunks.size(); ++k)
+        if (fs::is_directory(chunkFolder(int(k)), ec)) frames += plan.chunks[k].end - plan.chunks[k].first;
     for (const auto& entry : fs::directory_iterator(folder_, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (name.rfind("chunk_", 0) != 0 && name.rfind(".chunk_", 0) != 0) continue;
+        if (entry.path().filename().string().rfind(".chunk_", 0) != 0) continue;
         std::error_code e;
         for (const auto& file : fs::directory_iterator(entry.path(), e))
             frames += file.path().extension() == ".png" && file.path().filename().string()[0] != '.';

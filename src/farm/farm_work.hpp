@@ -46,8 +46,9 @@ public:
     // Chunks whose folder holds every frame they paint; a chunk folder with files missing is removed
     // (and said in `notes`), so that it is painted again.
     std::vector<bool> paintedChunks(const FarmPlan& plan, std::vector<std::string>& notes) const;
-    // Frames on disk so far, whole chunks and those still being painted: for progress lines.
-    int framesOnDisk() const;
+    // Frames painted so far, of whole chunks and of those being painted: for progress lines. Only the
+    // folders being painted are listed, so a long film's chunks cost no scans of the shared storage.
+    int framesOnDisk(const FarmPlan& plan) const;
 
 private:
     std::string folder_;

@@ -60,7 +60,10 @@ void checkSlurmCommands() {
 
 std::string submitPaintArray(const FarmWork& work, const std::vector<int>& chunks, const SlurmOptions& options) {
     std::string array;
-    for (int k : chunks) array += (array.empty() ? "" : ",") + std::to_string(k);
+    for (int k : chunks) {
+        if (!array.empty()) array += ',';
+        array += std::to_string(k);
+    }
     std::vector<std::string> args = siteOptions(options, true);
     args.push_back("--array=" + array);
     args.push_back(work.paintScript());
@@ -103,6 +106,7 @@ std::vector<SlurmJobState> slurmJobStates(const std::string& id) {
         s.exitCode = exit.empty() ? 0 : std::atoi(exit.c_str());
         const std::string restarts = field(line, "Restarts");
         s.restarts = restarts.empty() ? 0 : std::atoi(restarts.c_str());
+        s.arrayTask = field(line, "ArrayTaskId");
         states.push_back(s);
     }
     if (states.empty()) states.push_back({});

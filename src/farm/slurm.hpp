@@ -33,6 +33,7 @@ struct SlurmJobState {
     std::string reason;   // why it waits or ended, e.g. DependencyNeverSatisfied
     int exitCode = 0;     // the job's, once it has ended
     int restarts = 0;     // times it was requeued
+    std::string arrayTask;  // an array task's index ("3"), or the pending ones' ("0-3"); "" otherwise
 
     bool ended() const;
 };
