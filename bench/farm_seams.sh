@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # How seamless the farm's joins are: known-motion clips (a virtual camera over opencv-doc photos) painted
 # in one process and by `impasto farm --scheduler local` in CHUNKS chunks, with each overlap and seam.
-# Per variant it prints the temporal warping error's worst frame over the median of the other frames
-# (where the seams would show), the frame it is, and the whole clip's error over the one-process
-# painting's. The farm's bars: worst <= 1.5, whole <= 1.1.
+# Per variant it prints the temporal warping error's worst frame over the median of the other frames,
+# the frame it is, the worst of the seams' frames (a chunk's first frame to its range's first), and the
+# whole clip's error over the one-process painting's. The farm's bars: worst <= 1.5, whole <= 1.1.
 # The camera paths are those of impasto_known_motion_clip (CAMERA_PATHS, default "walk slow fast"); the
 # seams those of `impasto join --seam` (SEAMS, default "dissolve cut").
 #   bench/farm_seams.sh [BUILD_DIR] [SIZE] [FRAMES] [CHUNKS] [OVERLAPS] [PHOTO ...]
@@ -23,23 +23,30 @@ tool="$build/tests/impasto_known_motion_clip"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-# eval.json [reference.json] -> "worst/median frame whole/reference"
+# eval.json [reference.json plan.json] -> "worst/median frame seams/median whole/reference"; the seams'
+# frames are those from a chunk's first frame to its range's first (the dissolve and the frame after).
 figures() {
   python3 - "$@" <<'PY'
 import json, statistics, sys
 run = json.load(open(sys.argv[1]))
 errors = [f["error"] for f in run["per_frame"]]
-worst, at = 0.0, 0
+seams = set()
+if len(sys.argv) > 3:
+    for c in json.load(open(sys.argv[3]))["chunks"][1:]:
+        seams.update(range(max(c["first"], 1), c["begin"] + 1))
+worst, at, seam_worst = 0.0, 0, 0.0
 for i, e in enumerate(errors):
     ratio = e / statistics.median(errors[:i] + errors[i + 1:])
     if ratio > worst:
         worst, at = ratio, run["per_frame"][i]["index"]
+    if run["per_frame"][i]["index"] in seams:
+        seam_worst = max(seam_worst, ratio)
 whole = run["temporal_warping_error"] / json.load(open(sys.argv[2]))["temporal_warping_error"] if len(sys.argv) > 2 else 1.0
-print(f"{worst:6.2f} {at:5d} {whole:6.3f}")
+print(f"{worst:6.2f} {at:5d} {seam_worst:6.2f} {whole:6.3f}")
 PY
 }
 
-printf '%-12s %-5s %-18s %6s %5s %6s\n' photo path variant worst frame whole
+printf '%-12s %-5s %-18s %6s %5s %6s %6s\n' photo path variant worst frame seams whole
 for photo in "${photos[@]}"; do
   for path in ${CAMERA_PATHS:-walk slow fast}; do
     dir="$out/${photo%.*}_$path"
@@ -47,7 +54,7 @@ for photo in "${photos[@]}"; do
     "$tool" "$data/$photo" "$size" "$frames" "$path" "$dir/in_%05d.png"
     "$build/impasto" paint "$dir/in_%05d.png" "$dir/one/f_%05d.png" --quiet
     "$build/impasto" eval "$dir/in_%05d.png" "$dir/one/f_%05d.png" --json "$dir/one.json" >/dev/null
-    printf '%-12s %-5s %-18s %s\n' "$photo" "$path" "one process" "$(figures "$dir/one.json")"
+    printf '%-12s %-5s %-18s %s\n' "$photo" "$path" "one process" "$(figures "$dir/one.json" "$dir/one.json")"
     for w in $overlaps; do
       for seam in ${SEAMS:-dissolve cut}; do
         [[ $w -eq 0 && $seam == cut ]] && continue
@@ -62,7 +69,7 @@ for photo in "${photos[@]}"; do
         for c in "$v"/work/chunk_*; do chunk_patterns+=("$c/f_%06d.png"); done
         "$build/impasto" join "$v/$seam/f_%05d.png" "${chunk_patterns[@]}" --input "$dir/in_%05d.png" --seam "$seam" --quiet
         "$build/impasto" eval "$dir/in_%05d.png" "$v/$seam/f_%05d.png" --json "$v/$seam.json" >/dev/null
-        printf '%-12s %-5s %-18s %s\n' "$photo" "$path" "overlap $w $seam" "$(figures "$v/$seam.json" "$dir/one.json")"
+        printf '%-12s %-5s %-18s %s\n' "$photo" "$path" "overlap $w $seam" "$(figures "$v/$seam.json" "$dir/one.json" "$v/work/plan.json")"
       done
     done
   done

@@ -71,7 +71,7 @@ void addJoinCommand(CLI::App& app, JoinOptions& o) {
     cmd->add_flag("--quiet,-q", o.quiet, "No progress and no summary on stderr");
     cmd->footer("\nExample:\n"
                 "  impasto paint clip.mp4 'c0/f_%06d.png' --range 0:100\n"
-                "  impasto paint clip.mp4 'c1/f_%06d.png' --range 100:200 --overlap 8\n"
+                "  impasto paint clip.mp4 'c1/f_%06d.png' --range 100:200 --overlap 16\n"
                 "  impasto join painted.mp4 'c0/f_%06d.png' 'c1/f_%06d.png' --input clip.mp4");
 }
 

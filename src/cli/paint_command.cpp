@@ -188,7 +188,7 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
                 "  impasto paint photo.jpg painted.png --size 1024x768 --preset bold --seed 7\n"
                 "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
                 "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
-                "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 8  (a chunk; see impasto join)\n"
+                "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 16 (a chunk; see impasto join)\n"
                 "  impasto config --preset fine > mine.json               (then --config mine.json)");
 }
 
