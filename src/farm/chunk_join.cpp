@@ -68,8 +68,9 @@ std::vector<JoinFrame> planJoin(std::vector<ChunkFiles>& chunks, int frames, Sea
             // repeats a frame of either chunk. Frame to frame, a mix changes by the two paintings' own
             // changes, weighted ((1 - w)^2 + w^2 of their flicker, less than either alone), plus
             // dw^2 |later - earlier|^2; the cosine's steps, dw proportional to sqrt(w (1 - w)), trade one
-            // for the other equally, so every frame of the dissolve flickers about as much as a frame
-            // of one chunk (a straight line makes its ends the unsteadiest frames and its middle calmer).
+            // for the other in the same proportion at every frame, so at the length
+            // balancedDissolveLength picks each frame of the dissolve flickers about as much as a frame of
+            // one chunk (a straight line makes its ends the unsteadiest frames and its middle calmer).
             if (seam == Seam::Cut) continue;
             f.to = int(k);
             f.toWeight = dissolveWeight(t - c.first, overlap);
@@ -79,8 +80,8 @@ std::vector<JoinFrame> planJoin(std::vector<ChunkFiles>& chunks, int frames, Sea
         if (holders[size_t(t)] > 0) continue;
         int last = t;
         while (last + 1 < frames && holders[size_t(last) + 1] == 0) ++last;
-        throw Error(frameSpan(t, last) + " of the film (" + std::to_string(frames) +
-                    " frames) are in none of the chunks: paint them first (or run the farm again)");
+        throw Error(frameSpan(t, last) + " of the film (" + std::to_string(frames) + " frames) " +
+                    (t == last ? "is" : "are") + " in none of the chunks: paint them first (or run the farm again)");
     }
     return plan;
 }
