@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # What the farm gains on this machine: one clip (a known walk over fruits.jpg) painted by one
 # `impasto paint` and by `impasto farm --scheduler local` in each number of chunks, all at once. Prints
-# the wall time and speed-up of each, the seconds each chunk's task took (from its log), and what a
-# cluster with a node per chunk would take: the slowest chunk plus the plan's read and the join.
+# the wall time and speed-up of each, the join's time alone (run again from the same chunks), and the
+# seconds each chunk's task took (from its log): a cluster with a node per chunk takes the slowest chunk
+# plus the film's read for its cuts and the join.
 #   bench/farm_speedup.sh [BUILD_DIR] [SIZE] [FRAMES] [CHUNK COUNTS]
 #   e.g. bench/farm_speedup.sh build/release 640x480 96 "1 2 4"
 set -euo pipefail
@@ -20,7 +21,7 @@ mkdir -p "$out/one"
 t0=$(now)
 "$build/impasto" paint "$out/in_%05d.png" "$out/one/f_%05d.png" --quiet
 one=$(echo "$(now) - $t0" | bc)
-printf '%-22s %8s %8s  %s\n' run "wall s" speed-up "per chunk s (a node each: slowest + plan + join)"
+printf '%-22s %8s %8s %7s  %s\n' run "wall s" speed-up "join s" "per chunk s"
 printf '%-22s %8.1f %8.2f\n' "paint, one process" "$one" 1
 for n in $counts; do
   mkdir -p "$out/c$n"
@@ -28,5 +29,12 @@ for n in $counts; do
   "$build/impasto" farm "$out/in_%05d.png" "$out/c$n/f_%05d.png" --chunks "$n" --scheduler local --quiet --work "$out/w$n"
   wall=$(echo "$(now) - $t0" | bc)
   chunks=$(sed -n 's/.* painted in \([0-9]*\) s$/\1/p' "$out/w$n"/logs/paint_local_*.log | tr '\n' ' ')
-  printf '%-22s %8.1f %8.2f  %s\n' "farm, $n chunks" "$wall" "$(echo "$one / $wall" | bc -l)" "$chunks"
+  # The join alone again, from the same chunks: the serial part a cluster does not shorten.
+  patterns=()
+  for c in "$out/w$n"/chunk_*; do patterns+=("$c/f_%06d.png"); done
+  mkdir -p "$out/j$n"
+  t0=$(now)
+  "$build/impasto" join "$out/j$n/f_%05d.png" "${patterns[@]}" --input "$out/in_%05d.png" --quiet
+  join=$(echo "$(now) - $t0" | bc)
+  printf '%-22s %8.1f %8.2f %7.1f  %s\n' "farm, $n chunks" "$wall" "$(echo "$one / $wall" | bc -l)" "$join" "$chunks"
 done
