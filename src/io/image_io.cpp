@@ -9,19 +9,14 @@
 #include "io/atomic_file.hpp"
 #include "io/media_backend.hpp"
 #include "io/png_jpeg.hpp"
+#include "io/video_info.hpp"
 
 namespace impasto {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
-bool isPngOrJpegName(const std::string& ext) { return ext == ".png" || ext == ".jpg" || ext == ".jpeg"; }
+bool isPngOrJpegName(const std::string& ext) { return ext == "png" || ext == "jpg" || ext == "jpeg"; }
 
 }  // namespace
 
@@ -39,12 +34,12 @@ cv::Mat readImageRgb8(const std::string& path) {
 void checkImageOutputPath(const std::string& path) {
     const std::string ext = fs::path(path).extension().string();
     if (ext.empty()) throw UsageError("output '" + path + "' has no extension, so its image format is unknown");
-    if (lowerExtension(path) != ".png") mediaBackend().checkImageOutputFormat(path);
+    if (lowerExtension(path) != "png") mediaBackend().checkImageOutputFormat(path);
     checkWritableTarget(path);
 }
 
 void writeImageAtomic(const std::string& path, const cv::Mat& image) {
-    if (lowerExtension(path) != ".png") return mediaBackend().writeImageAtomic(path, image);
+    if (lowerExtension(path) != "png") return mediaBackend().writeImageAtomic(path, image);
     if (image.empty()) throw Error("cannot write '" + path + "': the image is empty");
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
         throw Error("cannot write '" + path + "': expected an 8-bit grey, RGB or RGBA image");

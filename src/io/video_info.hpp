@@ -14,6 +14,9 @@ struct VideoInfo {
     std::string path;
 };
 
+// The file name's extension in lower case, without its dot ("" when there is none).
+std::string lowerExtension(const std::string& path);
+
 // By extension only: mp4 m4v mov avi mkv webm mpg mpeg ts mts m2ts wmv flv 3gp ogv (case-insensitive).
 bool isVideoPath(const std::string& path);
 

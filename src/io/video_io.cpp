@@ -18,12 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext.empty() ? ext : ext.substr(1);
-}
-
 // Where a %d or %0Nd conversion starts at text[i] (which is '%'): its length, and the field width.
 struct Conversion {
     size_t length = 0;  // 0 = not a conversion
@@ -48,6 +42,12 @@ Conversion conversionAt(const std::string& text, size_t i) {
 }
 
 }  // namespace
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext.empty() ? ext : ext.substr(1);
+}
 
 bool isVideoPath(const std::string& path) {
     static const std::array<const char*, 16> kVideoExtensions = {

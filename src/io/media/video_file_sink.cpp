@@ -23,18 +23,12 @@ namespace {
 
 std::string sizeText(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 // In order of preference: H.264 where the build has an encoder for it, then what every build has.
 std::vector<std::string> codecsFor(const std::string& path) {
     const std::string ext = lowerExtension(path);
-    if (ext == ".avi") return {"MJPG"};
-    if (ext == ".mkv") return {"avc1", "XVID"};
-    if (ext == ".webm") return {"VP90", "VP80"};
+    if (ext == "avi") return {"MJPG"};
+    if (ext == "mkv") return {"avc1", "XVID"};
+    if (ext == "webm") return {"VP90", "VP80"};
     return {"avc1", "mp4v"};  // mp4 mov m4v
 }
 
