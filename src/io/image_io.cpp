@@ -39,11 +39,11 @@ void checkImageOutputPath(const std::string& path) {
 }
 
 void writeImageAtomic(const std::string& path, const cv::Mat& image) {
-    if (lowerExtension(path) != "png") return mediaBackend().writeImageAtomic(path, image);
     if (image.empty()) throw Error("cannot write '" + path + "': the image is empty");
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
         throw Error("cannot write '" + path + "': expected an 8-bit grey, RGB or RGBA image");
     checkImageOutputPath(path);
+    if (lowerExtension(path) != "png") return mediaBackend().writeImageAtomic(path, image);
     AtomicFile file(path);
     try {
         writePng8(file.tempPath(), image, path);

@@ -208,12 +208,6 @@ void checkImageOutputFormat(const std::string& path) {
 }
 
 void writeImageAtomic(const std::string& path, const cv::Mat& image) {
-    if (image.empty()) throw Error("cannot write '" + path + "': the image is empty");
-    if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
-        throw Error("cannot write '" + path + "': expected an 8-bit grey, RGB or RGBA image");
-    checkImageOutputFormat(path);
-    checkWritableTarget(path);
-
     auto out = OIIO::ImageOutput::create(path);
     cv::Mat pixels = image.isContinuous() ? image : image.clone();
     if (pixels.channels() == 4 && !out->supports("alpha")) cv::cvtColor(pixels, pixels, cv::COLOR_RGBA2RGB);
