@@ -150,7 +150,7 @@ impasto_room(farm ROOMS eval io frame base LIBS nlohmann_json::nlohmann_json)
 
 # The edges that run the core for a program: the environment the command and the plugins read, and
 # the painter the plugins drive. Position-independent, for the plugins (src/edge/*/).
-impasto_room(edge ROOMS frame config gpu base)
+impasto_room(edge ROOMS frame impasto config gpu base)
 set_target_properties(impasto_edge PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 

@@ -25,23 +25,23 @@ preset = bold
 
 TEST(LayerSettings, AnApplicationsSectionOverridesTheGlobalKeys) {
     const LayerSettings cube = parseLayerSettings(kSettings, "vkcube", "test.conf");
-    EXPECT_EQ(cube.style, "curly");
+    EXPECT_EQ(cube.style, Style::Curly);
     EXPECT_FALSE(cube.enableOnLaunch);
-    EXPECT_EQ(cube.latency, "synchronous");
+    EXPECT_EQ(cube.latency, Latency::Synchronous);
     EXPECT_EQ(cube.seed, 7u);
     EXPECT_EQ(cube.toggleKey, "End");
     EXPECT_EQ(cube.preset, "");  // [app:other]'s
     const LayerSettings game = parseLayerSettings(kSettings, "game", "test.conf");
-    EXPECT_EQ(game.style, "impressionist");
+    EXPECT_EQ(game.style, Style::Impressionist);
     EXPECT_TRUE(game.enableOnLaunch);
-    EXPECT_EQ(game.latency, "pipelined");
+    EXPECT_EQ(game.latency, Latency::Pipelined);
     EXPECT_EQ(game.preset, "");
     EXPECT_EQ(parseLayerSettings(kSettings, "other", "test.conf").preset, "bold");
 }
 
 TEST(LayerSettings, NothingGivesTheDefaults) {
     const LayerSettings s = parseLayerSettings("", "vkcube", "empty.conf");
-    EXPECT_EQ(s.style, "curly");
+    EXPECT_EQ(s.style, Style::Curly);
     EXPECT_EQ(s.toggleKey, "Home");
     EXPECT_TRUE(s.enableOnLaunch);
 }

@@ -196,139 +196,191 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
                 "  impasto config --preset fine > mine.json               (then --config mine.json)");
 }
 
-int runPaint(const PaintOptions& o) {
-    // Everything that can be checked is checked before the long work, so a typo costs nothing.
-    PaintParams params = resolveParams(o);
+namespace {
+
+// What the options ask for, checked before anything is opened, so that a typo costs nothing.
+struct PaintPlan {
+    PaintParams params;
+    FrameRange range;
+    int first = 0;  // the first input frame painted: the range's start, less the overlap
+    std::optional<cv::Size> size;
+    OutputKind outputKind = OutputKind::Image;
+};
+
+PaintPlan planPaint(const PaintOptions& o) {
+    PaintPlan plan;
+    plan.params = resolveParams(o);
     if (o.frames < 0) throw UsageError("invalid --frames " + std::to_string(o.frames) + ": must be 0 or more");
-    const FrameRange range = o.range.empty() ? FrameRange{} : parseFrameRange(o.range);
+    if (!o.range.empty()) plan.range = parseFrameRange(o.range);
     if (o.overlap < 0) throw UsageError("invalid --overlap " + std::to_string(o.overlap) + ": must be 0 or more");
     if (o.overlap > 0 && o.range.empty())
         throw UsageError("--overlap needs --range: it is how many frames before the range's start are painted first");
     if (o.frames > 0 && !o.range.empty())
         throw UsageError("--frames and --range cannot be combined: --range A:B paints B - A frames");
     // The frames before the range that settle the strokes (--overlap) are painted and written too.
-    const int first = std::max(0, range.begin - o.overlap);
-    std::optional<cv::Size> size;
-    if (!o.size.empty()) size = parseSize(o.size);
+    plan.first = std::max(0, plan.range.begin - o.overlap);
+    if (!o.size.empty()) plan.size = parseSize(o.size);
     std::error_code ec;
-    if (!fs::exists(o.input, ec)) {
-        if (!isSequencePattern(o.input)) throw Error("cannot read '" + o.input + "': no such file");
-    }
-    OutputKind outputKind = checkOutputs(o);
+    if (!fs::exists(o.input, ec) && !isSequencePattern(o.input))
+        throw Error("cannot read '" + o.input + "': no such file");
+    plan.outputKind = checkOutputs(o);
+    return plan;
+}
 
-    std::unique_ptr<FrameSource> source = FrameSource::open(o.input);
-    VideoInfo info = source->info();
-    checkRangeInClip(range, info.frameCount, o.input);
-    // How many frames to paint: 0 = to the end of the clip.
-    const int frameLimit = o.frames > 0 ? o.frames : range.end >= 0 ? range.end - first : 0;
-    int total = info.frameCount > 0 ? info.frameCount - first : 0;
-    if (frameLimit > 0) total = total > 0 ? std::min(total, frameLimit) : frameLimit;
-    if (outputKind == OutputKind::Image && total != 1)
-        throw UsageError("output '" + o.output + "' is one image but '" + o.input +
-                         "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
-    cv::Size frameSize = size ? *size : cv::Size(info.width, info.height);
+// One `impasto paint`: the input, the device, the painter and the output opened in that order, then
+// the frames painted, then the output finished and the run's outcome reported.
+class PaintRun {
+public:
+    PaintRun(const PaintOptions& o, PaintPlan plan);
+    void paintFrames();
+    // Exit code 0, or an Error that says what was kept.
+    int finish();
 
-    const gpu::ContextOptions contextOptions = contextOptionsFromEnvironment(o.device);
-    gpu::Context ctx(contextOptions);
-    uint32_t limit = ctx.properties().limits.maxImageDimension2D;
-    if (uint32_t(frameSize.width) > limit || uint32_t(frameSize.height) > limit)
-        throw Error("'" + o.input + "' is " + std::to_string(frameSize.width) + "x" + std::to_string(frameSize.height) +
-                    ", beyond the device's maxImageDimension2D of " + std::to_string(limit) +
-                    ": use --size to paint it smaller");
+private:
+    bool readFrame();
+    void keep(const cv::Mat& rgb, const FrameResult& result);
 
-    std::unique_ptr<FramePainter> painter =
-        makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params,
-                         cpuThreadsFromEnvironment());
-    const char* styleName = enumName(params.style);
-    std::unique_ptr<FrameSink> sink;
-    if (outputKind == OutputKind::Clip) {
-        VideoInfo outInfo = info;
-        outInfo.width = frameSize.width;
-        outInfo.height = frameSize.height;
-        sink = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "", first);
-    }
-    // After the device and the output are known to work, since a video decodes the frames it skips.
-    skipTo(*source, first);
-    TimingReport report{ctx.deviceName(), ctx.driverDescription(), styleName, frameSize.width, frameSize.height, {}};
-    Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), total);
+    const PaintOptions& o_;
+    const PaintPlan plan_;
+    std::unique_ptr<FrameSource> source_;
+    VideoInfo info_;
+    int frameLimit_ = 0;  // how many frames to paint: 0 = to the end of the clip
+    int total_ = 0;       // for the progress: 0 = unknown
+    cv::Size frameSize_;
+    std::optional<gpu::Context> ctx_;
+    std::unique_ptr<FramePainter> painter_;
+    std::unique_ptr<FrameSink> sink_;
+    TimingReport report_;
 
-    cv::Mat frame, previous, still;
-    int painted = 0;
-    size_t strokesLast = 0;
-    double totalMs = 0;
+    cv::Mat frame_, previous_, still_;
+    int painted_ = 0;
+    size_t strokesLast_ = 0;
+    double totalMs_ = 0;
     // A frame of an image sequence or folder that cannot be read, or is another size, throws from read().
     // Once frames are painted, that is a clip breaking off mid-way like a damaged video: keep what was
     // painted (finish the output) and then report the error with the count, instead of losing it all.
-    std::string brokeOff;
-    auto nextFrame = [&] {
-        try {
-            return source->read(frame);
-        } catch (const Error& e) {
-            if (painted == 0 || !sink || e.exitCode() != 1) throw;
-            brokeOff = e.what();
-            return false;
-        }
-    };
-    while ((frameLimit == 0 || painted < frameLimit) && nextFrame()) {
-        cv::Mat rgb = fitted(frame, size);
+    std::string brokeOff_;
+};
+
+PaintRun::PaintRun(const PaintOptions& o, PaintPlan plan) : o_(o), plan_(std::move(plan)) {
+    source_ = FrameSource::open(o.input);
+    info_ = source_->info();
+    checkRangeInClip(plan_.range, info_.frameCount, o.input);
+    frameLimit_ = o.frames > 0 ? o.frames : plan_.range.end >= 0 ? plan_.range.end - plan_.first : 0;
+    total_ = info_.frameCount > 0 ? info_.frameCount - plan_.first : 0;
+    if (frameLimit_ > 0) total_ = total_ > 0 ? std::min(total_, frameLimit_) : frameLimit_;
+    if (plan_.outputKind == OutputKind::Image && total_ != 1)
+        throw UsageError("output '" + o.output + "' is one image but '" + o.input +
+                         "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
+    frameSize_ = plan_.size ? *plan_.size : cv::Size(info_.width, info_.height);
+
+    ctx_.emplace(contextOptionsFromEnvironment(o.device));
+    const uint32_t limit = ctx_->properties().limits.maxImageDimension2D;
+    if (uint32_t(frameSize_.width) > limit || uint32_t(frameSize_.height) > limit)
+        throw Error("'" + o.input + "' is " + std::to_string(frameSize_.width) + "x" +
+                    std::to_string(frameSize_.height) + ", beyond the device's maxImageDimension2D of " +
+                    std::to_string(limit) + ": use --size to paint it smaller");
+    painter_ = makeFramePainter(*ctx_, uint32_t(frameSize_.width), uint32_t(frameSize_.height), plan_.params,
+                                cpuThreadsFromEnvironment());
+    if (plan_.outputKind == OutputKind::Clip) {
+        VideoInfo outInfo = info_;
+        outInfo.width = frameSize_.width;
+        outInfo.height = frameSize_.height;
+        sink_ = FrameSink::create(o.output, outInfo, isVideoPath(o.input) ? o.input : "", plan_.first);
+    }
+    // After the device and the output are known to work, since a video decodes the frames it skips.
+    skipTo(*source_, plan_.first);
+    report_ = {ctx_->deviceName(), ctx_->driverDescription(), enumName(plan_.params.style), frameSize_.width,
+               frameSize_.height, {}};
+}
+
+bool PaintRun::readFrame() {
+    try {
+        return source_->read(frame_);
+    } catch (const Error& e) {
+        if (painted_ == 0 || !sink_ || e.exitCode() != 1) throw;
+        brokeOff_ = e.what();
+        return false;
+    }
+}
+
+void PaintRun::paintFrames() {
+    Progress progress(!o_.quiet && (o_.progress || ::isatty(STDERR_FILENO)), total_);
+    while ((frameLimit_ == 0 || painted_ < frameLimit_) && readFrame()) {
+        const cv::Mat rgb = fitted(frame_, plan_.size);
         FrameResult result;
         try {
-            result = painter->paint(rgb);
+            result = painter_->paint(rgb);
         } catch (const Error& e) {
             // A fault mid-clip (a lost device, out of memory) keeps the frames painted so far, like a clip
             // that breaks off.
-            if (painted == 0 || !sink || e.exitCode() != 1) throw;
-            brokeOff = e.what();
+            if (painted_ == 0 || !sink_ || e.exitCode() != 1) throw;
+            brokeOff_ = e.what();
             break;
         }
-        size_t strokeCount = result.strokeCount();
-        cv::Mat out;
-        cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
-        if (sink) sink->write(out);
-        else still = out;
-        if (!o.dumpStrokes.empty()) {
-            if (result.impressionist) writeStrokeDump(o.dumpStrokes, first + painted, *result.impressionist);
-            else writeStrokeDump(o.dumpStrokes, first + painted, result.strokes);
-        }
-        if (!o.timings.empty())
-            report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
-                                     result.quadsPerLayer, stageTimesByName(result.stagesMs), result.passesMs, result.totalMs});
-        if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb, previous, result);
-        if (!o.debugDir.empty() && params.style == Style::Impressionist)
-            writeImpressionistDebugViews(o.debugDir, rgb, result, params.impressionist);
-        previous = rgb;
-        strokesLast = strokeCount;
-        totalMs += result.totalMs;
-        progress.frame(++painted);
+        keep(rgb, result);
+        previous_ = rgb;
+        progress.frame(++painted_);
     }
     progress.done();
+}
 
+// The frame's painting and what the options ask to keep of it.
+void PaintRun::keep(const cv::Mat& rgb, const FrameResult& result) {
+    const size_t strokeCount = result.strokeCount();
+    cv::Mat out;
+    cv::cvtColor(result.painting, out, cv::COLOR_RGBA2RGB);
+    if (sink_) sink_->write(out);
+    else still_ = out;
+    const int index = plan_.first + painted_;
+    if (!o_.dumpStrokes.empty()) {
+        if (result.impressionist) writeStrokeDump(o_.dumpStrokes, index, *result.impressionist);
+        else writeStrokeDump(o_.dumpStrokes, index, result.strokes);
+    }
+    if (!o_.timings.empty())
+        report_.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer, result.quadsPerLayer,
+                                  stageTimesByName(result.stagesMs), result.passesMs, result.totalMs});
+    if (!o_.debugDir.empty() && plan_.params.style == Style::Curly) writeDebugViews(o_.debugDir, rgb, previous_, result);
+    if (!o_.debugDir.empty() && plan_.params.style == Style::Impressionist)
+        writeImpressionistDebugViews(o_.debugDir, rgb, result, plan_.params.impressionist);
+    strokesLast_ = strokeCount;
+    totalMs_ += result.totalMs;
+}
+
+int PaintRun::finish() {
     // What was painted is kept even when the input broke off: a valid, shorter file.
-    if (sink) sink->finish();
-    else writeImageAtomic(o.output, still);
-    if (!o.timings.empty()) writeTimingsJson(o.timings, report);
-    if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
-    if (!brokeOff.empty())
-        throw Error(brokeOff + "; wrote the " + plural(painted, "painted frame") + " to '" + o.output + "'");
+    if (sink_) sink_->finish();
+    else writeImageAtomic(o_.output, still_);
+    if (!o_.timings.empty()) writeTimingsJson(o_.timings, report_);
+    if (!o_.quiet && sink_ && !sink_->warning().empty())
+        std::fprintf(stderr, "impasto: warning: %s\n", sink_->warning().c_str());
+    const std::string wrote = "; wrote the " + plural(painted_, "painted frame") + " to '" + o_.output + "'";
+    if (!brokeOff_.empty()) throw Error(brokeOff_ + wrote);
     // Judged by what the decoder said and by the video stream's own count, never by a container's estimate.
-    const bool readToTheEnd = frameLimit == 0 || painted < frameLimit;
-    const std::string damage = source->damage(), decoder = damage.empty() ? "" : "; FFmpeg: " + damage;
-    if (range.end >= 0 && painted < frameLimit)
-        throw Error("'" + o.input + "' ended after " + plural(first + painted, "frame") + ", before the end of --range " +
-                    toString(range) + decoder + "; wrote the " + plural(painted, "painted frame") + " to '" +
-                    o.output + "'");
-    if (readToTheEnd && source->endedEarly())
-        throw Error("'" + o.input + "' ended after " + plural(painted, "frame") + " of " +
-                    std::to_string(info.frameCount) + " (truncated or corrupt" + decoder + "); wrote the " +
-                    plural(painted, "painted frame") + " to '" + o.output + "'");
+    const bool readToTheEnd = frameLimit_ == 0 || painted_ < frameLimit_;
+    const std::string damage = source_->damage(), decoder = damage.empty() ? "" : "; FFmpeg: " + damage;
+    if (plan_.range.end >= 0 && painted_ < frameLimit_)
+        throw Error("'" + o_.input + "' ended after " + plural(plan_.first + painted_, "frame") +
+                    ", before the end of --range " + toString(plan_.range) + decoder + wrote);
+    if (readToTheEnd && source_->endedEarly())
+        throw Error("'" + o_.input + "' ended after " + plural(painted_, "frame") + " of " +
+                    std::to_string(info_.frameCount) + " (truncated or corrupt" + decoder + ")" + wrote);
     if (!damage.empty())
-        throw Error("'" + o.input + "' is damaged (truncated or corrupt; FFmpeg: " + damage + "); wrote the " +
-                    plural(painted, "painted frame") + ", as FFmpeg decoded them, to '" + o.output + "'");
-    if (!o.quiet)
+        throw Error("'" + o_.input + "' is damaged (truncated or corrupt; FFmpeg: " + damage + "); wrote the " +
+                    plural(painted_, "painted frame") + ", as FFmpeg decoded them, to '" + o_.output + "'");
+    if (!o_.quiet)
         std::fprintf(stderr, "impasto: painted '%s' -> '%s': %s at %dx%d, %zu strokes in the last, %.0f ms per frame on %s\n",
-                     o.input.c_str(), o.output.c_str(), plural(painted, "frame").c_str(), frameSize.width,
-                     frameSize.height, strokesLast, painted ? totalMs / painted : 0.0, ctx.deviceName().c_str());
+                     o_.input.c_str(), o_.output.c_str(), plural(painted_, "frame").c_str(), frameSize_.width,
+                     frameSize_.height, strokesLast_, painted_ ? totalMs_ / painted_ : 0.0, ctx_->deviceName().c_str());
     return 0;
+}
+
+}  // namespace
+
+int runPaint(const PaintOptions& o) {
+    PaintRun run(o, planPaint(o));
+    run.paintFrames();
+    return run.finish();
 }
 
 }  // namespace impasto::cli

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,9 @@ bool parseBool(const std::string& v, bool& out) {
     if (v == "false" || v == "0" || v == "no" || v == "off") return out = false, true;
     return false;
 }
+
+// The file's names of the values of Latency.
+const EnumName<Latency> kLatencyNames[] = {{Latency::Pipelined, "pipelined"}, {Latency::Synchronous, "synchronous"}};
 
 }  // namespace
 
@@ -62,9 +66,10 @@ LayerSettings parseLayerSettings(const std::string& text, const std::string& exe
         const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
         const bool applies = section.empty() || section == executable;
         if (key == "style") {
-            if (!enumFromName<Style>(value))
+            const std::optional<Style> style = enumFromName<Style>(value);
+            if (!style)
                 throw Error(where + "style must be " + enumNameList<Style>(", ", " or ") + ", got '" + value + "'");
-            if (applies) s.style = value;
+            if (applies) s.style = *style;
         } else if (key == "preset") {
             if (applies) s.preset = value;
         } else if (key == "config") {
@@ -78,9 +83,11 @@ LayerSettings parseLayerSettings(const std::string& text, const std::string& exe
             if (value.empty()) throw Error(where + "toggleKey is empty");
             if (applies) s.toggleKey = value;
         } else if (key == "latency") {
-            if (value != "pipelined" && value != "synchronous")
+            const auto* named = std::find_if(std::begin(kLatencyNames), std::end(kLatencyNames),
+                                             [&](const EnumName<Latency>& n) { return value == n.name; });
+            if (named == std::end(kLatencyNames))
                 throw Error(where + "latency must be pipelined or synchronous, got '" + value + "'");
-            if (applies) s.latency = value;
+            if (applies) s.latency = named->value;
         } else if (key == "enableOnLaunch") {
             bool b;
             if (!parseBool(value, b)) throw Error(where + "enableOnLaunch must be true or false, got '" + value + "'");

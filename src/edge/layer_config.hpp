@@ -11,16 +11,19 @@
 #include <optional>
 #include <string>
 
+#include "base/params.hpp"
+#include "impasto/post_process.hpp"
+
 namespace impasto {
 
 struct LayerSettings {
-    std::string style = "curly";
+    Style style = Style::Curly;
     std::string preset;      // "" = the style's own
     std::string configFile;  // "" = none
     uint32_t seed = 1;
     std::string toggleKey = "Home";
     bool enableOnLaunch = true;
-    std::string latency = "pipelined";  // impasto::Latency: shapes a frame late, or a GPU round trip a frame
+    Latency latency = Latency::Pipelined;  // shapes a frame late, or a GPU round trip a frame
     std::string source;  // the file they came from, "" for the defaults
 };
 

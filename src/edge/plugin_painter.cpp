@@ -20,9 +20,12 @@ double sliderFactor(double slider) { return std::pow(4.0, 2.0 * std::clamp(slide
 PaintParams paramsForLook(const PluginLook& look) {
     if (!(look.strokeSize > 0.0) || !(look.detail > 0.0))
         throw UsageError("stroke size and detail must be > 0");
-    nlohmann::json j{{"style", look.style}, {"seed", look.seed}, {"canvas", toHexColour(look.canvas)}};
-    const bool impressionist = look.style == "impressionist";
-    j["preset"] = !look.preset.empty() ? look.preset : impressionist ? "impressionist" : "default";
+    // The config reader checks the style's and the preset's names; a style's own preset is "default"
+    // with that style, as it is for PostProcess.
+    const nlohmann::json j{{"preset", look.preset.empty() ? "default" : look.preset},
+                           {"style", look.style},
+                           {"seed", look.seed},
+                           {"canvas", toHexColour(look.canvas)}};
     PaintParams p = paramsFromJson(j, defaultParams());
     p.coherence.enabled = look.coherence;
     const float size = float(look.strokeSize), detail = float(look.detail);

@@ -21,7 +21,7 @@ namespace impasto {
 // The handful of parameters a host shows.
 struct PluginLook {
     std::string style = "curly";  // curly or impressionist
-    std::string preset;           // "" = the style's own (default / impressionist)
+    std::string preset;           // "" = "default" in the chosen style
     uint64_t seed = 1;
     bool coherence = true;
     double strokeSize = 1.0;  // times the preset's stroke widths, lengths and spacing

@@ -416,11 +416,12 @@ VKAPI_ATTR VkResult VKAPI_CALL CreateSwapchainKHR(VkDevice device, const VkSwapc
     desc.getDeviceProcAddr = d->next;
     desc.maxExtent = info->imageExtent;
     desc.framesInFlight = kFramesInFlight;
-    desc.style = g.settings.style == "impressionist" ? impasto::PaintStyle::Impressionist : impasto::PaintStyle::Curly;
+    desc.style = g.settings.style == impasto::Style::Impressionist ? impasto::PaintStyle::Impressionist
+                                                                  : impasto::PaintStyle::Curly;
     desc.preset = g.settings.preset.c_str();
     desc.configJson = g.configJson.c_str();
     desc.seed = g.settings.seed;
-    desc.latency = g.settings.latency == "synchronous" ? impasto::Latency::Synchronous : impasto::Latency::Pipelined;
+    desc.latency = g.settings.latency;
     const impasto::Result created = impasto::PostProcess::create(desc, sc->post);
     if (!created) say(std::string(created.message) + ": this swapchain's frames pass unpainted");
     std::lock_guard<std::mutex> lock(g.mutex);
@@ -490,7 +491,7 @@ VKAPI_ATTR VkResult VKAPI_CALL QueuePresentKHR(VkQueue queue, const VkPresentInf
     if (!canPaint || !makeSlots(*d)) return d->QueuePresentKHR(queue, present);
 
     const auto start = std::chrono::steady_clock::now();
-    const bool synchronous = g.settings.latency == "synchronous";
+    const bool synchronous = g.settings.latency == impasto::Latency::Synchronous;
     double paintingMs = 0.0;
     DeviceData::Slot& slot = d->slots[d->presents % d->slots.size()];
     d->WaitForFences(d->device, 1, &slot.fence, VK_TRUE, UINT64_MAX);
