@@ -361,12 +361,13 @@ TEST_F(ImageIoTest, CommonStillsReadAndWriteAsTheMediaModuleDoes) {
         const cv::Mat common = readImageRgb8(path), media = mediaBackend().readImageRgb8(path);
         ASSERT_EQ(common.size(), media.size()) << name;
         EXPECT_EQ(cv::norm(common, media, cv::NORM_INF), 0.0) << name;
+        // The common PNG writer's file, read back by OpenImageIO, and the media module's, read back by
+        // the common reader, hold the same pixels.
         const std::string a = (dir_ / "common.png").string(), b = (dir_ / "media.png").string();
         writeImageAtomic(a, common);
         mediaBackend().writeImageAtomic(b, common);
-        std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
-        const std::string bytesA((std::istreambuf_iterator<char>(fa)), {}), bytesB((std::istreambuf_iterator<char>(fb)), {});
-        EXPECT_TRUE(bytesA == bytesB) << name << ": " << bytesA.size() << " and " << bytesB.size() << " bytes";
+        EXPECT_EQ(cv::norm(mediaBackend().readImageRgb8(a), common, cv::NORM_INF), 0.0) << name;
+        EXPECT_EQ(cv::norm(readImageRgb8(b), common, cv::NORM_INF), 0.0) << name;
         ++compared;
     }
     EXPECT_GE(compared, 10);

@@ -10,7 +10,6 @@
 
 #include <jpeglib.h>
 #include <png.h>
-#include <zlib.h>
 
 #include "base/error.hpp"
 
@@ -182,11 +181,11 @@ void writePng8(const std::string& path, const cv::Mat& image, const std::string&
                                              : PNG_COLOR_TYPE_RGB_ALPHA;
     png_set_IHDR(png, info, png_uint_32(image.cols), png_uint_32(image.rows), 8, type, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    // What OpenImageIO writes for the same pixels, so that either path gives the same file: a zero
-    // offset chunk, zlib level 6 with its default strategy, libpng's adaptive filters.
-    png_set_oFFs(png, info, 0, 0, PNG_OFFSET_PIXEL);
-    png_set_compression_level(png, 6);
-    png_set_compression_strategy(png, Z_DEFAULT_STRATEGY);
+    // A painting's strokes leave few long repeats for zlib to find: level 2 with the Paeth filter alone
+    // writes a file about a tenth larger than level 6 with libpng's adaptive filters, in a fifth of the
+    // time, and the write is most of what a still costs outside its stages (bench/README.md).
+    png_set_compression_level(png, 2);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_PAETH);
     png_write_info(png, info);
     for (int y = 0; y < image.rows; ++y) rows[size_t(y)] = const_cast<png_bytep>(image.ptr<png_byte>(y));
     png_write_image(png, rows.data());
