@@ -143,6 +143,7 @@ target_link_libraries(impasto_media PRIVATE impasto_io opencv_imgproc opencv_vid
 target_compile_options(impasto_media PRIVATE ${IMPASTO_WARNINGS})
 target_link_options(impasto_media PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
 impasto_room(eval ROOMS io field strokes track base)
+set_target_properties(impasto_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the view module draws its debug views
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
 # A film in chunks across machines: the plan (scene cuts first), the join, the work folder's job
 # scripts, Slurm and the local runner.
@@ -160,13 +161,42 @@ add_dependencies(impasto_all impasto_media)
 target_link_libraries(impasto_all INTERFACE impasto_edge impasto_farm impasto_bench impasto_eval impasto_io impasto_impasto impasto_config
   impasto_frame impasto_paint impasto_strokes impasto_track impasto_field impasto_gpu impasto_base)
 
+# `impasto view`'s window: GLFW, Dear ImGui (Debian's static libimgui.a carries its GLFW and Vulkan
+# backends, their headers under imgui/backends/) and the swapchain, in a module the command loads for
+# `impasto view` alone (src/view/view_module.hpp), so that painting never loads GLFW or X11. The module
+# holds its own copy of the rooms it uses, hidden.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+  pkg_check_modules(GLFW IMPORTED_TARGET glfw3)
+endif()
+impasto_room_view(view_api view/view_module.hpp)
+if(IMGUI_FOUND AND GLFW_FOUND)
+  file(GLOB VIEW_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/view/*.cpp)
+  add_library(impasto_view MODULE ${VIEW_SOURCES})
+  impasto_room_view(view view)
+  target_include_directories(impasto_view PRIVATE ${IMPASTO_ROOMS}/view)
+  target_include_directories(impasto_view SYSTEM PRIVATE ${IMGUI_INCLUDEDIR}/backends)
+  target_link_libraries(impasto_view PRIVATE impasto_edge impasto_eval impasto_io impasto_frame impasto_config
+    impasto_gpu impasto_base PkgConfig::IMGUI PkgConfig::GLFW Vulkan::Vulkan opencv_imgproc opencv_videoio)
+  set_target_properties(impasto_view PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_compile_options(impasto_view PRIVATE ${IMPASTO_WARNINGS})
+  target_link_options(impasto_view PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+else()
+  message(STATUS "impasto view: off (needs pkg-config's imgui and glfw3: libimgui-dev, libglfw3-dev)")
+endif()
+
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(impasto_cli ${CLI_SOURCES})
 set_target_properties(impasto_cli PROPERTIES OUTPUT_NAME impasto)
 impasto_room_view(cli cli)
-target_include_directories(impasto_cli PRIVATE ${IMPASTO_ROOMS}/cli)
+target_include_directories(impasto_cli PRIVATE ${IMPASTO_ROOMS}/cli ${IMPASTO_ROOMS}/view_api)
 target_link_libraries(impasto_cli PRIVATE impasto_all CLI11::CLI11)
 target_compile_options(impasto_cli PRIVATE ${IMPASTO_WARNINGS})
+if(TARGET impasto_view)
+  add_dependencies(impasto_cli impasto_view)
+  target_compile_definitions(impasto_cli PRIVATE IMPASTO_VIEW_MODULE="$<TARGET_FILE:impasto_view>")
+endif()
 
 # Plugins for other programs' video pipelines, each one module with the core inside and only its
 # entry points exported (src/edge/<host>/exports.map).
@@ -188,7 +218,6 @@ if(FREI0R_INCLUDE_DIR)
   install(TARGETS frei0r LIBRARY DESTINATION lib/frei0r-1)
 endif()
 
-find_package(PkgConfig)
 if(PkgConfig_FOUND)
   pkg_check_modules(GSTREAMER_VIDEO IMPORTED_TARGET gstreamer-video-1.0)
 endif()

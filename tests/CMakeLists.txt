@@ -156,6 +156,18 @@ if(TARGET layer)
                        PASS_REGULAR_EXPRESSION "vulkan layer: all checks passed")
 endif()
 
+# `impasto view` under an Xvfb of its own: the painting found in a screenshot of the window, a
+# parameter changed with the mouse, the look saved and painted again to the same bytes, Escape.
+if(TARGET impasto_view)
+  add_executable(impasto_find_image support/find_image.cpp)
+  target_link_libraries(impasto_find_image PRIVATE opencv_imgcodecs opencv_imgproc opencv_core)
+  target_include_directories(impasto_find_image SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_options(impasto_find_image PRIVATE ${IMPASTO_WARNINGS})
+  add_test(NAME view.window COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(view.window PROPERTIES TIMEOUT 300 ENVIRONMENT "IMPASTO_VALIDATION=1"
+                       PASS_REGULAR_EXPRESSION "impasto view: all checks passed")
+endif()
+
 # --- BEGIN post-process in a host engine ---
 # The test is the host: tests/support/host_engine.* owns the instance, device, queue, images and its
 # own validation messenger, and draws a lit cube (tests/shaders/host_object.*) over a video frame

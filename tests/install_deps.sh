@@ -3,6 +3,7 @@
 # are present already it changes nothing and does not touch the network.
 set -euo pipefail
 # openimageio-tools: OpenImageIO's CMake package refers to its tools (iconvert...) and fails without them.
+# libglfw3-dev, libimgui-dev: the `impasto view` window (GLFW) and its parameter panel (Dear ImGui).
 # slurm-wlm, munge: the farm test runs a one-node Slurm cluster on localhost (tests/farm_slurm_test.sh).
 packages=(
   cmake ninja-build g++ pkg-config
@@ -15,6 +16,7 @@ packages=(
   gstreamer1.0-plugins-good
   vulkan-tools xvfb xdotool x11-apps x11-utils netpbm libxcb1-dev
   slurm-wlm munge
+  libglfw3-dev libimgui-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -13,6 +13,7 @@
 #include "cli/farm_command.hpp"
 #include "cli/join_command.hpp"
 #include "cli/paint_command.hpp"
+#include "cli/view_command.hpp"
 
 int main(int argc, char** argv) {
     impasto::keepFreedBlocksInHeap();  // each frame's large buffers are reused, not faulted in again
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
     impasto::cli::addJoinCommand(app, join);
     impasto::cli::FarmOptions farm;
     impasto::cli::addFarmCommand(app, farm);
+    impasto::cli::ViewOptions view;
+    impasto::cli::addViewCommand(app, view);
     // CLI11 answers an unknown first word ("impasto sculpt ...") with "A subcommand is required", which
     // does not say which word was wrong; name it, as every other usage error names what it rejects.
     if (argc > 1 && argv[1][0] != '-') {
@@ -38,7 +41,7 @@ int main(int argc, char** argv) {
         for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
             known = known || sub->check_name(argv[1]);
         if (!known) {
-            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, config, eval, bench, join or farm (see impasto --help)\n",
+            std::fprintf(stderr, "impasto: unknown command '%s': expected paint, view, config, eval, bench, join or farm (see impasto --help)\n",
                          argv[1]);
             return 2;
         }
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("bench")) return impasto::cli::runBench(bench);
         if (app.got_subcommand("join")) return impasto::cli::runJoin(join);
         if (app.got_subcommand("farm")) return impasto::cli::runFarm(farm);
+        if (app.got_subcommand("view")) return impasto::cli::runView(view);
     } catch (const impasto::Error& e) {
         std::fprintf(stderr, "impasto: %s\n", e.what());
         return e.exitCode();

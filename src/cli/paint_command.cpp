@@ -20,6 +20,7 @@
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
+#include "io/frame_fit.hpp"
 #include "io/frame_range.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
@@ -81,13 +82,6 @@ OutputKind checkOutputs(const PaintOptions& o) {
     }
     if (!o.dumpStrokes.empty()) prepareOutputFolder(o.dumpStrokes, "--dump-strokes");
     return kind;
-}
-
-cv::Mat fitted(const cv::Mat& rgb, std::optional<cv::Size> size) {
-    if (!size || rgb.size() == *size) return rgb;
-    cv::Mat resized;
-    cv::resize(rgb, resized, *size, 0, 0, size->area() < rgb.size().area() ? cv::INTER_AREA : cv::INTER_CUBIC);
-    return resized;
 }
 
 // The still views of one frame (Chen 2011 Fig. 4 and 9, the detail classes), and for the second frame
@@ -270,7 +264,7 @@ int runPaint(const PaintOptions& o) {
         }
     };
     while ((frameLimit == 0 || painted < frameLimit) && nextFrame()) {
-        cv::Mat rgb = fitted(frame, size);
+        cv::Mat rgb = fittedFrame(frame, size);
         FrameResult result;
         try {
             result = painter->paint(rgb);

@@ -66,23 +66,29 @@ bool contains(const std::vector<std::string>& v, const char* s) {
 
 // A device Impasto can use: Vulkan 1.2+, one queue with graphics + compute, synchronization2 and
 // dynamic rendering (core in 1.3, extensions on 1.2).
-bool usable(const Dispatch& vk, VkPhysicalDevice pd, uint32_t* family) {
+// With options, also the extensions and the queue test they ask for.
+bool usable(const Dispatch& vk, VkPhysicalDevice pd, uint32_t* family, VkInstance instance = VK_NULL_HANDLE,
+            const ContextOptions* options = nullptr) {
     VkPhysicalDeviceProperties p;
     vk.GetPhysicalDeviceProperties(pd, &p);
     if (p.apiVersion < VK_API_VERSION_1_2) return false;
+    const auto exts = deviceExtensions(vk, pd);
     if (p.apiVersion < VK_API_VERSION_1_3) {
-        auto exts = deviceExtensions(vk, pd);
         if (!contains(exts, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME) ||
             !contains(exts, VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME))
             return false;
     }
+    if (options)
+        for (const std::string& e : options->deviceExtensions)
+            if (!contains(exts, e.c_str())) return false;
     uint32_t n = 0;
     vk.GetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
     std::vector<VkQueueFamilyProperties> families(n);
     vk.GetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
     for (uint32_t i = 0; i < n; ++i) {
         VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-        if ((families[i].queueFlags & need) == need && families[i].timestampValidBits > 0) {
+        if ((families[i].queueFlags & need) == need && families[i].timestampValidBits > 0 &&
+            (!options || !options->queueFilter || options->queueFilter(instance, pd, i))) {
             *family = i;
             return true;
         }
@@ -108,9 +114,10 @@ Context::Context(const ContextOptions& options) : lostAt_(options.deviceLostAtSu
     validation_ = options.validation;
     ledger_ = std::make_unique<MemoryLedger>(options.memoryBudgetBytes);
     try {
-        createInstance(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr);
-        pickPhysicalDevice(options.device);
-        createDevice();
+        createInstance(options.getInstanceProcAddr ? options.getInstanceProcAddr : vkGetInstanceProcAddr,
+                       options.instanceExtensions);
+        pickPhysicalDevice(options);
+        createDevice(options.deviceExtensions);
     } catch (...) {
         destroyOwned();  // a constructor that throws runs no destructor
         throw;
@@ -176,7 +183,8 @@ void Context::destroyOwned() {
     instance_ = VK_NULL_HANDLE;
 }
 
-void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
+void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr,
+                             const std::vector<std::string>& extraExtensions) {
     vk_.loadGlobal(getInstanceProcAddr);
     const char* kValidation = "VK_LAYER_KHRONOS_validation";
     if (!vk_.CreateInstance || !vk_.EnumerateInstanceLayerProperties || !vk_.EnumerateInstanceExtensionProperties)
@@ -190,6 +198,11 @@ void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
     std::vector<const char*> extensions;
     if (validation_) layers.push_back(kValidation);
     if (debugUtils_) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    for (const std::string& e : extraExtensions) {
+        if (!hasInstanceExtension(vk_, e.c_str()))
+            throw Error("the Vulkan loader and drivers do not provide the instance extension " + e);
+        extensions.push_back(e.c_str());
+    }
 
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "impasto";
@@ -228,7 +241,9 @@ void Context::createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr) {
     }
 }
 
-void Context::pickPhysicalDevice(const std::string& wanted) {
+void Context::pickPhysicalDevice(const ContextOptions& options) {
+    const std::string& wanted = options.device;
+    const bool extra = !options.deviceExtensions.empty() || options.queueFilter;
     uint32_t n = 0;
     check(vk_.EnumeratePhysicalDevices(instance_, &n, nullptr), "listing Vulkan devices");
     std::vector<VkPhysicalDevice> devices(n);
@@ -237,13 +252,16 @@ void Context::pickPhysicalDevice(const std::string& wanted) {
         throw Error("no Vulkan device found (install mesa-vulkan-drivers for the CPU driver lavapipe)");
 
     int best = -1, bestScore = -1;
-    std::string names;
+    std::string names, withoutExtra;
     for (uint32_t i = 0; i < n; ++i) {
         VkPhysicalDeviceProperties p;
         vk_.GetPhysicalDeviceProperties(devices[i], &p);
         names += (names.empty() ? "" : ", ") + std::to_string(i) + ": " + p.deviceName;
         uint32_t family;
-        if (!usable(vk_, devices[i], &family)) continue;
+        if (!usable(vk_, devices[i], &family, instance_, &options)) {
+            if (extra && usable(vk_, devices[i], &family)) withoutExtra += (withoutExtra.empty() ? "" : ", ") + std::string(p.deviceName);
+            continue;
+        }
         bool chosen = wanted.empty() || wanted == std::to_string(i) ||
                       std::string(p.deviceName).find(wanted) != std::string::npos;
         if (!chosen) continue;
@@ -251,12 +269,15 @@ void Context::pickPhysicalDevice(const std::string& wanted) {
         if (score > bestScore) best = int(i), bestScore = score;
     }
     if (best < 0) {
+        if (!withoutExtra.empty())
+            throw Error("no Vulkan device can present to the window (" + withoutExtra +
+                        ": no queue with graphics, compute and presentation, or no swapchain)");
         if (!wanted.empty()) throw UsageError("no usable Vulkan device matches '" + wanted + "' (devices: " + names + ")");
         throw Error("no Vulkan 1.2+ device with graphics, compute, synchronization2 and dynamic rendering (devices: " +
                     names + ")");
     }
     physical_ = devices[size_t(best)];
-    usable(vk_, physical_, &queueFamily_);
+    usable(vk_, physical_, &queueFamily_, instance_, &options);
     readProperties();
     apiVersion_ = std::min(properties_.apiVersion, uint32_t(VK_API_VERSION_1_3));
 }
@@ -270,7 +291,7 @@ void Context::readProperties() {
     driverInfo_ = std::string(driver.driverName) + " " + driver.driverInfo;
 }
 
-void Context::createDevice() {
+void Context::createDevice(const std::vector<std::string>& extraExtensions) {
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queueInfo.queueFamilyIndex = queueFamily_;
@@ -283,6 +304,7 @@ void Context::createDevice() {
         extensions.push_back(VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME);
         extensions.push_back(VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME);
     }
+    for (const std::string& e : extraExtensions) extensions.push_back(e.c_str());
     VkPhysicalDeviceSynchronization2Features sync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES};
     sync2.synchronization2 = VK_TRUE;
     VkPhysicalDeviceDynamicRenderingFeatures dynamic{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES,

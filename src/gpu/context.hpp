@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <vulkan/vulkan.h>
 
@@ -24,6 +26,11 @@ struct ContextOptions {
     // as it does after a real device loss, so that path can be tested on any driver.
     uint64_t deviceLostAtSubmission = 0;
     PFN_vkGetInstanceProcAddr getInstanceProcAddr = nullptr;  // null = the Vulkan loader's
+    // For a program that also presents (impasto view): the instance and device extensions it needs
+    // (a device without them is not picked), and a test the queue family must pass besides graphics
+    // and compute (e.g. that it can present to the window system).
+    std::vector<std::string> instanceExtensions, deviceExtensions;
+    std::function<bool(VkInstance, VkPhysicalDevice, uint32_t family)> queueFilter;
 };
 
 // The device memory Impasto's buffers and images hold, against an optional budget. Going over the budget
@@ -104,10 +111,10 @@ public:
     static uint64_t validationMessageCount();
 
 private:
-    void createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr);
+    void createInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr, const std::vector<std::string>& extraExtensions);
     void destroyOwned();
-    void pickPhysicalDevice(const std::string& wanted);
-    void createDevice();
+    void pickPhysicalDevice(const ContextOptions& options);
+    void createDevice(const std::vector<std::string>& extraExtensions);
     void readProperties();
     void loadDeviceFunctions();
 
