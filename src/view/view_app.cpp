@@ -254,6 +254,7 @@ void ViewApp::drawPanel() {
     ImGui::SetNextWindowPos(ImVec2(float(std::max(0, win.width - kPanelWidth)), 0.f));
     ImGui::SetNextWindowSize(ImVec2(float(kPanelWidth), float(win.height)));
     ImGui::Begin("impasto", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    ImGui::PushItemWidth(kPanelWidth * 0.48f);  // room for the longest keys beside their widgets
     ImGui::TextWrapped("%s  %dx%d  %s", request_.input, size_.width, size_.height, ctx_->deviceName().c_str());
     if (input_->still())
         ImGui::Text("still, %zu strokes, painted in %.0f ms", result_.strokeCount(), result_.totalMs);
@@ -289,7 +290,7 @@ void ViewApp::drawPanel() {
             char overlay[48];
             std::snprintf(overlay, sizeof overlay, "%.1f", values.empty() ? 0.f : values.back());
             ImGui::PlotLines(name.c_str(), values.data(), int(values.size()), 0, overlay, 0.f, top * 1.1f,
-                             ImVec2(kPanelWidth - 150.f, 22.f));
+                             ImVec2(0.f, 22.f));
         }
     }
     if (ImGui::CollapsingHeader("parameters", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -299,6 +300,7 @@ void ViewApp::drawPanel() {
     ImGui::Separator();
     ImGui::TextDisabled("Tab panel  s save look  p save painting  Esc quit");
     if (!input_->still()) ImGui::TextDisabled("space pause  left/right step a frame");
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 
