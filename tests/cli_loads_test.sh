@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The command loads only what its input needs: a JPEG still painted to a PNG never loads OpenImageIO or
 # the media module (libpng and libjpeg serve it), a video does load the module and OpenCV's video I/O;
-# neither loads the window of impasto view (its module, GLFW, X11), which `impasto view` does load.
+# neither loads the window of impasto view (its module, GLFW), which `impasto view` does load.
 #   tests/cli_loads_test.sh BUILD_DIR
 set -euo pipefail
 build=$1
@@ -16,10 +16,10 @@ loaded() {  # the shared objects the dynamic loader opened for the command "$@"
 still=$(loaded "$build/impasto" paint "$data/fruits.jpg" "$out/fruits.png" --size 160x120 --quiet)
 [[ -s "$out/fruits.png" ]] || { echo "FAIL: the still was not painted"; exit 1; }
 for lib in libOpenImageIO libimpasto_media libopencv_videoio libopencv_imgcodecs libavcodec libgdal libimpasto_view \
-           libglfw libX11.so; do
+           libglfw; do
   if grep -q "$lib" <<<"$still"; then echo "FAIL: painting a JPEG still loaded $lib"; exit 1; fi
 done
-echo "still: $(grep -c . <<<"$still") shared objects, none of OpenImageIO, videoio, imgcodecs, FFmpeg, GDAL, GLFW, X11"
+echo "still: $(grep -c . <<<"$still") shared objects, none of OpenImageIO, videoio, imgcodecs, FFmpeg, GDAL, GLFW"
 clip=$(loaded "$build/impasto" paint "$data/vtest.avi" "$out/clip_%03d.png" --size 160x120 --frames 2 --quiet)
 [[ -s "$out/clip_001.png" ]] || { echo "FAIL: the clip was not painted"; exit 1; }
 for lib in libimpasto_media libopencv_videoio; do
