@@ -5,7 +5,7 @@
 # correlation >= 0.8 against impasto paint's with the same settings); a click on the seed's + button
 # in the panel repaints it differently; p writes the painting, which is the window's picture to the
 # byte; s saves the look, and impasto paint --config with it gives p's bytes; Escape exits 0. A clip
-# plays for a few frames and says its frames per second.
+# plays for a few frames and says its frames per second. A camera that is not there is one line, exit 1.
 # Usage: view_test.sh BUILD_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -37,21 +37,29 @@ env -u DISPLAY -u WAYLAND_DISPLAY "$impasto" view "$data/fruits.jpg" --size 160x
 grep -q "^impasto: cannot open a window: " "$work/none.err" || { cat "$work/none.err"; fail "no display: unclear line"; }
 cat "$work/none.err"
 
-display=
-for n in $(seq 121 160); do [ -e "/tmp/.X11-unix/X$n" ] || [ -e "/tmp/.X$n-lock" ] || { display=$n; break; }; done
-[ -n "$display" ] || fail "no free X display number"
+echo "== no camera: one line, exit 1"
+code=0
+"$impasto" view /dev/video9 >/dev/null 2>"$work/camera.err" || code=$?
+[ "$code" -eq 1 ] || { cat "$work/camera.err"; fail "no camera: exit $code, expected 1"; }
+[ "$(wc -l <"$work/camera.err")" -eq 1 ] || { cat "$work/camera.err"; fail "no camera: not one line"; }
+grep -q "^impasto: cannot open the camera '/dev/video9'" "$work/camera.err" || { cat "$work/camera.err"; fail "no camera: unclear line"; }
+cat "$work/camera.err"
+
 export XDG_RUNTIME_DIR=$work/run
 mkdir -m 700 "$XDG_RUNTIME_DIR"
-Xvfb ":$display" -screen 0 1280x720x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
+# Xvfb picks a free display number itself and writes it to fd 3 once it listens: no race with the
+# other servers tests and people start.
+Xvfb -displayfd 3 -screen 0 1280x720x24 -nolisten tcp 3>"$work/display" >"$work/xvfb.log" 2>&1 &
 xvfb=$!
-export DISPLAY=:$display
-unset WAYLAND_DISPLAY
 for _ in $(seq 150); do
-    xdpyinfo >/dev/null 2>&1 && break
-    kill -0 "$xvfb" 2>/dev/null || { cat "$work/xvfb.log"; fail "Xvfb :$display exited"; }
+    [ -s "$work/display" ] && break
+    kill -0 "$xvfb" 2>/dev/null || { cat "$work/xvfb.log"; fail "Xvfb exited"; }
     sleep 0.2
 done
-xdpyinfo >/dev/null 2>&1 || fail "Xvfb :$display did not accept connections"
+[ -s "$work/display" ] || fail "Xvfb did not say its display within 30 s"
+export DISPLAY=:$(head -1 "$work/display")
+unset WAYLAND_DISPLAY
+xdpyinfo >/dev/null 2>&1 || { cat "$work/xvfb.log"; fail "Xvfb $DISPLAY does not accept connections"; }
 
 # wait_for PATTERN COUNT: until the view's log has COUNT lines with PATTERN (60 s at most).
 wait_for() {

@@ -33,6 +33,7 @@
 #include "io/frame_fit.hpp"
 #include "io/frame_source.hpp"
 #include "io/image_io.hpp"
+#include "io/muted_stderr.hpp"
 #include "view/param_panel.hpp"
 #include "view/view_module.hpp"
 #include "view/window.hpp"
@@ -65,7 +66,10 @@ public:
     Input(const std::string& path, std::optional<cv::Size> size) : path_(path), size_(size) {
         if (path.rfind("/dev/video", 0) == 0) {
             const int index = std::atoi(path.c_str() + std::strlen("/dev/video"));
-            camera_ = std::make_unique<cv::VideoCapture>(index, cv::CAP_V4L2);
+            {
+                MutedStderr quiet;  // OpenCV's own warnings about the device; the error below says it in one line
+                camera_ = std::make_unique<cv::VideoCapture>(index, cv::CAP_V4L2);
+            }
             if (!camera_->isOpened())
                 throw Error("cannot open the camera '" + path + "' (V4L2 through OpenCV): no such device, or it is busy");
         } else {
