@@ -66,6 +66,33 @@ TEST_F(GpuTest, UnknownDeviceIsAUsageError) {
     }
 }
 
+// A presenter's needs (impasto view): a device none of whose queues passes the test, or without a
+// device extension asked for, is refused with one line that says why; one that passes is used.
+TEST_F(GpuTest, APresentersQueueTestAndExtensionsPickTheDevice) {
+    gpu::ContextOptions o;
+    o.validation = true;
+    int asked = 0;
+    o.queueFilter = [&](VkInstance instance, VkPhysicalDevice device, uint32_t) {
+        ++asked;
+        return instance != VK_NULL_HANDLE && device != VK_NULL_HANDLE;
+    };
+    {
+        gpu::Context accepted(o);
+        EXPECT_GT(asked, 0);
+    }
+    o.queueFilter = [](VkInstance, VkPhysicalDevice, uint32_t) { return false; };
+    try {
+        gpu::Context refused(o);
+        FAIL() << "a device without a queue that passes the test was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.exitCode(), 1);
+        EXPECT_NE(std::string(e.what()).find("no Vulkan device can present to the window"), std::string::npos) << e.what();
+    }
+    o.queueFilter = nullptr;
+    o.deviceExtensions = {"VK_IMPASTO_no_such_extension"};
+    EXPECT_THROW(gpu::Context missing(o), Error);
+}
+
 TEST_F(GpuTest, VulkanErrorsNameTheResultAndTheStep) {
     gpu::VulkanError e(VK_ERROR_OUT_OF_DEVICE_MEMORY, "allocating the canvas");
     std::string msg = e.what();
