@@ -5,7 +5,7 @@
 # correlation >= 0.8 against impasto paint's with the same settings); a click on the seed's + button
 # in the panel repaints it differently; p writes the painting, which is the window's picture to the
 # byte; s saves the look, and impasto paint --config with it gives p's bytes; Escape exits 0. A clip
-# plays for a few frames and says its frames per second. A camera that is not there is one line, exit 1.
+# plays for a few frames and says its frames per second, and a short one loops. A camera that is not there is one line, exit 1.
 # Usage: view_test.sh BUILD_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -130,5 +130,14 @@ code=0
 grep "frames per second" "$work/clip.err" || { cat "$work/clip.err"; fail "the clip's view gave no frames per second"; }
 grep -q "4 frames painted" "$work/clip.err" || fail "the clip's view did not paint 4 frames"
 no_validation "$work/clip.err" "the clip in the window"
+
+echo "== a clip plays in a loop: after its last frame, its first again"
+mkdir "$work/seq"
+for i in 1 2 3; do cp "$work/expected.png" "$work/seq/f_0000$i.png"; done
+IMPASTO_VIEW_TRACE=1 "$impasto" view "$work/seq/f_%05d.png" --frames 7 >"$work/loop.log" 2>"$work/loop.err" ||
+    { cat "$work/loop.err"; fail "the looping view failed"; }
+order=$(sed -n 's/^view: painted frame //p' "$work/loop.log" | tr '\n' ' ')
+[ "$order" = "0 1 2 0 1 2 0 " ] || fail "the loop painted frames $order, expected 0 1 2 0 1 2 0"
+no_validation "$work/loop.err" "the looping clip"
 
 echo "impasto view: all checks passed"
