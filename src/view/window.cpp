@@ -72,7 +72,7 @@ Window::Window(const gpu::Context& ctx, const std::string& title, int width, int
         window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
         if (!window_) throw Error("cannot open a window: " + gGlfwError);
         glfwSetWindowUserPointer(window_, this);
-        // Installed before ImGui's, which calls it after its own.
+        // Installed before ImGui's, which chains to it.
         glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
             auto* self = static_cast<Window*>(glfwGetWindowUserPointer(w));
             if (action != GLFW_PRESS && action != GLFW_REPEAT) return;

@@ -1,5 +1,6 @@
-// The window of `impasto view`: GLFW (X11 or Wayland), a Vulkan swapchain on the painter's own
-// device, and Dear ImGui's GLFW and Vulkan backends drawing the panel over the picture.
+// The window of `impasto view`: GLFW (X11, or Wayland with GLFW's Wayland build), a Vulkan swapchain
+// on the painter's own device, and Dear ImGui's GLFW and Vulkan backends drawing the panel over the
+// picture.
 #pragma once
 
 #include <cstdint>
