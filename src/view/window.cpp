@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.hpp"
+#include "gpu/barriers.hpp"
 
 namespace impasto::view {
 namespace {
@@ -26,19 +27,6 @@ void check(VkResult r, const char* what) {
 
 void checkImgui(VkResult r) {
     if (r < 0) throw Error("Dear ImGui's Vulkan backend failed (VkResult " + std::to_string(int(r)) + ")");
-}
-
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags srcAccess,
-                  VkAccessFlags dstAccess, VkPipelineStageFlags src, VkPipelineStageFlags dst) {
-    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    b.srcAccessMask = srcAccess;
-    b.dstAccessMask = dstAccess;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(cmd, src, dst, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
 
 }  // namespace
@@ -309,16 +297,20 @@ void Window::beginUi() {
 
 void Window::record(VkCommandBuffer cmd, uint32_t index, const cv::Mat& picture, ImDrawData* ui) {
     VkImage image = images_[index];
-    imageBarrier(cmd, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-                 VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    // After the acquire's semaphore, which the submission waits for at the transfer stage.
+    gpu::pipelineBarrier(ctx_, cmd, {},
+                         {gpu::imageBarrier(image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                                            VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                            VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL)});
     VkClearColorValue background{{0.06f, 0.06f, 0.07f, 1.f}};
     VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vkCmdClearColorImage(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &background, 1, &range);
     const uint32_t w = std::min(uint32_t(picture.cols), extent_.width), h = std::min(uint32_t(picture.rows), extent_.height);
     if (w > 0 && h > 0) {
-        imageBarrier(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                     VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                     VK_PIPELINE_STAGE_TRANSFER_BIT);
+        // The copy writes over the clear.
+        gpu::pipelineBarrier(ctx_, cmd,
+                             {gpu::memoryBarrier(VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                                 VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT)});
         VkBufferImageCopy copy{};
         copy.bufferRowLength = uint32_t(picture.cols);
         copy.bufferImageHeight = uint32_t(picture.rows);
