@@ -101,4 +101,11 @@ awk '/^## Use it from your engine/{s=1;next} /^## /{s=0} s&&!done&&/^```cpp/{b=1
 c++ -std=c++17 -Wall -Wextra -Werror -Wno-missing-field-initializers -c "$work/readme_example.cpp" \
   -o "$work/readme_example.o" $(pkg-config --cflags impasto) || fail "the README example does not compile"
 
+echo "== the installed command loads its own media module, not the build tree's"
+[ -f "$prefix/lib/impasto/libimpasto_media.so" ] || fail "lib/impasto/libimpasto_media.so is not installed"
+LD_DEBUG=files "$prefix/bin/impasto" paint /usr/share/doc/opencv-doc/examples/data/fruits.jpg "$work/still.tif" \
+  --size 64x48 --quiet 2>"$work/ld_debug.txt" || { tail -5 "$work/ld_debug.txt"; fail "the installed command painting a TIFF"; }
+grep -q "file=$prefix/lib/impasto/libimpasto_media.so" "$work/ld_debug.txt" \
+  || { grep libimpasto_media "$work/ld_debug.txt" | head -3; fail "the installed command did not load the installed media module"; }
+
 echo "install and consume: OK"

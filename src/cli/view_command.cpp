@@ -1,7 +1,5 @@
 #include "cli/view_command.hpp"
 
-#include <dlfcn.h>
-
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -11,6 +9,7 @@
 #include "base/error.hpp"
 #include "cli/size_option.hpp"
 #include "config/config.hpp"
+#include "io/module_loader.hpp"
 #include "view/view_module.hpp"
 
 namespace impasto::cli {
@@ -18,33 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// libimpasto_view.so beside the executable, in ../lib/impasto/, or where this build made it.
 view::ViewEntry loadViewModule() {
-    std::vector<fs::path> candidates;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        candidates.push_back(exe.parent_path() / "libimpasto_view.so");
-        candidates.push_back(exe.parent_path().parent_path() / "lib" / "impasto" / "libimpasto_view.so");
-    }
 #ifdef IMPASTO_VIEW_MODULE
-    candidates.push_back(IMPASTO_VIEW_MODULE);
+    return reinterpret_cast<view::ViewEntry>(loadModuleEntry("libimpasto_view.so", IMPASTO_VIEW_ENTRY,
+                                                             IMPASTO_VIEW_MODULE, "the window module of impasto view"));
 #else
     throw Error("this impasto was built without its window (impasto view needs libglfw3-dev and libimgui-dev)");
 #endif
-    std::string tried;
-    for (const fs::path& path : candidates) {
-        if (!fs::exists(path, ec)) continue;
-        void* module = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-        if (!module) {
-            tried += std::string(tried.empty() ? "" : "; ") + dlerror();
-            continue;
-        }
-        if (auto entry = reinterpret_cast<view::ViewEntry>(dlsym(module, IMPASTO_VIEW_ENTRY))) return entry;
-        tried += std::string(tried.empty() ? "" : "; ") + path.string() + " has no " IMPASTO_VIEW_ENTRY;
-    }
-    if (tried.empty()) tried = "no libimpasto_view.so beside " + exe.string();
-    throw Error("cannot load the window module of impasto view: " + tried);
 }
 
 }  // namespace

@@ -44,6 +44,8 @@ target_link_options(impasto_shared PRIVATE
   -Wl,--version-script=${CMAKE_CURRENT_LIST_DIR}/impasto.map -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 
 install(TARGETS impasto_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Where the command looks for the modules it loads when an input needs them (io/module_loader.hpp).
+install(TARGETS impasto_media LIBRARY DESTINATION lib/impasto)
 install(TARGETS impasto_shared EXPORT impastoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
