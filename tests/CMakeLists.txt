@@ -32,6 +32,11 @@ add_test(NAME bench.curly_coherence
 set_tests_properties(bench.curly_coherence PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1"
                      PASS_REGULAR_EXPRESSION "fruits.jpg +fast +[0-9.]+ +[0-9.]+  [a-z]")
 
+# bench/brushes/: the brushes the project ships for --brush-dir, and the README's swatch sheet.
+add_executable(impasto_make_brushes ${CMAKE_SOURCE_DIR}/bench/make_brushes.cpp)
+target_link_libraries(impasto_make_brushes PRIVATE impasto_all)
+target_compile_options(impasto_make_brushes PRIVATE ${IMPASTO_WARNINGS})
+
 # One executable per test file: impasto_test(strokes_bspline_test) builds strokes_bspline_test.cpp.
 # Every test runs with Vulkan validation and synchronization validation on (IMPASTO_VALIDATION=1).
 function(impasto_test name)
@@ -68,6 +73,7 @@ impasto_test(cli_video_test)
 impasto_test(cli_determinism_test)
 impasto_test(cli_faults_test)
 impasto_test(cli_bad_input_test)
+impasto_test(cli_brushes_test)
 
 # --- I/O, config, brushes, metrics (CPU only; no device needed) ---
 impasto_test(io_image_test)

@@ -117,6 +117,38 @@ TEST_F(GpuTest, ImpressionistCentresRideTheKnownMotionAndSurvive) {
                 median, p90, survival, eOn.error, eOff.error, eOn.error / eOff.error, eOn.inputFloor);
 }
 
+// New strokes fade in over coherence.fadeFrames instead of popping, as curly strokes do: a stroke born
+// on frame t is painted at (k + 1) / (F + 1) of its opacity on frame t + k, and whole from t + F on.
+TEST_F(GpuTest, ImpressionistNewStrokesFadeIn) {
+    const cv::Size size{160, 120};
+    const testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), size, 6);
+    for (const int fade : {3, 0}) {
+        PaintParams p = impressionist();
+        p.coherence.fadeFrames = fade;
+        std::vector<std::vector<ImpressionistStroke>> strokes;
+        paintAll(ctx(), clip.frames, p, &strokes);
+        uint32_t firstBorn = 0;
+        for (const auto& s : strokes[0]) {
+            EXPECT_EQ(s.opacity, 1.f) << "the first frame is painted whole";
+            firstBorn = std::max(firstBorn, s.id + 1);
+        }
+        std::map<uint32_t, float> born;  // the strokes born on frame 1
+        for (const auto& s : strokes[1])
+            if (s.id >= firstBorn) born[s.id] = s.opacity;
+        ASSERT_GT(born.size(), 10u) << "the camera's walk opens room for new strokes";
+        for (int k = 0; k < 5; ++k) {
+            const float expected = fade == 0 ? 1.f : std::min(1.f, float(k + 1) / float(fade + 1));
+            int seen = 0;
+            for (const auto& s : strokes[size_t(1 + k)])
+                if (born.count(s.id)) {
+                    EXPECT_FLOAT_EQ(s.opacity, expected) << "fade " << fade << ", frame " << 1 + k << ", stroke " << s.id;
+                    ++seen;
+                }
+            EXPECT_GT(seen, 0);
+        }
+    }
+}
+
 TEST_F(GpuTest, ImpressionistNoisyStillStaysStill) {
     const cv::Mat photo = testing::loadPhoto("fruits.jpg", {640, 480});
     const std::vector<cv::Mat> frames = testing::stillWithNoise(photo, 12, 3.0);

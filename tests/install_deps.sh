@@ -4,6 +4,7 @@
 set -euo pipefail
 # openimageio-tools: OpenImageIO's CMake package refers to its tools (iconvert...) and fails without them.
 # slurm-wlm, munge: the farm test runs a one-node Slurm cluster on localhost (tests/farm_slurm_test.sh).
+# librsvg2-bin: rsvg-convert renders the --svg output in the tests, to compare it with the raster painting.
 packages=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
@@ -15,6 +16,7 @@ packages=(
   gstreamer1.0-plugins-good
   vulkan-tools xvfb xdotool x11-apps x11-utils netpbm libxcb1-dev
   slurm-wlm munge
+  librsvg2-bin
 )
 missing=()
 for p in "${packages[@]}"; do

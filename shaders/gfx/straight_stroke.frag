@@ -13,6 +13,8 @@ layout(location = 0) out vec4 outColour;
 // pipeline is made: a CPU driver runs both sides of a branch on an input for every fragment, and
 // the antialiased line would pay for the texture fetch it never uses.
 layout(constant_id = 1) const bool kTextured = false;
+// The atlas holds colour textures (the artist's RGBA brushes); without them no stroke looks for one.
+layout(constant_id = 2) const bool kColourBrushes = false;
 
 void main() {
     vec3 colour = inColour.rgb;
@@ -24,9 +26,16 @@ void main() {
     } else {
         vec3 uvw = inLocal.xyz;
         if (uvw.x < 0.0 || uvw.x > 1.0 || uvw.y < 0.0 || uvw.y > 1.0) discard;
-        vec2 texel = textureLod(brushes, uvw, 0.0).rg;
-        alpha = texel.r;
-        colour *= 0.8 + 0.4 * texel.g;  // the brush's grey texture multiplies the stroke colour
+        if (kColourBrushes && inLocal.w > 0.5) {
+            // An RGBA brush texture: its colour multiplies the stroke colour (Color Plates 7-8).
+            vec4 texel = textureLod(brushes, vec3(uvw.xy, inLocal.w - 1.0), 0.0);
+            alpha = texel.a;
+            colour *= texel.rgb;
+        } else {
+            vec2 texel = textureLod(brushes, uvw, 0.0).rg;
+            alpha = texel.r;
+            colour *= 0.8 + 0.4 * texel.g;  // the brush's grey texture multiplies the stroke colour
+        }
     }
     alpha *= inColour.a;
     if (alpha <= 0.0) discard;

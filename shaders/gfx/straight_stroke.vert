@@ -35,7 +35,8 @@ void main() {
         outLocal = vec4(s - 0.5 * len, o, 0.5 * len + extend, radius + 0.5);
     } else {
         float full = len + 2.0 * (radius + extend);
-        outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(atlasLayer(q.brush, 0u)), 0.0);
+        // w: a colour brush's RGBA layer + 1, which the unused cap carries (0: a grey brush).
+        outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(atlasLayer(q.brush, 0u)), q.cap);
     }
     outColour = unpackUnorm4x8(q.colour);
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:

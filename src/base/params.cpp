@@ -1,5 +1,7 @@
 #include "base/params.hpp"
 
+#include "base/error.hpp"
+
 namespace impasto {
 
 std::vector<LayerParams> defaultCurlyLayers() {
@@ -18,5 +20,44 @@ std::vector<LayerParams> defaultCurlyLayers() {
 }
 
 PaintParams defaultParams() { return {}; }
+
+std::vector<uint32_t> brushChoice(const std::string& names, const CurlyParams& curly, const char* where) {
+    std::vector<uint32_t> out;
+    const auto procedural = [&] {
+        for (int i = 0; i < curly.brushCount; ++i) out.push_back(uint32_t(i));
+    };
+    const auto user = [&](size_t j) { out.push_back(uint32_t(curly.brushCount) + uint32_t(j)); };
+    if (names.empty()) {
+        if (curly.userBrushes.empty()) procedural();
+        for (size_t j = 0; j < curly.userBrushes.size(); ++j) user(j);
+        return out;
+    }
+    size_t start = 0;
+    while (start <= names.size()) {
+        size_t end = names.find(',', start);
+        if (end == std::string::npos) end = names.size();
+        std::string name = names.substr(start, end - start);
+        while (!name.empty() && name.front() == ' ') name.erase(name.begin());
+        while (!name.empty() && name.back() == ' ') name.pop_back();
+        bool found = false;
+        if (name == "procedural") {
+            procedural();
+            found = true;
+        }
+        for (size_t j = 0; j < curly.userBrushes.size() && !found; ++j)
+            if (curly.userBrushes[j].name == name) {
+                user(j);
+                found = true;
+            }
+        if (!found) {
+            std::string known = "procedural";
+            for (const UserBrush& b : curly.userBrushes) known += ", " + b.name;
+            throw Error(std::string(where) + " names the brush '" + name + "', which is not among the brushes (" +
+                        known + ")");
+        }
+        start = end + 1;
+    }
+    return out;
+}
 
 }  // namespace impasto

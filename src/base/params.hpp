@@ -47,6 +47,22 @@ struct LayerParams {
     int fieldLevel = 1;
     float blurSigma = 4.f;
     DetailClass minDetail = DetailClass::Textureless;
+    // The artist's brushes this layer paints with (Chen 2011 Fig. 10: a broad brush for the coarse
+    // layer, a fine one for detail), by name, comma-separated; "procedural" names the built-in set.
+    // Empty: every user brush where there are any, else the procedural ones.
+    std::string brushes;
+};
+
+// One of the artist's brushes (--brush-dir), as pixels: the tools read the files, the core none.
+// The stroke's long axis runs along x. Either alpha and relief (grey, width x height each, from a
+// NAME_alpha.png + NAME_height.png pair), or an RGBA texture (rgba, width x height x 4, from NAME.png:
+// its colour multiplies the stroke colour, Litwinowicz 1997 Color Plates 7-8; its alpha is the mask and
+// its luminance the relief).
+struct UserBrush {
+    std::string name;
+    int width = 0, height = 0;
+    std::vector<uint8_t> alpha, relief;
+    std::vector<uint8_t> rgba;
 };
 
 struct LightParams {
@@ -68,6 +84,8 @@ struct CurlyParams {
     float adaptiveTolerancePx = 0.35f;
     float adaptiveMaxLengthPx = 48.f;
     int brushCount = 4;
+    // The artist's brushes, after the brushCount procedural ones in the brush atlas (both styles).
+    std::vector<UserBrush> userBrushes;
     LightParams light;
 };
 
@@ -140,6 +158,9 @@ struct ImpressionistParams {
     bool clipAtPeaksOnly = false;
     float endExtendPx = 1.0f;
     ImpressionistBrush brush = ImpressionistBrush::Antialiased;
+    // The brushes of textured strokes, as a layer's brushes names them. Where there are user brushes,
+    // the strokes are textured with them whatever `brush` says.
+    std::string brushes;
     float maxTriangleAreaPx2 = 2.0f;
     float closenessPx = 0.25f;
     // Not in the paper (0 = the area rule everywhere, as in the plate5 preset): new strokes go where a
@@ -196,5 +217,10 @@ struct PaintParams {
 };
 
 PaintParams defaultParams();  // PaintParams{}
+
+// The brush atlas layers a list of brush names (a layer's `brushes`) picks from: procedural brush i is
+// atlas layer i, user brush j is layer brushCount + j. Throws Error for a name that is neither
+// "procedural" nor a user brush's.
+std::vector<uint32_t> brushChoice(const std::string& names, const CurlyParams& curly, const char* where);
 
 }  // namespace impasto

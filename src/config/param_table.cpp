@@ -186,6 +186,9 @@ const std::vector<ParamDesc>& layerTable() {
         PARAM(fieldLevel, ">= 0", "pyramid level whose tensors guide this layer (0 = finest)"),
         PARAM(blurSigma, ">= 0", "blur of the reference image that strokes take colours from, px"),
         PARAM(minDetail, nullptr, "regions below this detail class get no anchors in this layer"),
+        PARAM(brushes, nullptr,
+              "the --brush-dir brushes this layer paints with, by name, comma-separated (\"procedural\": the "
+              "built-in ones); empty = every user brush, or the procedural ones without --brush-dir"),
     };
     return table;
 }
@@ -286,6 +289,9 @@ const std::vector<ParamDesc>& impressionistTable() {
               "false: stop at any decrease of the Sobel magnitude (Appendix A); true: only past a peak"),
         PARAM(endExtendPx, ">= 0", "strokes are drawn this far past the clipped end points, px (§3.A)"),
         PARAM(brush, nullptr, "antialiased lines, or RGBA brush textures (§3.A)"),
+        PARAM(brushes, nullptr,
+              "textured strokes' --brush-dir brushes, by name, comma-separated (\"procedural\": the built-in "
+              "ones); with --brush-dir the strokes are textured with them (empty = all)"),
         PARAM(maxTriangleAreaPx2, ">= 0.25",
               "Delaunay triangles larger than this get new strokes, px² (§3.C; only along the frame sides "
               "unless coverRadiusPx is 0)"),

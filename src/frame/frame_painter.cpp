@@ -1,5 +1,9 @@
 #include "frame/frame_painter.hpp"
 
+#include <algorithm>
+#include <cstddef>
+
+#include "base/error.hpp"
 #include "frame/curly_stages.hpp"
 #include "frame/gpu_frame.hpp"
 #include "frame/impressionist_stages.hpp"
@@ -16,7 +20,8 @@ std::unique_ptr<PaintStages> makePaintStages(const gpu::Context& ctx, const Fram
 std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, const FrameInput& input,
                                                    const PaintParams& params, uint32_t slots) {
     return std::make_unique<StrokeRenderer>(ctx, input.width(), input.height(),
-                                            makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light,
+                                            makeBrushAtlas(std::max(1, params.curly.brushCount), params.curly.userBrushes),
+                                            params.curly.light,
                                             input.image(), slots);
 }
 
@@ -49,11 +54,26 @@ FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
 
     // 2. Strokes on the CPU, 3. painted on the GPU and read back.
     const QuadBatch& batch = stages_->finishCpu(rgb8, 0, result);
+    lastBatch_ = &batch;
     for (size_t l = 0; l + 1 < batch.layerStart.size(); ++l)
         result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
     paintAndRead(recorder_, timer_, *renderer_, batch, params_.canvas, liveColour, result);
     result.totalMs = msSince(start);
     return result;
+}
+
+cv::Mat FramePainter::paintPrefix(size_t quads) {
+    if (!lastBatch_) throw Error("internal error: a prefix of a painting before any frame was painted");
+    const QuadBatch& all = *lastBatch_;
+    quads = std::min(quads, all.quads.size());
+    prefix_.kind = all.kind;
+    prefix_.quads.assign(all.quads.begin(), all.quads.begin() + std::ptrdiff_t(quads));
+    prefix_.layerStart.clear();
+    for (uint32_t start : all.layerStart) prefix_.layerStart.push_back(std::min(start, uint32_t(quads)));
+    prefix_.strokesPerLayer = all.strokesPerLayer;
+    FrameResult scratch;
+    paintAndRead(recorder_, timer_, *renderer_, prefix_, params_.canvas, false, scratch);
+    return scratch.painting;
 }
 
 double FramePainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, *renderer_, params_.canvas); }

@@ -39,6 +39,12 @@ public:
     // The cheapest textured brush for the last frame's curly quads: the same quads with the
     // brush mask alone, no relief or light, in GPU ms; 0 for the impressionist style.
     double maskDrawMs();
+    // The last frame's painting with only its first `quads` quads drawn, in painting order (layer by
+    // layer, each stroke from its start to its end), by the same stroke pass: a time-lapse of the
+    // painting being made. CV_8UC4 RGBA. The next paint() is as if this had not been called.
+    cv::Mat paintPrefix(size_t quads);
+    // How many quads the last frame drew.
+    size_t lastQuadCount() const { return lastBatch_ ? lastBatch_->quads.size() : 0; }
 
 private:
     const gpu::Context& ctx_;
@@ -49,6 +55,8 @@ private:
     FrameInput input_;
     std::unique_ptr<PaintStages> stages_;
     std::unique_ptr<StrokeRenderer> renderer_;
+    const QuadBatch* lastBatch_ = nullptr;  // the stages' batch of the last frame (valid until the next)
+    QuadBatch prefix_;
 };
 
 // The painter of params.style for frames of width x height.

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <unordered_set>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
+#include "paint/brushes.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_colour.hpp"
@@ -51,7 +54,22 @@ ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInp
       orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {},
                    FieldOutputs::Pyramid, slots),
       strokes_(params.impressionist, params.seed),
-      tracker_(params.tracker) {}
+      tracker_(params.tracker) {
+    // With the artist's brushes the strokes are textured with them (Litwinowicz 1997 Color Plates 7-8).
+    const CurlyParams& curly = params.curly;
+    if (params.impressionist.brush == ImpressionistBrush::Textured || !curly.userBrushes.empty()) {
+        CurlyParams atlas = curly;
+        atlas.brushCount = std::max(1, curly.brushCount);
+        brushes_ = brushChoice(params.impressionist.brushes, atlas, "impressionist.brushes");
+        // A colour brush's RGBA layer follows every brush's relief layers (brushColourLayer).
+        const uint32_t count = uint32_t(atlas.brushCount) + uint32_t(curly.userBrushes.size());
+        for (uint32_t b : brushes_) {
+            const bool colour = b >= uint32_t(atlas.brushCount) && !curly.userBrushes[b - atlas.brushCount].rgba.empty();
+            colourLayers_.push_back(colour ? float(brushColourLayer(count, b) + 1) : 0.f);
+        }
+    }
+    params_.curly.userBrushes.clear();  // the pixels stay with the renderer's atlas
+}
 
 void ImpressionistStages::reset() {
     fresh_ = true;
@@ -153,12 +171,24 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
     t0 = FrameClock::now();
     ImpressionistUpdateStats stats;
+    const int thisFrame = frameIndex_;
+    const int fadeFrames = params_.coherence.fadeFrames;
     if (carry_) {
         result.event = FrameEvent::Tracked;
+        const uint32_t firstNew = strokes_.nextId();
+        if (fadeFrames > 0) before_.assign(strokes_.strokes().begin(), strokes_.strokes().end());
         stats = strokes_.moveAddDelete(flow_, sharedMotion_);
+        if (fadeFrames > 0) {
+            births_.push_back({firstNew, thisFrame});
+            // Strokes born longer ago than the fade are whole.
+            while (!births_.empty() && thisFrame - births_.front().frame >= fadeFrames) births_.erase(births_.begin());
+        }
     } else {
         result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
         strokes_.place(rgb8.cols, rgb8.rows);
+        // A new painting is whole at once, as the curly style's first frame.
+        births_.clear();
+        ghosts_.clear();
     }
     result.stagesMs[Stage::Triangulation] += msSince(t0);
 
@@ -173,6 +203,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     }
     result.stagesMs[Stage::Orientation] += msSince(t0);
     strokes_.shade(shading, &stats);
+    if (carry_ && fadeFrames > 0) updateGhosts(before_);
     result.stagesMs[Stage::Orientation] += stats.orientationMs;
     result.stagesMs[Stage::Clipping] += stats.clippingMs;
     result.stagesMs[Stage::Colour] += stats.colourMs;
@@ -190,21 +221,37 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     // With room to grow, so that a count creeping up by a few strokes a frame does not reallocate (and
     // fault in) the whole buffer every frame.
     if (batch.quads.capacity() < strokes.size()) batch.quads.reserve(strokes.size() + strokes.size() / 8);
-    const uint32_t brushes = uint32_t(std::max(1, params_.curly.brushCount));
     const float boil = params_.coherence.boilPx;
-    for (const ImpressionistStroke& s : strokes) {
-        glm::vec2 a, b;
-        drawnEnds(s, ip, a, b);
+    const auto draw = [&](const ImpressionistStroke& s, glm::vec2 a, glm::vec2 b, float opacity) {
         if (boil > 0.f) {
             // Drawn, never stored, so the strokes do not random-walk away.
             const glm::vec2 jitter = boilJitter(params_.seed, s.id, result.index, boil);
             a += jitter;
             b += jitter;
         }
-        uint32_t brush = ip.brush == ImpressionistBrush::Textured ? s.id % brushes : kAntialiasedBrush;
-        // The normals carry the stored colour perturbation, for colours sampled live on the GPU.
+        const size_t pick = brushes_.empty() ? 0 : s.id % brushes_.size();
+        const uint32_t brush = brushes_.empty() ? kAntialiasedBrush : brushes_[pick];
+        // The normals carry the stored colour perturbation, for colours sampled live on the GPU; the cap,
+        // unused by straight strokes, a colour brush's RGBA layer + 1.
         batch.quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},
-                               packColour(s.colour, 1.f), brush, 0.f, packColourPoint(s.centre)});
+                               packColour(s.colour, opacity), brush, brushes_.empty() ? 0.f : colourLayers_[pick],
+                               packColourPoint(s.centre)});
+    };
+    // The fading-out strokes go where they were in the order: after the live stroke before them.
+    std::unordered_multimap<uint32_t, const Ghost*> ghostsAfter;
+    for (const Ghost& g : ghosts_) ghostsAfter.emplace(g.after, &g);
+    const auto drawGhostsAfter = [&](uint32_t id) {
+        if (ghostsAfter.empty()) return;
+        const auto [from, to] = ghostsAfter.equal_range(id);
+        for (auto it = from; it != to; ++it)
+            draw(it->second->stroke, it->second->a, it->second->b, float(it->second->left) / float(fadeFrames + 1));
+    };
+    drawGhostsAfter(kFront);
+    for (const ImpressionistStroke& s : strokes) {
+        glm::vec2 a, b;
+        drawnEnds(s, ip, a, b);
+        draw(s, a, b, fadeIn(s.id));
+        drawGhostsAfter(s.id);
     }
     batch.layerStart = {0, uint32_t(batch.quads.size())};
     batch.strokesPerLayer = {uint32_t(strokes.size())};
@@ -217,10 +264,58 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     // Into the capacity of an earlier frame's, with room to grow likewise.
     if (published_->capacity() < strokes.size()) published_->reserve(strokes.size() + strokes.size() / 8);
     published_->assign(strokes.begin(), strokes.end());
+    if (!births_.empty())
+        for (ImpressionistStroke& p : *published_) p.opacity = fadeIn(p.id);
     result.impressionist = published_;
     result.stagesMs[Stage::Quads] += msSince(t0);
 
     return batch_;
+}
+
+float ImpressionistStages::fadeIn(uint32_t id) const {
+    // Ids grow with every birth: the newest birth at or below the id is the stroke's.
+    for (auto it = births_.rbegin(); it != births_.rend(); ++it)
+        if (id >= it->firstId) {
+            const int age = frameIndex_ - 1 - it->frame;  // frameIndex_ already counts this frame
+            const int fade = params_.coherence.fadeFrames;
+            return age < fade ? float(age + 1) / float(fade + 1) : 1.f;
+        }
+    return 1.f;
+}
+
+void ImpressionistStages::updateGhosts(const std::vector<ImpressionistStroke>& previous) {
+    const std::vector<ImpressionistStroke>& now = strokes_.strokes();
+    std::unordered_set<uint32_t> alive;
+    alive.reserve(now.size());
+    for (const ImpressionistStroke& s : now) alive.insert(s.id);
+    const auto carried = [&](glm::vec2 p) {
+        const cv::Matx23f& m = sharedMotion_;
+        return glm::vec2(m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2));
+    };
+    // The older ghosts fade on, with the motion the frame shares; one whose live stroke before it went
+    // goes to the front.
+    std::vector<Ghost> next;
+    for (Ghost& g : ghosts_) {
+        if (--g.left <= 0) continue;
+        g.a = carried(g.a);
+        g.b = carried(g.b);
+        if (g.after != kFront && !alive.count(g.after)) g.after = kFront;
+        next.push_back(std::move(g));
+    }
+    // Strokes deleted (or pushed out) this frame fade out from where they were last painted.
+    uint32_t before = kFront;
+    for (const ImpressionistStroke& p : previous) {
+        if (alive.count(p.id)) {
+            before = p.id;
+            continue;
+        }
+        Ghost g{p, {}, {}, before, params_.coherence.fadeFrames};
+        drawnEnds(p, params_.impressionist, g.a, g.b);
+        g.a = carried(g.a);
+        g.b = carried(g.b);
+        next.push_back(std::move(g));
+    }
+    ghosts_ = std::move(next);
 }
 
 }  // namespace impasto

@@ -48,6 +48,27 @@ private:
     int frameIndex_ = 0;
     bool fresh_ = true;
     QuadBatch batch_;
+    // Textured strokes: the atlas brushes they pick from (by id), and for each its RGBA layer + 1 (0: grey).
+    std::vector<uint32_t> brushes_;
+    std::vector<float> colourLayers_;
+    // Fades (coherence.fadeFrames), as the curly strokes fade: the first id born on each of the last
+    // frames, and the strokes deleted lately, still painted at their place in the order while they fade out.
+    struct Birth {
+        uint32_t firstId;
+        int frame;
+    };
+    struct Ghost {
+        ImpressionistStroke stroke;
+        glm::vec2 a, b;          // its ends as last drawn, carried by the motion the frame shares
+        uint32_t after;          // painted right after this live stroke (kFront: first)
+        int left;                // frames of fading still to paint
+    };
+    static constexpr uint32_t kFront = 0xFFFFFFFFu;
+    std::vector<Birth> births_;
+    std::vector<Ghost> ghosts_;
+    std::vector<ImpressionistStroke> before_;  // the last frame's strokes, for the ghosts of the deleted
+    float fadeIn(uint32_t id) const;
+    void updateGhosts(const std::vector<ImpressionistStroke>& previous);
     std::shared_ptr<std::vector<ImpressionistStroke>> published_;  // FrameResult::impressionist
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;

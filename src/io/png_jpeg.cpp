@@ -163,6 +163,47 @@ bool hasPngOrJpegSignature(const std::string& path) {
     return f && (hasSignature(f.get(), kPng, 8) || hasSignature(f.get(), kJpeg, 3));
 }
 
+cv::Mat readPngChannels(const std::string& path) {
+    auto failure = [&](const std::string& why) { return Error("cannot read '" + path + "': " + why); };
+    File f(std::fopen(path.c_str(), "rb"));
+    if (!f) throw failure(std::strerror(errno));
+    if (!hasSignature(f.get(), kPng, 8)) throw failure("not a PNG file");
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, pngError, pngWarning);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    // On the heap: locals changed after setjmp are undefined after the jump.
+    struct Decoded {
+        cv::Mat pixels;
+        std::vector<png_bytep> rows;
+    };
+    const auto out = std::make_unique<Decoded>();
+    if (!png || !info || setjmp(png_jmpbuf(png))) {
+        png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
+        throw failure("damaged or truncated PNG");
+    }
+    png_init_io(png, f.get());
+    png_read_info(png, info);
+    const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
+    if (width == 0 || height == 0 || int64_t(width) * int64_t(height) > kMaxPixels) {
+        png_destroy_read_struct(&png, &info, nullptr);
+        throw failure("an image of " + std::to_string(width) + "x" + std::to_string(height) + " pixels");
+    }
+    const int type = png_get_color_type(png, info);
+    if (type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+    if (png_get_bit_depth(png, info) < 8) png_set_expand(png);
+    png_set_strip_16(png);
+    png_set_interlace_handling(png);
+    png_read_update_info(png, info);
+    const int channels = png_get_channels(png, info);
+    out->pixels.create(int(height), int(width), CV_8UC(channels));
+    out->rows.resize(height);
+    for (png_uint_32 y = 0; y < height; ++y) out->rows[y] = out->pixels.ptr<png_byte>(int(y));
+    png_read_image(png, out->rows.data());
+    png_read_end(png, nullptr);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return out->pixels;
+}
+
 void writePng8(const std::string& path, const cv::Mat& image, const std::string& shownPath) {
     auto failure = [&](const std::string& why) { return Error("cannot write '" + shownPath + "': " + why); };
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))

@@ -19,6 +19,11 @@ std::optional<cv::Mat> readPngOrJpegRgb8(const std::string& path);
 // True when the file starts as a PNG or a JPEG does.
 bool hasPngOrJpegSignature(const std::string& path);
 
+// A PNG's pixels with the channels it stores (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA; a palette as RGB or
+// RGBA), 8 bits each (16-bit samples keep their high byte): for brush images, whose channels mean
+// something. Throws Error "cannot read 'path': <reason>" (missing, not a PNG, damaged).
+cv::Mat readPngChannels(const std::string& path);
+
 // Writes CV_8UC1, CV_8UC3 (RGB) or CV_8UC4 (RGBA) as an 8-bit PNG to `path` (no atomic rename: the caller
 // writes to a temporary). Throws Error "cannot write 'shownPath': <reason>".
 void writePng8(const std::string& path, const cv::Mat& image, const std::string& shownPath);

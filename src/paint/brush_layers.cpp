@@ -87,6 +87,11 @@ std::vector<uint8_t> bakeBrushLayers(const BrushAtlas& atlas) {
                 }
         if (l + 1 < kReliefLevels) level = halved(level);
     }
+    if (!atlas.colours.empty()) {
+        if (atlas.colours.size() != size_t(atlas.count) * size_t(w) * size_t(h) * 4)
+            throw Error("brush atlas: expected a colour texture for every brush");
+        out.insert(out.end(), atlas.colours.begin(), atlas.colours.end());
+    }
     return out;
 }
 

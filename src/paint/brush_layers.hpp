@@ -19,7 +19,8 @@ static_assert((kBrushAtlasHeight >> (kReliefLevels - 1)) == 1 && kBrushAtlasWidt
 //     box-filtered to `level`, one texel apart at that level, each as 0.5 + kReliefSlopeScale *
 //     difference / 255 (clamped), and resampled bilinearly to full resolution: what a fetch of
 //     that level would read, give or take rounding and a texel's blur.
-// Texel (layer, x, y) starts at byte ((layer * height + y) * width + x) * 4.
+// Then, where the atlas has colours, one layer per brush of its RGBA colour texture
+// (brushColourLayer). Texel (layer, x, y) starts at byte ((layer * height + y) * width + x) * 4.
 std::vector<uint8_t> bakeBrushLayers(const BrushAtlas& atlas);
 
 }  // namespace impasto

@@ -151,6 +151,51 @@ float heightOf(const BrushPoint& p, const StyleRecipe& r, const LatticeHash& has
     return h;
 }
 
+// One plane of w x h bytes (stride channels apart, from offset) resampled to dw x dh floats in [0, 255]:
+// a box filter along an axis the brush is larger on, so fine bristles average rather than alias, and
+// bilinear along one it is smaller on.
+std::vector<float> resampled(const std::vector<uint8_t>& src, int w, int h, int stride, int offset, int dw, int dh) {
+    const auto axis = [](int from, int to) {
+        // Per output index, the source indices and weights that make it.
+        std::vector<std::vector<std::pair<int, float>>> taps;
+        taps.resize(size_t(to));
+        for (int o = 0; o < to; ++o) {
+            if (from > to) {
+                const double a = double(o) * from / to, b = double(o + 1) * from / to;
+                for (int i = int(std::floor(a)); i < int(std::ceil(b)); ++i) {
+                    const double cover = std::min(b, double(i + 1)) - std::max(a, double(i));
+                    if (cover > 0) taps[size_t(o)].push_back({std::min(i, from - 1), float(cover / (b - a))});
+                }
+            } else {
+                const double x = std::clamp((o + 0.5) * from / to - 0.5, 0.0, double(from - 1));
+                const int i = int(std::floor(x));
+                const float t = float(x - i);
+                taps[size_t(o)].push_back({i, 1.f - t});
+                if (t > 0.f) taps[size_t(o)].push_back({std::min(i + 1, from - 1), t});
+            }
+        }
+        return taps;
+    };
+    const auto across = axis(w, dw), down = axis(h, dh);
+    std::vector<float> rows(size_t(dw) * size_t(h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < dw; ++x) {
+            float v = 0.f;
+            for (const auto& [i, wt] : across[size_t(x)]) v += wt * float(src[(size_t(y) * size_t(w) + size_t(i)) * size_t(stride) + size_t(offset)]);
+            rows[size_t(y) * size_t(dw) + size_t(x)] = v;
+        }
+    std::vector<float> out(size_t(dw) * size_t(dh));
+    for (int y = 0; y < dh; ++y)
+        for (int x = 0; x < dw; ++x) {
+            float v = 0.f;
+            for (const auto& [i, wt] : down[size_t(y)]) v += wt * rows[size_t(i) * size_t(dw) + size_t(x)];
+            out[size_t(y) * size_t(dw) + size_t(x)] = v;
+        }
+    return out;
+}
+
+uint8_t toByte(float v) { return uint8_t(std::clamp(std::lround(v), 0L, 255L)); }
+
 }  // namespace
 
 BrushStyle brushStyleOf(int brushIndex) { return BrushStyle(((brushIndex % 4) + 4) % 4); }
@@ -202,6 +247,52 @@ BrushAtlas makeBrushAtlas(int count, uint64_t seed) {
                 atlas.texels[o + 1] = uint8_t(std::lround(16.f + h * 224.f));
             }
         }
+    }
+    return atlas;
+}
+
+BrushAtlas makeBrushAtlas(int count, const std::vector<UserBrush>& user, uint64_t seed) {
+    BrushAtlas atlas = makeBrushAtlas(count, seed);
+    if (user.empty()) return atlas;
+    if (count + int(user.size()) > 256)
+        throw Error("brush atlas: at most 256 brushes, got " + std::to_string(count + user.size()));
+    const int w = atlas.width, h = atlas.height;
+    const size_t plane = size_t(w) * size_t(h);
+    const bool colours = std::any_of(user.begin(), user.end(), [](const UserBrush& b) { return !b.rgba.empty(); });
+    if (colours) {
+        atlas.colours.assign(size_t(count + int(user.size())) * plane * 4, 255);
+        for (int b = 0; b < count; ++b)
+            for (size_t i = 0; i < plane; ++i) atlas.colours[(size_t(b) * plane + i) * 4 + 3] = atlas.texels[(size_t(b) * plane + i) * 2];
+    }
+    for (const UserBrush& brush : user) {
+        const size_t n = size_t(brush.width) * size_t(brush.height);
+        const bool rgba = !brush.rgba.empty();
+        if (brush.width < 1 || brush.height < 1 || (rgba ? brush.rgba.size() != 4 * n : brush.alpha.size() != n || brush.relief.size() != n))
+            throw Error("brush '" + brush.name + "': its pixels do not match its size");
+        std::vector<float> alpha, relief;
+        if (rgba) {
+            std::vector<uint8_t> luminance(n);
+            for (size_t i = 0; i < n; ++i)
+                luminance[i] = toByte(0.299f * brush.rgba[4 * i] + 0.587f * brush.rgba[4 * i + 1] + 0.114f * brush.rgba[4 * i + 2]);
+            alpha = resampled(brush.rgba, brush.width, brush.height, 4, 3, w, h);
+            relief = resampled(luminance, brush.width, brush.height, 1, 0, w, h);
+            const size_t b = size_t(atlas.count);
+            for (int c = 0; c < 3; ++c) {
+                const std::vector<float> channel = resampled(brush.rgba, brush.width, brush.height, 4, c, w, h);
+                for (size_t i = 0; i < plane; ++i) atlas.colours[(b * plane + i) * 4 + size_t(c)] = toByte(channel[i]);
+            }
+            for (size_t i = 0; i < plane; ++i) atlas.colours[(b * plane + i) * 4 + 3] = toByte(alpha[i]);
+        } else {
+            alpha = resampled(brush.alpha, brush.width, brush.height, 1, 0, w, h);
+            relief = resampled(brush.relief, brush.width, brush.height, 1, 0, w, h);
+            if (colours)
+                for (size_t i = 0; i < plane; ++i) atlas.colours[(size_t(atlas.count) * plane + i) * 4 + 3] = toByte(alpha[i]);
+        }
+        for (size_t i = 0; i < plane; ++i) {
+            atlas.texels.push_back(toByte(alpha[i]));
+            atlas.texels.push_back(toByte(relief[i]));
+        }
+        ++atlas.count;
     }
     return atlas;
 }

@@ -8,6 +8,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "base/params.hpp"
 #include "gpu/shader_constants.h"
 
 namespace impasto {
@@ -27,6 +28,10 @@ struct BrushAtlas {
     // count layers of height rows of width texels, 2 bytes each: R = alpha, G = height.
     // Texel (layer, x, y) starts at byte ((layer * height + y) * width + x) * 2.
     std::vector<uint8_t> texels;
+    // Empty, or per brush its colour texture (RGBA8, width x height, same order as texels): white with
+    // the brush's alpha for a brush that has none. Litwinowicz's textured brushes multiply the stroke
+    // colour by it.
+    std::vector<uint8_t> colours;
 
     uint8_t alphaAt(int layer, int x, int y) const { return texels[offset(layer, x, y)]; }
     uint8_t heightAt(int layer, int x, int y) const { return texels[offset(layer, x, y) + 1]; }
@@ -41,6 +46,15 @@ const char* brushStyleName(BrushStyle style);
 // count >= 1 brushes of kBrushAtlasWidth x kBrushAtlasHeight. The same seed gives the same bytes on every
 // run (own PRNG, no std distributions).
 BrushAtlas makeBrushAtlas(int count, uint64_t seed = 7);
+
+// The procedural brushes, then the artist's, each resampled to kBrushAtlasWidth x kBrushAtlasHeight
+// (box filter when smaller, bilinear when larger): the alpha mask as given, the relief as given, and
+// for an RGBA texture its alpha as the mask, its luminance as the relief and its colour in `colours`.
+BrushAtlas makeBrushAtlas(int count, const std::vector<UserBrush>& user, uint64_t seed = 7);
+
+// The atlas layer of brush b's colour texture when the atlas has colours (count brushes in all): after
+// every brush's relief layers (brush_layers.hpp).
+inline uint32_t brushColourLayer(uint32_t count, uint32_t b) { return count * uint32_t(kReliefLevels) + b; }
 
 // For looking at the brushes: one row per brush, its alpha mask on the left and its height map on the
 // right (CV_8UC1, for a tool to write).

@@ -103,6 +103,7 @@ private:
     const gpu::Context& ctx_;
     uint32_t width_, height_;
     LightParams light_;
+    bool colourBrushes_ = false;  // the atlas has colour textures after the relief layers
     const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format

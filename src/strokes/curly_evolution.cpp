@@ -352,7 +352,12 @@ LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<L
 }  // namespace
 
 CurlyStrokeSet::CurlyStrokeSet(const CurlyParams& curly, const CoherenceParams& coherence, uint64_t seed)
-    : curly_(curly), coherence_(coherence), seed_(seed) {}
+    : curly_(curly), coherence_(coherence), seed_(seed) {
+    // The pixels stay with the painter's brush atlas; the set needs only the choices.
+    curly_.userBrushes.clear();
+    for (const LayerParams& layer : curly.layers)
+        layerBrushes_.push_back(brushChoice(layer.brushes, curly, ("layer '" + layer.name + "'").c_str()));
+}
 
 void CurlyStrokeSet::restart(const CurlyFrame& frame, PlanStats* stats) {
     PlanStats local;
@@ -433,9 +438,10 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
             LiveStroke& s = l.strokes[i];
             // Ids in birth order, layer by layer, as painting the layers one after another gives.
             s.stroke.id = nextId_++;
-            s.stroke.brush = curly_.brushCount > 0
-                                 ? StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(uint32_t(curly_.brushCount))
-                                 : 0u;
+            const std::vector<uint32_t>& choice = layerBrushes_[li];
+            s.stroke.brush = choice.empty() ? 0u
+                                            : choice[StrokeRng::stream(seed_, kBrushStream, s.stroke.id).below(
+                                                  uint32_t(choice.size()))];
             next.push_back(std::move(s));
         }
         for (size_t i = 0; i < l.firstBorn; ++i) next.push_back(std::move(l.strokes[i]));

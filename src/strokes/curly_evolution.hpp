@@ -66,6 +66,7 @@ private:
     CurlyParams curly_;
     CoherenceParams coherence_;
     uint64_t seed_;
+    std::vector<std::vector<uint32_t>> layerBrushes_;  // per layer, the atlas brushes it picks from
     uint32_t nextId_ = 0;
     std::vector<LiveStroke> live_;
     // The layers' reference image buffers, kept from frame to frame so that a video does not allocate

@@ -31,6 +31,7 @@ struct ImpressionistStroke {
     glm::vec3 sampledColour{-1.f};  // the running unperturbed colour (0..255); negative: never sampled
     glm::vec2 heading{0.f};         // the running field direction as (cos 2a, sin 2a); zero: never sampled
     float reach1 = -1.f, reach2 = -1.f;  // the running clipped half-lengths towards end1 / end2; < 0: never clipped
+    float opacity = 1.f;  // as painted this frame: below 1 while a new stroke fades in (impressionist_stages)
 };
 
 // How a stroke's per-frame colour and orientation follow the video (not in the paper; see params.hpp's
