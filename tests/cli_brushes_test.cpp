@@ -121,6 +121,26 @@ TEST(CliBrushes, RidgeBrushPutsTheRidgesPeriodOnTheCanvas) {
     EXPECT_GT(sd2[0], 3.0 * std::max(sd[0], 0.5)) << "the ridges' light is the brush's doing";
 }
 
+// An RGBA texture's colour multiplies the stroke colour, in both styles: a red brush on a grey photo
+// paints it red.
+TEST(CliBrushes, ColourTextureMultipliesTheStrokeColour) {
+    const fs::path dir = freshDir("brushes_colour");
+    fs::create_directories(dir / "brushes");
+    cv::Mat rgba(32, 128, CV_8UC4, cv::Scalar(0, 0, 255, 255));  // BGRA for imwrite: opaque red
+    ASSERT_TRUE(cv::imwrite((dir / "brushes" / "red.png").string(), rgba));
+    writeGrey(dir / "grey.png", cv::Mat(120, 160, CV_8U, cv::Scalar(180)));
+    for (const std::string style : {"curly", "impressionist"}) {
+        const fs::path out = dir / (style + ".png");
+        auto r = runImpasto("paint " + q(dir / "grey.png") + " " + q(out) + " --quiet --style " + style + " --brush-dir " +
+                            q(dir / "brushes"));
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const cv::Scalar mean = cv::mean(readImageRgb8(out.string()));
+        EXPECT_GT(mean[0], 120) << style;
+        EXPECT_LT(mean[1], 40) << style << ": green is multiplied by the brush's 0";
+        EXPECT_LT(mean[2], 40) << style;
+    }
+}
+
 TEST(CliBrushes, BadBrushFoldersGiveOneClearLine) {
     const fs::path dir = freshDir("brushes_bad");
     const std::string out = q(dir / "out.png");

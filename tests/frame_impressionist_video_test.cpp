@@ -117,14 +117,14 @@ TEST_F(GpuTest, ImpressionistCentresRideTheKnownMotionAndSurvive) {
                 median, p90, survival, eOn.error, eOff.error, eOn.error / eOff.error, eOn.inputFloor);
 }
 
-// New strokes fade in over coherence.fadeFrames instead of popping, as curly strokes do: a stroke born
+// New strokes fade in over impressionist.fadeFrames instead of popping, as curly strokes do: a stroke born
 // on frame t is painted at (k + 1) / (F + 1) of its opacity on frame t + k, and whole from t + F on.
 TEST_F(GpuTest, ImpressionistNewStrokesFadeIn) {
     const cv::Size size{160, 120};
     const testing::KnownMotionClip clip = testing::makeKnownMotionClip(testing::photoPath("fruits.jpg"), size, 6);
     for (const int fade : {3, 0}) {
         PaintParams p = impressionist();
-        p.coherence.fadeFrames = fade;
+        p.impressionist.fadeFrames = fade;
         std::vector<std::vector<ImpressionistStroke>> strokes;
         paintAll(ctx(), clip.frames, p, &strokes);
         uint32_t firstBorn = 0;

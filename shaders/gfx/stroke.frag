@@ -15,6 +15,10 @@ layout(location = 0) out vec4 outColour;
 // stroke_renderer.cpp). pow() costs a CPU driver a log and an exp per fragment; with the exponent
 // known, the squarings below unroll and fold to a few multiplies (x^24: five).
 layout(constant_id = 0) const int kWholeShininess = -1;
+// The atlas holds colour textures after every brush's relief layers (the artist's RGBA brushes, the
+// others white): each brush's multiplies its strokes' colour. kBrushCount: the brushes in the atlas.
+layout(constant_id = 2) const bool kColourBrushes = false;
+layout(constant_id = 3) const int kBrushCount = 1;
 
 float specularPower(float x) {
     if (kWholeShininess < 0) return pow(x, pc.shading.z);
@@ -43,5 +47,10 @@ void main() {
     // relief catches the light.
     float diffuse = 1.0 + pc.shading.x * (max(dot(n, l), 0.0) - pc.light.z);
     float specular = pc.shading.y * max(specularPower(max(dot(n, h), 0.0)) - pc.halfway.w, 0.0);
-    outColour = vec4(clamp(inColour.rgb * diffuse + specular, 0.0, 1.0), alpha);
+    vec3 colour = inColour.rgb;
+    if (kColourBrushes) {
+        float colourLayer = float(uint(kBrushCount * kReliefLevels) + inLayer / uint(kReliefLevels));
+        colour *= textureLod(brushes, vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, colourLayer), 0.0).rgb;
+    }
+    outColour = vec4(clamp(colour * diffuse + specular, 0.0, 1.0), alpha);
 }

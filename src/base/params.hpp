@@ -204,6 +204,10 @@ struct ImpressionistParams {
     float clipFollowPx = 5.f;
     // The weight of a new sample in those running values: about the last 1 / this frames are averaged.
     float followWeight = 0.15f;
+    // Not in the paper either: new strokes fade in and deleted ones fade out over this many frames
+    // instead of popping (0 = pop). Shorter than the curly style's fade: longer ones make a moving
+    // camera's clip less steady than popping does (bench/README.md).
+    int fadeFrames = 2;
 };
 
 struct PaintParams {

@@ -309,6 +309,7 @@ const std::vector<ParamDesc>& impressionistTable() {
         PARAM(angleFollowDeg, "in [0, 90]", "a turn of the field direction up to this is blended in, degrees"),
         PARAM(clipFollowPx, ">= 0", "a move of a clipped half-length up to this is blended in, px"),
         PARAM(followWeight, "in (0, 1]", "weight of a new sample in those running values (~ the last 1 / this frames)"),
+        PARAM(fadeFrames, ">= 0", "new strokes fade in and deleted ones fade out over this many frames (0 = pop)"),
     };
     return table;
 }

@@ -76,7 +76,8 @@ const std::vector<Preset>& presets() {
                             .flowTextureToNoise = 0.f,  // ... wherever the frame is flat, too
                             .colourFollow = 0.f,        // colours and directions re-sampled every frame
                             .angleFollowDeg = 0.f,
-                            .clipFollowPx = 0.f}}},
+                            .clipFollowPx = 0.f,
+                            .fadeFrames = 0}}},         // strokes pop in and out
 
         // §4: "a fatter brush stroke radius of 8" gave Color Plate 6. Lengths from Table 1's plates 6-8
         // column; the initial spacing and the area bound grow with the radius so the stroke count stays

@@ -172,7 +172,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     t0 = FrameClock::now();
     ImpressionistUpdateStats stats;
     const int thisFrame = frameIndex_;
-    const int fadeFrames = params_.coherence.fadeFrames;
+    const int fadeFrames = params_.impressionist.fadeFrames;
     if (carry_) {
         result.event = FrameEvent::Tracked;
         const uint32_t firstNew = strokes_.nextId();
@@ -277,7 +277,7 @@ float ImpressionistStages::fadeIn(uint32_t id) const {
     for (auto it = births_.rbegin(); it != births_.rend(); ++it)
         if (id >= it->firstId) {
             const int age = frameIndex_ - 1 - it->frame;  // frameIndex_ already counts this frame
-            const int fade = params_.coherence.fadeFrames;
+            const int fade = params_.impressionist.fadeFrames;
             return age < fade ? float(age + 1) / float(fade + 1) : 1.f;
         }
     return 1.f;
@@ -309,7 +309,7 @@ void ImpressionistStages::updateGhosts(const std::vector<ImpressionistStroke>& p
             before = p.id;
             continue;
         }
-        Ghost g{p, {}, {}, before, params_.coherence.fadeFrames};
+        Ghost g{p, {}, {}, before, params_.impressionist.fadeFrames};
         drawnEnds(p, params_.impressionist, g.a, g.b);
         g.a = carried(g.a);
         g.b = carried(g.b);

@@ -51,7 +51,7 @@ private:
     // Textured strokes: the atlas brushes they pick from (by id), and for each its RGBA layer + 1 (0: grey).
     std::vector<uint32_t> brushes_;
     std::vector<float> colourLayers_;
-    // Fades (coherence.fadeFrames), as the curly strokes fade: the first id born on each of the last
+    // Fades (impressionist.fadeFrames), as the curly strokes fade: the first id born on each of the last
     // frames, and the strokes deleted lately, still painted at their place in the order while they fade out.
     struct Birth {
         uint32_t firstId;

@@ -29,8 +29,8 @@ struct BrushAtlas {
     // Texel (layer, x, y) starts at byte ((layer * height + y) * width + x) * 2.
     std::vector<uint8_t> texels;
     // Empty, or per brush its colour texture (RGBA8, width x height, same order as texels): white with
-    // the brush's alpha for a brush that has none. Litwinowicz's textured brushes multiply the stroke
-    // colour by it.
+    // the brush's alpha for a brush that has none. It multiplies the stroke colour (stroke.frag,
+    // straight_stroke.frag).
     std::vector<uint8_t> colours;
 
     uint8_t alphaAt(int layer, int x, int y) const { return texels[offset(layer, x, y)]; }

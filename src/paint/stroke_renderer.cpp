@@ -88,6 +88,7 @@ void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
     const std::vector<uint8_t> texels = bakeBrushLayers(brushes);
     const uint32_t layers = uint32_t(brushes.count * kReliefLevels + (brushes.colours.empty() ? 0 : brushes.count));
     colourBrushes_ = !brushes.colours.empty();
+    brushCount_ = brushes.count;
     if (layers > ctx_.properties().limits.maxImageArrayLayers)
         throw Error("brush atlas: " + std::to_string(brushes.count) + " brushes need " + std::to_string(layers) +
                     " texture layers, the device has " + std::to_string(ctx_.properties().limits.maxImageArrayLayers) +
@@ -163,17 +164,20 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
     // straight_stroke.frag's kTextured (constant 1): which brush its strokes have.
     const float shininess = light_.shininess;
     // straight_stroke.frag's kColourBrushes (constant 2): the atlas has colour textures (brush_layers.hpp).
+    // stroke.frag's kBrushCount (constant 3): where the colour textures start.
     struct {
         int32_t wholeShininess;
         VkBool32 textured;
         VkBool32 colourBrushes;
+        int32_t brushCount;
     } constants{shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1,
-                textured ? VK_TRUE : VK_FALSE, colourBrushes_ ? VK_TRUE : VK_FALSE};
-    const VkSpecializationMapEntry entries[3] = {
+                textured ? VK_TRUE : VK_FALSE, colourBrushes_ ? VK_TRUE : VK_FALSE, brushCount_};
+    const VkSpecializationMapEntry entries[4] = {
         {0, offsetof(decltype(constants), wholeShininess), sizeof(int32_t)},
         {1, offsetof(decltype(constants), textured), sizeof(VkBool32)},
-        {2, offsetof(decltype(constants), colourBrushes), sizeof(VkBool32)}};
-    const VkSpecializationInfo specialization{3, entries, sizeof(constants), &constants};
+        {2, offsetof(decltype(constants), colourBrushes), sizeof(VkBool32)},
+        {3, offsetof(decltype(constants), brushCount), sizeof(int32_t)}};
+    const VkSpecializationInfo specialization{4, entries, sizeof(constants), &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",

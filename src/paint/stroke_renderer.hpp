@@ -104,6 +104,7 @@ private:
     uint32_t width_, height_;
     LightParams light_;
     bool colourBrushes_ = false;  // the atlas has colour textures after the relief layers
+    int32_t brushCount_ = 1;
     const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
