@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,6 +14,7 @@
 #include "edge/environment.hpp"
 #include "cli/progress.hpp"
 #include "cli/size_option.hpp"
+#include "cli/stroke_outputs.hpp"
 #include "config/config.hpp"
 #include "config/enum_names.hpp"
 #include "eval/debug_views.hpp"
@@ -23,10 +23,8 @@
 #include "io/atomic_file.hpp"
 #include "io/brush_files.hpp"
 #include "io/frame_range.hpp"
-#include "io/frame_sink.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
-#include "io/stroke_svg.hpp"
 #include "io/timings_json.hpp"
 #include "io/video_io.hpp"
 #include "strokes/anchor_warp.hpp"
@@ -88,20 +86,7 @@ OutputKind checkOutputs(const PaintOptions& o) {
             throw Error("cannot write timings '" + o.timings + "': folder '" + dir.string() + "' does not exist");
     }
     if (!o.dumpStrokes.empty()) prepareOutputFolder(o.dumpStrokes, "--dump-strokes");
-    if (!o.svg.empty()) {
-        if (kind == OutputKind::Clip)
-            throw UsageError("--svg writes a still's strokes: for a clip use --svg-dir DIR (one file per frame)");
-        if (fs::path(o.svg).extension() != ".svg") throw UsageError("--svg '" + o.svg + "': expected a .svg file name");
-        checkWritableTarget(o.svg);
-    }
-    if (!o.svgDir.empty()) prepareOutputFolder(o.svgDir, "--svg-dir");
-    if (!o.timelapse.empty()) {
-        if (kind == OutputKind::Clip) throw UsageError("--timelapse is for a still: it films one painting being made");
-        if (!isVideoPath(o.timelapse)) throw UsageError("--timelapse '" + o.timelapse + "': expected a video file (.mp4 ...)");
-        if (!(o.timelapseSeconds > 0 && o.timelapseSeconds <= 3600))
-            throw UsageError("invalid --timelapse-seconds: expected seconds in (0, 3600]");
-        checkVideoOutputPath(o.timelapse);
-    }
+    checkStrokeOutputs(o, kind == OutputKind::Clip);
     return kind;
 }
 
@@ -139,26 +124,6 @@ void writeImpressionistDebugViews(const std::string& dir, const cv::Mat& rgb, co
     writeDebugPng(dir, "strokes_unclipped", drawImpressionistStrokes(rgb, *r.impressionist, false, 24));
     writeDebugPng(dir, "strokes_clipped", drawImpressionistStrokes(rgb, *r.impressionist, true, 24));
     writeDebugPng(dir, "orientation_field", drawImpressionistHeadings(rgb, *r.impressionist, 40));
-}
-
-// The painting being made: every frame a longer prefix of the still's quads in painting order, drawn by
-// the stroke pass itself, then the finished painting for a second.
-void writeTimelapse(FramePainter& painter, const cv::Mat& painting, const std::string& path, double seconds) {
-    constexpr double kFps = 30;
-    VideoInfo info;
-    info.width = painting.cols;
-    info.height = painting.rows;
-    info.fps = kFps;
-    std::unique_ptr<FrameSink> sink = FrameSink::create(path, info);
-    const size_t quads = painter.lastQuadCount();
-    const int frames = std::max(1, int(std::lround(seconds * kFps)));
-    cv::Mat rgb;
-    for (int k = 1; k <= frames; ++k) {
-        cv::cvtColor(painter.paintPrefix(size_t(std::llround(double(quads) * k / frames))), rgb, cv::COLOR_RGBA2RGB);
-        sink->write(rgb);
-    }
-    for (int k = 0; k < int(kFps); ++k) sink->write(painting);
-    sink->finish();
 }
 
 std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
@@ -227,15 +192,7 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
         ->capture_default_str();
     cmd->add_option("--dump-strokes", o.dumpStrokes, "Write DIR/strokes_00000.csv (id,layer,x,y) per frame");
     cmd->add_option("--timings", o.timings, "Write per-frame, per-stage milliseconds to FILE.json");
-    cmd->add_option("--svg", o.svg,
-                    "Write a still's strokes to FILE.svg as paths in painting order, a group per layer (curly: "
-                    "the B-splines as cubic Beziers; impressionist: the clipped segments)");
-    cmd->add_option("--svg-dir", o.svgDir, "Write every frame's strokes to DIR/strokes_00000.svg ...");
-    cmd->add_option("--timelapse", o.timelapse,
-                    "Film a still's painting being made, layer by layer and stroke by stroke, to FILE.mp4 "
-                    "(30 fps, ending on the painting held for a second)");
-    cmd->add_option("--timelapse-seconds", o.timelapseSeconds, "How long the painting takes in --timelapse")
-        ->capture_default_str();
+    addStrokeOutputOptions(*cmd, o);
     cmd->add_option("--debug-dir", o.debugDir,
                     "Write PNGs. Curly: tensor field, stroke skeletons, detail classes; feature matches and warped "
                     "anchors. Impressionist: edges, strokes unclipped and clipped, orientation field");
@@ -311,7 +268,7 @@ int runPaint(const PaintOptions& o) {
     Progress progress(!o.quiet && (o.progress || ::isatty(STDERR_FILENO)), total);
 
     cv::Mat frame, previous, still;
-    std::string stillSvg;
+    StrokeOutputs strokeOutputs(o, params);
     int painted = 0;
     size_t strokesLast = 0;
     double totalMs = 0;
@@ -349,13 +306,7 @@ int runPaint(const PaintOptions& o) {
             if (result.impressionist) writeStrokeDump(o.dumpStrokes, first + painted, *result.impressionist);
             else writeStrokeDump(o.dumpStrokes, first + painted, result.strokes);
         }
-        if (!o.svg.empty() || !o.svgDir.empty()) {
-            const std::string svg =
-                result.impressionist ? impressionistSvg(rgb.cols, rgb.rows, params.canvas, *result.impressionist, params.impressionist)
-                                     : curlySvg(rgb.cols, rgb.rows, params.canvas, result.strokes, params.curly.layers);
-            if (!o.svgDir.empty()) writeTextAtomic(strokeSvgPath(o.svgDir, first + painted), svg);
-            if (!o.svg.empty()) stillSvg = svg;
-        }
+        strokeOutputs.frame(first + painted, rgb, result);
         if (!o.timings.empty())
             report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
                                      result.quadsPerLayer, stageTimesByName(result.stagesMs), result.passesMs, result.totalMs});
@@ -372,8 +323,7 @@ int runPaint(const PaintOptions& o) {
     // What was painted is kept even when the input broke off: a valid, shorter file.
     if (sink) sink->finish();
     else writeImageAtomic(o.output, still);
-    if (!o.svg.empty()) writeTextAtomic(o.svg, stillSvg);
-    if (!o.timelapse.empty() && painted == 1) writeTimelapse(*painter, still, o.timelapse, o.timelapseSeconds);
+    strokeOutputs.finish(*painter, still, painted);
     if (!o.timings.empty()) writeTimingsJson(o.timings, report);
     if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
     if (!brokeOff.empty())
