@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "io/image_io.hpp"
+#include "io/stroke_svg.hpp"
+#include "strokes/bspline.hpp"
 #include "support/gpu_test.hpp"
 #include "support/run_cli.hpp"
 
@@ -196,6 +198,25 @@ int count(const std::string& text, const std::string& what) {
     int n = 0;
     for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
     return n;
+}
+
+// The Béziers are the B-spline itself, not a fit: every point of every segment agrees.
+TEST(CliSvg, BezierSegmentsAreTheBSplineExactly) {
+    const std::vector<glm::vec2> controls{{10, 10}, {30, 14}, {52, 40}, {60, 75}, {41, 90}};
+    const std::vector<glm::vec2> padded = paddedControlPoints(controls);
+    const std::vector<glm::vec2> b = bezierSegments(controls);
+    ASSERT_EQ(b.size(), 4u * size_t(segmentCount(controls.size())));
+    for (size_t seg = 0; seg * 4 < b.size(); ++seg)
+        for (float t : {0.f, 0.2f, 0.5f, 0.8f, 1.f}) {
+            const float s = 1.f - t;
+            const glm::vec2 bezier = s * s * s * b[4 * seg] + 3.f * s * s * t * b[4 * seg + 1] +
+                                     3.f * s * t * t * b[4 * seg + 2] + t * t * t * b[4 * seg + 3];
+            const glm::vec2 spline = evaluateSegment(padded, int(seg), t);
+            EXPECT_NEAR(bezier.x, spline.x, 1e-4f) << "segment " << seg << " t " << t;
+            EXPECT_NEAR(bezier.y, spline.y, 1e-4f) << "segment " << seg << " t " << t;
+        }
+    EXPECT_EQ(b.front(), controls.front()) << "triple end knots: the curve starts at C0";
+    EXPECT_NEAR(b.back().x, controls.back().x, 1e-5f);
 }
 
 TEST(CliSvg, EveryStrokeIsAPathAndTheSvgLooksLikeThePainting) {
