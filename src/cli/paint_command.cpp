@@ -14,6 +14,7 @@
 #include "edge/environment.hpp"
 #include "cli/progress.hpp"
 #include "cli/size_option.hpp"
+#include "cli/stroke_outputs.hpp"
 #include "config/config.hpp"
 #include "config/enum_names.hpp"
 #include "eval/debug_views.hpp"
@@ -21,6 +22,7 @@
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
 #include "io/frame_fit.hpp"
+#include "io/brush_files.hpp"
 #include "io/frame_range.hpp"
 #include "io/image_io.hpp"
 #include "io/stroke_dump.hpp"
@@ -59,6 +61,10 @@ PaintParams resolveParams(const PaintOptions& o) {
         p.coherence.boilPx = *o.boil;
     }
     if (p.curly.layers.empty()) throw UsageError("the parameters define no painting layers");
+    if (!o.brushDir.empty()) p.curly.userBrushes = readBrushDir(o.brushDir);
+    // A brush name that is not in the folder is a typo to catch before the long work.
+    for (const LayerParams& layer : p.curly.layers) brushChoice(layer.brushes, p.curly, ("layer '" + layer.name + "'").c_str());
+    brushChoice(p.impressionist.brushes, p.curly, "impressionist.brushes");
     return p;
 }
 
@@ -81,6 +87,7 @@ OutputKind checkOutputs(const PaintOptions& o) {
             throw Error("cannot write timings '" + o.timings + "': folder '" + dir.string() + "' does not exist");
     }
     if (!o.dumpStrokes.empty()) prepareOutputFolder(o.dumpStrokes, "--dump-strokes");
+    checkStrokeOutputs(o, kind == OutputKind::Clip);
     return kind;
 }
 
@@ -133,6 +140,9 @@ void addLookOptions(CLI::App& cmd, PaintOptions& o) {
                    "Deliberate hand-made jitter of the strokes, in pixels (default 0 = steady); both styles");
     cmd.add_option("--preset", o.preset, "Named parameter set: " + presets)->capture_default_str();
     cmd.add_option("--config", o.config, "JSON parameter file (see `impasto config`); overrides the preset");
+    cmd.add_option("--brush-dir", o.brushDir,
+                   "The artist's brushes: DIR/NAME_alpha.png + NAME_height.png (grey, the stroke along x) and/or "
+                   "NAME.png (RGBA, colour x stroke colour); a layer's \"brushes\" key picks among them");
 }
 
 std::vector<std::string> lookArguments(const PaintOptions& o) {
@@ -154,6 +164,7 @@ std::vector<std::string> lookArguments(const PaintOptions& o) {
     }
     add("--preset", o.preset);
     if (!o.config.empty()) add("--config", fs::absolute(o.config).string());
+    if (!o.brushDir.empty()) add("--brush-dir", fs::absolute(o.brushDir).string());
     return args;
 }
 
@@ -175,6 +186,7 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
         ->capture_default_str();
     cmd->add_option("--dump-strokes", o.dumpStrokes, "Write DIR/strokes_00000.csv (id,layer,x,y) per frame");
     cmd->add_option("--timings", o.timings, "Write per-frame, per-stage milliseconds to FILE.json");
+    addStrokeOutputOptions(*cmd, o);
     cmd->add_option("--debug-dir", o.debugDir,
                     "Write PNGs. Curly: tensor field, stroke skeletons, detail classes; feature matches and warped "
                     "anchors. Impressionist: edges, strokes unclipped and clipped, orientation field");
@@ -187,7 +199,10 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
                 "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
                 "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
                 "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 16 (a chunk; see impasto join)\n"
-                "  impasto config --preset fine > mine.json               (then --config mine.json)");
+                "  impasto config --preset fine > mine.json               (then --config mine.json)\n"
+                "  impasto paint photo.jpg painted.png --brush-dir bench/brushes  (the artist's brushes)\n"
+                "  impasto paint photo.jpg painted.png --svg strokes.svg  (every stroke as a vector path too)\n"
+                "  impasto paint photo.jpg painted.png --timelapse making.mp4 --timelapse-seconds 6");
 }
 
 namespace {
@@ -236,6 +251,7 @@ private:
 
     const PaintOptions& o_;
     const PaintPlan plan_;
+    StrokeOutputs strokeOutputs_;
     std::unique_ptr<FrameSource> source_;
     VideoInfo info_;
     int frameLimit_ = 0;  // how many frames to paint: 0 = to the end of the clip
@@ -256,7 +272,8 @@ private:
     std::string brokeOff_;
 };
 
-PaintRun::PaintRun(const PaintOptions& o, PaintPlan plan) : o_(o), plan_(std::move(plan)) {
+PaintRun::PaintRun(const PaintOptions& o, PaintPlan plan)
+    : o_(o), plan_(std::move(plan)), strokeOutputs_(o, plan_.params) {
     source_ = FrameSource::open(o.input);
     info_ = source_->info();
     checkRangeInClip(plan_.range, info_.frameCount, o.input);
@@ -337,6 +354,7 @@ void PaintRun::keep(const cv::Mat& rgb, const FrameResult& result) {
     if (!o_.debugDir.empty() && plan_.params.style == Style::Curly) writeDebugViews(o_.debugDir, rgb, previous_, result);
     if (!o_.debugDir.empty() && plan_.params.style == Style::Impressionist)
         writeImpressionistDebugViews(o_.debugDir, rgb, result, plan_.params.impressionist);
+    strokeOutputs_.frame(index, rgb, result);
     strokesLast_ = strokeCount;
     totalMs_ += result.totalMs;
 }
@@ -345,6 +363,7 @@ int PaintRun::finish() {
     // What was painted is kept even when the input broke off: a valid, shorter file.
     if (sink_) sink_->finish();
     else writeImageAtomic(o_.output, still_);
+    strokeOutputs_.finish(*painter_, still_, painted_);
     if (!o_.timings.empty()) writeTimingsJson(o_.timings, report_);
     if (!o_.quiet && sink_ && !sink_->warning().empty())
         std::fprintf(stderr, "impasto: warning: %s\n", sink_->warning().c_str());
