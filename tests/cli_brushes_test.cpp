@@ -231,7 +231,9 @@ TEST(CliSvg, EveryStrokeIsAPathAndTheSvgLooksLikeThePainting) {
         EXPECT_GE(paths, 500) << style;
         EXPECT_EQ(paths, lineCount(readFile(dir / style / "strokes_00000.csv")) - 1) << style << ": one path per stroke";
         EXPECT_GE(count(text, "<g id=\"layer"), 1);
-        if (style == "curly") EXPECT_EQ(count(text, "<g id=\"layer"), 3) << "a group per layer";
+        if (style == "curly") {
+            EXPECT_EQ(count(text, "<g id=\"layer"), 3) << "a group per layer";
+        }
         const double c = correlation(renderSvg(svg, dir / (style + "_svg.png")), readImageRgb8(png.string()));
         EXPECT_GE(c, 0.9) << style;
         std::printf("%s: %d paths, correlation with the painting %.3f\n", style.c_str(), paths, c);

@@ -62,6 +62,7 @@ int runView(const ViewOptions& o) {
     request.paramsJson = json.c_str();
     request.presetName = o.look.preset.c_str();
     request.device = o.look.device.c_str();
+    request.brushDir = o.look.brushDir.c_str();
     request.frames = o.frames;
     request.printFps = o.fps;
     return loadViewModule()(&request);

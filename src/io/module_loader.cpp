@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <system_error>
 #include <vector>
@@ -22,8 +23,12 @@ void* loadModuleEntry(const std::string& fileName, const char* entry, const std:
     }
     if (!buildPath.empty()) candidates.push_back(buildPath);
     std::string tried;
-    for (const fs::path& path : candidates) {
+    for (size_t i = 0; i < candidates.size(); ++i) {
+        const fs::path& path = candidates[i];
         if (!fs::exists(path, ec)) continue;
+        // The build tree's own path is often the first one again.
+        const auto same = [&](const fs::path& earlier) { return fs::equivalent(earlier, path, ec); };
+        if (std::any_of(candidates.begin(), candidates.begin() + long(i), same)) continue;
         void* module = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
         if (!module) {
             tried += std::string(tried.empty() ? "" : "; ") + dlerror();

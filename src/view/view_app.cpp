@@ -30,6 +30,7 @@
 #include "frame/frame_painter.hpp"
 #include "gpu/context.hpp"
 #include "io/atomic_file.hpp"
+#include "io/brush_files.hpp"
 #include "io/frame_fit.hpp"
 #include "io/frame_source.hpp"
 #include "io/image_io.hpp"
@@ -133,7 +134,8 @@ class ViewApp {
 public:
     ViewApp(const ViewRequest& request)
         : request_(request), params_(paramsFromJson(nlohmann::json::parse(request.paramsJson), defaultParams())),
-          preset_(request.presetName) {}
+          preset_(request.presetName),
+          brushes_(*request.brushDir ? readBrushDir(request.brushDir) : std::vector<UserBrush>{}) {}
 
     int run();
 
@@ -150,6 +152,8 @@ private:
     ViewRequest request_;
     PaintParams params_;
     std::string preset_;
+    // The artist's brushes stay apart from params_, which presets and the panel replace from JSON.
+    std::vector<UserBrush> brushes_;
     std::unique_ptr<Input> input_;
     cv::Size size_;
     std::unique_ptr<gpu::Context> ctx_;
@@ -357,7 +361,9 @@ int ViewApp::run() {
         else glfwPollEvents();
         bool paint = false, advance = false;
         if (paramsChanged_) {
-            painter_ = makeFramePainter(*ctx_, uint32_t(size_.width), uint32_t(size_.height), params_, threads);
+            PaintParams params = params_;
+            params.curly.userBrushes = brushes_;
+            painter_ = makeFramePainter(*ctx_, uint32_t(size_.width), uint32_t(size_.height), params, threads);
             paramsChanged_ = false;
             paint = true;  // the same frame again, with the new look
         }
@@ -401,7 +407,7 @@ int ViewApp::run() {
 }  // namespace
 }  // namespace impasto::view
 
-extern "C" __attribute__((visibility("default"))) int impasto_view_run_v1(const impasto::view::ViewRequest* request) {
+extern "C" __attribute__((visibility("default"))) int impasto_view_run_v2(const impasto::view::ViewRequest* request) {
     try {
         impasto::view::ViewApp app(*request);
         return app.run();

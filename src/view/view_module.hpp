@@ -14,13 +14,14 @@ struct ViewRequest {
     const char* paramsJson = "";  // the resolved parameters, in the --config format (config/config.hpp)
     const char* presetName = "";  // the preset they came from, selected in the panel
     const char* device = "";      // --device
+    const char* brushDir = "";    // --brush-dir: the artist's brushes, which the JSON does not carry
     int frames = 0;               // quit (exit 0) after painting this many frames; 0 = until Escape
     bool printFps = false;        // one line with the frames per second on exit
 };
 
 // The module's one exported symbol; the version in its name changes with ViewRequest. Returns the
 // exit code, having written any error as one line on stderr.
-#define IMPASTO_VIEW_ENTRY "impasto_view_run_v1"
+#define IMPASTO_VIEW_ENTRY "impasto_view_run_v2"
 using ViewEntry = int (*)(const ViewRequest* request);
 
 }  // namespace impasto::view
