@@ -68,6 +68,7 @@ impasto_test(cli_video_test)
 impasto_test(cli_determinism_test)
 impasto_test(cli_faults_test)
 impasto_test(cli_bad_input_test)
+impasto_test(cli_depth_test)
 
 # --- I/O, config, brushes, metrics (CPU only; no device needed) ---
 impasto_test(io_image_test)

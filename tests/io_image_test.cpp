@@ -2,6 +2,8 @@
 // promise that a failed write never damages what was already on disk.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -372,3 +374,51 @@ TEST_F(ImageIoTest, CommonStillsReadAndWriteAsTheMediaModuleDoes) {
     EXPECT_GE(compared, 10);
 }
 
+
+TEST_F(ImageIoTest, WideReadsKeepSixteenBitsAndHighlightsAboveWhite) {
+    // 8 bits or fewer: nothing wide to read (readImageRgb8 reads those exactly).
+    ASSERT_NO_THROW(writeImageAtomic(path("eight.png"), testPattern()));
+    EXPECT_TRUE(readImageWide(path("eight.png")).empty());
+    // 16-bit integers: the encoded value itself on 0..255, every one of the 65,536 levels apart.
+    const int w = 64, h = 4;
+    std::vector<uint16_t> words(size_t(w * h * 3));
+    for (size_t i = 0; i < words.size(); ++i) words[i] = uint16_t(i * 257 + 3);
+    for (const char* name : {"sixteen.png", "sixteen.tif"}) {
+        writeWithOiio(path(name), w, h, 3, OIIO::TypeDesc::UINT16, words);
+        const cv::Mat wide = readImageWide(path(name));
+        ASSERT_EQ(wide.type(), CV_32FC3) << name;
+        for (size_t i = 0; i < words.size(); ++i)
+            ASSERT_NEAR(wide.ptr<float>()[i], float(words[i]) / 65535.f * 255.f, 1e-3f) << name << " sample " << i;
+    }
+    // Float: linear light on along the sRGB curve, past 255 above white.
+    const std::vector<float> linear{0.f, 0.5f, 1.f, 4.f, 2.f, 0.25f};
+    writeWithOiio(path("bright.exr"), 2, 1, 3, OIIO::TypeDesc::FLOAT, linear);
+    const cv::Mat wide = readImageWide(path("bright.exr"));
+    ASSERT_EQ(wide.type(), CV_32FC3);
+    EXPECT_NEAR(wide.ptr<float>()[2], 255.f, 0.01f);
+    EXPECT_NEAR(wide.ptr<float>()[3], (1.055f * std::pow(4.f, 1.f / 2.4f) - 0.055f) * 255.f, 0.01f);
+    EXPECT_GT(wide.ptr<float>()[3], wide.ptr<float>()[4]);
+    EXPECT_GT(wide.ptr<float>()[4], 255.f);
+}
+
+TEST_F(ImageIoTest, WideWritesRoundTripAtTheirFormatsDepth) {
+    EXPECT_EQ(wideOutputDepth("a.png"), ImageDepth::Sixteen);
+    EXPECT_EQ(wideOutputDepth("a.TIF"), ImageDepth::Sixteen);
+    EXPECT_EQ(wideOutputDepth("a.exr"), ImageDepth::Float);
+    EXPECT_EQ(wideOutputDepth("a.jpg"), ImageDepth::Eight);
+    cv::Mat image(3, 5, CV_32FC3);
+    for (int i = 0; i < 15 * 3; ++i) image.ptr<float>()[i] = float(i) / 44.f * 1.8f;  // up to 1.8: above white
+    for (const char* name : {"wide.png", "wide.tif", "wide.exr"}) {
+        ASSERT_NO_THROW(writeWideImageAtomic(path(name), image)) << name;
+        const cv::Mat back = readImageWide(path(name));
+        ASSERT_EQ(back.type(), CV_32FC3) << name;
+        const bool floats = std::string(name).ends_with(".exr");
+        for (int i = 0; i < 15 * 3; ++i) {
+            const float want = floats ? image.ptr<float>()[i] : std::min(image.ptr<float>()[i], 1.f);
+            // Half floats keep 11 bits; 16-bit integers 1/65535.
+            ASSERT_NEAR(back.ptr<float>()[i] / 255.f, want, floats ? want * 2e-3f + 1e-4f : 1e-4f) << name << " " << i;
+        }
+    }
+    EXPECT_THROW(writeWideImageAtomic(path("wide.jpg"), image), UsageError);
+    EXPECT_EQ(listing(), (std::vector<std::string>{"wide.exr", "wide.png", "wide.tif"}));
+}

@@ -30,5 +30,5 @@ void main() {
     }
     alpha *= inColour.a;
     if (alpha <= 0.0) discard;
-    outColour = vec4(clamp(colour, 0.0, 1.0), alpha);
+    outColour = vec4(kWide ? max(colour, 0.0) : clamp(colour, 0.0, 1.0), alpha);
 }

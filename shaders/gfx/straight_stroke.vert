@@ -4,6 +4,7 @@
 // beyond both (slightly extended) end points, plus half a pixel for the antialiased edge.
 #include "stroke_interface.glsl"
 #include "live_colour.glsl"
+#include "wide_colour.glsl"
 #include "brush.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
@@ -38,6 +39,7 @@ void main() {
         outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(atlasLayer(q.brush, 0u)), 0.0);
     }
     outColour = unpackUnorm4x8(q.colour);
+    if (kWide) outColour.rgb = wideColours[gl_InstanceIndex].rgb;
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:
     // dr, dg, db on the 0..255 scale and the intensity factor.
     if (pc.shading.w > 0.5)

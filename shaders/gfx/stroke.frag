@@ -43,5 +43,12 @@ void main() {
     // relief catches the light.
     float diffuse = 1.0 + pc.shading.x * (max(dot(n, l), 0.0) - pc.light.z);
     float specular = pc.shading.y * max(specularPower(max(dot(n, h), 0.0)) - pc.halfway.w, 0.0);
-    outColour = vec4(clamp(inColour.rgb * diffuse + specular, 0.0, 1.0), alpha);
+    if (kWide) {
+        // Relative to the stroke's colour: on paint brighter than white (a frame's highlight) the
+        // relief's light grows with it, so the ridges show as they do on white, and nothing is clamped.
+        float bright = max(1.0, max(inColour.r, max(inColour.g, inColour.b)));
+        outColour = vec4(max(inColour.rgb * diffuse + specular * bright, 0.0), alpha);
+    } else {
+        outColour = vec4(clamp(inColour.rgb * diffuse + specular, 0.0, 1.0), alpha);
+    }
 }

@@ -6,6 +6,7 @@
 // rather than per fragment (on a CPU driver the fragments are the cost).
 #include "stroke_interface.glsl"
 #include "live_colour.glsl"
+#include "wide_colour.glsl"
 #include "brush.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
@@ -27,6 +28,7 @@ void main() {
 
     outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
     outColour = unpackUnorm4x8(q.colour);
+    if (kWide) outColour.rgb = wideColours[gl_InstanceIndex].rgb;
     if (pc.shading.w > 0.5) outColour.rgb = liveColour(colourPoint(q.colourAt), q.arc.w);
     vec2 chord = q.ends.zw - q.ends.xy;
     vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);

@@ -23,6 +23,11 @@ const uint kAntialiased = 0xFFFFFFFFu;
 // it and the painting tests against it, so a fragment some later opaque paint covers is never shaded.
 float drawOrderDepth(int instance) { return 1.0 - float(min(instance + 1, 1 << 24)) * exp2(-24.0); }
 
+// A canvas of more than 8 bits (set at pipeline creation): the quads' colours come at full depth from
+// the wide colour buffer (wide_colour.glsl) and are not clamped to white, so a frame's highlights above
+// it stay in the painting.
+layout(constant_id = 2) const bool kWide = false;
+
 layout(push_constant) uniform Push {
     vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
     vec4 shading;   // diffuse, specular, shininess, live colour (1: sampled from the frame, 0: the quad's)

@@ -99,7 +99,7 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
     result.detail = field_.detailMaps(slot);
     result.stagesMs[Stage::Readback] += msSince(t0);
 
-    CurlyFrame frame{rgb8, result.field, result.detail, frameIndex_};
+    CurlyFrame frame{rgb8, result.field, result.detail, frameIndex_, colours_.empty() ? nullptr : &colours_};
     t0 = FrameClock::now();
     if (restart_)
         strokes_.restart(frame, &result.plan);
@@ -114,6 +114,7 @@ const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, Fram
 
     t0 = FrameClock::now();
     result.strokes = strokes_.drawable();
+    batch_.wide = !colours_.empty();
     const auto centreLines = strokes_.centreLines();
     buildQuads(result.strokes, int(params_.curly.layers.size()), params_.curly, batch_, &centreLines);
     result.stagesMs[Stage::Tracing] += msSince(t0);

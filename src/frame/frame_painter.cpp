@@ -1,5 +1,6 @@
 #include "frame/frame_painter.hpp"
 
+#include "base/error.hpp"
 #include "frame/curly_stages.hpp"
 #include "frame/gpu_frame.hpp"
 #include "frame/impressionist_stages.hpp"
@@ -14,25 +15,35 @@ std::unique_ptr<PaintStages> makePaintStages(const gpu::Context& ctx, const Fram
 }
 
 std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, const FrameInput& input,
-                                                   const PaintParams& params, uint32_t slots) {
+                                                   const PaintParams& params, uint32_t slots, bool wide) {
     return std::make_unique<StrokeRenderer>(ctx, input.width(), input.height(),
                                             makeBrushAtlas(std::max(1, params.curly.brushCount)), params.curly.light,
-                                            input.image(), slots);
+                                            input.image(), slots, true, wide);
 }
 
 FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params,
-                           size_t cpuThreads)
+                           size_t cpuThreads, FrameDepth depth)
     : ctx_(ctx),
       params_(params),
+      depth_(depth),
       pool_(cpuThreads),
       recorder_(ctx),
       timer_(ctx, 32),
       input_(ctx, width, height, 1),
       stages_(makePaintStages(ctx, input_, params, 1)),
-      renderer_(makeStrokeRenderer(ctx, input_, params, 1)) {}
+      renderer_(makeStrokeRenderer(ctx, input_, params, 1, depth == FrameDepth::Wide)) {}
 
-FrameResult FramePainter::paint(const cv::Mat& rgb8, bool liveColour) {
+FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
     auto start = FrameClock::now();
+    cv::Mat rgb8 = frame;
+    if (depth_ == FrameDepth::Wide) {
+        if (frame.type() != CV_32FC3) throw Error("internal error: a wide painter takes CV_32FC3 frames");
+        if (liveColour) throw Error("internal error: live colours are sampled from the 8-bit frame image");
+        // The analysis (tensor field, tracking, clipping, orientation) sees the frame at 8 bits, as it
+        // would see an 8-bit file of it; the stroke colours keep the frame's depth.
+        frame.convertTo(rgb8, CV_8U);
+        stages_->setColours(frame);
+    }
     UsePool use(pool_);
     FrameResult result;
     // 1. The analysis on the GPU; the CPU tracks meanwhile.
@@ -64,8 +75,8 @@ double FramePainter::maskDrawMs() {
 }
 
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
-                                               const PaintParams& params, size_t cpuThreads) {
-    return std::make_unique<FramePainter>(ctx, width, height, params, cpuThreads);
+                                               const PaintParams& params, size_t cpuThreads, FrameDepth depth) {
+    return std::make_unique<FramePainter>(ctx, width, height, params, cpuThreads, depth);
 }
 
 }  // namespace impasto

@@ -21,16 +21,21 @@
 
 namespace impasto {
 
+// The depth of a painter's frames and paintings. Eight: CV_8UC3 frames in, CV_8UC4 paintings out.
+// Wide: CV_32FC3 frames on 0..255 (sRGB-encoded, above 255 where the frame holds more than white: a
+// 16-bit or float image) in, CV_32FC4 paintings in 0..1 (above 1 likewise) out, from a half-float canvas.
+enum class FrameDepth { Eight, Wide };
+
 class FramePainter {
 public:
     // Frames of width x height in params.style; the CPU stages on `cpuThreads` threads, the caller's
     // included (0 = the cores, at most 8; the paintings are the same on any number).
     FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height, const PaintParams& params,
-                 size_t cpuThreads = 0);
+                 size_t cpuThreads = 0, FrameDepth depth = FrameDepth::Eight);
 
-    // The next frame (CV_8UC3 RGB of the painter's size). liveColour: stroke colours sampled on the
-    // GPU, as a host engine's pipelined mode paints them, instead of the CPU's.
-    FrameResult paint(const cv::Mat& rgb8, bool liveColour = false);
+    // The next frame (of the painter's size and depth). liveColour (8-bit only): stroke colours sampled
+    // on the GPU, as a host engine's pipelined mode paints them, instead of the CPU's.
+    FrameResult paint(const cv::Mat& frame, bool liveColour = false);
     // The next paint() starts a new painting (as after a scene cut).
     void reset() { stages_->reset(); }
     // The driver's own limit for the last frame: its quads drawn again with a flat shader, in GPU
@@ -43,6 +48,7 @@ public:
 private:
     const gpu::Context& ctx_;
     PaintParams params_;
+    FrameDepth depth_;
     WorkerPool pool_;
     gpu::CommandRecorder recorder_;
     gpu::GpuTimer timer_;
@@ -53,6 +59,7 @@ private:
 
 // The painter of params.style for frames of width x height.
 std::unique_ptr<FramePainter> makeFramePainter(const gpu::Context& ctx, uint32_t width, uint32_t height,
-                                               const PaintParams& params, size_t cpuThreads = 0);
+                                               const PaintParams& params, size_t cpuThreads = 0,
+                                               FrameDepth depth = FrameDepth::Eight);
 
 }  // namespace impasto

@@ -59,7 +59,7 @@ struct FrameResult {
     // Every point the warp moved (each stroke's anchor and control points), as warpAnchors took them:
     // its mesh's box depends on them (the warp_mesh debug view).
     std::vector<glm::vec2> warpedPoints;
-    cv::Mat painting;  // CV_8UC4 RGBA
+    cv::Mat painting;  // CV_8UC4 RGBA; a wide painter's CV_32FC4 RGBA in 0..1 (FrameDepth)
     std::vector<Stroke> strokes;                      // curly
     // Impressionist, in display order; null for curly. Shared with the painter, which refills the same
     // buffer the next frame unless a caller still holds this one: a fresh copy of every stroke each

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -147,7 +148,12 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     if (gpuOrientation()) orientation = orientField_.pyramid(slot);
     result.stagesMs[Stage::Readback] += msSince(t0);
     t0 = FrameClock::now();
-    shading.colourSource = impressionistColourSource(rgb8);
+    if (colours_.empty()) {
+        shading.colourSource = impressionistColourSource(rgb8);
+    } else {
+        shading.colourSource = colours_;
+        shading.colourCeiling = std::numeric_limits<float>::max();
+    }
     result.stagesMs[Stage::Colour] += msSince(t0);
 
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
@@ -185,7 +191,9 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     t0 = FrameClock::now();
     QuadBatch& batch = batch_;
     batch.kind = QuadKind::StraightStroke;
+    batch.wide = !colours_.empty();
     batch.quads.clear();
+    batch.wideColours.clear();
     const auto& strokes = strokes_.strokes();
     // With room to grow, so that a count creeping up by a few strokes a frame does not reallocate (and
     // fault in) the whole buffer every frame.
@@ -205,6 +213,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         // The normals carry the stored colour perturbation, for colours sampled live on the GPU.
         batch.quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},
                                packColour(s.colour, 1.f), brush, 0.f, packColourPoint(s.centre)});
+        if (batch.wide) batch.wideColours.push_back(glm::vec4(s.colour, 1.f));
     }
     batch.layerStart = {0, uint32_t(batch.quads.size())};
     batch.strokesPerLayer = {uint32_t(strokes.size())};

@@ -40,14 +40,22 @@ public:
     virtual const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) = 0;
     // The next frame starts a new painting (as after a scene cut).
     virtual void reset() = 0;
+    // The frame at more than 8 bits, for the next finishCpus' stroke colours (CV_32FC3 RGB on 0..255,
+    // above 255 where it holds more than white; the quads then carry wideColours); empty: the 8-bit
+    // frame's colours, as the analysis sees them.
+    void setColours(const cv::Mat& colours) { colours_ = colours; }
+
+protected:
+    cv::Mat colours_;
 };
 
 // The stages of params.style for frames of the input's size.
 std::unique_ptr<PaintStages> makePaintStages(const gpu::Context& ctx, const FrameInput& input,
                                              const PaintParams& params, uint32_t slots);
 
-// The stroke pass for params (its brushes and light), sampling live colours from the input's image.
+// The stroke pass for params (its brushes and light), sampling live colours from the input's image;
+// wide: on a canvas of more than 8 bits, from the quads' full-depth colours (StrokeRenderer).
 std::unique_ptr<StrokeRenderer> makeStrokeRenderer(const gpu::Context& ctx, const FrameInput& input,
-                                                   const PaintParams& params, uint32_t slots);
+                                                   const PaintParams& params, uint32_t slots, bool wide = false);
 
 }  // namespace impasto

@@ -1,4 +1,5 @@
-// Still images in and out through OpenImageIO, always as 8-bit RGB in memory (RGB order, not OpenCV's BGR).
+// Still images in and out through OpenImageIO, as 8-bit RGB in memory (RGB order, not OpenCV's BGR), and
+// for files of more than 8 bits also as float RGB, read and written at their depth.
 #pragma once
 
 #include <string>
@@ -20,6 +21,25 @@ cv::Mat readImageRgb8(const std::string& path);
 // temporary file in the same folder and a rename, so a failure leaves any existing file at path untouched.
 // JPEG: quality 92, alpha dropped. Float formats (EXR, HDR) get linear light, the inverse of readImageRgb8.
 void writeImageAtomic(const std::string& path, const cv::Mat& image);
+
+// The file at its depth when it holds more than 8 bits per channel (16-bit integers, half or float), as
+// CV_32FC3 RGB on 0..255: readImageRgb8's encoding before its rounding and clamping, linear light above
+// white going on along the sRGB curve past 255 (1.0 in an EXR: 255; 4.0: 465). An empty Mat for a file of
+// 8 bits or fewer, which readImageRgb8 reads exactly (a PNG's or JPEG's header tells, without
+// OpenImageIO). Throws as readImageRgb8 does.
+cv::Mat readImageWide(const std::string& path);
+
+// The depth a painting of more than 8 bits is written at in the format of path's extension: Eight where
+// the format holds no more (JPEG, BMP, ...: such an output is painted at 8 bits), Sixteen for PNG and TIFF,
+// Float for EXR (half) and HDR.
+enum class ImageDepth { Eight, Sixteen, Float };
+ImageDepth wideOutputDepth(const std::string& path);
+
+// Writes CV_32FC3 RGB or CV_32FC4 RGBA in 0..1 (sRGB-encoded, above 1 where brighter than white) at
+// wideOutputDepth(path), atomically as writeImageAtomic: PNG and TIFF as 16-bit integers clamped to
+// white, EXR (half) and HDR (float) as linear light, the inverse of readImageWide, highlights kept.
+// Throws UsageError for a format that holds 8 bits.
+void writeWideImageAtomic(const std::string& path, const cv::Mat& image);
 
 // Checks, before any long work, that writeImageAtomic(path, ...) can succeed, without creating anything.
 // Throws UsageError (exit 2) "unknown output format '.xyz' for 'out.xyz'" for an extension OpenImageIO

@@ -19,7 +19,9 @@ namespace impasto {
 // What the module does, as image_io.hpp, FrameSource::open and FrameSink::create promise it.
 struct MediaBackend {
     cv::Mat (*readImageRgb8)(const std::string& path);
+    cv::Mat (*readImageWide)(const std::string& path);
     void (*writeImageAtomic)(const std::string& path, const cv::Mat& image);
+    void (*writeWideImageAtomic)(const std::string& path, const cv::Mat& image);
     void (*checkImageOutputFormat)(const std::string& path);  // UsageError for a format it cannot write
     bool (*isImagePath)(const std::string& path);
     bool (*isImageFile)(const std::string& path);
@@ -29,7 +31,7 @@ struct MediaBackend {
 };
 
 // The module's one exported symbol; the version in its name changes with MediaBackend.
-#define IMPASTO_MEDIA_ENTRY "impasto_media_backend_v1"
+#define IMPASTO_MEDIA_ENTRY "impasto_media_backend_v2"
 
 // The module, loaded on the first call (once, thread-safe) from beside the executable, from
 // ../lib/impasto/ beside it, or from the build tree it was built in. Throws Error naming where it

@@ -163,6 +163,17 @@ bool hasPngOrJpegSignature(const std::string& path) {
     return f && (hasSignature(f.get(), kPng, 8) || hasSignature(f.get(), kJpeg, 3));
 }
 
+int pngOrJpegBitDepth(const std::string& path) {
+    File f(std::fopen(path.c_str(), "rb"));
+    if (!f) return 0;
+    if (hasSignature(f.get(), kJpeg, 3)) return 8;
+    // The signature, then the IHDR chunk: length, "IHDR", width, height, bit depth.
+    unsigned char head[25];
+    if (std::fseek(f.get(), 0, SEEK_SET) != 0 || std::fread(head, 1, sizeof head, f.get()) != sizeof head) return 0;
+    if (std::memcmp(head, kPng, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return 0;
+    return head[24];
+}
+
 void writePng8(const std::string& path, const cv::Mat& image, const std::string& shownPath) {
     auto failure = [&](const std::string& why) { return Error("cannot write '" + shownPath + "': " + why); };
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))

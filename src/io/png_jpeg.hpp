@@ -18,6 +18,8 @@ std::optional<cv::Mat> readPngOrJpegRgb8(const std::string& path);
 
 // True when the file starts as a PNG or a JPEG does.
 bool hasPngOrJpegSignature(const std::string& path);
+// The bits per channel a PNG's header declares (1, 2, 4, 8 or 16); 8 for a JPEG; 0 for any other file.
+int pngOrJpegBitDepth(const std::string& path);
 
 // Writes CV_8UC1, CV_8UC3 (RGB) or CV_8UC4 (RGBA) as an 8-bit PNG to `path` (no atomic rename: the caller
 // writes to a temporary). Throws Error "cannot write 'shownPath': <reason>".

@@ -14,7 +14,8 @@ namespace {
 
 glm::vec2 across(glm::vec2 tangent) { return {-tangent.y, tangent.x}; }
 
-void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std::vector<QuadInstance>& out) {
+void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std::vector<QuadInstance>& out,
+                  std::vector<glm::vec4>* wideColours) {
     if (samples.empty()) return;
     float halfWidth = 0.5f * s.widthPx;
     float cap = halfWidth;
@@ -24,6 +25,7 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
     uint32_t colourAt = packColourPoint(s.controlPoints.empty() ? samples.front().position : s.controlPoints.front());
     auto quad = [&](glm::vec2 p0, glm::vec2 n0, float s0, glm::vec2 p1, glm::vec2 n1, float s1) {
         out.push_back({{p0, p1}, {n0, n1}, {s0, s1, length, halfWidth}, colour, s.brush, cap, colourAt});
+        if (wideColours) wideColours->push_back(glm::vec4(s.colour, s.opacity));
     };
     const CurveSample& first = samples.front();
     const CurveSample& last = samples.back();
@@ -70,6 +72,7 @@ void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParam
                     std::to_string(strokes.size()) + " strokes");
     batch.kind = QuadKind::Subcurve;
     batch.quads.clear();
+    batch.wideColours.clear();
     batch.layerStart.assign(size_t(layers) + 1, 0);
     batch.strokesPerLayer.assign(size_t(layers), 0);
     std::vector<CurveSample> sampled;  // reused for every stroke sampled here
@@ -83,7 +86,7 @@ void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParam
                 strokeCentreLine(s.controlPoints, params, sampled);
                 known = &sampled;
             }
-            appendStroke(s, *known, batch.quads);
+            appendStroke(s, *known, batch.quads, batch.wide ? &batch.wideColours : nullptr);
             ++batch.strokesPerLayer[size_t(layer)];
         }
     }

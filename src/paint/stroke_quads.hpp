@@ -37,6 +37,11 @@ struct QuadBatch {
     std::vector<QuadInstance> quads;
     std::vector<uint32_t> layerStart;  // quads of layer L are [layerStart[L], layerStart[L+1])
     std::vector<uint32_t> strokesPerLayer;
+    // A painting of more than 8 bits (set by its owner, kept by the builders): per quad its colour at
+    // full depth, RGB in 0..1 and above 1 where the frame holds more than white, alpha the opacity. The
+    // quads' packed colour stays filled as well (the opaque-core pass reads its alpha).
+    bool wide = false;
+    std::vector<glm::vec4> wideColours;
 };
 
 // Samples every stroke's spline (fixed or adaptive tessellation) and emits its quads, layer by layer

@@ -41,10 +41,12 @@ struct StrokePush {
 
 StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                                const LightParams& light, const gpu::Image& frameImage, uint32_t slots,
-                               bool opaqueCores)
+                               bool opaqueCores, bool wide)
     : ctx_(ctx),
       width_(width),
       height_(height),
+      wide_(wide),
+      targetFormat_(wide ? kWideTargetFormat : kTargetFormat),
       light_(light),
       frameImage_(frameImage),
       slots_(std::max(1u, slots)),
@@ -53,10 +55,10 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
       layout_(ctx),
       pool_(ctx),
       queries_(ctx, kDraws * std::max(1u, slots)) {
-    target_ = gpu::Image(ctx, width, height, 1, kTargetFormat,
+    target_ = gpu::Image(ctx, width, height, 1, targetFormat_,
                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "canvas");
     if (ctx.ownsDevice())
-        readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        readback_ = gpu::Buffer(ctx, VkDeviceSize(width) * height * (wide ? 8 : 4), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 gpu::MemoryUse::Readback, "canvas readback");
 
     VkSamplerCreateInfo s{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
@@ -117,12 +119,13 @@ void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
 
 void StrokeRenderer::createLayouts() {
     VkDevice d = ctx_.device();
-    VkDescriptorSetLayoutBinding bindings[3] = {
+    VkDescriptorSetLayoutBinding bindings[4] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
+        {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 3;
+    setInfo.bindingCount = 4;
     setInfo.pBindings = bindings;
     gpu::check(ctx_.vk().CreateDescriptorSetLayout(d, &setInfo, nullptr, setLayout_.out()), "creating the stroke descriptor layout");
 
@@ -135,7 +138,7 @@ void StrokeRenderer::createLayouts() {
     gpu::check(ctx_.vk().CreatePipelineLayout(d, &layoutInfo, nullptr, layout_.out()), "creating the stroke pipeline layout");
 
     const uint32_t n = uint32_t(slots_.size());
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n},
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * n},
                                      {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2 * n}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = n;
@@ -160,18 +163,22 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
     // stroke.frag's kWholeShininess (constant 0): a whole shininess in [0, 63] is raised by squaring
     // rather than pow(). Fragment shaders without the constant ignore it.
     // straight_stroke.frag's kTextured (constant 1): which brush its strokes have.
+    // kWide (constant 2, stroke_interface.glsl, both stages): the wide canvas and colours.
     const float shininess = light_.shininess;
     struct {
         int32_t wholeShininess;
         VkBool32 textured;
+        VkBool32 wide;
     } constants{shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1,
-                textured ? VK_TRUE : VK_FALSE};
-    const VkSpecializationMapEntry entries[2] = {
+                textured ? VK_TRUE : VK_FALSE, wide_ ? VK_TRUE : VK_FALSE};
+    const VkSpecializationMapEntry entries[3] = {
         {0, offsetof(decltype(constants), wholeShininess), sizeof(int32_t)},
-        {1, offsetof(decltype(constants), textured), sizeof(VkBool32)}};
-    const VkSpecializationInfo specialization{2, entries, sizeof(constants), &constants};
+        {1, offsetof(decltype(constants), textured), sizeof(VkBool32)},
+        {2, offsetof(decltype(constants), wide), sizeof(VkBool32)}};
+    const VkSpecializationInfo specialization{3, entries, sizeof(constants), &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main",
+         &specialization},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",
          &specialization}};
 
@@ -204,7 +211,7 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
     VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamic.dynamicStateCount = 2;
     dynamic.pDynamicStates = dynamicStates;
-    VkFormat format = kTargetFormat;
+    VkFormat format = targetFormat_;
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     rendering.colorAttachmentCount = 1;
     rendering.pColorAttachmentFormats = &format;
@@ -243,29 +250,44 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
 
 void StrokeRenderer::setQuads(const QuadBatch& batch, uint32_t slotIndex) {
     Slot& slot = slots_.at(slotIndex);
+    if (batch.wide != wide_ || (wide_ && batch.wideColours.size() != batch.quads.size()))
+        throw Error(wide_ ? "internal error: a wide canvas is painted from quads with full-depth colours"
+                          : "internal error: full-depth colours need a wide canvas");
     VkDeviceSize bytes = std::max<VkDeviceSize>(sizeof(QuadInstance), batch.quads.size() * sizeof(QuadInstance));
     if (!slot.instances || slot.instances.size() < bytes) {
         // Grow by half again, so a slowly rising stroke count does not reallocate every frame.
         slot.instances = gpu::Buffer(ctx_, bytes + bytes / 2, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                      gpu::MemoryUse::Upload, "quad instances");
+        constexpr VkDeviceSize kColourBytes = sizeof(glm::vec4);
+        static_assert(sizeof(QuadInstance) % kColourBytes == 0);
+        if (wide_)
+            slot.wideColours = gpu::Buffer(ctx_, slot.instances.size() / (sizeof(QuadInstance) / kColourBytes),
+                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, gpu::MemoryUse::Upload,
+                                           "quad wide colours");
         VkDescriptorBufferInfo bufferInfo{slot.instances.handle(), 0, VK_WHOLE_SIZE};
+        // Without a wide canvas the shaders never read binding 3, but it must name a buffer: the instances.
+        VkDescriptorBufferInfo wideInfo{wide_ ? slot.wideColours.handle() : slot.instances.handle(), 0, VK_WHOLE_SIZE};
         VkDescriptorImageInfo brushInfo{sampler_.get(), brushAtlas_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
         VkDescriptorImageInfo frameInfo{sampler_.get(), frameImage_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-        VkWriteDescriptorSet writes[3];
-        for (uint32_t i = 0; i < 3; ++i) {
+        VkWriteDescriptorSet writes[4];
+        for (uint32_t i = 0; i < 4; ++i) {
             writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             writes[i].dstSet = slot.set;
             writes[i].dstBinding = i;
             writes[i].descriptorCount = 1;
-            writes[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            writes[i].descriptorType = i == 0 || i == 3 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                        : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         }
         writes[0].pBufferInfo = &bufferInfo;
         writes[1].pImageInfo = &brushInfo;
         writes[2].pImageInfo = &frameInfo;
-        ctx_.vk().UpdateDescriptorSets(ctx_.device(), 3, writes, 0, nullptr);
+        writes[3].pBufferInfo = &wideInfo;
+        ctx_.vk().UpdateDescriptorSets(ctx_.device(), 4, writes, 0, nullptr);
     }
     if (!batch.quads.empty())
         std::memcpy(slot.instances.mapped(), batch.quads.data(), batch.quads.size() * sizeof(QuadInstance));
+    if (wide_ && !batch.wideColours.empty())
+        std::memcpy(slot.wideColours.mapped(), batch.wideColours.data(), batch.wideColours.size() * sizeof(glm::vec4));
     slot.kind = batch.kind;
     // One pipeline draws all of a batch's straight strokes, so they must share their kind of brush.
     const auto textured = [](const QuadInstance& q) { return q.brush != kAntialiasedBrush; };
@@ -415,6 +437,12 @@ void StrokeRenderer::recordBlitTo(VkCommandBuffer cmd, gpu::GpuTimer& timer, con
 }
 
 cv::Mat StrokeRenderer::readback() const {
+    if (wide_) {
+        const cv::Mat half(int(height_), int(width_), CV_16FC4, readback_.mapped());
+        cv::Mat out;
+        half.convertTo(out, CV_32F);
+        return out;
+    }
     cv::Mat out(int(height_), int(width_), CV_8UC4);
     std::memcpy(out.data, readback_.mapped(), size_t(width_) * height_ * 4);
     return out;

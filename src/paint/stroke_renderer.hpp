@@ -5,7 +5,9 @@
 // sampled on the GPU from the frame image at each stroke's colour point. Curly strokes come as subcurve quads with the
 // bump-mapped brush atlas; impressionist strokes as one quad per straight stroke. The same quads
 // can also be drawn "raw" with a flat-colour fragment shader: what the driver charges for the
-// geometry alone, and a pipeline-statistics query counts the fragments each draw shades.
+// geometry alone, and a pipeline-statistics query counts the fragments each draw shades. A wide
+// renderer paints a half-float canvas from the quads' full-depth colours (QuadBatch::wideColours), for
+// frames of more than 8 bits: the same strokes, their colours and highlights above white kept.
 #pragma once
 
 #include <cstdint>
@@ -41,9 +43,12 @@ public:
     // frameImage: the frame (RGBA8, SHADER_READ_ONLY_OPTIMAL whenever a draw runs) for live colours.
     // opaqueCores: curly strokes paint behind the opaque cores of later ones (stroke_core.vert; where
     // the device has a 32-bit float depth format); false shades every fragment, to the same picture.
+    // wide: a kWideTargetFormat canvas, painted from the batches' wideColours (which every batch must
+    // then carry), read back as CV_32FC4; otherwise RGBA8, as the quads' packed colours give it.
     StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t height, const BrushAtlas& brushes,
                    const LightParams& light, const gpu::Image& frameImage, uint32_t slots = 1,
-                   bool opaqueCores = true);
+                   bool opaqueCores = true, bool wide = false);
+    static constexpr VkFormat kWideTargetFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
     StrokeRenderer(const StrokeRenderer&) = delete;
     StrokeRenderer& operator=(const StrokeRenderer&) = delete;
 
@@ -66,7 +71,8 @@ public:
     // Blits the canvas into the host's image (scaled to its extent, converted to its format) and leaves
     // that image in finalLayout, its writes available to every later command (timed pass "output").
     void recordBlitTo(VkCommandBuffer cmd, gpu::GpuTimer& timer, const ImageRef& output, VkImageLayout finalLayout);
-    // After the submission's fence: the painting, CV_8UC4 RGBA.
+    // After the submission's fence: the painting, CV_8UC4 RGBA (wide: CV_32FC4 RGBA in 0..1, the colour
+    // above 1 where the paint is brighter than white).
     cv::Mat readback() const;
     // After the fence: fragment shader invocations of the last record() / recordRaw() (0 when the
     // device cannot count them). On lavapipe this counts shaded lanes, 16 per touched 4x4 block.
@@ -94,6 +100,7 @@ private:
     // What one frame in flight draws.
     struct Slot {
         gpu::Buffer instances;
+        gpu::Buffer wideColours;  // a wide renderer's, as many as the instances have room for
         VkDescriptorSet set = VK_NULL_HANDLE;
         QuadKind kind = QuadKind::Subcurve;
         bool textured = false;  // straight strokes with a brush texture, not antialiased lines
@@ -102,6 +109,8 @@ private:
 
     const gpu::Context& ctx_;
     uint32_t width_, height_;
+    bool wide_;
+    VkFormat targetFormat_;
     LightParams light_;
     const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;

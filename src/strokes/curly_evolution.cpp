@@ -413,7 +413,7 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     // itself), into the buffers of the frame before.
     std::vector<float> sigmas;
     for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
-    const std::vector<ReferenceImage> references = makeReferences(frame.rgb8, sigmas, referenceBuffers_);
+    const std::vector<ReferenceImage> references = makeReferences(frame.colours ? *frame.colours : frame.rgb8, sigmas, referenceBuffers_);
     // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
     // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};

@@ -36,6 +36,9 @@ struct CurlyFrame {
     const TensorPyramid& field;
     const std::vector<DetailMap>& detail;
     int index = 0;        // frame number, for the boil jitter
+    // The frame at full depth (CV_32FC3 RGB on 0..255, above 255 where it holds more than white), where
+    // the strokes take their colours from; null: rgb8's.
+    const cv::Mat* colours = nullptr;
 };
 
 // The strokes alive in a video, in draw order (layer by layer, coarse first), with their ids.

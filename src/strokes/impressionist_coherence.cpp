@@ -206,7 +206,7 @@ void ImpressionistStrokeSet::shade(const ImpressionistShading& sh, Impressionist
     // §3.C last paragraph: colour and orientation re-sampled for the new frame with the stored deltas;
     // colour, heading and clipped reach follow the samples through running values (params.hpp: *Follow*).
     auto t0 = std::chrono::steady_clock::now();
-    colourStrokes(strokes_, sh.colourSource, {params_.colourFollow, params_.followWeight});
+    colourStrokes(strokes_, sh.colourSource, {params_.colourFollow, params_.followWeight}, sh.colourCeiling);
     if (stats) stats->colourMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
     orientStrokes(strokes_, sh.directions, params_, {params_.angleFollowDeg * float(M_PI / 180.0), params_.followWeight});

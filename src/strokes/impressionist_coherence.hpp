@@ -33,6 +33,9 @@ struct ImpressionistUpdateStats {
 // the GPU path can fill them from its own passes.
 struct ImpressionistShading {
     cv::Mat colourSource;  // CV_32FC3 RGB 0..255 (impressionistColourSource)
+    // The most a perturbed colour may be, on 0..255: white for an 8-bit frame; a frame of more depth
+    // (colourSource passing 255 where it holds more than white) keeps its highlights.
+    float colourCeiling = 255.f;
     cv::Mat directions;    // CV_32FC2 unit stroke directions (orientationField); empty if constantAngle
     cv::Mat magnitude;     // CV_32F Sobel magnitude for clipping (clippingMagnitude); empty if !clip
 };

@@ -28,22 +28,25 @@ glm::vec3 sampleAt(const ImpressionistStroke& s, const cv::Mat& source) {
     return {c[0], c[1], c[2]};
 }
 
-glm::vec3 perturb(const ImpressionistStroke& s, glm::vec3 sample) {
-    return glm::clamp((sample + s.dColour) * s.dIntensity, 0.f, 255.f) / 255.f;
+glm::vec3 perturb(const ImpressionistStroke& s, glm::vec3 sample, float ceiling) {
+    return glm::clamp((sample + s.dColour) * s.dIntensity, 0.f, ceiling) / 255.f;
 }
 
 }  // namespace
 
-glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source) { return perturb(s, sampleAt(s, source)); }
+glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source, float ceiling) {
+    return perturb(s, sampleAt(s, source), ceiling);
+}
 
-void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following) {
+void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following,
+                   float ceiling) {
     if (source.type() != CV_32FC3) throw Error("colourStrokes: expected a CV_32FC3 colour source");
     forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const glm::vec3 sample = sampleAt(s, source);
         const glm::vec3 change = glm::abs(sample - s.sampledColour);
         const bool small = s.sampledColour.x >= 0.f && std::max({change.x, change.y, change.z}) <= following.follow;
         s.sampledColour = small ? s.sampledColour + (sample - s.sampledColour) * following.weight : sample;
-        s.colour = perturb(s, s.sampledColour);
+        s.colour = perturb(s, s.sampledColour, ceiling);
     });
 }
 

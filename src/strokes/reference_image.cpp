@@ -19,8 +19,8 @@ ReferenceImage makeReference(const cv::Mat& rgb8, float sigma) {
 
 std::vector<ReferenceImage> makeReferences(const cv::Mat& rgb8, const std::vector<float>& sigmas,
                                            ReferenceBuffers& buffers) {
-    if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4)
-        throw Error("stroke reference: expected an 8-bit RGB or RGBA image");
+    if (rgb8.type() != CV_8UC3 && rgb8.type() != CV_8UC4 && rgb8.type() != CV_32FC3)
+        throw Error("stroke reference: expected an 8-bit RGB or RGBA image, or a float RGB one");
     buffers.out.resize(sigmas.size());
     const auto letGoIfShared = [](cv::Mat& m) {
         if (m.u && m.u->refcount > 1) m.release();

@@ -31,10 +31,11 @@ struct ReferenceImage {
     glm::vec2 scale{1.f};
 };
 
-// A reference from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, blurred with `sigma` px (sigma <= 0: no
+// A reference from a CV_8UC3 RGB (or CV_8UC4 RGBA) frame, or a CV_32FC3 RGB one on 0..255 (a frame of
+// more than 8 bits, whose values may pass 255 where it holds more than white), blurred with `sigma` px (sigma <= 0: no
 // blur). The blur runs on 8-bit data, where OpenCV's Gaussian is bit-exact on every platform and
 // already rounds to whole levels, so a float copy would sample the same values at four times the
-// memory (and cost a conversion per frame).
+// memory (and cost a conversion per frame). A float frame is blurred as floats, keeping its depth.
 // From kHalfResolutionSigma on, the image has no detail at the pixel scale left: it is halved by
 // area, blurred there and kept at half resolution, which sampleReference interpolates bilinearly (at
 // the frame's pixel centres the values an upsampling would make, to within a level's rounding). That

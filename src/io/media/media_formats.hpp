@@ -16,7 +16,9 @@ namespace impasto::media {
 // As image_io.hpp's functions of the same names, for any format OpenImageIO knows, after image_io's
 // checks: readImageRgb8 of the path, writeImageAtomic of the image and the output path.
 cv::Mat readImageRgb8(const std::string& path);
+cv::Mat readImageWide(const std::string& path);
 void writeImageAtomic(const std::string& path, const cv::Mat& image);
+void writeWideImageAtomic(const std::string& path, const cv::Mat& image);
 void checkImageOutputFormat(const std::string& path);
 bool isImagePath(const std::string& path);
 bool isImageFile(const std::string& path);

@@ -58,6 +58,13 @@ float linearToSrgb(float c) {
     return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.f / 2.4f) - 0.055f;
 }
 
+// linearToSrgb without the clamp at white: the curve goes on above 1, and srgbToLinear (unbounded above)
+// undoes it, so a float image's highlights keep their order and their values through a painting.
+float linearToSrgbWide(float c) {
+    c = std::max(c, 0.f);
+    return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.f / 2.4f) - 0.055f;
+}
+
 uint8_t toByte(float encoded) { return uint8_t(std::lround(std::clamp(encoded, 0.f, 1.f) * 255.f)); }
 
 // Whether the numbers in the file are linear light. A declared colour space wins; otherwise float and
@@ -138,7 +145,16 @@ constexpr int64_t kMaxPixels = int64_t(1) << 28;
 
 }  // namespace
 
-cv::Mat readImageRgb8(const std::string& path) {
+namespace {
+
+// More than 8 bits per channel: 16- or 32-bit integers, half, float or double.
+bool holdsWideData(const OIIO::ImageSpec& spec) { return spec.format.size() > 1; }
+
+// The file's pixels as RGB, in readImageRgb8's encoding (see image_io.hpp): CV_8UC3, or with kWide
+// CV_32FC3 on 0..255 where linear light above white goes on along the sRGB curve past 255.
+// onlyWide: an empty Mat, read no further, when the file holds 8 bits per channel or fewer.
+template <bool kWide>
+cv::Mat readRgb(const std::string& path, bool onlyWide) {
     auto failure = [&](const std::string& why) { return Error("cannot read '" + path + "': " + why); };
 
     // Ask for straight alpha where the format stores it, so compositing can happen in linear light.
@@ -148,6 +164,7 @@ cv::Mat readImageRgb8(const std::string& path) {
     if (!in) throw failure(oneLine(OIIO::geterror()));
 
     const OIIO::ImageSpec spec = in->spec();
+    if (onlyWide && !holdsWideData(spec)) return {};
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw failure("the image has zero size");
     if (int64_t(spec.width) * spec.height > kMaxPixels)
         throw failure("the image is too large (" + std::to_string(spec.width) + "x" +
@@ -169,9 +186,9 @@ cv::Mat readImageRgb8(const std::string& path) {
     const bool linear = holdsLinearLight(spec);
     const bool straightAlpha = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
 
-    cv::Mat rgb(spec.height, spec.width, CV_8UC3);
+    cv::Mat rgb(spec.height, spec.width, kWide ? CV_32FC3 : CV_8UC3);
     const size_t count = size_t(spec.width) * spec.height;
-    auto* outPixels = rgb.ptr<cv::Vec3b>();
+    const auto encode = [](float c) { return kWide ? linearToSrgbWide(c) : linearToSrgb(c); };
     for (size_t i = 0; i < count; ++i) {
         const float* px = &data[i * nc];
         std::array<float, 3> c{px[map.rgb[0]], px[map.rgb[1]], px[map.rgb[2]]};
@@ -183,21 +200,30 @@ cv::Mat readImageRgb8(const std::string& path) {
         for (int ch = 0; ch < 3; ++ch) {
             float v = c[size_t(ch)];
             if (map.alpha < 0) {
-                v = linear ? linearToSrgb(v) : v;
+                v = linear ? encode(v) : v;
             } else if (linear) {
                 // Over white in linear light; premultiplied data already carries the factor a.
-                v = linearToSrgb((straightAlpha ? v * a : v) + (1.f - a));
+                v = encode((straightAlpha ? v * a : v) + (1.f - a));
             } else if (straightAlpha) {
-                v = linearToSrgb(srgbToLinear(std::clamp(v, 0.f, 1.f)) * a + (1.f - a));
+                v = encode(srgbToLinear(std::clamp(v, 0.f, 1.f)) * a + (1.f - a));
             } else {
                 // Premultiplied sRGB-encoded integers: blending in their own encoding is what the file implies.
                 v = v + (1.f - a);
             }
-            outPixels[i][ch] = toByte(v);
+            if constexpr (kWide)
+                rgb.ptr<cv::Vec3f>()[i][ch] = std::max(v, 0.f) * 255.f;
+            else
+                rgb.ptr<cv::Vec3b>()[i][ch] = toByte(v);
         }
     }
     return applyOrientation(rgb, spec.get_int_attribute("Orientation", 1));
 }
+
+}  // namespace
+
+cv::Mat readImageRgb8(const std::string& path) { return readRgb<false>(path, false); }
+
+cv::Mat readImageWide(const std::string& path) { return readRgb<true>(path, true); }
 
 void checkImageOutputFormat(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
@@ -256,6 +282,56 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
     if (!out->open(file.tempPath(), spec)) throw fail(out->geterror());
     const bool written = floatFormat ? out->write_image(OIIO::TypeDesc::FLOAT, linear.data())
                                      : out->write_image(OIIO::TypeDesc::UINT8, pixels.ptr<uint8_t>());
+    if (!written) throw fail(out->geterror());
+    if (!out->close()) throw fail(out->geterror());
+    out.reset();
+    file.commit();
+}
+
+void writeWideImageAtomic(const std::string& path, const cv::Mat& image) {
+    auto out = OIIO::ImageOutput::create(path);
+    cv::Mat pixels = image.isContinuous() ? image : image.clone();
+    if (pixels.channels() == 4 && !out->supports("alpha")) cv::cvtColor(pixels, pixels, cv::COLOR_RGBA2RGB);
+    const int nc = pixels.channels();
+    const bool hasAlpha = nc == 4;
+    // Float formats get linear light, the inverse of readImageWide (highlights above white included);
+    // the others 16-bit integers of the encoded colour, clamped to white.
+    const std::string format = out->format_name();
+    const bool floatFormat = format == "openexr" || format == "hdr";
+    OIIO::ImageSpec spec(pixels.cols, pixels.rows, nc,
+                         floatFormat ? (format == "hdr" ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF)
+                                     : OIIO::TypeDesc::UINT16);
+    if (hasAlpha) {
+        spec.alpha_channel = 3;
+        if (!floatFormat) spec.attribute("oiio:UnassociatedAlpha", 1);
+    }
+    const size_t count = size_t(pixels.total());
+    const float* src = pixels.ptr<float>();
+    std::vector<float> linear;
+    std::vector<uint16_t> words;
+    if (floatFormat) {
+        linear.resize(count * nc);
+        for (size_t i = 0; i < count; ++i) {
+            const float a = hasAlpha ? std::clamp(src[i * nc + 3], 0.f, 1.f) : 1.f;
+            for (int ch = 0; ch < nc; ++ch)
+                linear[i * nc + ch] =
+                    (hasAlpha && ch == 3) ? a : srgbToLinear(std::max(src[i * nc + ch], 0.f)) * a;  // premultiplied
+        }
+    } else {
+        words.resize(count * nc);
+        for (size_t i = 0; i < count * nc; ++i)
+            words[i] = uint16_t(std::lround(std::clamp(src[i], 0.f, 1.f) * 65535.f));
+    }
+
+    AtomicFile file(path);
+    auto fail = [&](const std::string& why) {
+        out.reset();  // close the handle before the temporary is removed
+        file.discard();
+        return Error("cannot write '" + path + "': " + oneLine(why));
+    };
+    if (!out->open(file.tempPath(), spec)) throw fail(out->geterror());
+    const bool written = floatFormat ? out->write_image(OIIO::TypeDesc::FLOAT, linear.data())
+                                     : out->write_image(OIIO::TypeDesc::UINT16, words.data());
     if (!written) throw fail(out->geterror());
     if (!out->close()) throw fail(out->geterror());
     out.reset();
