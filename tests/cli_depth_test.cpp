@@ -129,6 +129,7 @@ TEST(CliDepth, FloatExrHighlightsStayAboveOneAndAHalf) {
         std::sort(reds.begin(), reds.end());
         EXPECT_GT(reds[reds.size() / 2], 1.5f) << style << ": median of the highlight";
         EXPECT_GT(reds[reds.size() / 10], 1.5f) << style << ": tenth percentile of the highlight";
+        EXPECT_GT(reds[reds.size() / 2], 3.f) << style << ": the highlight of 4 stays near it";
         // And the dim part stays dim: nothing is lifted to the highlight.
         EXPECT_LT(painted.pixels.ptr<float>(10)[10 * painted.channels], 1.f) << style;
     }
@@ -160,7 +161,7 @@ TEST(CliDepth, SixteenBitCopyOfAnEightBitPhotoPaintsTheSamePicture) {
         EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3.0, 0.75) << style;
         double worst = 0;
         cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
-        EXPECT_LT(worst, 12.0) << style;
+        EXPECT_LT(worst, 6.0) << style;
     }
 }
 
