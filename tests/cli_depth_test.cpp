@@ -98,6 +98,16 @@ TEST(CliDepth, SixteenBitGradientGivesSixteenBitPngWithThousandsOfLevels) {
         // Painted at 8 bits, the same image has at most 256.
         EXPECT_GT(levels, 4 * 256u) << style;
     }
+    // A sequence of them paints a sequence at 16 bits too; a video of it is 8-bit.
+    fs::create_directories(dir / "seq");
+    write(dir / "seq" / "f_1.png", gradient(96, 72), OIIO::TypeDesc::UINT16);
+    write(dir / "seq" / "f_2.png", gradient(96, 72), OIIO::TypeDesc::UINT16);
+    expectPainted(runImpasto("paint " + q(dir / "seq" / "f_%d.png") + " " + q(dir / "seq" / "p_%d.png") + " --quiet"));
+    for (const char* name : {"p_0.png", "p_1.png"}) {  // numbered from the first frame, 0
+        const ReadBack painted = readBack(dir / "seq" / name);
+        EXPECT_EQ(painted.type, OIIO::TypeDesc::UINT16) << name;
+        EXPECT_GT(distinctLevels(painted.pixels, 0, 65535.f), 256u) << name;
+    }
     // The same gradient at 8 bits paints an 8-bit PNG.
     write(dir / "in8.png", gradient(200, 150), OIIO::TypeDesc::UINT8);
     expectPainted(runImpasto("paint " + q(dir / "in8.png") + " " + q(dir / "out8.png") + " --quiet"));

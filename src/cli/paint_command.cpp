@@ -190,9 +190,10 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
     cmd->footer("\nExamples:\n"
                 "  impasto paint photo.jpg painted.png\n"
                 "  impasto paint photo.jpg painted.png --size 1024x768 --preset bold --seed 7\n"
-                "  impasto paint scan16.png painted.png  (a still of more than 8 bits, 16-bit PNG/TIFF or EXR,\n"
-                "                                         is painted at its depth into .png/.tif as 16 bits\n"
-                "                                         or .exr as half floats, HDR kept; else 8 bits)\n"
+                "  impasto paint scan16.png painted.png  (a still or sequence of more than 8 bits, 16-bit\n"
+                "                                         PNG/TIFF or EXR, is painted at its depth into\n"
+                "                                         .png/.tif as 16 bits or .exr as half floats, HDR\n"
+                "                                         kept; into a video or .jpg at 8 bits)\n"
                 "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
                 "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
                 "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 16 (a chunk; see impasto join)\n"
@@ -230,12 +231,6 @@ int runPaint(const PaintOptions& o) {
         throw UsageError("output '" + o.output + "' is one image but '" + o.input +
                          "' has several frames: write a video (.mp4) or a pattern (f_%05d.png), or use --frames 1");
     cv::Size frameSize = size ? *size : cv::Size(info.width, info.height);
-    // A still of more than 8 bits (16-bit PNG or TIFF, half or float EXR) is painted at its depth when the
-    // output's format holds more than 8 (PNG, TIFF: 16-bit; EXR: half); everything else at 8 bits.
-    cv::Mat wideStill;
-    if (outputKind == OutputKind::Image && wideOutputDepth(o.output) != ImageDepth::Eight &&
-        fs::is_regular_file(o.input, ec) && isImagePath(o.input))
-        wideStill = readImageWide(o.input);
 
     const gpu::ContextOptions contextOptions = contextOptionsFromEnvironment(o.device);
     gpu::Context ctx(contextOptions);
@@ -245,9 +240,12 @@ int runPaint(const PaintOptions& o) {
                     ", beyond the device's maxImageDimension2D of " + std::to_string(limit) +
                     ": use --size to paint it smaller");
 
+    // A still or sequence of more than 8 bits (16-bit PNG or TIFF, half or float EXR) is painted at its
+    // depth when the output's format holds more than 8 (PNG, TIFF: 16-bit; EXR: half); else at 8 bits.
+    const bool wide = wideOutputDepth(o.output) != ImageDepth::Eight && source->readAtFullDepth();
     std::unique_ptr<FramePainter> painter =
         makeFramePainter(ctx, uint32_t(frameSize.width), uint32_t(frameSize.height), params,
-                         cpuThreadsFromEnvironment(), wideStill.empty() ? FrameDepth::Eight : FrameDepth::Wide);
+                         cpuThreadsFromEnvironment(), wide ? FrameDepth::Wide : FrameDepth::Eight);
     const char* styleName = enumName(params.style);
     std::unique_ptr<FrameSink> sink;
     if (outputKind == OutputKind::Clip) {
@@ -280,9 +278,11 @@ int runPaint(const PaintOptions& o) {
     };
     while ((frameLimit == 0 || painted < frameLimit) && nextFrame()) {
         cv::Mat rgb = fitted(frame, size);
+        cv::Mat rgb8 = rgb;  // what the debug views show
+        if (wide) rgb.convertTo(rgb8, CV_8U);
         FrameResult result;
         try {
-            result = painter->paint(wideStill.empty() ? rgb : fitted(wideStill, size));
+            result = painter->paint(rgb);
         } catch (const Error& e) {
             // A fault mid-clip (a lost device, out of memory) keeps the frames painted so far, like a clip
             // that breaks off.
@@ -302,10 +302,10 @@ int runPaint(const PaintOptions& o) {
         if (!o.timings.empty())
             report.frames.push_back({result.index, strokeCount, result.plan.strokesPerLayer,
                                      result.quadsPerLayer, stageTimesByName(result.stagesMs), result.passesMs, result.totalMs});
-        if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb, previous, result);
+        if (!o.debugDir.empty() && params.style == Style::Curly) writeDebugViews(o.debugDir, rgb8, previous, result);
         if (!o.debugDir.empty() && params.style == Style::Impressionist)
-            writeImpressionistDebugViews(o.debugDir, rgb, result, params.impressionist);
-        previous = rgb;
+            writeImpressionistDebugViews(o.debugDir, rgb8, result, params.impressionist);
+        previous = rgb8;
         strokesLast = strokeCount;
         totalMs += result.totalMs;
         progress.frame(++painted);
@@ -314,8 +314,8 @@ int runPaint(const PaintOptions& o) {
 
     // What was painted is kept even when the input broke off: a valid, shorter file.
     if (sink) sink->finish();
-    else if (wideStill.empty()) writeImageAtomic(o.output, still);
-    else writeWideImageAtomic(o.output, still);
+    else if (wide) writeWideImageAtomic(o.output, still);
+    else writeImageAtomic(o.output, still);
     if (!o.timings.empty()) writeTimingsJson(o.timings, report);
     if (!o.quiet && sink && !sink->warning().empty()) std::fprintf(stderr, "impasto: warning: %s\n", sink->warning().c_str());
     if (!brokeOff.empty())

@@ -31,7 +31,10 @@ public:
         if (rgb8.size() != size_)
             throw Error("cannot write frame " + std::to_string(framesWritten_) + " of '" + pattern_ + "' ('" + path +
                         "'): it is " + sizeText(rgb8.size()) + ", expected " + sizeText(size_));
-        writeImageAtomic(path, rgb8);
+        if (rgb8.depth() == CV_32F)
+            writeWideImageAtomic(path, rgb8);
+        else
+            writeImageAtomic(path, rgb8);
         ++framesWritten_;
     }
 

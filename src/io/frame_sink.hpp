@@ -33,7 +33,8 @@ public:
     FrameSink& operator=(const FrameSink&) = delete;
 
     // CV_8UC3 RGB (CV_8UC4 RGBA has its alpha dropped, CV_8UC1 grey is replicated); every frame the size of
-    // the first, otherwise Error naming the frame.
+    // the first, otherwise Error naming the frame. A pattern also takes CV_32FC3 RGB in 0..1, written at
+    // its format's depth (writeWideImageAtomic).
     virtual void write(const cv::Mat& rgb8) = 0;
 
     // Video: closes the stream, adds the sound, renames the temporary over the target. Until then the target

@@ -36,6 +36,9 @@ public:
         if (!pending_.empty()) {
             frame = pending_;
             pending_.release();
+        } else if (wide_) {
+            frame = readImageWide(files_[size_t(framesRead_)]);
+            if (frame.empty()) readImageRgb8(files_[size_t(framesRead_)]).convertTo(frame, CV_32F);
         } else {
             frame = readImageRgb8(files_[size_t(framesRead_)]);
         }
@@ -45,6 +48,16 @@ public:
                         sizeText({info_.width, info_.height}));
         rgb8 = frame;
         ++framesRead_;
+        return true;
+    }
+
+    bool readAtFullDepth() override {
+        if (wide_) return true;
+        if (size_t(framesRead_) >= files_.size()) return false;
+        cv::Mat wide = readImageWide(files_[size_t(framesRead_)]);
+        if (wide.empty()) return false;
+        wide_ = true;
+        pending_ = wide;
         return true;
     }
 
@@ -59,6 +72,7 @@ private:
     VideoInfo info_;
     std::vector<std::string> files_;
     cv::Mat pending_;
+    bool wide_ = false;
 };
 
 }  // namespace

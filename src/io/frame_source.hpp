@@ -42,6 +42,11 @@ public:
     //   end, so it fails in open() instead; a frame size that changes mid-stream throws, as for images.)
     virtual bool read(cv::Mat& rgb8) = 0;
 
+    // Stills and image sequences: when the next frame's file holds more than 8 bits per channel, every
+    // later read() hands out its frames at their depth (readImageWide: CV_32FC3 RGB on 0..255; a file of
+    // 8 bits among them as its bytes in floats) and this returns true. Videos (8-bit) return false.
+    virtual bool readAtFullDepth() { return false; }
+
     // Passes over the next n frames without handing them out (they count in framesRead()); returns how
     // many there were, fewer at the end of the clip. A sequence only counts its files; a video decodes them.
     virtual int skip(int n);
