@@ -52,5 +52,12 @@ void main() {
         float colourLayer = float(uint(kBrushCount * kReliefLevels) + inLayer / uint(kReliefLevels));
         colour *= textureLod(brushes, vec3(brushU(inSV.x, inFrame.z, inFrame.w), inSV.y, colourLayer), 0.0).rgb;
     }
-    outColour = vec4(clamp(colour * diffuse + specular, 0.0, 1.0), alpha);
+    if (kWide) {
+        // Relative to the stroke's colour: on paint brighter than white (a frame's highlight) the
+        // relief's light grows with it, so the ridges show as they do on white, and nothing is clamped.
+        float bright = max(1.0, max(colour.r, max(colour.g, colour.b)));
+        outColour = vec4(max(colour * diffuse + specular * bright, 0.0), alpha);
+    } else {
+        outColour = vec4(clamp(colour * diffuse + specular, 0.0, 1.0), alpha);
+    }
 }

@@ -196,6 +196,10 @@ void addPaintCommand(CLI::App& app, PaintOptions& o) {
     cmd->footer("\nExamples:\n"
                 "  impasto paint photo.jpg painted.png\n"
                 "  impasto paint photo.jpg painted.png --size 1024x768 --preset bold --seed 7\n"
+                "  impasto paint scan16.png painted.png  (a still or sequence of more than 8 bits, 16-bit\n"
+                "                                         PNG/TIFF or EXR, is painted at its depth into\n"
+                "                                         .png/.tif as 16 bits or .exr as half floats, HDR\n"
+                "                                         kept; into a video or .jpg at 8 bits)\n"
                 "  impasto paint clip.mp4 painted.mp4 --progress          (the sound track is kept)\n"
                 "  impasto paint clip.mp4 'out/f_%05d.png' --coherence off (the flickering baseline)\n"
                 "  impasto paint clip.mp4 'c2/f_%06d.png' --range 96:144 --overlap 16 (a chunk; see impasto join)\n"
@@ -261,6 +265,7 @@ private:
     std::unique_ptr<FramePainter> painter_;
     std::unique_ptr<FrameSink> sink_;
     TimingReport report_;
+    bool wide_ = false;  // painted at the input's depth (FrameDepth::Wide)
 
     cv::Mat frame_, previous_, still_;
     int painted_ = 0;
@@ -291,8 +296,11 @@ PaintRun::PaintRun(const PaintOptions& o, PaintPlan plan)
         throw Error("'" + o.input + "' is " + std::to_string(frameSize_.width) + "x" +
                     std::to_string(frameSize_.height) + ", beyond the device's maxImageDimension2D of " +
                     std::to_string(limit) + ": use --size to paint it smaller");
+    // A still or sequence of more than 8 bits (16-bit PNG or TIFF, half or float EXR) is painted at its
+    // depth when the output's format holds more than 8 (PNG, TIFF: 16-bit; EXR: half); else at 8 bits.
+    wide_ = wideOutputDepth(o.output) != ImageDepth::Eight && source_->readAtFullDepth();
     painter_ = makeFramePainter(*ctx_, uint32_t(frameSize_.width), uint32_t(frameSize_.height), plan_.params,
-                                cpuThreadsFromEnvironment());
+                                cpuThreadsFromEnvironment(), wide_ ? FrameDepth::Wide : FrameDepth::Eight);
     if (plan_.outputKind == OutputKind::Clip) {
         VideoInfo outInfo = info_;
         outInfo.width = frameSize_.width;
@@ -329,8 +337,10 @@ void PaintRun::paintFrames() {
             brokeOff_ = e.what();
             break;
         }
-        keep(rgb, result);
-        previous_ = rgb;
+        cv::Mat rgb8 = rgb;  // what the debug views show
+        if (wide_) rgb.convertTo(rgb8, CV_8U);
+        keep(rgb8, result);
+        previous_ = rgb8;
         progress.frame(++painted_);
     }
     progress.done();
@@ -362,6 +372,7 @@ void PaintRun::keep(const cv::Mat& rgb, const FrameResult& result) {
 int PaintRun::finish() {
     // What was painted is kept even when the input broke off: a valid, shorter file.
     if (sink_) sink_->finish();
+    else if (wide_) writeWideImageAtomic(o_.output, still_);
     else writeImageAtomic(o_.output, still_);
     strokeOutputs_.finish(*painter_, still_, painted_);
     if (!o_.timings.empty()) writeTimingsJson(o_.timings, report_);

@@ -18,6 +18,8 @@ std::optional<cv::Mat> readPngOrJpegRgb8(const std::string& path);
 
 // True when the file starts as a PNG or a JPEG does.
 bool hasPngOrJpegSignature(const std::string& path);
+// The bits per channel a PNG's header declares (1, 2, 4, 8 or 16); 8 for a JPEG; 0 for any other file.
+int pngOrJpegBitDepth(const std::string& path);
 
 // A PNG's pixels with the channels it stores (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA; a palette as RGB or
 // RGBA), 8 bits each (16-bit samples keep their high byte): for brush images, whose channels mean
