@@ -233,9 +233,9 @@ void writePng8(const std::string& path, const cv::Mat& image, const std::string&
                                              : PNG_COLOR_TYPE_RGB_ALPHA;
     png_set_IHDR(png, info, png_uint_32(image.cols), png_uint_32(image.rows), 8, type, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    // A painting's strokes leave few long repeats for zlib to find: level 2 with the Paeth filter alone
-    // writes a file about a tenth larger than level 6 with libpng's adaptive filters, in a fifth of the
-    // time, and the write is most of what a still costs outside its stages (bench/README.md).
+    // A painting's strokes leave zlib few long repeats to find: level 2 with the Paeth filter alone
+    // gives up a little size and most of the write's time, which was the largest part of what a still
+    // costs outside its stages (bench/README.md, still_overhead.sh).
     png_set_compression_level(png, 2);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_PAETH);
     png_write_info(png, info);
