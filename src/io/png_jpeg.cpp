@@ -234,8 +234,8 @@ void writePng8(const std::string& path, const cv::Mat& image, const std::string&
     png_set_IHDR(png, info, png_uint_32(image.cols), png_uint_32(image.rows), 8, type, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     // A painting's strokes leave zlib few long repeats to find: level 2 with the Paeth filter alone
-    // gives up a little size and most of the write's time, which was the largest part of what a still
-    // costs outside its stages (bench/README.md, still_overhead.sh).
+    // gives up a little size to save most of the write, which at level 6 is the largest part of what a
+    // still costs outside its stages (bench/README.md, still_overhead.sh).
     png_set_compression_level(png, 2);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_PAETH);
     png_write_info(png, info);
