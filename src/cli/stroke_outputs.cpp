@@ -58,7 +58,8 @@ void StrokeOutputs::finish(FramePainter& painter, const cv::Mat& still, int pain
     if (!o_.svg.empty()) writeTextAtomic(o_.svg, stillSvg_);
     if (o_.timelapse.empty() || painted != 1) return;
     // The painting being made: every frame a longer prefix of the still's quads in painting order, drawn
-    // by the stroke pass itself, then the finished painting for a second.
+    // by the stroke pass itself (each frame's new quads onto the last frame's canvas), then the finished
+    // painting for a second.
     constexpr double kFps = 30;
     VideoInfo info;
     info.width = still.cols;
@@ -67,12 +68,20 @@ void StrokeOutputs::finish(FramePainter& painter, const cv::Mat& still, int pain
     std::unique_ptr<FrameSink> sink = FrameSink::create(o_.timelapse, info);
     const size_t quads = painter.lastQuadCount();
     const int frames = std::max(1, int(std::lround(o_.timelapseSeconds * kFps)));
+    // A wide painting (floats in 0..1) is filmed at the video's 8 bits, its highlights above white clipped.
+    const auto eightBit = [](const cv::Mat& m) {
+        if (m.depth() == CV_8U) return m;
+        cv::Mat out;
+        m.convertTo(out, CV_8U, 255.0);
+        return out;
+    };
     cv::Mat rgb;
     for (int k = 1; k <= frames; ++k) {
-        cv::cvtColor(painter.paintPrefix(size_t(std::llround(double(quads) * k / frames))), rgb, cv::COLOR_RGBA2RGB);
-        sink->write(rgb);
+        cv::cvtColor(painter.growPrefix(size_t(std::llround(double(quads) * k / frames))), rgb, cv::COLOR_RGBA2RGB);
+        sink->write(eightBit(rgb));
     }
-    for (int k = 0; k < int(kFps); ++k) sink->write(still);
+    const cv::Mat held = eightBit(still);
+    for (int k = 0; k < int(kFps); ++k) sink->write(held);
     sink->finish();
 }
 

@@ -38,6 +38,7 @@ FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t hei
 
 FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
     auto start = FrameClock::now();
+    grown_ = kNotGrowing;
     cv::Mat rgb8 = frame;
     if (depth_ == FrameDepth::Wide) {
         if (frame.type() != CV_32FC3) throw Error("internal error: a wide painter takes CV_32FC3 frames");
@@ -75,20 +76,45 @@ cv::Mat FramePainter::paintPrefix(size_t quads) {
     if (!lastBatch_) throw Error("internal error: a prefix of a painting before any frame was painted");
     const QuadBatch& all = *lastBatch_;
     quads = std::min(quads, all.quads.size());
+    grown_ = kNotGrowing;
     prefix_.kind = all.kind;
     prefix_.quads.assign(all.quads.begin(), all.quads.begin() + std::ptrdiff_t(quads));
     prefix_.layerStart.clear();
     for (uint32_t start : all.layerStart) prefix_.layerStart.push_back(std::min(start, uint32_t(quads)));
     prefix_.strokesPerLayer = all.strokesPerLayer;
+    prefix_.wide = all.wide;
+    prefix_.wideColours.assign(all.wideColours.begin(),
+                               all.wideColours.begin() + std::ptrdiff_t(std::min(quads, all.wideColours.size())));
     FrameResult scratch;
     paintAndRead(recorder_, timer_, *renderer_, prefix_, params_.canvas, false, scratch);
     return scratch.painting;
 }
 
-double FramePainter::rawDrawMs() { return impasto::rawDrawMs(recorder_, timer_, *renderer_, params_.canvas); }
+cv::Mat FramePainter::growPrefix(size_t quads) {
+    if (!lastBatch_) throw Error("internal error: a prefix of a painting before any frame was painted");
+    const QuadBatch& all = *lastBatch_;
+    quads = std::min(quads, all.quads.size());
+    if (grown_ == kNotGrowing || quads < grown_) {
+        renderer_->setQuads(all);
+        grown_ = 0;
+    }
+    VkCommandBuffer cmd = recorder_.begin();
+    timer_.reset(cmd);
+    renderer_->recordRange(cmd, timer_, params_.canvas, uint32_t(grown_), uint32_t(quads));
+    renderer_->recordReadback(cmd, timer_);
+    recorder_.submitAndWait("painting");
+    grown_ = quads;
+    return renderer_->readback();
+}
+
+double FramePainter::rawDrawMs() {
+    grown_ = kNotGrowing;
+    return impasto::rawDrawMs(recorder_, timer_, *renderer_, params_.canvas);
+}
 
 double FramePainter::maskDrawMs() {
     if (params_.style != Style::Curly) return 0;
+    grown_ = kNotGrowing;
     return diagnosticDrawMs(recorder_, timer_, *renderer_, params_.canvas, DiagnosticDraw::MaskOnly);
 }
 

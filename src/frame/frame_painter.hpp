@@ -4,6 +4,7 @@
 // synchronous schedule, submitting and waiting itself.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 
@@ -48,6 +49,10 @@ public:
     // layer, each stroke from its start to its end), by the same stroke pass: a time-lapse of the
     // painting being made. CV_8UC4 RGBA. The next paint() is as if this had not been called.
     cv::Mat paintPrefix(size_t quads);
+    // The same painting, grown: called with a rising number of quads, each call draws only the quads
+    // added since the last onto the canvas as that call left it, and reads it back (a smaller number, or
+    // any other draw in between, starts again from a cleared canvas). The pixels are paintPrefix's.
+    cv::Mat growPrefix(size_t quads);
     // How many quads the last frame drew.
     size_t lastQuadCount() const { return lastBatch_ ? lastBatch_->quads.size() : 0; }
 
@@ -63,6 +68,10 @@ private:
     std::unique_ptr<StrokeRenderer> renderer_;
     const QuadBatch* lastBatch_ = nullptr;  // the stages' batch of the last frame (valid until the next)
     QuadBatch prefix_;
+    // How many of the last frame's quads growPrefix() has drawn onto the canvas; none while the
+    // canvas or the renderer's quads hold anything else.
+    static constexpr size_t kNotGrowing = SIZE_MAX;
+    size_t grown_ = kNotGrowing;
 };
 
 // The painter of params.style for frames of width x height.

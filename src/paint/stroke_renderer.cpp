@@ -312,26 +312,36 @@ void StrokeRenderer::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3
     drawLayers(cmd, timer, canvas, slot, Draw::Painting, liveColour);
 }
 
+void StrokeRenderer::recordRange(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t first,
+                                 uint32_t end, uint32_t slot) {
+    if (first > 0 && targetLayout_ == VK_IMAGE_LAYOUT_UNDEFINED)
+        throw Error("internal error: quads drawn onto a canvas that was never painted");
+    drawLayers(cmd, timer, canvas, slot, Draw::Painting, false, first, end, first > 0);
+}
+
 void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slotIndex,
-                                Draw draw, bool liveColour) {
+                                Draw draw, bool liveColour, uint32_t first, uint32_t end, bool load) {
     using namespace gpu;
     const Slot& slot = slots_.at(slotIndex);
     if (!slot.instances) throw Error("internal error: a stroke pass was recorded before its quads were set");
     // The previous frame's copy or blit must finish reading the canvas, and a previous raw draw (which
-    // has no copy) finish writing it, before this frame clears it.
+    // has no copy) finish writing it, before this frame clears it. A canvas drawn onto keeps its
+    // contents: it leaves the layout the last command put it in.
     pipelineBarrier(ctx_, cmd, {},
                     {imageBarrier(target_.handle(),
                                   VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT |
                                       VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                                  load ? targetLayout_ : VK_IMAGE_LAYOUT_UNDEFINED,
                                   VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT,
                                   VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)});
+    targetLayout_ = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     // Host writes to the instance buffer happen before the submission, which makes them visible.
     VkRenderingAttachmentInfo attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     attachment.imageView = target_.view();
     attachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    attachment.loadOp = load ? VK_ATTACHMENT_LOAD_OP_LOAD : VK_ATTACHMENT_LOAD_OP_CLEAR;
     attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
     attachment.clearValue.color = {{canvas.r, canvas.g, canvas.b, 1.f}};
     VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
@@ -390,11 +400,13 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.vk().CmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
-        if (cores && quads > 0) {
+        end = std::min(end, quads);
+        first = std::min(first, end);
+        if (cores && end > first) {
             // Every layer's cores at once: depth keeps the latest at each pixel whatever the order.
             DebugLabel label(ctx_, cmd, "opaque_cores");
             ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_.get());
-            ctx_.vk().CmdDraw(cmd, 4, quads, 0, 0);
+            ctx_.vk().CmdDraw(cmd, 4, end - first, 0, first);
             ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         }
         // The fragment count: the layers' draws, not the cores' (lavapipe counts those too, with no
@@ -402,12 +414,14 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         queries_.begin(cmd, query);
         // One instanced draw per layer, coarse to fine, so finer strokes land on top.
         for (size_t layer = 0; layer + 1 < slot.layerStart.size(); ++layer) {
-            uint32_t first = slot.layerStart[layer], count = slot.layerStart[layer + 1] - first;
-            if (count == 0) continue;
+            const uint32_t from = std::max(first, slot.layerStart[layer]);
+            const uint32_t to = std::min(end, slot.layerStart[layer + 1]);
+            if (to <= from) continue;
+            const uint32_t count = to - from;
             std::string name = (draw == Draw::Painting ? "paint_layer" : draw == Draw::Raw ? "raw_layer" : "mask_layer") +
                                std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
-            ctx_.vk().CmdDraw(cmd, 4, count, 0, first);
+            ctx_.vk().CmdDraw(cmd, 4, count, 0, from);
         }
         queries_.end(cmd, query);
         ctx_.fn().cmdEndRendering(cmd);
@@ -420,6 +434,7 @@ void StrokeRenderer::recordTargetForReading(VkCommandBuffer cmd, VkPipelineStage
                     {imageBarrier(target_.handle(), VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                                   VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, stage,
                                   VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)});
+    targetLayout_ = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
 }
 
 void StrokeRenderer::recordReadback(VkCommandBuffer cmd, gpu::GpuTimer& timer) {

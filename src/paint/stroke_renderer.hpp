@@ -58,6 +58,13 @@ public:
     // the frame image instead of the quads'.
     void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot = 0,
                 bool liveColour = false);
+    // Draws the slot's quads [first, end) in painting order onto the canvas as the last record(),
+    // recordRange() or readback left it (first == 0: onto a cleared canvas), so that a painting grows
+    // by its next quads without drawing the earlier ones again. The canvas then equals record() of the
+    // quads [0, end): the opaque cores of [first, end) hide only quads of the range (the earlier ones'
+    // hidden fragments are already painted over by the opaque paint that hides them).
+    void recordRange(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t first, uint32_t end,
+                     uint32_t slot = 0);
     // The raw draw: clears to the canvas colour and draws the same quads, layer by layer, with the
     // flat pipeline under the timed pass "raw_draw". No copy to the host unless readBack (tests).
     void recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack = false,
@@ -93,8 +100,9 @@ private:
     // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
     enum class Draw { Painting, Raw, MaskOnly };
     static constexpr uint32_t kDraws = 3;  // fragment queries per slot, one for each Draw
+    // Draws the quads [first, end) of the slot; load: onto the canvas as it is, else a cleared one.
     void drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot, Draw draw,
-                    bool liveColour);
+                    bool liveColour, uint32_t first = 0, uint32_t end = UINT32_MAX, bool load = false);
     void recordTargetForReading(VkCommandBuffer cmd, VkPipelineStageFlags2 stage);
 
     // What one frame in flight draws.
@@ -116,6 +124,9 @@ private:
     int32_t brushCount_ = 1;
     const gpu::Image& frameImage_;
     gpu::Image target_, brushAtlas_;
+    // Where the canvas is after the last command recorded on it: a draw (COLOR_ATTACHMENT_OPTIMAL) or
+    // a copy or blit out of it (TRANSFER_SRC_OPTIMAL); UNDEFINED before any.
+    VkImageLayout targetLayout_ = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
     std::vector<Slot> slots_;
