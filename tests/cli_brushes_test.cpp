@@ -278,5 +278,34 @@ TEST(CliTimelapse, FilmsThePaintingBeingMadeAndEndsOnIt) {
     EXPECT_EQ(r.exitCode, 2) << r.err;
 }
 
+TEST(CliTimelapse, FilmsAWideStillAtEightBits) {
+    const fs::path dir = freshDir("timelapse_wide");
+    // A 16-bit PNG painted to a 16-bit PNG: the half-float canvas, its time-lapse an 8-bit video.
+    cv::Mat bgr, deep;
+    cv::cvtColor(testing::loadPhoto("fruits.jpg", {160, 120}), bgr, cv::COLOR_RGB2BGR);
+    bgr.convertTo(deep, CV_16U, 257.0);
+    ASSERT_TRUE(cv::imwrite((dir / "deep.png").string(), deep));
+    auto r = runImpasto("paint " + q(dir / "deep.png") + " " + q(dir / "still.png") + " --quiet --timelapse " +
+                        q(dir / "making.mp4") + " --timelapse-seconds 0.5");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(cv::imread((dir / "still.png").string(), cv::IMREAD_UNCHANGED).depth(), CV_16U);
+    const cv::Mat painting = readImageRgb8((dir / "still.png").string());
+    cv::VideoCapture video((dir / "making.mp4").string());
+    ASSERT_TRUE(video.isOpened());
+    std::vector<cv::Mat> frames;
+    for (cv::Mat frame; video.read(frame);) {
+        cv::Mat rgb;
+        cv::cvtColor(frame, rgb, cv::COLOR_BGR2RGB);
+        frames.push_back(rgb);
+    }
+    ASSERT_EQ(frames.size(), 45u) << "0.5 s of painting and 1 s held, at 30 fps";
+    const cv::Mat white(painting.size(), CV_8UC3, cv::Scalar(255, 255, 255));
+    EXPECT_LT(meanAbsDiff(frames.front(), white), meanAbsDiff(frames[10], white));
+    EXPECT_LE(meanAbsDiff(frames[14], painting), 6.0) << "the last painted frame is not the painting";
+    EXPECT_LE(meanAbsDiff(frames.back(), painting), 6.0);
+    std::printf("wide timelapse: %zu frames, last painted frame's mean difference from the painting %.2f\n",
+                frames.size(), meanAbsDiff(frames[14], painting));
+}
+
 }  // namespace
 }  // namespace impasto

@@ -24,7 +24,7 @@ void addStrokeOutputOptions(CLI::App& cmd, PaintOptions& o) {
     cmd.add_option("--svg-dir", o.svgDir, "Write every frame's strokes to DIR/strokes_00000.svg ...");
     cmd.add_option("--timelapse", o.timelapse,
                    "Film a still's painting being made, layer by layer and stroke by stroke, to FILE.mp4 "
-                   "(30 fps, ending on the painting held for a second)");
+                   "(30 fps, ending on the painting held for a second; a wide still at 8 bits)");
     cmd.add_option("--timelapse-seconds", o.timelapseSeconds, "How long the painting takes in --timelapse")
         ->capture_default_str();
 }
