@@ -47,7 +47,7 @@ public:
     double maskDrawMs();
     // The last frame's painting with only its first `quads` quads drawn, in painting order (layer by
     // layer, each stroke from its start to its end), by the same stroke pass: a time-lapse of the
-    // painting being made. CV_8UC4 RGBA. The next paint() is as if this had not been called.
+    // painting being made. CV_8UC4 RGBA (wide: CV_32FC4). The next paint() is as if this had not been called.
     cv::Mat paintPrefix(size_t quads);
     // The same painting, grown: called with a rising number of quads, each call draws only the quads
     // added since the last onto the canvas as that call left it, and reads it back (a smaller number, or
