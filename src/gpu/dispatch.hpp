@@ -59,12 +59,15 @@ namespace impasto::gpu {
     X(CreateDescriptorSetLayout)       \
     X(CreateEvent)                     \
     X(CreateFence)                     \
+    X(CreateFramebuffer)               \
     X(CreateGraphicsPipelines)         \
     X(CreateImage)                     \
     X(CreateImageView)                 \
     X(CreatePipelineLayout)            \
     X(CreateQueryPool)                 \
+    X(CreateRenderPass)                \
     X(CreateSampler)                   \
+    X(CreateSemaphore)                 \
     X(CreateShaderModule)              \
     X(DestroyBuffer)                   \
     X(DestroyCommandPool)              \
@@ -73,12 +76,15 @@ namespace impasto::gpu {
     X(DestroyDevice)                   \
     X(DestroyEvent)                    \
     X(DestroyFence)                    \
+    X(DestroyFramebuffer)              \
     X(DestroyImage)                    \
     X(DestroyImageView)                \
     X(DestroyPipeline)                 \
     X(DestroyPipelineLayout)           \
     X(DestroyQueryPool)                \
+    X(DestroyRenderPass)               \
     X(DestroySampler)                  \
+    X(DestroySemaphore)                \
     X(DestroyShaderModule)             \
     X(DeviceWaitIdle)                  \
     X(EndCommandBuffer)                \

@@ -49,10 +49,14 @@ using DescriptorPoolHandle = DeviceHandle<VkDescriptorPool, &Dispatch::DestroyDe
 using DescriptorSetLayoutHandle = DeviceHandle<VkDescriptorSetLayout, &Dispatch::DestroyDescriptorSetLayout>;
 using EventHandle = DeviceHandle<VkEvent, &Dispatch::DestroyEvent>;
 using FenceHandle = DeviceHandle<VkFence, &Dispatch::DestroyFence>;
+using FramebufferHandle = DeviceHandle<VkFramebuffer, &Dispatch::DestroyFramebuffer>;
+using ImageViewHandle = DeviceHandle<VkImageView, &Dispatch::DestroyImageView>;
 using PipelineHandle = DeviceHandle<VkPipeline, &Dispatch::DestroyPipeline>;
 using PipelineLayoutHandle = DeviceHandle<VkPipelineLayout, &Dispatch::DestroyPipelineLayout>;
 using QueryPoolHandle = DeviceHandle<VkQueryPool, &Dispatch::DestroyQueryPool>;
+using RenderPassHandle = DeviceHandle<VkRenderPass, &Dispatch::DestroyRenderPass>;
 using SamplerHandle = DeviceHandle<VkSampler, &Dispatch::DestroySampler>;
+using SemaphoreHandle = DeviceHandle<VkSemaphore, &Dispatch::DestroySemaphore>;
 using ShaderModuleHandle = DeviceHandle<VkShaderModule, &Dispatch::DestroyShaderModule>;
 
 }  // namespace impasto::gpu

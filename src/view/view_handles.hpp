@@ -1,6 +1,6 @@
-// Owning handles of the window's Vulkan objects, as gpu/handle.hpp owns the painter's: the swapchain
-// and its kin are extension objects the core's dispatch does not carry, so these destroy through the
-// loader's own entry points.
+// Owning handles of the window's surface and swapchain: extension objects the core's dispatch does not
+// carry (gpu/handle.hpp owns every other Vulkan object), so these destroy through the loader's own entry
+// points.
 #pragma once
 
 #include <utility>
@@ -45,12 +45,5 @@ private:
 
 using SurfaceHandle = Owned<VkInstance, VkSurfaceKHR, vkDestroySurfaceKHR>;
 using SwapchainHandle = Owned<VkDevice, VkSwapchainKHR, vkDestroySwapchainKHR>;
-using ImageViewHandle = Owned<VkDevice, VkImageView, vkDestroyImageView>;
-using RenderPassHandle = Owned<VkDevice, VkRenderPass, vkDestroyRenderPass>;
-using FramebufferHandle = Owned<VkDevice, VkFramebuffer, vkDestroyFramebuffer>;
-using SemaphoreHandle = Owned<VkDevice, VkSemaphore, vkDestroySemaphore>;
-using FenceHandle = Owned<VkDevice, VkFence, vkDestroyFence>;
-using CommandPoolHandle = Owned<VkDevice, VkCommandPool, vkDestroyCommandPool>;
-using DescriptorPoolHandle = Owned<VkDevice, VkDescriptorPool, vkDestroyDescriptorPool>;
 
 }  // namespace impasto::view

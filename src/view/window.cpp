@@ -118,26 +118,26 @@ Window::Window(const gpu::Context& ctx, const std::string& title, int width, int
         rp.pSubpasses = &subpass;
         rp.dependencyCount = 1;
         rp.pDependencies = &dependency;
-        renderPass_ = RenderPassHandle(ctx.device());
-        check(vkCreateRenderPass(ctx.device(), &rp, nullptr, renderPass_.out()), "creating the window's render pass");
+        renderPass_ = gpu::RenderPassHandle(ctx);
+        check(ctx.vk().CreateRenderPass(ctx.device(), &rp, nullptr, renderPass_.out()), "creating the window's render pass");
 
         VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
         pool.queueFamilyIndex = ctx.queueFamily();
-        commandPool_ = CommandPoolHandle(ctx.device());
-        check(vkCreateCommandPool(ctx.device(), &pool, nullptr, commandPool_.out()), "creating the window's command pool");
+        commandPool_ = gpu::CommandPoolHandle(ctx);
+        check(ctx.vk().CreateCommandPool(ctx.device(), &pool, nullptr, commandPool_.out()), "creating the window's command pool");
         VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
         alloc.commandPool = commandPool_.get();
         alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
         alloc.commandBufferCount = 1;
         check(vkAllocateCommandBuffers(ctx.device(), &alloc, &cmd_), "allocating the window's command buffer");
         VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-        acquired_ = SemaphoreHandle(ctx.device());
-        check(vkCreateSemaphore(ctx.device(), &si, nullptr, acquired_.out()), "creating a semaphore");
+        acquired_ = gpu::SemaphoreHandle(ctx);
+        check(ctx.vk().CreateSemaphore(ctx.device(), &si, nullptr, acquired_.out()), "creating a semaphore");
         VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
         fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-        done_ = FenceHandle(ctx.device());
-        check(vkCreateFence(ctx.device(), &fi, nullptr, done_.out()), "creating a fence");
+        done_ = gpu::FenceHandle(ctx);
+        check(ctx.vk().CreateFence(ctx.device(), &fi, nullptr, done_.out()), "creating a fence");
 
         VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
         VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -145,8 +145,8 @@ Window::Window(const gpu::Context& ctx, const std::string& title, int width, int
         dp.maxSets = 16;
         dp.poolSizeCount = 1;
         dp.pPoolSizes = sizes;
-        descriptorPool_ = DescriptorPoolHandle(ctx.device());
-        check(vkCreateDescriptorPool(ctx.device(), &dp, nullptr, descriptorPool_.out()), "creating the panel's descriptor pool");
+        descriptorPool_ = gpu::DescriptorPoolHandle(ctx);
+        check(ctx.vk().CreateDescriptorPool(ctx.device(), &dp, nullptr, descriptorPool_.out()), "creating the panel's descriptor pool");
 
         createSwapchain();
 
@@ -241,8 +241,8 @@ void Window::createSwapchain() {
         vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
         vi.format = format_.format;
         vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-        ImageViewHandle view(ctx_.device());
-        check(vkCreateImageView(ctx_.device(), &vi, nullptr, view.out()), "creating a swapchain image view");
+        gpu::ImageViewHandle view(ctx_);
+        check(ctx_.vk().CreateImageView(ctx_.device(), &vi, nullptr, view.out()), "creating a swapchain image view");
         VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
         fb.renderPass = renderPass_.get();
         fb.attachmentCount = 1;
@@ -250,15 +250,15 @@ void Window::createSwapchain() {
         fb.width = extent_.width;
         fb.height = extent_.height;
         fb.layers = 1;
-        FramebufferHandle framebuffer(ctx_.device());
-        check(vkCreateFramebuffer(ctx_.device(), &fb, nullptr, framebuffer.out()), "creating a framebuffer");
+        gpu::FramebufferHandle framebuffer(ctx_);
+        check(ctx_.vk().CreateFramebuffer(ctx_.device(), &fb, nullptr, framebuffer.out()), "creating a framebuffer");
         views_.push_back(std::move(view));
         framebuffers_.push_back(std::move(framebuffer));
     }
     while (rendered_.size() < images_.size()) {
         VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-        SemaphoreHandle s(ctx_.device());
-        check(vkCreateSemaphore(ctx_.device(), &si, nullptr, s.out()), "creating a semaphore");
+        gpu::SemaphoreHandle s(ctx_);
+        check(ctx_.vk().CreateSemaphore(ctx_.device(), &si, nullptr, s.out()), "creating a semaphore");
         rendered_.push_back(std::move(s));
     }
     if (imguiVulkan_) ImGui_ImplVulkan_SetMinImageCount(minImages_);

@@ -12,6 +12,7 @@
 #include <vulkan/vulkan.h>
 
 #include "gpu/context.hpp"
+#include "gpu/handle.hpp"
 #include "gpu/resources.hpp"
 #include "view/view_handles.hpp"
 
@@ -67,15 +68,15 @@ private:
     uint32_t minImages_ = 2;
     SwapchainHandle swapchain_;
     std::vector<VkImage> images_;
-    std::vector<ImageViewHandle> views_;
-    std::vector<FramebufferHandle> framebuffers_;
-    std::vector<SemaphoreHandle> rendered_;  // one per swapchain image: what its present waits for
-    RenderPassHandle renderPass_;
-    DescriptorPoolHandle descriptorPool_;
-    CommandPoolHandle commandPool_;
+    std::vector<gpu::ImageViewHandle> views_;
+    std::vector<gpu::FramebufferHandle> framebuffers_;
+    std::vector<gpu::SemaphoreHandle> rendered_;  // one per swapchain image: what its present waits for
+    gpu::RenderPassHandle renderPass_;
+    gpu::DescriptorPoolHandle descriptorPool_;
+    gpu::CommandPoolHandle commandPool_;
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-    SemaphoreHandle acquired_;
-    FenceHandle done_;
+    gpu::SemaphoreHandle acquired_;
+    gpu::FenceHandle done_;
     gpu::Buffer staging_;  // the picture in the swapchain's byte order
     bool imguiVulkan_ = false, imguiGlfw_ = false, imguiContext_ = false;
 };
