@@ -19,13 +19,15 @@ float brushU(float s, float strokeLength, float cap) {
 }
 
 // The paper's bump normal from the height differences of the neighbouring texels, in brush space
-// (x along the stroke, y across it, z out of the canvas), from a texel's B and A. The differences are
-// baked per level of the height map (B = left - right, A = bottom - top, one texel apart at that
-// level), so minified strokes see smoothed relief, not aliasing, and the mask and the relief cost one
-// fetch (on lavapipe each fetch costs about what a raw draw's whole fragment does).
-vec3 bumpNormal(vec2 slopeTexel, float strength) {
+// (x along the stroke, y across it, z out of the canvas), from a texel's B and A: the normal is
+// normalize(vec3(bumpSlope, 1)), left to the caller, which can fold the normalization into its dot
+// products. The differences are baked per level of the height map (B = left - right, A = bottom - top,
+// one texel apart at that level), so minified strokes see smoothed relief, not aliasing, and the mask
+// and the relief cost one fetch (on lavapipe each fetch costs about what a raw draw's whole fragment
+// does).
+vec2 bumpSlope(vec2 slopeTexel, float strength) {
     vec2 slope = (slopeTexel - 127.5 / 255.0) * (255.0 / kReliefSlopeScale);  // in 0..255 height units
-    return normalize(vec3(slope * (strength / 255.0), 1.0));
+    return slope * (strength / 255.0);
 }
 
 #endif

@@ -11,6 +11,7 @@ layout(location = 0) in vec2 inSV;
 layout(location = 1) flat in vec4 inColour;
 layout(location = 2) flat in vec4 inFrame;
 layout(location = 3) flat in uint inLayer;
+layout(location = 4) flat in vec4 inUnusedLight;  // stroke.vert's light vectors, not needed here
 layout(location = 0) out vec4 outColour;
 
 void main() {

@@ -9,6 +9,7 @@ layout(location = 0) in vec2 inSV;
 layout(location = 1) flat in vec4 inColour;
 layout(location = 2) flat in vec4 inFrame;
 layout(location = 3) flat in uint inLayer;  // of the brush atlas, with the quad's relief level
+layout(location = 4) flat in vec4 inLight;  // light.xy, halfway.xy in brush space (stroke.vert)
 layout(location = 0) out vec4 outColour;
 
 // The shininess when it is a whole number in [0, 63], else -1 (set at pipeline creation,
@@ -38,15 +39,15 @@ void main() {
     float alpha = texel.r * inColour.a;
     if (alpha <= 0.0) discard;
 
-    vec3 n = bumpNormal(texel.ba, pc.light.w);  // in brush space
-    // The light and halfway vectors turned into brush space instead of the normal into image space.
-    vec2 t = inFrame.xy, b = vec2(-t.y, t.x);  // b: across the stroke, the direction of increasing v
-    vec3 l = vec3(dot(pc.light.xy, t), dot(pc.light.xy, b), pc.light.z);
-    vec3 h = vec3(dot(pc.halfway.xy, t), dot(pc.halfway.xy, b), pc.halfway.z);
-    // Shading relative to a flat canvas, so a stroke keeps its colour on average and only its
-    // relief catches the light.
-    float diffuse = 1.0 + pc.shading.x * (max(dot(n, l), 0.0) - pc.light.z);
-    float specular = pc.shading.y * max(specularPower(max(dot(n, h), 0.0)) - pc.halfway.w, 0.0);
+    // The normal n = normalize(vec3(slope, 1)) in brush space, dotted with the light and the halfway
+    // vector (stroke.vert turns their x, y into brush space; their z is the same in every frame)
+    // without forming n: one reciprocal square root serves both.
+    vec2 slope = bumpSlope(texel.ba, pc.light.w);
+    float norm = inversesqrt(dot(slope, slope) + 1.0);
+    float nl = (dot(slope, inLight.xy) + pc.light.z) * norm;
+    float nh = (dot(slope, inLight.zw) + pc.halfway.z) * norm;
+    float diffuse = 1.0 + pc.shading.x * (max(nl, 0.0) - pc.light.z);
+    float specular = pc.shading.y * max(specularPower(max(nh, 0.0)) - pc.halfway.w, 0.0);
     vec3 colour = inColour.rgb;
     if (kColourBrushes) {
         float colourLayer = float(uint(kBrushCount * kReliefLevels) + inLayer / uint(kReliefLevels));
@@ -58,6 +59,7 @@ void main() {
         float bright = max(1.0, max(colour.r, max(colour.g, colour.b)));
         outColour = vec4(max(colour * diffuse + specular * bright, 0.0), alpha);
     } else {
-        outColour = vec4(clamp(colour * diffuse + specular, 0.0, 1.0), alpha);
+        // The 8-bit target clamps to [0, 1] on its own.
+        outColour = vec4(colour * diffuse + specular, alpha);
     }
 }

@@ -15,6 +15,7 @@ layout(location = 0) out vec2 outSV;          // arc length, across (0..1)
 layout(location = 1) flat out vec4 outColour;
 layout(location = 2) flat out vec4 outFrame;  // tangent.xy, stroke length, cap
 layout(location = 3) flat out uint outLayer;  // of the brush atlas: the brush at the quad's relief level
+layout(location = 4) flat out vec4 outLight;  // the light's and the halfway vector's x, y in the stroke's frame
 
 void main() {
     Quad q = quads[gl_InstanceIndex];
@@ -33,12 +34,17 @@ void main() {
     vec2 chord = q.ends.zw - q.ends.xy;
     vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);
     outFrame = vec4(tangent, q.arc.z, q.cap);
+    // The light and halfway vectors turned into the stroke's frame (the same over the quad) rather than
+    // each fragment's normal into image space, here once per vertex instead of per fragment.
+    vec2 across = vec2(-tangent.y, tangent.x);  // the direction of increasing v
+    outLight = vec4(dot(pc.light.xy, tangent), dot(pc.light.xy, across), dot(pc.halfway.xy, tangent),
+                    dot(pc.halfway.xy, across));
 
     // The relief's level: the atlas texels per pixel along the body and across the stroke, rounded to
     // a whole level, whose layer the fetch reads (the caps squeeze u twice as much as the body and are
     // read a level sharper than a fetch of their own would be).
     float along = 0.5 * float(kBrushAtlasSize.x) / max(q.arc.z, 1e-3);
-    float across = float(kBrushAtlasSize.y) / max(2.0 * q.arc.w, 1e-3);
-    uint level = uint(clamp(floor(log2(max(along, across)) + 0.5), 0.0, float(kReliefLevels - 1)));
+    float acrossTexels = float(kBrushAtlasSize.y) / max(2.0 * q.arc.w, 1e-3);
+    uint level = uint(clamp(floor(log2(max(along, acrossTexels)) + 0.5), 0.0, float(kReliefLevels - 1)));
     outLayer = atlasLayer(q.brush, level);
 }
