@@ -2,11 +2,11 @@
 # How far a change to the bump-lit stroke shader moves the look: paints fruits, baboon and building
 # (curly, 1024x768) with a reference binary and with this build, says whether each pair is byte-identical,
 # and prints the mean dE76 (OpenCV Lab) between them.
-#   bench/relief_look.sh REF_IMPASTO [BUILD_DIR]
-#   e.g. bench/relief_look.sh /tmp/relief_ref/impasto build/release
+#   bench/relief_look.sh BUILD_DIR REF_IMPASTO
+#   e.g. bench/relief_look.sh build/release /tmp/relief_ref/impasto
 set -euo pipefail
-ref=${1:?usage: relief_look.sh REF_IMPASTO [BUILD_DIR]}
-build=${2:-build/release}
+build=${1:?usage: relief_look.sh BUILD_DIR REF_IMPASTO}
+ref=${2:?usage: relief_look.sh BUILD_DIR REF_IMPASTO}
 data=/usr/share/doc/opencv-doc/examples/data
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
