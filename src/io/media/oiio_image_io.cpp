@@ -233,109 +233,97 @@ void checkImageOutputFormat(const std::string& path) {
     }
 }
 
-void writeImageAtomic(const std::string& path, const cv::Mat& image) {
-    auto out = OIIO::ImageOutput::create(path);
-    cv::Mat pixels = image.isContinuous() ? image : image.clone();
-    if (pixels.channels() == 4 && !out->supports("alpha")) cv::cvtColor(pixels, pixels, cv::COLOR_RGBA2RGB);
-    const int nc = pixels.channels();
-    const bool hasAlpha = nc == 4;
+namespace {
 
-    // Float formats mean linear light to every reader (ours included), so the bytes are decoded first.
-    const std::string format = out->format_name();
-    const bool floatFormat = format == "openexr" || format == "hdr";
-    OIIO::ImageSpec spec(pixels.cols, pixels.rows, nc,
-                         floatFormat ? (format == "hdr" ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF)
-                                     : OIIO::TypeDesc::UINT8);
-    if (hasAlpha) {
-        spec.alpha_channel = 3;
-        // Our bytes carry straight alpha; without this the PNG/TIFF writers would divide them by alpha.
-        if (!floatFormat) spec.attribute("oiio:UnassociatedAlpha", 1);
-    }
-    if (format == "jpeg") {
-        spec.attribute("Compression", "jpeg:92");
-        spec.attribute("CompressionQuality", 92);
-    }
+// Where an image goes: the format's writer, the pixels as it takes them (alpha dropped where it has
+// none) and its spec, float formats in half or float, the others in `integers`.
+struct ImageTarget {
+    std::unique_ptr<OIIO::ImageOutput> out;
+    cv::Mat pixels;
+    bool floatFormat = false, hasAlpha = false;
+    OIIO::ImageSpec spec;
+};
 
-    std::vector<float> linear;
-    if (floatFormat) {
-        std::array<float, 256> decode{};
-        for (int i = 0; i < 256; ++i) decode[size_t(i)] = srgbToLinear(float(i) / 255.f);
-        const size_t count = size_t(pixels.total());
-        const uint8_t* src = pixels.ptr<uint8_t>();
-        linear.resize(count * nc);
-        for (size_t i = 0; i < count; ++i) {
-            const float a = hasAlpha ? float(src[i * nc + 3]) / 255.f : 1.f;
-            for (int ch = 0; ch < nc; ++ch) {
-                const uint8_t v = src[i * nc + ch];
-                // EXR stores premultiplied colour.
-                linear[i * nc + ch] = (hasAlpha && ch == 3) ? a : decode[v] * a;
-            }
-        }
+ImageTarget imageTarget(const std::string& path, const cv::Mat& image, OIIO::TypeDesc integers) {
+    ImageTarget t;
+    t.out = OIIO::ImageOutput::create(path);
+    t.pixels = image.isContinuous() ? image : image.clone();
+    if (t.pixels.channels() == 4 && !t.out->supports("alpha")) cv::cvtColor(t.pixels, t.pixels, cv::COLOR_RGBA2RGB);
+    t.hasAlpha = t.pixels.channels() == 4;
+    const std::string format = t.out->format_name();
+    t.floatFormat = format == "openexr" || format == "hdr";
+    t.spec = OIIO::ImageSpec(t.pixels.cols, t.pixels.rows, t.pixels.channels(),
+                             t.floatFormat ? (format == "hdr" ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) : integers);
+    if (t.hasAlpha) {
+        t.spec.alpha_channel = 3;
+        // Our values carry straight alpha; without this the PNG/TIFF writers would divide them by alpha.
+        if (!t.floatFormat) t.spec.attribute("oiio:UnassociatedAlpha", 1);
     }
+    return t;
+}
 
+// Writes `data` (of `type`) to a temporary beside `path`, renamed when complete.
+void writeTarget(ImageTarget& t, const std::string& path, OIIO::TypeDesc type, const void* data) {
     AtomicFile file(path);
     auto fail = [&](const std::string& why) {
-        out.reset();  // close the handle before the temporary is removed
+        t.out.reset();  // close the handle before the temporary is removed
         file.discard();
         return Error("cannot write '" + path + "': " + oneLine(why));
     };
-    if (!out->open(file.tempPath(), spec)) throw fail(out->geterror());
-    const bool written = floatFormat ? out->write_image(OIIO::TypeDesc::FLOAT, linear.data())
-                                     : out->write_image(OIIO::TypeDesc::UINT8, pixels.ptr<uint8_t>());
-    if (!written) throw fail(out->geterror());
-    if (!out->close()) throw fail(out->geterror());
-    out.reset();
+    if (!t.out->open(file.tempPath(), t.spec)) throw fail(t.out->geterror());
+    if (!t.out->write_image(type, data)) throw fail(t.out->geterror());
+    if (!t.out->close()) throw fail(t.out->geterror());
+    t.out.reset();
     file.commit();
 }
 
+}  // namespace
+
+void writeImageAtomic(const std::string& path, const cv::Mat& image) {
+    ImageTarget t = imageTarget(path, image, OIIO::TypeDesc::UINT8);
+    const int nc = t.pixels.channels();
+    if (t.out->format_name() == std::string("jpeg")) {
+        t.spec.attribute("Compression", "jpeg:92");
+        t.spec.attribute("CompressionQuality", 92);
+    }
+    if (!t.floatFormat) return writeTarget(t, path, OIIO::TypeDesc::UINT8, t.pixels.ptr<uint8_t>());
+    // Float formats mean linear light to every reader (ours included), so the bytes are decoded first.
+    std::array<float, 256> decode{};
+    for (int i = 0; i < 256; ++i) decode[size_t(i)] = srgbToLinear(float(i) / 255.f);
+    const size_t count = size_t(t.pixels.total());
+    const uint8_t* src = t.pixels.ptr<uint8_t>();
+    std::vector<float> linear(count * nc);
+    for (size_t i = 0; i < count; ++i) {
+        const float a = t.hasAlpha ? float(src[i * nc + 3]) / 255.f : 1.f;
+        for (int ch = 0; ch < nc; ++ch) {
+            const uint8_t v = src[i * nc + ch];
+            // EXR stores premultiplied colour.
+            linear[i * nc + ch] = (t.hasAlpha && ch == 3) ? a : decode[v] * a;
+        }
+    }
+    writeTarget(t, path, OIIO::TypeDesc::FLOAT, linear.data());
+}
+
 void writeWideImageAtomic(const std::string& path, const cv::Mat& image) {
-    auto out = OIIO::ImageOutput::create(path);
-    cv::Mat pixels = image.isContinuous() ? image : image.clone();
-    if (pixels.channels() == 4 && !out->supports("alpha")) cv::cvtColor(pixels, pixels, cv::COLOR_RGBA2RGB);
-    const int nc = pixels.channels();
-    const bool hasAlpha = nc == 4;
     // Float formats get linear light, the inverse of readImageWide (highlights above white included);
     // the others 16-bit integers of the encoded colour, clamped to white.
-    const std::string format = out->format_name();
-    const bool floatFormat = format == "openexr" || format == "hdr";
-    OIIO::ImageSpec spec(pixels.cols, pixels.rows, nc,
-                         floatFormat ? (format == "hdr" ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF)
-                                     : OIIO::TypeDesc::UINT16);
-    if (hasAlpha) {
-        spec.alpha_channel = 3;
-        if (!floatFormat) spec.attribute("oiio:UnassociatedAlpha", 1);
-    }
-    const size_t count = size_t(pixels.total());
-    const float* src = pixels.ptr<float>();
-    std::vector<float> linear;
-    std::vector<uint16_t> words;
-    if (floatFormat) {
-        linear.resize(count * nc);
+    ImageTarget t = imageTarget(path, image, OIIO::TypeDesc::UINT16);
+    const int nc = t.pixels.channels();
+    const size_t count = size_t(t.pixels.total());
+    const float* src = t.pixels.ptr<float>();
+    if (t.floatFormat) {
+        std::vector<float> linear(count * nc);
         for (size_t i = 0; i < count; ++i) {
-            const float a = hasAlpha ? std::clamp(src[i * nc + 3], 0.f, 1.f) : 1.f;
+            const float a = t.hasAlpha ? std::clamp(src[i * nc + 3], 0.f, 1.f) : 1.f;
             for (int ch = 0; ch < nc; ++ch)
                 linear[i * nc + ch] =
-                    (hasAlpha && ch == 3) ? a : srgbToLinear(std::max(src[i * nc + ch], 0.f)) * a;  // premultiplied
+                    (t.hasAlpha && ch == 3) ? a : srgbToLinear(std::max(src[i * nc + ch], 0.f)) * a;  // premultiplied
         }
-    } else {
-        words.resize(count * nc);
-        for (size_t i = 0; i < count * nc; ++i)
-            words[i] = uint16_t(std::lround(std::clamp(src[i], 0.f, 1.f) * 65535.f));
+        return writeTarget(t, path, OIIO::TypeDesc::FLOAT, linear.data());
     }
-
-    AtomicFile file(path);
-    auto fail = [&](const std::string& why) {
-        out.reset();  // close the handle before the temporary is removed
-        file.discard();
-        return Error("cannot write '" + path + "': " + oneLine(why));
-    };
-    if (!out->open(file.tempPath(), spec)) throw fail(out->geterror());
-    const bool written = floatFormat ? out->write_image(OIIO::TypeDesc::FLOAT, linear.data())
-                                     : out->write_image(OIIO::TypeDesc::UINT16, words.data());
-    if (!written) throw fail(out->geterror());
-    if (!out->close()) throw fail(out->geterror());
-    out.reset();
-    file.commit();
+    std::vector<uint16_t> words(count * nc);
+    for (size_t i = 0; i < count * nc; ++i) words[i] = uint16_t(std::lround(std::clamp(src[i], 0.f, 1.f) * 65535.f));
+    writeTarget(t, path, OIIO::TypeDesc::UINT16, words.data());
 }
 
 bool isImageFile(const std::string& path) {
