@@ -49,6 +49,19 @@ std::string groupOpen(int layer, const std::string& name) {
            "stroke-linejoin=\"round\">\n";
 }
 
+// Ends a path's d attribute with the stroke's colour, width and opacity (when it is not opaque).
+void closePath(std::string& out, glm::vec3 colour, float width, float opacity) {
+    out += "\" stroke=\"" + hex(colour) + "\" stroke-width=\"";
+    number(out, width);
+    out += '"';
+    if (opacity < 1.f) {
+        out += " stroke-opacity=\"";
+        number(out, std::max(0.f, opacity));
+        out += '"';
+    }
+    out += "/>\n";
+}
+
 }  // namespace
 
 std::vector<glm::vec2> bezierSegments(const std::vector<glm::vec2>& controls) {
@@ -84,15 +97,7 @@ std::string curlySvg(int width, int height, glm::vec3 canvas, const std::vector<
                 out += ' ';
                 point(out, b[i + 3]);
             }
-            out += "\" stroke=\"" + hex(s.colour) + "\" stroke-width=\"";
-            number(out, s.widthPx);
-            out += '"';
-            if (s.opacity < 1.f) {
-                out += " stroke-opacity=\"";
-                number(out, std::max(0.f, s.opacity));
-                out += '"';
-            }
-            out += "/>\n";
+            closePath(out, s.colour, s.widthPx, s.opacity);
         }
         out += "</g>\n";
     }
@@ -109,15 +114,7 @@ std::string impressionistSvg(int width, int height, glm::vec3 canvas, const std:
         point(out, a);
         out += " L";
         point(out, b);
-        out += "\" stroke=\"" + hex(s.colour) + "\" stroke-width=\"";
-        number(out, 2.f * s.radius);
-        out += '"';
-        if (s.opacity < 1.f) {
-            out += " stroke-opacity=\"";
-            number(out, std::max(0.f, s.opacity));
-            out += '"';
-        }
-        out += "/>\n";
+        closePath(out, s.colour, 2.f * s.radius, s.opacity);
     }
     return out + "</g>\n</svg>\n";
 }
