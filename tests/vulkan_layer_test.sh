@@ -35,10 +35,9 @@ no_validation() {
     fi
 }
 
-display=
-for n in $(seq 91 120); do [ -e "/tmp/.X11-unix/X$n" ] || [ -e "/tmp/.X$n-lock" ] || { display=$n; break; }; done
-[ -n "$display" ] || fail "no free X display number"
-Xvfb ":$display" -screen 0 800x600x24 >"$work/xvfb.log" 2>&1 &
+# Xvfb picks a free display number itself and writes it to fd 3 once it listens: no race with the
+# other servers tests and people start.
+Xvfb -displayfd 3 -screen 0 800x600x24 -nolisten tcp 3>"$work/display" >"$work/xvfb.log" 2>&1 &
 xvfb=$!
 cube=
 cleanup() {
@@ -47,18 +46,23 @@ cleanup() {
     wait 2>/dev/null || true
 }
 trap cleanup EXIT
-export DISPLAY=:$display
-ready=
 for _ in $(seq 150); do
-    if xdpyinfo >/dev/null 2>&1; then ready=1; break; fi
-    kill -0 "$xvfb" 2>/dev/null || { cat "$work/xvfb.log"; fail "Xvfb :$display exited"; }
+    [ -s "$work/display" ] && break
+    kill -0 "$xvfb" 2>/dev/null || { cat "$work/xvfb.log"; fail "Xvfb exited"; }
     sleep 0.2
 done
-[ -n "$ready" ] || fail "Xvfb :$display did not accept connections within 30 s"
+[ -s "$work/display" ] || fail "Xvfb did not say its display within 30 s"
+display=$(head -1 "$work/display")
+export DISPLAY=:$display
+unset WAYLAND_DISPLAY
+xdpyinfo >/dev/null 2>&1 || { cat "$work/xvfb.log"; fail "Xvfb :$display does not accept connections"; }
 
 echo "== vulkaninfo lists the layer and exits 0"
-code=0; vulkaninfo >"$work/vulkaninfo.txt" 2>&1 || code=$?
-[ "$code" -eq 0 ] || fail "vulkaninfo exited $code"
+# Without a display: vulkaninfo's own XCB connection for its surface report fails now and then under
+# Xvfb, with or without the layer; the layer's instance and devices are what it checks here, and vkcube
+# below checks presentation.
+code=0; env -u DISPLAY vulkaninfo >"$work/vulkaninfo.txt" 2>&1 || code=$?
+[ "$code" -eq 0 ] || { tail -20 "$work/vulkaninfo.txt"; fail "vulkaninfo exited $code"; }
 grep -q VK_LAYER_IMPASTO_paint "$work/vulkaninfo.txt" || fail "vulkaninfo does not list VK_LAYER_IMPASTO_paint"
 
 echo "== vkcube runs painted and exits 0"
