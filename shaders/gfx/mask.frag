@@ -1,8 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // The mask-only draw: the curly quads with the brush's alpha mask and the quad's colour, no
-// relief and no light. It is the cheapest textured brush there is, so painting / this is what the
-// paper's bump mapping costs, and this / the raw draw what one texture fetch costs, on this driver.
+// relief and no light, behind the same opaque cores as the painting. It is the cheapest textured
+// brush there is, so painting / this is what the paper's bump mapping costs on this driver.
 // Takes stroke.vert's outputs, as stroke.frag does.
 #include "stroke_interface.glsl"
 #include "brush.glsl"

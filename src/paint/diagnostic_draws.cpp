@@ -11,7 +11,10 @@ void StrokeRenderer::createDiagnosticPipelines() {
     // The same vertex shaders (so the same geometry) and the same blend state as the painting.
     rawSubcurvePipeline_ = createPipeline("stroke.vert", "flat.frag");
     rawStraightPipeline_ = createPipeline("straight_stroke.vert", "flat_straight.frag");
-    maskSubcurvePipeline_ = createPipeline("stroke.vert", "mask.frag");
+    // The mask-only draw paints behind the same opaque cores as the painting, so the two differ only in
+    // their fragment shader: their ratio is what the relief and the light cost.
+    maskSubcurvePipeline_ = createPipeline("stroke.vert", "mask.frag",
+                                           corePipeline_.get() != VK_NULL_HANDLE ? Depth::TestCores : Depth::None);
 }
 
 void StrokeRenderer::recordRaw(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, bool readBack,

@@ -354,7 +354,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     // farthest each frame, after the last frame's tests are done with it. Not the impressionist
     // strokes: their cores are a few pixels each, and a pass over 200k of them costs more than it
     // saves.
-    const bool cores = draw == Draw::Painting && !straight && corePipeline_.get() != VK_NULL_HANDLE;
+    const bool cores = draw != Draw::Raw && !straight && corePipeline_.get() != VK_NULL_HANDLE;
     VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     if (cores) {
         constexpr VkPipelineStageFlags2 tests =
