@@ -3,6 +3,7 @@
 // painting, a noisy still stays still, cuts repaint, and no frame shows the canvas.
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -194,6 +195,47 @@ TEST_F(GpuTest, NoFrameShowsTheCanvasAcrossCutsAndFastMotion) {
         cuts += results[t].event == FrameEvent::Cut;
     }
     EXPECT_GE(cuts, 1) << "the cut into the fast pan was not detected";
+}
+
+// The clip schedule (each frame's CPU stages while the GPU paints the frame before) paints what the
+// synchronous one does, frame for frame, across a cut, in both styles; its results come one call late
+// and carry their own frame's figures.
+TEST_F(GpuTest, TheOverlappedSchedulePaintsTheSameFramesOneCallLate) {
+    std::vector<cv::Mat> frames = readFrames(testing::photoPath("vtest.avi"), 5);
+    frames.push_back(readFrames(testing::photoPath("fruits.jpg"), 1).at(0));
+    for (cv::Mat& f : frames) cv::resize(f, f, {200, 150}, 0, 0, cv::INTER_AREA);
+    for (Style style : {Style::Curly, Style::Impressionist}) {
+        PaintParams p = defaultParams();
+        p.style = style;
+        std::vector<FrameResult> synchronous;
+        const std::vector<cv::Mat> expected = paintAll(ctx(), frames, p, &synchronous);
+        FramePainter painter(ctx(), 200, 150, p);
+        std::vector<FrameResult> overlapped;
+        for (const cv::Mat& f : frames) {
+            std::optional<FrameResult> r = painter.paintOverlapped(f);
+            EXPECT_EQ(r.has_value(), &f != &frames.front()) << "a result is the frame before's";
+            if (r) overlapped.push_back(std::move(*r));
+        }
+        std::optional<FrameResult> last = painter.finishOverlapped();
+        ASSERT_TRUE(last.has_value());
+        overlapped.push_back(std::move(*last));
+        EXPECT_FALSE(painter.finishOverlapped().has_value());
+        ASSERT_EQ(overlapped.size(), frames.size());
+        bool cut = false;
+        for (size_t t = 0; t < frames.size(); ++t) {
+            const FrameResult& r = overlapped[t];
+            EXPECT_EQ(r.index, synchronous[t].index);
+            EXPECT_EQ(r.event, synchronous[t].event) << "frame " << t;
+            EXPECT_EQ(r.strokeCount(), synchronous[t].strokeCount()) << "frame " << t;
+            EXPECT_GT(r.stagesMs.at(Stage::Painting), 0.0) << "frame " << t;
+            EXPECT_GT(r.totalMs, 0.0) << "frame " << t;
+            EXPECT_EQ(cv::norm(rgbOf(r), expected[t], cv::NORM_INF), 0.0) << "frame " << t;
+            cut = cut || r.event == FrameEvent::Cut;
+        }
+        EXPECT_TRUE(cut) << "the photo after the clip is a cut";
+        // The synchronous schedule goes on from there on the same painter.
+        EXPECT_EQ(painter.paint(frames.front()).painting.size(), cv::Size(200, 150));
+    }
 }
 
 TEST_F(GpuTest, StrokeCountStaysBounded) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <system_error>
@@ -251,6 +252,8 @@ public:
 
 private:
     bool readFrame();
+    // Paints a frame, or keeps what was painted when the painter fails mid-clip: false then.
+    bool paintNext(const cv::Mat& rgb, bool overlapped, std::optional<FrameResult>& done);
     void keep(const cv::Mat& rgb, const FrameResult& result);
 
     const PaintOptions& o_;
@@ -268,7 +271,8 @@ private:
     bool wide_ = false;  // painted at the input's depth (FrameDepth::Wide)
 
     cv::Mat frame_, previous_, still_;
-    int painted_ = 0;
+    int submitted_ = 0;  // frames handed to the painter
+    int painted_ = 0;    // frames whose paintings are kept
     size_t strokesLast_ = 0;
     double totalMs_ = 0;
     // A frame of an image sequence or folder that cannot be read, or is another size, throws from read().
@@ -317,6 +321,21 @@ bool PaintRun::readFrame() {
     try {
         return source_->read(frame_);
     } catch (const Error& e) {
+        if (submitted_ == 0 || !sink_ || e.exitCode() != 1) throw;
+        brokeOff_ = e.what();
+        return false;
+    }
+}
+
+bool PaintRun::paintNext(const cv::Mat& rgb, bool overlapped, std::optional<FrameResult>& done) {
+    try {
+        if (!overlapped) done = painter_->paint(rgb);
+        else if (!rgb.empty()) done = painter_->paintOverlapped(rgb);
+        else done = painter_->finishOverlapped();
+        return true;
+    } catch (const Error& e) {
+        // A fault mid-clip (a lost device, out of memory) keeps the frames painted so far, like a clip
+        // that breaks off.
         if (painted_ == 0 || !sink_ || e.exitCode() != 1) throw;
         brokeOff_ = e.what();
         return false;
@@ -325,24 +344,32 @@ bool PaintRun::readFrame() {
 
 void PaintRun::paintFrames() {
     Progress progress(!o_.quiet && (o_.progress || ::isatty(STDERR_FILENO)), total_);
-    while ((frameLimit_ == 0 || painted_ < frameLimit_) && readFrame()) {
+    // A clip paints each frame while the CPU makes the next one's strokes; a still has nothing to
+    // overlap, and a wide painting is a still or an image sequence.
+    const bool overlapped = sink_ && !wide_;
+    std::deque<cv::Mat> waiting;  // the frames (8-bit, for the debug views) whose paintings are not back
+    auto keepOldest = [&](const FrameResult& result) {
+        keep(waiting.front(), result);
+        previous_ = waiting.front();
+        waiting.pop_front();
+        progress.frame(++painted_);
+    };
+    std::optional<FrameResult> done;
+    bool faulted = false;
+    while ((frameLimit_ == 0 || submitted_ < frameLimit_) && readFrame()) {
         const cv::Mat rgb = fittedFrame(frame_, plan_.size);
-        FrameResult result;
-        try {
-            result = painter_->paint(rgb);
-        } catch (const Error& e) {
-            // A fault mid-clip (a lost device, out of memory) keeps the frames painted so far, like a clip
-            // that breaks off.
-            if (painted_ == 0 || !sink_ || e.exitCode() != 1) throw;
-            brokeOff_ = e.what();
+        if (!paintNext(rgb, overlapped, done)) {
+            faulted = true;
             break;
         }
-        cv::Mat rgb8 = rgb;  // what the debug views show
+        ++submitted_;
+        cv::Mat rgb8 = rgb;
         if (wide_) rgb.convertTo(rgb8, CV_8U);
-        keep(rgb8, result);
-        previous_ = rgb8;
-        progress.frame(++painted_);
+        // The source may read its next frame into the same pixels.
+        waiting.push_back(rgb8.data == frame_.data ? rgb8.clone() : rgb8);
+        if (done) keepOldest(*done);
     }
+    if (overlapped && !faulted && submitted_ > painted_ && paintNext(cv::Mat(), true, done) && done) keepOldest(*done);
     progress.done();
 }
 

@@ -30,14 +30,15 @@ FramePainter::FramePainter(const gpu::Context& ctx, uint32_t width, uint32_t hei
       params_(params),
       depth_(depth),
       pool_(cpuThreads),
-      recorder_(ctx),
       timer_(ctx, 32),
+      paintTimer_(ctx, 32),
       input_(ctx, width, height, 1),
       stages_(makePaintStages(ctx, input_, params, 1)),
-      renderer_(makeStrokeRenderer(ctx, input_, params, 1, depth == FrameDepth::Wide)) {}
+      renderer_(makeStrokeRenderer(ctx, input_, params, 1, depth == FrameDepth::Wide)),
+      recorder_(ctx),
+      paintRecorder_(ctx) {}
 
-FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
-    auto start = FrameClock::now();
+cv::Mat FramePainter::beginFrame(const cv::Mat& frame, bool liveColour) {
     grown_ = kNotGrowing;
     cv::Mat rgb8 = frame;
     if (depth_ == FrameDepth::Wide) {
@@ -48,8 +49,6 @@ FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
         frame.convertTo(rgb8, CV_8U);
         stages_->setColours(frame);
     }
-    UsePool use(pool_);
-    FrameResult result;
     // 1. The analysis on the GPU; the CPU tracks meanwhile.
     input_.upload(rgb8);
     stages_->preview(rgb8);
@@ -58,18 +57,78 @@ FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
     input_.recordUpload(cmd, timer_);
     stages_->recordAnalysis(cmd, timer_, 0);
     recorder_.submit("tensor field");
+    return rgb8;
+}
+
+const QuadBatch& FramePainter::strokesOf(const cv::Mat& rgb8, FrameResult& result) {
     stages_->beginCpu(rgb8, result);
     recorder_.wait("tensor field");
     collectGpuTimes(timer_, result);
-
-    // 2. Strokes on the CPU, 3. painted on the GPU and read back.
+    // 2. Strokes on the CPU.
     const QuadBatch& batch = stages_->finishCpu(rgb8, 0, result);
     lastBatch_ = &batch;
     for (size_t l = 0; l + 1 < batch.layerStart.size(); ++l)
         result.quadsPerLayer.push_back(batch.layerStart[l + 1] - batch.layerStart[l]);
+    return batch;
+}
+
+FrameResult FramePainter::paint(const cv::Mat& frame, bool liveColour) {
+    auto start = FrameClock::now();
+    if (pending_) throw Error("internal error: paint() while an overlapped frame waits for finishOverlapped()");
+    UsePool use(pool_);
+    FrameResult result;
+    const cv::Mat rgb8 = beginFrame(frame, liveColour);
+    const QuadBatch& batch = strokesOf(rgb8, result);
+    // 3. Painted on the GPU and read back.
     paintAndRead(recorder_, timer_, *renderer_, batch, params_.canvas, liveColour, result);
     result.totalMs = msSince(start);
     return result;
+}
+
+std::optional<FrameResult> FramePainter::paintOverlapped(const cv::Mat& frame) {
+    auto start = FrameClock::now();
+    UsePool use(pool_);
+    FrameResult result;
+    const cv::Mat rgb8 = beginFrame(frame, false);
+    // Frame n - 1's quads go to the renderer before frame n's strokes refill the stages' batch; its
+    // painting follows frame n's analysis on the queue, so the analysis is back first.
+    if (pending_) {
+        renderer_->setQuads(*lastBatch_);
+        VkCommandBuffer cmd = paintRecorder_.begin();
+        paintTimer_.reset(cmd);
+        renderer_->record(cmd, paintTimer_, params_.canvas, 0, false);
+        renderer_->recordReadback(cmd, paintTimer_);
+        paintRecorder_.submit("painting");
+    }
+    strokesOf(rgb8, result);
+    std::optional<FrameResult> done;
+    if (pending_) {
+        paintRecorder_.wait("painting");
+        collectGpuTimes(paintTimer_, *pending_);
+        pending_->fragments = renderer_->fragmentInvocations();
+        auto t0 = FrameClock::now();
+        pending_->painting = renderer_->readback();
+        pending_->stagesMs[Stage::Readback] += msSince(t0);
+        done = std::move(pending_);
+    }
+    pending_ = std::move(result);
+    carriedMs_ += msSince(start);
+    if (done) {
+        done->totalMs = carriedMs_;
+        carriedMs_ = 0;
+    }
+    return done;
+}
+
+std::optional<FrameResult> FramePainter::finishOverlapped() {
+    if (!pending_) return std::nullopt;
+    auto start = FrameClock::now();
+    std::optional<FrameResult> done = std::move(pending_);
+    pending_.reset();
+    paintAndRead(recorder_, timer_, *renderer_, *lastBatch_, params_.canvas, false, *done);
+    done->totalMs = carriedMs_ + msSince(start);
+    carriedMs_ = 0;
+    return done;
 }
 
 cv::Mat FramePainter::paintPrefix(size_t quads) {

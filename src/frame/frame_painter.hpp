@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include <opencv2/core/mat.hpp>
 
@@ -37,6 +38,13 @@ public:
     // The next frame (of the painter's size and depth). liveColour (8-bit only): stroke colours sampled
     // on the GPU, as a host engine's pipelined mode paints them, instead of the CPU's.
     FrameResult paint(const cv::Mat& frame, bool liveColour = false);
+    // The clip schedule: frame n's CPU stages run while the GPU paints frame n - 1, so a frame costs
+    // about the larger of the two instead of their sum. Takes frame n and returns frame n - 1's result
+    // (nothing for the first frame); finishOverlapped() returns the last frame's. The paintings are
+    // paint()'s, frame for frame. A result's totalMs is the wall time of the calls that made it since
+    // the last result, so the totals add up to the clip's time. 8-bit and CPU-sampled colours only.
+    std::optional<FrameResult> paintOverlapped(const cv::Mat& frame);
+    std::optional<FrameResult> finishOverlapped();
     // The next paint() starts a new painting (as after a scene cut).
     void reset() { stages_->reset(); }
     // The driver's own limit for the last frame: its quads drawn again with a flat shader, in GPU
@@ -57,12 +65,20 @@ public:
     size_t lastQuadCount() const { return lastBatch_ ? lastBatch_->quads.size() : 0; }
 
 private:
+    // Uploads the frame and submits its analysis to the recorder; the CPU stages that need only the
+    // pixels run meanwhile. Returns the 8-bit frame the analysis sees.
+    cv::Mat beginFrame(const cv::Mat& frame, bool liveColour);
+    // Waits for the analysis, then the strokes on the CPU: the batch the stroke pass draws.
+    const QuadBatch& strokesOf(const cv::Mat& rgb8, FrameResult& result);
+
     const gpu::Context& ctx_;
     PaintParams params_;
     FrameDepth depth_;
     WorkerPool pool_;
-    gpu::CommandRecorder recorder_;
     gpu::GpuTimer timer_;
+    gpu::GpuTimer paintTimer_;  // the overlapped schedule's painting, in flight beside the analysis
+    std::optional<FrameResult> pending_;  // strokes made, painting not yet drawn
+    double carriedMs_ = 0;                // calls since the last result, for its totalMs
     FrameInput input_;
     std::unique_ptr<PaintStages> stages_;
     std::unique_ptr<StrokeRenderer> renderer_;
@@ -72,6 +88,10 @@ private:
     // canvas or the renderer's quads hold anything else.
     static constexpr size_t kNotGrowing = SIZE_MAX;
     size_t grown_ = kNotGrowing;
+    // Declared last, so destroyed first: each waits for its submission (say, an analysis in flight
+    // when the painting's submission failed) before what the commands use goes.
+    gpu::CommandRecorder recorder_;
+    gpu::CommandRecorder paintRecorder_;  // the overlapped schedule's painting
 };
 
 // The painter of params.style for frames of width x height.
