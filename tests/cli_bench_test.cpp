@@ -30,6 +30,7 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
     EXPECT_EQ(r.err, "");
     EXPECT_NE(r.out.find("paint/raw"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("GPU stages (every timestamped pass)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("overlapped (the command line's clip schedule)"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
     EXPECT_FALSE(j["device"].get<std::string>().empty());
     const std::string type = j["device_type"];
@@ -74,6 +75,7 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
         } else {
             EXPECT_FALSE(run.contains("mask_draw_ms")) << "straight strokes have no brush to fetch";
         }
+        EXPECT_GT(run["overlapped_ms"].get<double>(), 0.0) << "the clip schedule's frame time";
         EXPECT_GT(run["ms_per_megapixel"].get<double>(), 0.0);
         EXPECT_GT(run["warping_error"].get<double>(), 0.0);
         EXPECT_TRUE(run["peers"].empty());

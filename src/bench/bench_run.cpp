@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -143,6 +144,17 @@ BenchRun paintRun(const gpu::Context& ctx, const BenchClip& clip, cv::Size size,
         t.totalMs = r.totalMs;
         timings.push_back(std::move(t));
     }
+    // The same frames on the command line's clip schedule (each frame's CPU stages while the GPU
+    // paints the frame before): a frame's wall time there, one result to the next.
+    {
+        auto overlapped = makeFramePainter(ctx, uint32_t(size.width), uint32_t(size.height), p, cpuThreads);
+        std::vector<double> period;
+        for (size_t i = 0; i < frames.size(); ++i)
+            if (std::optional<FrameResult> r = overlapped->paintOverlapped(frames[i]); r && int(i) > warmup)
+                period.push_back(r->totalMs);
+        overlapped->finishOverlapped();
+        run.overlappedMs = period.empty() ? 0 : median(period);
+    }
     run.frames = int(strokes.size());
     for (auto& [stage, v] : stages) run.stages[stage] = statsOf(v);
     run.strokes = statsOf(strokes);
@@ -239,6 +251,7 @@ nlohmann::json benchJson(const gpu::Context& ctx, const std::vector<BenchRun>& r
         j["quads_per_stroke"] = r.quadsPerStroke;
         j["raw_draw_ms"] = r.rawDrawMs;
         j["painting_vs_raw"] = r.paintingVsRaw;
+        if (r.overlappedMs > 0) j["overlapped_ms"] = r.overlappedMs;
         if (r.maskDrawMs > 0) {
             j["mask_draw_ms"] = r.maskDrawMs;
             j["mask_vs_raw"] = r.rawDrawMs > 0 ? r.maskDrawMs / r.rawDrawMs : 0;
@@ -305,6 +318,12 @@ std::string benchTable(const std::vector<BenchRun>& runs) {
         if (r.gpuStages.median > 0) {
             std::snprintf(line, sizeof line, "    GPU stages (every timestamped pass): %.1f ms (%.1f-%.1f) = %.1f fps\n",
                           r.gpuStages.median, r.gpuStages.min, r.gpuStages.max, framesPerSecond(r.gpuStages.median));
+            t << line;
+        }
+        if (r.overlappedMs > 0) {
+            std::snprintf(line, sizeof line,
+                          "    overlapped (the command line's clip schedule): %.1f ms a frame = %.1f fps, %.2fx the total\n",
+                          r.overlappedMs, framesPerSecond(r.overlappedMs), r.overlappedMs / r.stages.at("total").median);
             t << line;
         }
         if (r.maskDrawMs > 0 && r.rawDrawMs > 0) {

@@ -68,6 +68,7 @@ struct BenchRun {
     double quadsPerStroke = 0;
     double rawDrawMs = 0, paintingVsRaw = 0;   // the same quads with a flat shader; painting ms / that
     double maskDrawMs = 0;                     // curly: the same quads with the brush mask alone (0: not run)
+    double overlappedMs = 0;                   // a frame's wall time on the command line's clip schedule
     double msPerMegapixel = 0, msPer10kStrokes = 0;
     double warpingError = 0, warpingErrorFloor = 0;    // over all painted frames
     double oursOnPeerFrames = 0;                       // our warping error on the peers' frames
