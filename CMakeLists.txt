@@ -123,7 +123,7 @@ target_include_directories(impasto_base SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 impasto_room(gpu CORE SOURCES ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS}
              ROOMS base LIBS impasto_public_leaf Vulkan::Vulkan opencv_core)
 target_include_directories(impasto_gpu PRIVATE ${SHADER_OUT})
-impasto_room(field CORE ROOMS gpu base)
+impasto_room(field CORE ROOMS gpu base LIBS opencv_imgproc)
 impasto_room(track CORE ROOMS base LIBS ${CORE_OPENCV})
 impasto_room(strokes CORE ROOMS field track base)
 impasto_room(paint CORE ROOMS gpu strokes base)

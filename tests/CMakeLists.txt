@@ -60,6 +60,7 @@ impasto_test(strokes_reshape_test)
 # --- GPU: plumbing, tensor field, stroke pass, the whole still painting ---
 impasto_test(gpu_context_test)
 impasto_test(field_tensor_test)
+impasto_test(field_host_tensor_test)
 impasto_test(paint_still_test)
 impasto_test(paint_raw_draw_test)
 impasto_test(paint_timelapse_test)

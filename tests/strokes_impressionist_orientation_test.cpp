@@ -1,4 +1,5 @@
 // Litwinowicz 1997 §3.B: strokes normal to the gradient, near-zero gradients filled from around them.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +10,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/params.hpp"
+#include "field/host_tensor_field.hpp"
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_orientation.hpp"
+#include "support/gpu_test.hpp"
 
 using namespace impasto;
 
@@ -150,4 +153,89 @@ TEST(ImpressionistOrientation, RunningHeadingBlendsSmallTurnsAndTakesLargeOnes) 
     // Axial: a field turned by 180 degrees is the same stroke, no turn at all.
     orientStrokes(strokes, field(260.f * deg), p, following);
     EXPECT_NEAR(std::remainder(strokes[0].angle / deg - 80.f, 180.f), 0.f, 1e-3f);
+}
+
+namespace {
+
+// The orientation field of the impressionist style as its stages build it: the pull-push pyramid of
+// the wider blur's gradients (HostTensorField, the GPU passes' host side), at 2 px regions.
+TensorPyramid orientationPyramid(const cv::Mat& rgb) {
+    FieldParams f;
+    ImpressionistParams p;
+    f.blurSigma = orientationBlurSigma(p);
+    f.edgeThreshold = p.nearZeroGradient / 255.f;
+    f.edgeHysteresis = p.nearZeroHysteresis;
+    f.regionPx = 2;
+    HostTensorField field(uint32_t(rgb.cols), uint32_t(rgb.rows), f, FieldOutputs::Pyramid);
+    field.compute(fieldLuminance(rgb));
+    return field.pyramid();
+}
+
+// The per-pixel direction image of the pyramid (each pixel centre's stroke direction), which
+// orientStrokes(directions) samples bilinearly in doubled-angle form.
+cv::Mat directionImage(const TensorPyramid& pyramid) {
+    cv::Mat directions(pyramid.imageHeight, pyramid.imageWidth, CV_32FC2);
+    for (int y = 0; y < directions.rows; ++y)
+        for (int x = 0; x < directions.cols; ++x) {
+            const glm::vec2 d = pyramid.strokeDirection(0, {float(x) + 0.5f, float(y) + 0.5f});
+            directions.at<cv::Vec2f>(y, x) = {d.x, d.y};
+        }
+    return directions;
+}
+
+}  // namespace
+
+TEST(ImpressionistOrientation, PyramidSampledAtTheCentresIsThePixelFieldSampledThere) {
+    // At pixel centres both read the same tensor. Between them the pyramid interpolates the tensors and
+    // the image the unit directions made of them; those differ where the direction turns within a pixel
+    // or two, at junctions where the tensors nearly cancel. On this photo: median ~0.23 degrees, 99% within
+    // ~7 (the strokes' own perturbation dAngle is up to 15).
+    ImpressionistParams p;
+    const cv::Mat rgb = impasto::testing::loadPhoto("fruits.jpg", {320, 240});
+    const TensorPyramid pyramid = orientationPyramid(rgb);
+    const cv::Mat directions = directionImage(pyramid);
+    cv::RNG rng(3);
+    std::vector<ImpressionistStroke> onCentres, between;
+    for (int i = 0; i < 4000; ++i) {
+        ImpressionistStroke s;
+        s.dAngle = rng.uniform(-0.2f, 0.2f);
+        s.centre = {float(rng.uniform(0, rgb.cols)) + 0.5f, float(rng.uniform(0, rgb.rows)) + 0.5f};
+        onCentres.push_back(s);
+        s.centre = {rng.uniform(0.f, float(rgb.cols)), rng.uniform(0.f, float(rgb.rows))};
+        between.push_back(s);
+    }
+    for (std::vector<ImpressionistStroke>* strokes : {&onCentres, &between}) {
+        std::vector<ImpressionistStroke> fromImage = *strokes, fromPyramid = *strokes;
+        orientStrokes(fromImage, directions, p);
+        orientStrokes(fromPyramid, pyramid, p);
+        std::vector<float> diff;
+        for (size_t i = 0; i < fromImage.size(); ++i) diff.push_back(axialDiffDeg(fromImage[i].angle, fromPyramid[i].angle));
+        std::sort(diff.begin(), diff.end());
+        const float median = diff[diff.size() / 2], p99 = diff[diff.size() * 99 / 100];
+        if (strokes == &onCentres) {
+            EXPECT_LT(diff.back(), 0.01f) << "at pixel centres the same tensor";
+        } else {
+            std::printf("orientation between pixel centres, degrees: median %.4f, 99th percentile %.3f, max %.2f\n",
+                        median, p99, diff.back());
+            EXPECT_LT(median, 0.3f);
+            EXPECT_LT(p99, 10.f);
+        }
+    }
+}
+
+TEST(ImpressionistOrientation, PyramidGivesTheStrokeAlongTheEdge) {
+    // Stripes at 30 degrees: strokes run along them, at the dAngle asked for on top.
+    const cv::Mat rgb = stripesAroundAFlatBand(160, 120, 30.f, 0.f);
+    const TensorPyramid pyramid = orientationPyramid(rgb);
+    ImpressionistParams p;
+    std::vector<ImpressionistStroke> strokes(3);
+    strokes[0].centre = {40.3f, 50.7f};
+    strokes[1].centre = {80.f, 60.f};
+    strokes[2].centre = {101.9f, 33.2f};
+    strokes[2].dAngle = 0.1f;
+    orientStrokes(strokes, pyramid, p);
+    const float deg = float(M_PI / 180.0);
+    EXPECT_LT(axialDiffDeg(strokes[0].angle, 30.f * deg), 2.f);
+    EXPECT_LT(axialDiffDeg(strokes[1].angle, 30.f * deg), 2.f);
+    EXPECT_LT(axialDiffDeg(strokes[2].angle, 30.f * deg + 0.1f), 2.f);
 }

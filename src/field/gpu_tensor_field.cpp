@@ -1,11 +1,13 @@
 #include "field/gpu_tensor_field.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <iterator>
 
 #include "base/error.hpp"
+#include "field/host_tensor_field.hpp"
 #include "gpu/barriers.hpp"
 
 namespace impasto {
@@ -167,7 +169,7 @@ void GpuTensorField::record(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t 
             computeToCompute(ctx_, cmd);
         }
         TimedPass t(ctx_, timer, cmd, "gaussian_blur");
-        int32_t radius = int32_t(std::ceil(3.f * params_.blurSigma));
+        int32_t radius = blurRadius(params_.blurSigma);
         // Each invocation makes kBlurRun outputs along the blur's direction (gaussian_blur.comp).
         BlurPush h{width_, height_, radius, params_.blurSigma, 0};
         blur_.dispatch(cmd, blurHSet_, &h, divUp(width_, kBlurRun), height_);
@@ -228,7 +230,8 @@ void GpuTensorField::recordPyramid(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
     {
         TimedPass t(ctx_, timer, cmd, "pyramid_pull");
         FillPush f{};
-        for (int d2 = 0; d2 < 9; ++d2) f.weightAt[d2] = std::exp(-std::sqrt(float(d2)) / params_.fillSigma);
+        const std::array<float, 9> weights = fillWeights(params_.fillSigma);
+        std::copy(weights.begin(), weights.end(), std::begin(f.weightAt));
         for (size_t k = 0; k < topLevel_; ++k) {
             const PyramidLevelLayout& l = levels_[k];
             f.offset = l.offset;
@@ -262,27 +265,7 @@ void GpuTensorField::recordPyramid(VkCommandBuffer cmd, gpu::GpuTimer& timer) {
 
 TensorPyramid GpuTensorField::pyramid(uint32_t slot) const {
     if (!readPyramid_) throw Error("internal error: the tensor field was made without pyramid readback");
-    TensorPyramid out;
-    out.imageWidth = int(width_);
-    out.imageHeight = int(height_);
-    const float* data = readbacks_.at(slot).pyramid.as<float>();
-    float regionPx = float(std::max(1, params_.regionPx));
-    for (const PyramidLevelLayout& l : levels_) {
-        TensorLevel level;
-        level.width = int(l.width);
-        level.height = int(l.height);
-        level.regionPx = regionPx;
-        level.tensor.resize(size_t(l.width) * l.height);
-        level.source.resize(level.tensor.size());
-        for (size_t i = 0; i < level.tensor.size(); ++i) {
-            const float* e = data + 4 * (l.offset + i);
-            level.tensor[i] = {e[0], e[1]};
-            level.source[i] = e[2] > 0.f ? TensorSource(std::lround(e[3])) : TensorSource::None;
-        }
-        out.levels.push_back(std::move(level));
-        regionPx *= 2.f;
-    }
-    return out;
+    return pyramidFromEntries(readbacks_.at(slot).pyramid.as<float>(), levels_, width_, height_, params_.regionPx);
 }
 
 cv::Mat GpuTensorField::magnitude(uint32_t slot) const {

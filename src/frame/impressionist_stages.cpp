@@ -6,7 +6,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "frame/gpu_frame.hpp"
@@ -50,12 +49,17 @@ ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInp
     : width_(input.width()),
       height_(input.height()),
       params_(params),
-      clipField_(ctx, input.buffer(), width_, height_, clippingField(params.impressionist), {},
-                 FieldOutputs::Magnitude, slots),
-      orientField_(ctx, input.buffer(), width_, height_, orientationField(params.impressionist), {},
-                   FieldOutputs::Pyramid, slots),
       strokes_(params.impressionist, params.seed),
       tracker_(params.tracker) {
+    if (ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) {
+        hostClip_.emplace(width_, height_, clippingField(params.impressionist), FieldOutputs::Magnitude);
+        hostOrient_.emplace(width_, height_, orientationField(params.impressionist), FieldOutputs::Pyramid);
+    } else {
+        clipField_.emplace(ctx, input.buffer(), width_, height_, clippingField(params.impressionist),
+                           std::vector<uint32_t>{}, FieldOutputs::Magnitude, slots);
+        orientField_.emplace(ctx, input.buffer(), width_, height_, orientationField(params.impressionist),
+                             std::vector<uint32_t>{}, FieldOutputs::Pyramid, slots);
+    }
     // With the artist's brushes the strokes are textured with them (Litwinowicz 1997 Color Plates 7-8).
     const CurlyParams& curly = params.curly;
     if (params.impressionist.brush == ImpressionistBrush::Textured || !curly.userBrushes.empty()) {
@@ -79,7 +83,8 @@ void ImpressionistStages::reset() {
     lastHistogram_.release();
     noiseSigma_ = previousNoise_ = -1.0;
     previewed_ = false;
-    orientField_.forgetVerdicts();
+    if (orientField_) orientField_->forgetVerdicts();
+    if (hostOrient_) hostOrient_->forgetVerdicts();
 }
 
 void ImpressionistStages::measureNoise(const cv::Mat& rgb8) {
@@ -105,32 +110,17 @@ bool ImpressionistStages::gpuOrientation() const {
 }
 
 void ImpressionistStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
-    if (params_.impressionist.clip) clipField_.record(cmd, timer, slot);
-    if (gpuOrientation()) {
-        orientField_.setEdgeThreshold(nearZeroThreshold(params_.impressionist, noiseSigma_) / 255.f);
-        orientField_.record(cmd, timer, slot);
+    if (params_.impressionist.clip && clipField_) clipField_->record(cmd, timer, slot);
+    if (gpuOrientation() && orientField_) {
+        orientField_->setEdgeThreshold(nearZeroThreshold(params_.impressionist, noiseSigma_) / 255.f);
+        orientField_->record(cmd, timer, slot);
     }
-}
-
-cv::Mat ImpressionistStages::directionsFromPyramid(const TensorPyramid& pyramid) const {
-    cv::Mat directions(int(height_), int(width_), CV_32FC2);
-    // Rows are independent: split them over the cores (the same values however they are split).
-    cv::parallel_for_(cv::Range(0, int(height_)), [&](const cv::Range& rows) {
-        for (int y = rows.start; y < rows.end; ++y) {
-            auto* row = directions.ptr<cv::Vec2f>(y);
-            for (int x = 0; x < int(width_); ++x) {
-                glm::vec2 d = pyramid.strokeDirection(0, {float(x) + 0.5f, float(y) + 0.5f});
-                row[x] = {d.x, d.y};
-            }
-        }
-    });
-    return directions;
 }
 
 void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.index = frameIndex_;
-    // tensor_field: the GPU blur + Sobel (+ pull-push) passes for clipping and orientation; orientation,
-    // clipping and colour: the CPU sampling per stroke (orientation includes the direction image).
+    // tensor_field: the blur + Sobel (+ pull-push) passes for clipping and orientation, on the GPU or
+    // (a CPU driver) the host; orientation, clipping and colour: the CPU sampling per stroke.
     result.stagesMs = {{Stage::TensorField, 0}, {Stage::Flow, 0},     {Stage::Triangulation, 0},
                        {Stage::Orientation, 0}, {Stage::Clipping, 0}, {Stage::Colour, 0},
                        {Stage::Quads, 0},       {Stage::Painting, 0}, {Stage::Readback, 0}};
@@ -161,10 +151,24 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     const ImpressionistParams& ip = params_.impressionist;
     auto t0 = FrameClock::now();
     ImpressionistShading shading;
-    if (ip.clip) shading.magnitude = clipField_.magnitude(slot);
     TensorPyramid orientation;
-    if (gpuOrientation()) orientation = orientField_.pyramid(slot);
-    result.stagesMs[Stage::Readback] += msSince(t0);
+    if (hostClip_) {
+        const cv::Mat luminance = ip.clip || gpuOrientation() ? fieldLuminance(rgb8) : cv::Mat();
+        if (ip.clip) {
+            hostClip_->compute(luminance);
+            shading.magnitude = hostClip_->magnitude();
+        }
+        if (gpuOrientation()) {
+            hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
+            hostOrient_->compute(luminance);
+            orientation = hostOrient_->pyramid();
+        }
+        result.stagesMs[Stage::TensorField] += msSince(t0);
+    } else {
+        if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
+        if (gpuOrientation()) orientation = orientField_->pyramid(slot);
+        result.stagesMs[Stage::Readback] += msSince(t0);
+    }
     t0 = FrameClock::now();
     if (colours_.empty()) {
         shading.colourSource = impressionistColourSource(rgb8);
@@ -201,7 +205,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     t0 = FrameClock::now();
     if (!ip.constantAngle) {
         if (gpuOrientation()) {
-            shading.directions = directionsFromPyramid(orientation);
+            shading.field = std::move(orientation);
         } else {
             shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate,
                                                            {}, noiseSigma_);

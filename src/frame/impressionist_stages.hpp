@@ -1,14 +1,16 @@
 // Frames through the impressionist style (Litwinowicz 1997): blur + Sobel on the GPU for clipping,
-// a wider blur whose near-zero gradients the tensor pull-push pyramid fills for orientation; dense
-// optical flow (and tracked features for the motion the frame shares), Delaunay add/delete and
-// per-stroke shading on the CPU; one quad per stroke on the GPU.
+// a wider blur whose near-zero gradients the tensor pull-push pyramid fills for orientation (both on
+// the host with a CPU driver); dense optical flow (and tracked features for the motion the frame
+// shares), Delaunay add/delete and per-stroke shading on the CPU; one quad per stroke on the GPU.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include <opencv2/core/mat.hpp>
 
 #include "field/gpu_tensor_field.hpp"
+#include "field/host_tensor_field.hpp"
 #include "frame/paint_stages.hpp"
 #include "strokes/impressionist_coherence.hpp"
 #include "track/dense_flow.hpp"
@@ -29,13 +31,16 @@ public:
     void reset() override;
 
 private:
-    cv::Mat directionsFromPyramid(const TensorPyramid& pyramid) const;
     bool gpuOrientation() const;
     void measureNoise(const cv::Mat& rgb8);
 
     uint32_t width_, height_;
     PaintParams params_;
-    GpuTensorField clipField_, orientField_;
+    // The edges for clipping and the orientation field: Vulkan compute passes on a GPU; on a CPU driver,
+    // whose shaders run on the cores the host code would, the same passes on the host, several times
+    // cheaper there. One side of each is made.
+    std::optional<GpuTensorField> clipField_, orientField_;
+    std::optional<HostTensorField> hostClip_, hostOrient_;
     ImpressionistStrokeSet strokes_;
     FeatureTracker tracker_;  // measures the motion the frame shares (dominantMotion)
     FlowTextureBuffers flowTexture_;

@@ -209,7 +209,11 @@ void ImpressionistStrokeSet::shade(const ImpressionistShading& sh, Impressionist
     colourStrokes(strokes_, sh.colourSource, {params_.colourFollow, params_.followWeight}, sh.colourCeiling);
     if (stats) stats->colourMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    orientStrokes(strokes_, sh.directions, params_, {params_.angleFollowDeg * float(M_PI / 180.0), params_.followWeight});
+    const Following heading{params_.angleFollowDeg * float(M_PI / 180.0), params_.followWeight};
+    if (!params_.constantAngle && !sh.field.levels.empty())
+        orientStrokes(strokes_, sh.field, params_, heading);
+    else
+        orientStrokes(strokes_, sh.directions, params_, heading);
     if (stats) stats->orientationMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
     clipStrokes(strokes_, sh.magnitude, params_, {params_.clipFollowPx, params_.followWeight});

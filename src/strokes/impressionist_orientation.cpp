@@ -313,6 +313,25 @@ float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px) {
     return 0.5f * std::atan2(v[1], v[0]);
 }
 
+namespace {
+
+// stroke.angle from the doubled-angle field sample(centre), through the running heading.
+template <class Sample>
+void orientFollowing(std::vector<ImpressionistStroke>& strokes, Following following,
+                     const Sample& sample) {
+    // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
+    const float minCos = std::cos(2.f * following.follow);
+    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
+        const glm::vec2 sampled = sample(s.centre);
+        const float len = glm::length(s.heading);
+        const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
+        s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
+        s.angle = 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle;
+    });
+}
+
+}  // namespace
+
 void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions, const ImpressionistParams& p,
                    Following following) {
     if (p.constantAngle) {
@@ -320,16 +339,26 @@ void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& dir
         return;
     }
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
-    // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
-    const float minCos = std::cos(2.f * following.follow);
-    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
-        const float a = sampleStrokeAngle(directions, s.centre);
-        const glm::vec2 sampled{std::cos(2.f * a), std::sin(2.f * a)};
-        const float len = glm::length(s.heading);
-        const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
-        s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
-        s.angle = 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle;
+    orientFollowing(strokes, following, [&](glm::vec2 c) {
+        const float a = sampleStrokeAngle(directions, c);
+        return glm::vec2{std::cos(2.f * a), std::sin(2.f * a)};
     });
+}
+
+glm::vec2 doubledStrokeAt(const TensorPyramid& field, glm::vec2 px) {
+    const glm::vec2 t = field.tensorAt(0, px);
+    const float r2 = glm::dot(t, t);
+    return r2 < 1e-20f ? glm::vec2(1.f, 0.f) : -t / std::sqrt(r2);
+}
+
+void orientStrokes(std::vector<ImpressionistStroke>& strokes, const TensorPyramid& field, const ImpressionistParams& p,
+                   Following following) {
+    if (p.constantAngle) {
+        for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;
+        return;
+    }
+    if (field.levels.empty()) throw Error("orientStrokes: an empty tensor pyramid");
+    orientFollowing(strokes, following, [&](glm::vec2 c) { return doubledStrokeAt(field, c); });
 }
 
 }  // namespace impasto

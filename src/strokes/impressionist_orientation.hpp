@@ -16,6 +16,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "base/params.hpp"
+#include "field/tensor_pyramid.hpp"
 #include "strokes/impressionist_stroke.hpp"
 
 namespace impasto {
@@ -74,5 +75,16 @@ float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);
 // follows the sampled one as `following` says (follow in radians, the axial difference; 0 = the paper).
 void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions,
                    const ImpressionistParams& params, Following following = {});
+
+// The same with the field sampled at each stroke's centre from the tensor pyramid's finest level (its
+// tensor interpolated bilinearly, then turned into the stroke's doubled angle), instead of from a
+// per-pixel direction image.
+void orientStrokes(std::vector<ImpressionistStroke>& strokes, const TensorPyramid& field,
+                   const ImpressionistParams& params, Following following = {});
+
+// The doubled-angle stroke direction (cos 2φ, sin 2φ) the pyramid gives at px: the tensor
+// P (cos 2θ, sin 2θ) of the gradient angle θ, turned by 90° (negated) and normalised; (1, 0) where it is 0
+// (strokeDirectionOf's direction).
+glm::vec2 doubledStrokeAt(const TensorPyramid& field, glm::vec2 px);
 
 }  // namespace impasto

@@ -1,0 +1,60 @@
+// The tensor field of GpuTensorField computed by the CPU itself: the same passes (luminance, blur,
+// Sobel tensor with its threshold and hysteresis, region sums, pyramid base, fill, pull, push) in the
+// same order and arithmetic, for a CPU Vulkan driver, whose compute shaders run on the same cores
+// several times slower than this code. Its pyramid and magnitude equal the GPU's to float rounding
+// (tests/field_host_tensor_test.cpp). Without the layers' detail maps (the impressionist style's fields).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec4.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "base/params.hpp"
+#include "field/gpu_tensor_field.hpp"
+#include "field/tensor_pyramid.hpp"
+
+namespace impasto {
+
+// The frame's luminance as the passes see it (luminance.comp's Rec. 601 weights, in [0, 1]), CV_32F,
+// from a CV_8UC3 RGB frame.
+cv::Mat fieldLuminance(const cv::Mat& rgb8);
+
+// The Gaussian the blur passes apply (gaussian_blur.comp): exp(-i^2 / (2 sigma^2)) for |i| <= radius,
+// normalised, borders clamped to the nearest pixel, along x and then y.
+int32_t blurRadius(float sigma);
+cv::Mat blurLuminance(const cv::Mat& luminance, float sigma);
+
+// The fill's weights exp(-d / fillSigma) by squared distance d^2 = dx^2 + dy^2 in 0..8 (pyramid_fill.comp).
+std::array<float, 9> fillWeights(float fillSigma);
+
+// The pyramid from its entries (a, b, assigned, source) level after level as the passes lay them out.
+TensorPyramid pyramidFromEntries(const float* entries, const std::vector<PyramidLevelLayout>& levels,
+                                 uint32_t width, uint32_t height, int regionPx);
+
+class HostTensorField {
+public:
+    HostTensorField(uint32_t width, uint32_t height, const FieldParams& params, FieldOutputs outputs);
+
+    // The field of a frame from its fieldLuminance; the outputs are read until the next call.
+    void compute(const cv::Mat& luminance);
+    void setEdgeThreshold(float threshold) { params_.edgeThreshold = threshold; }
+    void forgetVerdicts() { forgetVerdicts_ = true; }
+
+    TensorPyramid pyramid() const;
+    const cv::Mat& magnitude() const { return magnitude_; }
+
+private:
+    uint32_t width_, height_;
+    FieldParams params_;
+    std::vector<PyramidLevelLayout> levels_;
+    bool readPyramid_, readMagnitude_;
+    bool forgetVerdicts_ = true;
+    std::vector<uint8_t> verdict_;          // per pixel: 0 none yet, 1 weak, 2 strong (sobel_tensor.comp)
+    std::vector<glm::vec4> sums_, raw_, filled_;  // region sums; the pyramid pulled and filled
+    cv::Mat magnitude_;
+};
+
+}  // namespace impasto
