@@ -449,3 +449,26 @@ TEST(ImpressionistCoherence, NoisyCompressingFlowKeepsTheCountBounded) {
                 meanOf(counts, 200, counts.size()), *std::max_element(counts.begin(), counts.end()));
     EXPECT_GT(double(*std::max_element(counts.begin(), counts.end())), 2.0 * double(counts.front()));
 }
+
+TEST(ImpressionistDelaunay, InsertionOrderIsTheSortedKeysWithTiesByIndex) {
+    // A grid (many points in each Morton cell of a quarter pixel: ties) and random points over a frame
+    // wider than 16 bits of the key's lattice would take (the key clamps), in one list.
+    std::vector<glm::vec2> points;
+    for (int y = 0; y < 60; ++y)
+        for (int x = 0; x < 80; ++x) points.push_back({float(x) * 8.f + 0.1f * float(x % 3), float(y) * 8.f});
+    for (int k = 0; k < 3000; ++k) points.push_back(points[size_t(k * 7) % points.size()]);  // exact duplicates
+    cv::RNG rng(5);
+    for (int k = 0; k < 20000; ++k) points.push_back({rng.uniform(0.f, 17000.f), rng.uniform(0.f, 480.f)});
+    std::vector<std::pair<uint64_t, int>> reference;
+    for (int i = 0; i < int(points.size()); ++i) reference.push_back({insertionKey(i, points[size_t(i)]), i});
+    std::sort(reference.begin(), reference.end());
+    const std::vector<int> order = insertionOrder(points);
+    ASSERT_EQ(order.size(), reference.size());
+    std::set<uint64_t> rounds;
+    for (size_t k = 0; k < order.size(); ++k) {
+        ASSERT_EQ(order[k], reference[k].second) << "position " << k;
+        rounds.insert(reference[k].first >> 32);
+    }
+    EXPECT_EQ(rounds.size(), 3u) << "the three rounds, the sparse ones first";
+    EXPECT_TRUE(insertionOrder({}).empty());
+}

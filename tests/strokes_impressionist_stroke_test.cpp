@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "base/error.hpp"
 #include "base/params.hpp"
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_stroke.hpp"
@@ -107,4 +108,28 @@ TEST(ImpressionistStroke, RunningColourBlendsSmallChangesAndTakesLargeOnes) {
     // follow = 0 is the paper: every frame's sample as it is.
     colourStrokes(strokes, impressionistColourSource(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(190))));
     EXPECT_NEAR(strokes[0].colour.r * 255.f, 190.f, 1e-3f);
+}
+
+TEST(ImpressionistStroke, EightBitFrameGivesTheColoursOfItsFloatSource) {
+    // Noise, so that every stroke's four pixels differ; strokes anywhere, off the frame included.
+    cv::Mat rgb8(37, 53, CV_8UC3);
+    cv::RNG rng(11);
+    rng.fill(rgb8, cv::RNG::UNIFORM, 0, 256);
+    std::vector<ImpressionistStroke> strokes(500);
+    for (ImpressionistStroke& s : strokes) {
+        s.centre = {rng.uniform(-2.f, 55.f), rng.uniform(-2.f, 39.f)};
+        s.dColour = {rng.uniform(-15.f, 15.f), rng.uniform(-15.f, 15.f), rng.uniform(-15.f, 15.f)};
+        s.dIntensity = rng.uniform(0.85f, 1.15f);
+    }
+    std::vector<ImpressionistStroke> fromBytes = strokes, fromFloats = strokes;
+    colourStrokes(fromBytes, rgb8);
+    colourStrokes(fromFloats, impressionistColourSource(rgb8));
+    size_t grey = 0;
+    for (size_t i = 0; i < strokes.size(); ++i) {
+        EXPECT_EQ(fromBytes[i].colour, fromFloats[i].colour) << "stroke " << i;
+        EXPECT_EQ(fromBytes[i].sampledColour, fromFloats[i].sampledColour) << "stroke " << i;
+        grey += fromBytes[i].colour.x == fromBytes[i].colour.y;
+    }
+    EXPECT_LT(grey, strokes.size() / 10) << "the channels are read in their order";
+    EXPECT_THROW(colourStrokes(fromBytes, cv::Mat(4, 4, CV_8UC4, cv::Scalar::all(1))), Error);
 }

@@ -171,7 +171,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     }
     t0 = FrameClock::now();
     if (colours_.empty()) {
-        shading.colourSource = impressionistColourSource(rgb8);
+        shading.colourSource = rgb8;  // sampled as floats where the strokes are (colourStrokes)
     } else {
         shading.colourSource = colours_;
         shading.colourCeiling = std::numeric_limits<float>::max();

@@ -32,7 +32,7 @@ struct ImpressionistUpdateStats {
 // What a frame's strokes are shaded from. The CPU makes all three from the frame (prepareShading);
 // the GPU path can fill them from its own passes.
 struct ImpressionistShading {
-    cv::Mat colourSource;  // CV_32FC3 RGB 0..255 (impressionistColourSource)
+    cv::Mat colourSource;  // CV_32FC3 RGB 0..255 (impressionistColourSource), or the CV_8UC3 RGB frame
     // The most a perturbed colour may be, on 0..255: white for an 8-bit frame; a frame of more depth
     // (colourSource passing 255 where it holds more than white) keeps its highlights.
     float colourCeiling = 255.f;

@@ -24,7 +24,8 @@ cv::Mat impressionistColourSource(const cv::Mat& rgb8) {
 namespace {
 
 glm::vec3 sampleAt(const ImpressionistStroke& s, const cv::Mat& source) {
-    const cv::Vec3f c = sampleBilinear<cv::Vec3f>(source, s.centre);
+    const cv::Vec3f c = source.depth() == CV_8U ? sampleBilinear<cv::Vec3b, cv::Vec3f>(source, s.centre)
+                                                : sampleBilinear<cv::Vec3f>(source, s.centre);
     return {c[0], c[1], c[2]};
 }
 
@@ -40,7 +41,8 @@ glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source, floa
 
 void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following,
                    float ceiling) {
-    if (source.type() != CV_32FC3) throw Error("colourStrokes: expected a CV_32FC3 colour source");
+    if (source.type() != CV_32FC3 && source.type() != CV_8UC3)
+        throw Error("colourStrokes: expected a CV_32FC3 or CV_8UC3 colour source");
     forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const glm::vec3 sample = sampleAt(s, source);
         const glm::vec3 change = glm::abs(sample - s.sampledColour);

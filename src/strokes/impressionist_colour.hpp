@@ -18,7 +18,8 @@ cv::Mat impressionistColourSource(const cv::Mat& rgb8);
 // may keep its highlights above it).
 glm::vec3 strokeColour(const ImpressionistStroke& stroke, const cv::Mat& colourSource, float ceiling = 255.f);
 
-// Colours every stroke from colourSource, its running colour following the video as `following` says
+// Colours every stroke from colourSource (impressionistColourSource's, or the CV_8UC3 RGB frame itself,
+// read as floats at the four pixels each stroke samples: the same colours), its running colour following the video as `following` says
 // (impressionist_stroke.hpp; the change is measured per channel on 0..255). follow = 0 re-samples every
 // frame as the paper does.
 void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& colourSource,

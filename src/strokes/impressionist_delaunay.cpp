@@ -67,6 +67,42 @@ double cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c
 
 }  // namespace
 
+uint64_t insertionKey(int index, glm::vec2 point) {
+    const int round = std::min(2, std::countr_zero(splitMix(uint64_t(index)) | (uint64_t(1) << 24)) / 3);
+    return (uint64_t(2 - round) << 32) | mortonKey(point);
+}
+
+std::vector<int> insertionOrder(const std::vector<glm::vec2>& points) {
+    // Least significant digit first, each pass stable: linear in the points where a comparison sort of
+    // the pairs was a tenth of the stage's instructions; the indices start in increasing order, so equal
+    // keys keep it.
+    constexpr int kDigitBits = 12, kDigits = 3;  // 36 bits >= the keys' 2 + 32
+    constexpr size_t kBuckets = size_t(1) << kDigitBits;
+    const size_t n = points.size();
+    std::vector<uint64_t> keys(n), keysTmp(n);
+    std::vector<int> order(n), orderTmp(n);
+    for (size_t i = 0; i < n; ++i) {
+        keys[i] = insertionKey(int(i), points[i]);
+        order[i] = int(i);
+    }
+    std::vector<size_t> start(kBuckets);
+    for (int d = 0; d < kDigits; ++d) {
+        const int shift = d * kDigitBits;
+        std::fill(start.begin(), start.end(), 0);
+        for (uint64_t k : keys) ++start[(k >> shift) & (kBuckets - 1)];
+        size_t sum = 0;
+        for (size_t& c : start) sum += std::exchange(c, sum);
+        for (size_t i = 0; i < n; ++i) {
+            const size_t at = start[(keys[i] >> shift) & (kBuckets - 1)]++;
+            keysTmp[at] = keys[i];
+            orderTmp[at] = order[i];
+        }
+        keys.swap(keysTmp);
+        order.swap(orderTmp);
+    }
+    return order;
+}
+
 RemovalCost removalCost(glm::vec2 centre, const std::vector<glm::vec2>& ring, const std::vector<char>& ringIsStroke) {
     constexpr float kInf = std::numeric_limits<float>::infinity();
     RemovalCost cost{kInf, kInf, kInf};
@@ -164,13 +200,7 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     // between that front and the far sides and takes ~10 flips (1.2 G instructions a frame at 200k
     // strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh costs 0.85 G.
     // Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
-    std::vector<std::pair<uint64_t, int>> order(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) {
-        const int round = std::min(2, std::countr_zero(splitMix(uint64_t(i)) | (uint64_t(1) << 24)) / 3);
-        order[size_t(i)] = {(uint64_t(2 - round) << 32) | mortonKey(points[size_t(i)]), i};
-    }
-    std::sort(order.begin(), order.end());
-    for (const auto& [key, i] : order) {
+    for (const int i : insertionOrder(points)) {
         const DelaunayMesh::Insertion ins = insert(points[size_t(i)]);
         if (!ins.existed) {
             owner[size_t(ins.vertex)] = i;

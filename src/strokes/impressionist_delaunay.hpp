@@ -4,6 +4,7 @@
 // points are strokes (for the closeness test), and say which strokes the mesh does not need.
 #pragma once
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -46,6 +47,11 @@ struct RefineRules {
 // Points go into the DelaunayMesh in Morton order: its point location walks from the last triangle, so
 // spatially sorted input costs a few steps a point. Points on one 1/65536 px lattice site share a vertex.
 DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, int height, const RefineRules& rules);
+
+// The order refineMesh inserts the points in: by insertionKey (its round, then Morton order), equal keys by
+// index, as std::sort of (key, index) pairs would give, by a stable radix sort of the keys' 34 bits.
+uint64_t insertionKey(int index, glm::vec2 point);
+std::vector<int> insertionOrder(const std::vector<glm::vec2>& points);
 
 // The paper's rule alone: refineMesh with only the area bound.
 DelaunayRefinement refineByArea(const std::vector<glm::vec2>& points, int width, int height, float maxArea,
