@@ -12,6 +12,7 @@
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_delaunay.hpp"
 #include "strokes/impressionist_sampling.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "track/dominant_motion.hpp"
 
 namespace impasto {
@@ -78,11 +79,14 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     const float noise2 = params_.flowNoisePx * params_.flowNoisePx;
     std::vector<ImpressionistStroke> old;
     old.reserve(strokes_.size());
-    for (ImpressionistStroke& s : strokes_) {
+    // Each centre on its own, over the cores; then those still in the frame, in order.
+    forEachItem(strokes_, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
         const glm::vec2 moved = mapPoint(shared, s.centre);
         const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - moved;
         s.centre = glm::dot(local, local) >= noise2 ? moved + local : moved;
+    });
+    for (const ImpressionistStroke& s : strokes_) {
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_))
             old.push_back(s);
         else

@@ -13,6 +13,7 @@
 
 #include "base/error.hpp"
 #include "strokes/delaunay_mesh.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 
@@ -268,40 +269,47 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
         result.removable.assign(size_t(n) + result.added.size(), 0);
         std::vector<int> outEdge(owner.size(), -1);  // one half-edge out of each vertex
         for (int h = 0; h < halfEdges; ++h) outEdge[size_t(mesh.origin(h))] = h;
-        std::vector<glm::vec2> ring;
-        std::vector<char> ringIsStroke;
-        for (int v = DelaunayMesh::kCorners; v < int(owner.size()); ++v) {
-            const int index = owner[size_t(v)];
-            const int e0 = outEdge[size_t(v)];
-            if (index < 0 || e0 < 0) continue;
-            const glm::vec2 org = mesh.position(v);
-            ring.clear();
-            ringIsStroke.clear();
-            // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
-            bool closed = true;
-            int e = e0;
-            do {
-                const int w = mesh.origin(DelaunayMesh::next(e));
-                ring.push_back(mesh.position(w));
-                ringIsStroke.push_back(isStroke(w));
-                e = mesh.twin(DelaunayMesh::prev(e));
-                if (e < 0) {
-                    closed = false;
-                    break;
+        // Each vertex alone, over the cores: a flag depends on the vertex's own star only.
+        const int vertexCount = int(owner.size());
+        constexpr int kVerticesPerTask = 8192;
+        const size_t tasks = size_t((vertexCount + kVerticesPerTask - 1) / kVerticesPerTask);
+        forEachTask(tasks, workerCount(size_t(vertexCount), kVerticesPerTask), [&](size_t task) {
+            std::vector<glm::vec2> ring;
+            std::vector<char> ringIsStroke;
+            const int end = std::min(vertexCount, int(task + 1) * kVerticesPerTask);
+            for (int v = std::max(DelaunayMesh::kCorners, int(task) * kVerticesPerTask); v < end; ++v) {
+                const int index = owner[size_t(v)];
+                const int e0 = outEdge[size_t(v)];
+                if (index < 0 || e0 < 0) continue;
+                const glm::vec2 org = mesh.position(v);
+                ring.clear();
+                ringIsStroke.clear();
+                // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
+                bool closed = true;
+                int e = e0;
+                do {
+                    const int w = mesh.origin(DelaunayMesh::next(e));
+                    ring.push_back(mesh.position(w));
+                    ringIsStroke.push_back(isStroke(w));
+                    e = mesh.twin(DelaunayMesh::prev(e));
+                    if (e < 0) {
+                        closed = false;
+                        break;
+                    }
+                } while (e != e0 && ring.size() < 64);
+                if (!closed || e != e0 || ring.size() < 3) continue;
+                double starArea = 0.0;
+                for (size_t i = 0; i < ring.size(); ++i) {
+                    const glm::vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
+                    starArea += double(a.x - org.x) * double(b.y - org.y) - double(a.y - org.y) * double(b.x - org.x);
                 }
-            } while (e != e0 && ring.size() < 64);
-            if (!closed || e != e0 || ring.size() < 3) continue;
-            double starArea = 0.0;
-            for (size_t i = 0; i < ring.size(); ++i) {
-                const glm::vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
-                starArea += double(a.x - org.x) * double(b.y - org.y) - double(a.y - org.y) * double(b.x - org.x);
+                if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
+                const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
+                const bool fits = maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
+                                                  : cost.maxArea <= areaBound;
+                result.removable[size_t(index)] = fits;
             }
-            if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
-            const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
-            const bool fits = maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
-                                              : cost.maxArea <= areaBound;
-            result.removable[size_t(index)] = fits;
-        }
+        });
     }
     return result;
 }
