@@ -233,7 +233,19 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
 
     std::vector<glm::vec2> steiner;
     mesh.takeChanged();
-    for (int t = 0; t < mesh.triangleCount(); ++t) split(t, steiner);
+    {
+        // Every triangle's test on its own, over the cores, each task's points joined in task order: the
+        // same list as one pass over the triangles.
+        constexpr int kTrianglesPerTask = 16384;
+        const int triangles = mesh.triangleCount();
+        const size_t tasks = size_t((triangles + kTrianglesPerTask - 1) / kTrianglesPerTask);
+        std::vector<std::vector<glm::vec2>> found(tasks);
+        forEachTask(tasks, workerCount(size_t(triangles), kTrianglesPerTask), [&](size_t task) {
+            const int end = std::min(triangles, int(task + 1) * kTrianglesPerTask);
+            for (int t = int(task) * kTrianglesPerTask; t < end; ++t) split(t, found[task]);
+        });
+        for (const std::vector<glm::vec2>& f : found) steiner.insert(steiner.end(), f.begin(), f.end());
+    }
     for (int round = 0; round < rules.maxRounds && !steiner.empty(); ++round) {
         ++result.rounds;
         for (const glm::vec2& p : steiner) {
