@@ -52,14 +52,23 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
         EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
         // The GPU stages: per frame the sum of its timestamped passes: the painting and the tensor field
-        // (both made of passes alone) and the readback copies.
+        // (both made of passes alone) and the readback copies. A CPU driver's impressionist fields are
+        // made by the host (HostTensorField): no field pass runs, and the stage is the host's time.
+        const bool hostFields = type == "cpu" && run["style"] == "impressionist";
         std::vector<double> gpuPerFrame;
         for (const auto& frame : run["frames"]) {
             double sum = 0;
             for (const auto& [pass, ms] : frame["gpu_passes_ms"].items()) sum += ms.get<double>();
             EXPECT_GE(sum, frame["stages_ms"]["painting"].get<double>());
-            EXPECT_GE(sum * (1 + 1e-12), frame["stages_ms"]["painting"].get<double>() +
-                                             frame["stages_ms"]["tensor_field"].get<double>());
+            if (hostFields) {
+                for (const char* pass : {"luminance", "gaussian_blur", "sobel_tensor", "pyramid_pull", "pyramid_push"})
+                    EXPECT_FALSE(frame["gpu_passes_ms"].contains(pass)) << pass;
+                EXPECT_GT(frame["stages_ms"]["tensor_field"].get<double>(), 0.0);
+            } else {
+                EXPECT_TRUE(frame["gpu_passes_ms"].contains("sobel_tensor"));
+                EXPECT_GE(sum * (1 + 1e-12), frame["stages_ms"]["painting"].get<double>() +
+                                                 frame["stages_ms"]["tensor_field"].get<double>());
+            }
             gpuPerFrame.push_back(sum);
         }
         std::sort(gpuPerFrame.begin(), gpuPerFrame.end());

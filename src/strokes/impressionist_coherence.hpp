@@ -37,8 +37,8 @@ struct ImpressionistShading {
     // (colourSource passing 255 where it holds more than white) keeps its highlights.
     float colourCeiling = 255.f;
     cv::Mat directions;    // CV_32FC2 unit stroke directions (orientationField); empty if constantAngle
-    // Or the filled tensor pyramid (the GPU pull-push), sampled at each stroke's centre; used when it
-    // has levels, in place of `directions`.
+    // Or the filled tensor pyramid (the pull-push, GPU or host side), sampled at each stroke's centre;
+    // used when it has levels, in place of `directions`.
     TensorPyramid field;
     cv::Mat magnitude;     // CV_32F Sobel magnitude for clipping (clippingMagnitude); empty if !clip
 };
