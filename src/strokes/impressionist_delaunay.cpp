@@ -13,6 +13,7 @@
 
 #include "base/error.hpp"
 #include "strokes/delaunay_mesh.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 
@@ -66,6 +67,42 @@ glm::vec2 steinerPoint(glm::vec2 a, glm::vec2 b, glm::vec2 c, int width, int hei
 double cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
 
 }  // namespace
+
+uint64_t insertionKey(int index, glm::vec2 point) {
+    const int round = std::min(2, std::countr_zero(splitMix(uint64_t(index)) | (uint64_t(1) << 24)) / 3);
+    return (uint64_t(2 - round) << 32) | mortonKey(point);
+}
+
+std::vector<int> insertionOrder(const std::vector<glm::vec2>& points) {
+    // Least significant digit first, each pass stable: linear in the points where a comparison sort of
+    // the pairs was a tenth of the stage's instructions; the indices start in increasing order, so equal
+    // keys keep it.
+    constexpr int kDigitBits = 12, kDigits = 3;  // 36 bits >= the keys' 2 + 32
+    constexpr size_t kBuckets = size_t(1) << kDigitBits;
+    const size_t n = points.size();
+    std::vector<uint64_t> keys(n), keysTmp(n);
+    std::vector<int> order(n), orderTmp(n);
+    for (size_t i = 0; i < n; ++i) {
+        keys[i] = insertionKey(int(i), points[i]);
+        order[i] = int(i);
+    }
+    std::vector<size_t> start(kBuckets);
+    for (int d = 0; d < kDigits; ++d) {
+        const int shift = d * kDigitBits;
+        std::fill(start.begin(), start.end(), 0);
+        for (uint64_t k : keys) ++start[(k >> shift) & (kBuckets - 1)];
+        size_t sum = 0;
+        for (size_t& c : start) sum += std::exchange(c, sum);
+        for (size_t i = 0; i < n; ++i) {
+            const size_t at = start[(keys[i] >> shift) & (kBuckets - 1)]++;
+            keysTmp[at] = keys[i];
+            orderTmp[at] = order[i];
+        }
+        keys.swap(keysTmp);
+        order.swap(orderTmp);
+    }
+    return order;
+}
 
 RemovalCost removalCost(glm::vec2 centre, const std::vector<glm::vec2>& ring, const std::vector<char>& ringIsStroke) {
     constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -164,13 +201,7 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     // between that front and the far sides and takes ~10 flips (1.2 G instructions a frame at 200k
     // strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh costs 0.85 G.
     // Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
-    std::vector<std::pair<uint64_t, int>> order(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) {
-        const int round = std::min(2, std::countr_zero(splitMix(uint64_t(i)) | (uint64_t(1) << 24)) / 3);
-        order[size_t(i)] = {(uint64_t(2 - round) << 32) | mortonKey(points[size_t(i)]), i};
-    }
-    std::sort(order.begin(), order.end());
-    for (const auto& [key, i] : order) {
+    for (const int i : insertionOrder(points)) {
         const DelaunayMesh::Insertion ins = insert(points[size_t(i)]);
         if (!ins.existed) {
             owner[size_t(ins.vertex)] = i;
@@ -202,7 +233,19 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
 
     std::vector<glm::vec2> steiner;
     mesh.takeChanged();
-    for (int t = 0; t < mesh.triangleCount(); ++t) split(t, steiner);
+    {
+        // Every triangle's test on its own, over the cores, each task's points joined in task order: the
+        // same list as one pass over the triangles.
+        constexpr int kTrianglesPerTask = 16384;
+        const int triangles = mesh.triangleCount();
+        const size_t tasks = size_t((triangles + kTrianglesPerTask - 1) / kTrianglesPerTask);
+        std::vector<std::vector<glm::vec2>> found(tasks);
+        forEachTask(tasks, workerCount(size_t(triangles), kTrianglesPerTask), [&](size_t task) {
+            const int end = std::min(triangles, int(task + 1) * kTrianglesPerTask);
+            for (int t = int(task) * kTrianglesPerTask; t < end; ++t) split(t, found[task]);
+        });
+        for (const std::vector<glm::vec2>& f : found) steiner.insert(steiner.end(), f.begin(), f.end());
+    }
     for (int round = 0; round < rules.maxRounds && !steiner.empty(); ++round) {
         ++result.rounds;
         for (const glm::vec2& p : steiner) {
@@ -238,40 +281,47 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
         result.removable.assign(size_t(n) + result.added.size(), 0);
         std::vector<int> outEdge(owner.size(), -1);  // one half-edge out of each vertex
         for (int h = 0; h < halfEdges; ++h) outEdge[size_t(mesh.origin(h))] = h;
-        std::vector<glm::vec2> ring;
-        std::vector<char> ringIsStroke;
-        for (int v = DelaunayMesh::kCorners; v < int(owner.size()); ++v) {
-            const int index = owner[size_t(v)];
-            const int e0 = outEdge[size_t(v)];
-            if (index < 0 || e0 < 0) continue;
-            const glm::vec2 org = mesh.position(v);
-            ring.clear();
-            ringIsStroke.clear();
-            // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
-            bool closed = true;
-            int e = e0;
-            do {
-                const int w = mesh.origin(DelaunayMesh::next(e));
-                ring.push_back(mesh.position(w));
-                ringIsStroke.push_back(isStroke(w));
-                e = mesh.twin(DelaunayMesh::prev(e));
-                if (e < 0) {
-                    closed = false;
-                    break;
+        // Each vertex alone, over the cores: a flag depends on the vertex's own star only.
+        const int vertexCount = int(owner.size());
+        constexpr int kVerticesPerTask = 8192;
+        const size_t tasks = size_t((vertexCount + kVerticesPerTask - 1) / kVerticesPerTask);
+        forEachTask(tasks, workerCount(size_t(vertexCount), kVerticesPerTask), [&](size_t task) {
+            std::vector<glm::vec2> ring;
+            std::vector<char> ringIsStroke;
+            const int end = std::min(vertexCount, int(task + 1) * kVerticesPerTask);
+            for (int v = std::max(DelaunayMesh::kCorners, int(task) * kVerticesPerTask); v < end; ++v) {
+                const int index = owner[size_t(v)];
+                const int e0 = outEdge[size_t(v)];
+                if (index < 0 || e0 < 0) continue;
+                const glm::vec2 org = mesh.position(v);
+                ring.clear();
+                ringIsStroke.clear();
+                // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
+                bool closed = true;
+                int e = e0;
+                do {
+                    const int w = mesh.origin(DelaunayMesh::next(e));
+                    ring.push_back(mesh.position(w));
+                    ringIsStroke.push_back(isStroke(w));
+                    e = mesh.twin(DelaunayMesh::prev(e));
+                    if (e < 0) {
+                        closed = false;
+                        break;
+                    }
+                } while (e != e0 && ring.size() < 64);
+                if (!closed || e != e0 || ring.size() < 3) continue;
+                double starArea = 0.0;
+                for (size_t i = 0; i < ring.size(); ++i) {
+                    const glm::vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
+                    starArea += double(a.x - org.x) * double(b.y - org.y) - double(a.y - org.y) * double(b.x - org.x);
                 }
-            } while (e != e0 && ring.size() < 64);
-            if (!closed || e != e0 || ring.size() < 3) continue;
-            double starArea = 0.0;
-            for (size_t i = 0; i < ring.size(); ++i) {
-                const glm::vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
-                starArea += double(a.x - org.x) * double(b.y - org.y) - double(a.y - org.y) * double(b.x - org.x);
+                if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
+                const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
+                const bool fits = maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
+                                                  : cost.maxArea <= areaBound;
+                result.removable[size_t(index)] = fits;
             }
-            if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
-            const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
-            const bool fits = maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
-                                              : cost.maxArea <= areaBound;
-            result.removable[size_t(index)] = fits;
-        }
+        });
     }
     return result;
 }
