@@ -116,7 +116,7 @@ add_library(impasto_public_leaf INTERFACE)
 target_include_directories(impasto_public_leaf INTERFACE ${IMPASTO_ROOMS}/public_leaf)
 target_link_libraries(impasto_public_leaf INTERFACE Vulkan::Vulkan)
 
-set(CORE_OPENCV opencv_core opencv_imgproc opencv_features2d opencv_video)
+set(CORE_OPENCV opencv_core opencv_imgproc opencv_features2d)
 impasto_room(base CORE LIBS glm::glm)
 target_compile_definitions(impasto_base PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE)
 target_include_directories(impasto_base SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -142,7 +142,7 @@ set_target_properties(impasto_media PROPERTIES CXX_VISIBILITY_PRESET hidden VISI
 target_link_libraries(impasto_media PRIVATE impasto_io opencv_imgproc opencv_videoio OpenImageIO::OpenImageIO)
 target_compile_options(impasto_media PRIVATE ${IMPASTO_WARNINGS})
 target_link_options(impasto_media PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
-impasto_room(eval ROOMS io field strokes track base)
+impasto_room(eval ROOMS io field strokes track base LIBS opencv_video)
 set_target_properties(impasto_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the view module draws its debug views
 impasto_room(bench ROOMS eval frame impasto config io gpu base LIBS opencv_photo opencv_xphoto)
 # A film in chunks across machines: the plan (scene cuts first), the join, the work folder's job

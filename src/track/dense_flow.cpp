@@ -7,10 +7,11 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
 
 #include "base/error.hpp"
+#include "track/dis_flow.hpp"
 #include "track/dominant_motion.hpp"
+#include "track/farneback_flow.hpp"
 
 namespace impasto {
 
@@ -25,19 +26,13 @@ cv::Mat flowGrey(const cv::Mat& rgb8) {
 cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod method) {
     if (prevGrey.type() != CV_8U || curGrey.type() != CV_8U || prevGrey.size() != curGrey.size())
         throw Error("denseFlow: expected two CV_8U frames of one size");
-    cv::Mat flow;
-    if (method == FlowMethod::Farneback) {
-        // OpenCV's documented defaults for video: 3 levels at scale 0.5, window 15, 3 iterations.
-        cv::calcOpticalFlowFarneback(prevGrey, curGrey, flow, 0.5, 3, 15, 3, 5, 1.2, 0);
-        return flow;
+    switch (method) {
+        case FlowMethod::DisUltrafast: return disFlow(prevGrey, curGrey, disUltrafast());
+        case FlowMethod::DisMedium: return disFlow(prevGrey, curGrey, disMedium());
+        case FlowMethod::Farneback: return farnebackFlow(prevGrey, curGrey, FarnebackParams{});
+        case FlowMethod::DisFast: break;
     }
-    const int preset = method == FlowMethod::DisUltrafast ? cv::DISOpticalFlow::PRESET_ULTRAFAST
-                       : method == FlowMethod::DisMedium  ? cv::DISOpticalFlow::PRESET_MEDIUM
-                                                          : cv::DISOpticalFlow::PRESET_FAST;
-    // Creating the DIS object is cheap next to the flow itself; a fresh one keeps this call stateless.
-    cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset);
-    dis->calc(prevGrey, curGrey, flow);
-    return flow;
+    return disFlow(prevGrey, curGrey, disFast());
 }
 
 double noiseSigma(const cv::Mat& grey8, cv::Mat& response) {

@@ -1,6 +1,6 @@
-// Dense optical flow between consecutive frames (Litwinowicz 1997 §3.C uses [Bergen90]; OpenCV's DIS is
-// the same family, a coarse-to-fine gradient method, and is fast enough per frame; Farneback is the
-// slower alternative).
+// Dense optical flow between consecutive frames (Litwinowicz 1997 §3.C uses [Bergen90]; DIS, dis_flow.hpp,
+// is the same family, a coarse-to-fine gradient method, and is fast enough per frame; Farneback's
+// polynomial expansion, farneback_flow.hpp, is the slower alternative).
 #pragma once
 
 #include <opencv2/core/mat.hpp>

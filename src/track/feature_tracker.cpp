@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include <glm/geometric.hpp>
-#include <opencv2/video/tracking.hpp>
 
 #include "base/error.hpp"
 
@@ -51,6 +50,9 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
     FrameState s;
     s.size = grey8.size();
     s.corners = detectHarrisCorners(grey8, cornerParams(params_), cornerBuffers_).points;
+    // The pyramid is built once per frame, in the buffers of the one before last, and reused when this
+    // frame becomes the previous one.
+    s.pyramid = std::move(sparePyramid_);
     if (params_.kind == TrackerKind::Sift) {
         if (s.corners.empty()) return s;
         // Chen 2011 §3.2.2: SIFT gradient histograms at the Harris corners. Upright (angle 0) and at a
@@ -60,16 +62,13 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
         keypoints.reserve(s.corners.size());
         for (const cv::Point2f& p : s.corners) keypoints.emplace_back(p, kSiftKeypointSize, 0.f);
         sift_->compute(grey8, keypoints, s.descriptors);
-        s.grey = grey8.clone();  // the caller may reuse its buffer for the next frame
+        buildLkPyramid(grey8, kSiftRefineWindow, 0, s.pyramid);  // a copy: the caller may reuse its buffer
         // compute() keeps provided keypoints, but should it ever drop one the rows would no longer
         // line up with the corners; re-read the positions from what it returned.
         s.corners.clear();
         for (const cv::KeyPoint& k : keypoints) s.corners.push_back(k.pt);
     } else {
-        // The pyramid is built once per frame and reused when this frame becomes the previous one.
-        s.pyramid = std::move(sparePyramid_);
-        cv::buildOpticalFlowPyramid(grey8, s.pyramid, cv::Size(params_.kltWindow, params_.kltWindow),
-                                    params_.kltLevels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+        buildLkPyramid(grey8, params_.kltWindow, params_.kltLevels, s.pyramid);
     }
     return s;
 }
@@ -140,13 +139,14 @@ FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameStat
     // textured corners (a few percent of matches off by a pixel or more). The descriptor match says which
     // point it is; one Lucas-Kanade step from the matched corner says precisely where it went.
     std::vector<cv::Point2f> refined = to;
-    std::vector<uchar> ok;
-    std::vector<float> error;
-    cv::calcOpticalFlowPyrLK(prev.grey, cur.grey, from, refined, ok, error,
-                             cv::Size(kSiftRefineWindow, kSiftRefineWindow), 0,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kKltMaxIterations,
-                                              kKltEpsilon),
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    std::vector<uint8_t> ok;
+    LkParams refine;
+    refine.window = kSiftRefineWindow;
+    refine.maxLevel = 0;
+    refine.maxIterations = kKltMaxIterations;
+    refine.epsilon = kKltEpsilon;
+    refine.useInitialFlow = true;
+    trackLucasKanade(prev.pyramid, cur.pyramid, from, refined, ok, refine);
     const float maxShiftSq = kSiftRefineMaxShiftPx * kSiftRefineMaxShiftPx;
     for (size_t i = 0; i < from.size(); ++i) {
         const cv::Point2f d = refined[i] - to[i];
@@ -160,17 +160,17 @@ FeatureMatches FeatureTracker::matchSift(const FrameState& prev, const FrameStat
 FeatureMatches FeatureTracker::trackKlt(const FrameState& prev, const FrameState& cur) const {
     FeatureMatches m;
     if (prev.corners.empty()) return m;
-    const cv::Size window(params_.kltWindow, params_.kltWindow);
-    const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kKltMaxIterations, kKltEpsilon);
+    LkParams lk;
+    lk.window = params_.kltWindow;
+    lk.maxLevel = params_.kltLevels;
+    lk.maxIterations = kKltMaxIterations;
+    lk.epsilon = kKltEpsilon;
     std::vector<cv::Point2f> forward, backward;
-    std::vector<uchar> okForward, okBackward;
-    std::vector<float> error;
-    cv::calcOpticalFlowPyrLK(prev.pyramid, cur.pyramid, prev.corners, forward, okForward, error, window,
-                             params_.kltLevels, stop);
+    std::vector<uint8_t> okForward, okBackward;
+    trackLucasKanade(prev.pyramid, cur.pyramid, prev.corners, forward, okForward, lk);
     // Forward-backward check: track the result back; a good track returns to where it started, one
     // that slid along an edge, fell into an occlusion or crossed a cut does not.
-    cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, forward, backward, okBackward, error, window,
-                             params_.kltLevels, stop);
+    trackLucasKanade(cur.pyramid, prev.pyramid, forward, backward, okBackward, lk);
     const float maxSq = params_.forwardBackwardPx * params_.forwardBackwardPx;
     const float w = float(cur.size.width), h = float(cur.size.height);
     for (size_t i = 0; i < prev.corners.size(); ++i) {

@@ -11,6 +11,7 @@
 #include "base/params.hpp"
 #include "track/corners.hpp"
 #include "track/feature_matches.hpp"
+#include "track/lucas_kanade.hpp"
 
 namespace impasto {
 
@@ -52,8 +53,8 @@ private:
         cv::Size size;
         std::vector<cv::Point2f> corners;
         cv::Mat descriptors;           // SIFT: one row per corner
-        cv::Mat grey;                  // SIFT: the frame, for refining matched positions
-        std::vector<cv::Mat> pyramid;  // KLT: image pyramid with derivatives
+        // KLT: the image pyramid with derivatives; SIFT: the frame alone, for refining matched positions
+        LkPyramid pyramid;
     };
 
     FrameState describe(const cv::Mat& grey8);
@@ -67,7 +68,7 @@ private:
     // The pyramid of the frame before the previous one, whose buffers the next frame's is built in:
     // a fresh pyramid (4 MB at 1024x768) is fresh memory to fault in whenever the heap has given its
     // last one away, which costs more than building the pyramid.
-    std::vector<cv::Mat> sparePyramid_;
+    LkPyramid sparePyramid_;
     bool hasPrevious_ = false;
     FrameState previous_;
     bool holding_ = false;   // tracking is lost: matched against reference_, not previous_

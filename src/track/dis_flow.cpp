@@ -1,0 +1,423 @@
+#include "track/dis_flow.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "base/error.hpp"
+
+namespace impasto {
+namespace {
+
+// I1 is read through this much replicated border, so a patch displaced past the edge still reads the
+// edge's values (and is clamped there beyond it).
+constexpr int kBorder = 16;
+// Robust penalty Psi(s^2) = sqrt(s^2 + eps^2) and the data terms' normalisation by the gradient
+// magnitude (|grad|^2 + zeta^2): Kroeger 2016 §2.3 after Brox 2004 and Zimmer 2011.
+constexpr float kEpsilon = 0.001f;
+constexpr float kZeta = 0.1f;
+constexpr float kSorOmega = 1.6f;
+constexpr int kSorIterations = 5;
+
+struct Level {
+    int w = 0, h = 0;
+    cv::Mat i0, gx, gy;  // CV_32F, w x h: the image flowed from and its gradient
+    cv::Mat i1;          // CV_32F, the image flowed to, w x h
+    cv::Mat i1ext;       // CV_32F, i1 with kBorder replicated on every side
+};
+
+// Bilinear read of the extended image at (x, y) in level coordinates, clamped inside its border.
+inline float sampleExt(const cv::Mat& ext, int w, int h, float x, float y) {
+    x = std::min(std::max(x, float(-kBorder)), float(w + kBorder - 2));
+    y = std::min(std::max(y, float(-kBorder)), float(h + kBorder - 2));
+    const int ix = int(std::floor(x)), iy = int(std::floor(y));
+    const float a = x - float(ix), b = y - float(iy);
+    const float* r0 = ext.ptr<float>(iy + kBorder) + ix + kBorder;
+    const float* r1 = ext.ptr<float>(iy + kBorder + 1) + ix + kBorder;
+    return (1.f - b) * ((1.f - a) * r0[0] + a * r0[1]) + b * ((1.f - a) * r1[0] + a * r1[1]);
+}
+
+// One patch of I0: its position and what the inverse search needs of it, fixed for the level.
+struct Patch {
+    int x0 = 0, y0 = 0;
+    float sumGx = 0, sumGy = 0;
+    float inv11 = 0, inv12 = 0, inv22 = 0;  // the inverse of the mean-normalised Hessian
+    bool solvable = false;
+};
+
+class PatchSearch {
+public:
+    PatchSearch(const Level& level, const DisParams& p) : L_(level), p_(p) {
+        ps_ = p.patchSize;
+        ws_ = 1 + (L_.w - ps_) / p.patchStride;
+        hs_ = 1 + (L_.h - ps_) / p.patchStride;
+        patches_.resize(size_t(ws_) * size_t(hs_));
+        const float n = float(ps_ * ps_);
+        for (int is = 0; is < hs_; ++is)
+            for (int js = 0; js < ws_; ++js) {
+                Patch& q = patches_[size_t(is * ws_ + js)];
+                q.x0 = js * p.patchStride;
+                q.y0 = is * p.patchStride;
+                float xx = 0, xy = 0, yy = 0, sx = 0, sy = 0;
+                for (int r = 0; r < ps_; ++r) {
+                    const float* gx = L_.gx.ptr<float>(q.y0 + r) + q.x0;
+                    const float* gy = L_.gy.ptr<float>(q.y0 + r) + q.x0;
+                    for (int c = 0; c < ps_; ++c) {
+                        xx += gx[c] * gx[c];
+                        xy += gx[c] * gy[c];
+                        yy += gy[c] * gy[c];
+                        sx += gx[c];
+                        sy += gy[c];
+                    }
+                }
+                // Mean normalisation takes the patch means out of both the residual and the gradient.
+                xx -= sx * sx / n;
+                xy -= sx * sy / n;
+                yy -= sy * sy / n;
+                const float det = xx * yy - xy * xy;
+                q.sumGx = sx;
+                q.sumGy = sy;
+                q.solvable = det > 1e-6f * std::max(1.f, (xx + yy) * (xx + yy));
+                if (q.solvable) {
+                    q.inv11 = yy / det;
+                    q.inv12 = -xy / det;
+                    q.inv22 = xx / det;
+                }
+            }
+    }
+
+    int ws() const { return ws_; }
+    int hs() const { return hs_; }
+
+    // The patch flows, seeded from the dense flow (u, v) at each patch's centre.
+    void run(const cv::Mat& u, const cv::Mat& v, std::vector<cv::Vec2f>& flow) const {
+        flow.resize(patches_.size());
+        for (size_t k = 0; k < patches_.size(); ++k) {
+            const int cx = patches_[k].x0 + ps_ / 2, cy = patches_[k].y0 + ps_ / 2;
+            flow[k] = cv::Vec2f(u.at<float>(cy, cx), v.at<float>(cy, cx));
+        }
+        if (!p_.spatialPropagation) {
+            for (size_t k = 0; k < patches_.size(); ++k) descend(patches_[k], flow[k], p_.descentIterations);
+            return;
+        }
+        // Two passes, each with half of the steps: down and right taking the flow of the patches above and
+        // to the left where it fits better, then up and left from those below and to the right.
+        const int steps = std::max(1, p_.descentIterations / 2);
+        for (int is = 0; is < hs_; ++is)
+            for (int js = 0; js < ws_; ++js) {
+                const size_t k = size_t(is * ws_ + js);
+                propagate(k, js > 0 ? k - 1 : k, is > 0 ? k - size_t(ws_) : k, flow);
+                descend(patches_[k], flow[k], steps);
+            }
+        for (int is = hs_ - 1; is >= 0; --is)
+            for (int js = ws_ - 1; js >= 0; --js) {
+                const size_t k = size_t(is * ws_ + js);
+                propagate(k, js < ws_ - 1 ? k + 1 : k, is < hs_ - 1 ? k + size_t(ws_) : k, flow);
+                descend(patches_[k], flow[k], steps);
+            }
+    }
+
+private:
+    // Mean-normalised sum of squared differences of the patch against I1 displaced by s; with gradient
+    // sums when b is given.
+    float residual(const Patch& q, const cv::Vec2f& s, float* b) const {
+        float x = float(q.x0) + s[0], y = float(q.y0) + s[1];
+        x = std::min(std::max(x, float(-kBorder)), float(L_.w + kBorder - ps_ - 1));
+        y = std::min(std::max(y, float(-kBorder)), float(L_.h + kBorder - ps_ - 1));
+        const int ix = int(std::floor(x)), iy = int(std::floor(y));
+        const float a = x - float(ix), c = y - float(iy);
+        const float w00 = (1.f - a) * (1.f - c), w01 = a * (1.f - c), w10 = (1.f - a) * c, w11 = a * c;
+        float sd = 0, sd2 = 0, sgx = 0, sgy = 0;
+        for (int r = 0; r < ps_; ++r) {
+            const float* r0 = L_.i1ext.ptr<float>(iy + kBorder + r) + ix + kBorder;
+            const float* r1 = r0 + L_.i1ext.step1();
+            const float* t = L_.i0.ptr<float>(q.y0 + r) + q.x0;
+            const float* gx = L_.gx.ptr<float>(q.y0 + r) + q.x0;
+            const float* gy = L_.gy.ptr<float>(q.y0 + r) + q.x0;
+            for (int col = 0; col < ps_; ++col) {
+                const float d = w00 * r0[col] + w01 * r0[col + 1] + w10 * r1[col] + w11 * r1[col + 1] - t[col];
+                sd += d;
+                sd2 += d * d;
+                sgx += d * gx[col];
+                sgy += d * gy[col];
+            }
+        }
+        const float mean = sd / float(ps_ * ps_);
+        if (b) {
+            b[0] = sgx - q.sumGx * mean;
+            b[1] = sgy - q.sumGy * mean;
+        }
+        return sd2 - sd * mean;
+    }
+
+    void propagate(size_t k, size_t first, size_t second, std::vector<cv::Vec2f>& flow) const {
+        if (first == k && second == k) return;
+        const Patch& q = patches_[k];
+        float best = residual(q, flow[k], nullptr);
+        cv::Vec2f chosen = flow[k];
+        for (size_t other : {first, second}) {
+            if (other == k) continue;
+            const float cost = residual(q, flow[other], nullptr);
+            if (cost < best) {
+                best = cost;
+                chosen = flow[other];
+            }
+        }
+        flow[k] = chosen;
+    }
+
+    void descend(const Patch& q, cv::Vec2f& s, int steps) const {
+        if (!q.solvable) return;
+        const cv::Vec2f start = s;
+        cv::Vec2f last = s;
+        float lastCost = 0.f;
+        for (int i = 0; i < steps; ++i) {
+            float b[2];
+            const float cost = residual(q, s, b);
+            if (i > 0 && cost > lastCost) {  // the last step made it worse: undo it and stop
+                s = last;
+                break;
+            }
+            last = s;
+            lastCost = cost;
+            s[0] -= q.inv11 * b[0] + q.inv12 * b[1];
+            s[1] -= q.inv12 * b[0] + q.inv22 * b[1];
+        }
+        // A patch that ran further than its own size has found something else: it keeps where it started.
+        const cv::Vec2f moved = s - start;
+        if (moved.dot(moved) > float(ps_ * ps_)) s = start;
+    }
+
+    const Level& L_;
+    const DisParams& p_;
+    int ps_ = 0, ws_ = 0, hs_ = 0;
+    std::vector<Patch> patches_;
+};
+
+// Kroeger 2016 §2.2: each pixel's flow is the mean of the flows of the patches over it, each weighted
+// by 1 / max(1, |I1(x + u) - I0(x)|), its photometric error at the pixel.
+void densify(const Level& L, const DisParams& p, int ws, int hs, const std::vector<cv::Vec2f>& flow, cv::Mat& u,
+             cv::Mat& v) {
+    const int ps = p.patchSize, st = p.patchStride;
+    auto span = [&](int x, int count, int& lo, int& hi) {
+        hi = std::min(count - 1, x / st);
+        lo = x - ps + 1 <= 0 ? 0 : (x - ps + 1 + st - 1) / st;
+        lo = std::min(lo, hi);  // a pixel beyond the last patch takes the nearest
+    };
+    for (int y = 0; y < L.h; ++y) {
+        int ilo, ihi;
+        span(y, hs, ilo, ihi);
+        const float* i0 = L.i0.ptr<float>(y);
+        float* pu = u.ptr<float>(y);
+        float* pv = v.ptr<float>(y);
+        for (int x = 0; x < L.w; ++x) {
+            int jlo, jhi;
+            span(x, ws, jlo, jhi);
+            float su = 0, sv = 0, sw = 0;
+            for (int is = ilo; is <= ihi; ++is)
+                for (int js = jlo; js <= jhi; ++js) {
+                    const cv::Vec2f& f = flow[size_t(is * ws + js)];
+                    const float diff = sampleExt(L.i1ext, L.w, L.h, float(x) + f[0], float(y) + f[1]) - i0[x];
+                    const float weight = 1.f / std::max(1.f, std::abs(diff));
+                    su += weight * f[0];
+                    sv += weight * f[1];
+                    sw += weight;
+                }
+            pu[x] = su / sw;
+            pv[x] = sv / sw;
+        }
+    }
+}
+
+void centralDifferences(const cv::Mat& src, cv::Mat& dx, cv::Mat& dy) {
+    cv::Sobel(src, dx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+    cv::Sobel(src, dy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+}
+
+// Kroeger 2016 §2.3: the variational refinement of the dense flow, linearised about I1 warped by the
+// flow. Each fixed-point iteration re-weights the robust colour constancy, gradient constancy and
+// smoothness terms at the current increment, then takes SOR sweeps of the linear system for it.
+void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
+    const int w = L.w, h = L.h;
+    cv::Mat mapX(h, w, CV_32F), mapY(h, w, CV_32F);
+    for (int y = 0; y < h; ++y) {
+        const float* pu = u.ptr<float>(y);
+        const float* pv = v.ptr<float>(y);
+        float* mx = mapX.ptr<float>(y);
+        float* my = mapY.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            mx[x] = float(x) + pu[x];
+            my[x] = float(y) + pv[x];
+        }
+    }
+    cv::Mat warped, average, iz, ix, iy, ixz, iyz, ixx, ixy, iyy, unused;
+    cv::remap(L.i1, warped, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::addWeighted(L.i0, 0.5, warped, 0.5, 0.0, average);
+    cv::subtract(warped, L.i0, iz);
+    centralDifferences(average, ix, iy);
+    centralDifferences(iz, ixz, iyz);
+    centralDifferences(ix, ixx, ixy);
+    cv::Sobel(iy, iyy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+
+    cv::Mat du = cv::Mat::zeros(h, w, CV_32F), dv = cv::Mat::zeros(h, w, CV_32F);
+    cv::Mat a11(h, w, CV_32F), a12(h, w, CV_32F), a22(h, w, CV_32F), b1(h, w, CV_32F), b2(h, w, CV_32F);
+    cv::Mat smooth(h, w, CV_32F);
+    const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon;
+    const float delta2 = p.delta / 2.f, gamma2 = p.gamma / 2.f, alpha2 = p.alpha / 2.f;
+    for (int iteration = 0; iteration < p.refineIterations; ++iteration) {
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                const float Ix = ix.at<float>(y, x), Iy = iy.at<float>(y, x), Iz = iz.at<float>(y, x);
+                const float Ixx = ixx.at<float>(y, x), Ixy = ixy.at<float>(y, x), Iyy = iyy.at<float>(y, x);
+                const float Ixz = ixz.at<float>(y, x), Iyz = iyz.at<float>(y, x);
+                const float dU = du.at<float>(y, x), dV = dv.at<float>(y, x);
+                // Colour constancy, normalised by the gradient's magnitude.
+                float norm = Ix * Ix + Iy * Iy + zeta2;
+                const float ec = Iz + Ix * dU + Iy * dV;
+                float weight = delta2 / std::sqrt(ec * ec / norm + eps2) / norm;
+                float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
+                float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
+                // Gradient constancy, each component normalised by its own gradient.
+                const float nx = Ixx * Ixx + Ixy * Ixy + zeta2, ny = Iyy * Iyy + Ixy * Ixy + zeta2;
+                const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
+                weight = gamma2 / std::sqrt(ex * ex / nx + ey * ey / ny + eps2);
+                A11 += weight * (Ixx * Ixx / nx + Ixy * Ixy / ny);
+                A12 += weight * (Ixx * Ixy / nx + Ixy * Iyy / ny);
+                A22 += weight * (Ixy * Ixy / nx + Iyy * Iyy / ny);
+                B1 -= weight * (Ixx * Ixz / nx + Ixy * Iyz / ny);
+                B2 -= weight * (Ixy * Ixz / nx + Iyy * Iyz / ny);
+                a11.at<float>(y, x) = A11;
+                a12.at<float>(y, x) = A12;
+                a22.at<float>(y, x) = A22;
+                b1.at<float>(y, x) = B1;
+                b2.at<float>(y, x) = B2;
+                // Smoothness of the whole flow (u + du), by forward differences; it weighs the pixel's links
+                // to its right and lower neighbours.
+                const int xr = std::min(x + 1, w - 1), yd = std::min(y + 1, h - 1);
+                const float uc = u.at<float>(y, x) + dU, vc = v.at<float>(y, x) + dV;
+                const float ux = u.at<float>(y, xr) + du.at<float>(y, xr) - uc;
+                const float vx = v.at<float>(y, xr) + dv.at<float>(y, xr) - vc;
+                const float uy = u.at<float>(yd, x) + du.at<float>(yd, x) - uc;
+                const float vy = v.at<float>(yd, x) + dv.at<float>(yd, x) - vc;
+                smooth.at<float>(y, x) = alpha2 / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
+            }
+        }
+        for (int sweep = 0; sweep < kSorIterations; ++sweep) {
+            for (int y = 0; y < h; ++y) {
+                for (int x = 0; x < w; ++x) {
+                    float sumW = 0, rhsU = b1.at<float>(y, x), rhsV = b2.at<float>(y, x);
+                    const float uc = u.at<float>(y, x), vc = v.at<float>(y, x);
+                    auto link = [&](int yy, int xx, float weight) {
+                        sumW += weight;
+                        rhsU += weight * (u.at<float>(yy, xx) + du.at<float>(yy, xx) - uc);
+                        rhsV += weight * (v.at<float>(yy, xx) + dv.at<float>(yy, xx) - vc);
+                    };
+                    if (x > 0) link(y, x - 1, smooth.at<float>(y, x - 1));
+                    if (x < w - 1) link(y, x + 1, smooth.at<float>(y, x));
+                    if (y > 0) link(y - 1, x, smooth.at<float>(y - 1, x));
+                    if (y < h - 1) link(y + 1, x, smooth.at<float>(y, x));
+                    float& dU = du.at<float>(y, x);
+                    float& dV = dv.at<float>(y, x);
+                    const float nu = (rhsU - a12.at<float>(y, x) * dV) / (a11.at<float>(y, x) + sumW);
+                    dU += kSorOmega * (nu - dU);
+                    const float nv = (rhsV - a12.at<float>(y, x) * dU) / (a22.at<float>(y, x) + sumW);
+                    dV += kSorOmega * (nv - dV);
+                }
+            }
+        }
+    }
+    u += du;
+    v += dv;
+}
+
+}  // namespace
+
+DisParams disUltrafast() {
+    DisParams p;
+    p.descentIterations = 12;
+    p.refineIterations = 0;
+    p.spatialPropagation = false;
+    return p;
+}
+
+DisParams disFast() { return DisParams{}; }
+
+DisParams disMedium() {
+    DisParams p;
+    p.finestScale = 1;
+    p.patchSize = 12;
+    p.patchStride = 3;
+    p.descentIterations = 25;
+    return p;
+}
+
+cv::Mat disFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, const DisParams& p) {
+    if (prevGrey.type() != CV_8UC1 || curGrey.type() != CV_8UC1 || prevGrey.size() != curGrey.size() ||
+        prevGrey.empty())
+        throw Error("disFlow: expected two non-empty CV_8U frames of one size");
+    if (p.patchSize < 2 || p.patchStride < 1 || p.patchStride > p.patchSize || p.finestScale < 0 ||
+        p.descentIterations < 1 || p.refineIterations < 0)
+        throw Error("disFlow: invalid parameters");
+    const int W = prevGrey.cols, H = prevGrey.rows;
+    // As OpenCV chooses it: the coarsest level searches motions up to about a quarter of the frame and
+    // keeps at least one patch across the smaller side.
+    int coarsest = std::min(int(std::log2(double(std::max(W, H)) / (4.0 * p.patchSize)) + 0.5),
+                            int(std::log2(double(std::min(W, H)) / p.patchSize)));
+    coarsest = std::max(coarsest, 0);
+    const int finest = std::min(p.finestScale, coarsest);
+
+    std::vector<Level> levels(size_t(coarsest) + 1);
+    cv::Mat i0, i1;
+    prevGrey.convertTo(i0, CV_32F);
+    curGrey.convertTo(i1, CV_32F);
+    for (int s = 0; s <= coarsest; ++s) {
+        Level& L = levels[size_t(s)];
+        L.w = W >> s;
+        L.h = H >> s;
+        if (s == 0) {
+            L.i0 = i0;
+            L.i1 = i1;
+        } else {
+            cv::resize(levels[size_t(s - 1)].i0, L.i0, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+            cv::resize(levels[size_t(s - 1)].i1, L.i1, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+        }
+    }
+    cv::Mat u, v;
+    for (int s = coarsest; s >= finest; --s) {
+        Level& L = levels[size_t(s)];
+        if (L.w < p.patchSize || L.h < p.patchSize) continue;
+        cv::Sobel(L.i0, L.gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
+        cv::Sobel(L.i0, L.gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
+        cv::copyMakeBorder(L.i1, L.i1ext, kBorder, kBorder, kBorder, kBorder, cv::BORDER_REPLICATE);
+        if (u.empty()) {
+            u = cv::Mat::zeros(L.h, L.w, CV_32F);
+            v = cv::Mat::zeros(L.h, L.w, CV_32F);
+        } else {
+            cv::resize(u, u, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
+            cv::resize(v, v, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
+            u *= 2.0;
+            v *= 2.0;
+        }
+        const PatchSearch search(L, p);
+        std::vector<cv::Vec2f> patchFlow;
+        search.run(u, v, patchFlow);
+        densify(L, p, search.ws(), search.hs(), patchFlow, u, v);
+        if (p.refineIterations > 0) refine(L, p, u, v);
+    }
+    if (u.empty()) return cv::Mat::zeros(H, W, CV_32FC2);
+    if (u.cols != W || u.rows != H) {
+        const double scale = double(1 << finest);
+        cv::resize(u, u, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+        cv::resize(v, v, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+        u *= scale;
+        v *= scale;
+    }
+    cv::Mat flow;
+    cv::merge(std::vector<cv::Mat>{u, v}, flow);
+    return flow;
+}
+
+}  // namespace impasto
