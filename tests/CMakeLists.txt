@@ -85,6 +85,8 @@ impasto_test(eval_metrics_test)
 
 # --- video coherence on the CPU: feature tracking between frames and anchor warping (no device needed) ---
 impasto_test(track_features_test)
+impasto_test(track_lucas_kanade_test)
+impasto_test(track_dense_flow_test)
 impasto_test(strokes_anchor_warp_test)
 
 # --- a film in chunks across machines: plan, join, ranges, the local farm; and the farm on a real

@@ -121,8 +121,8 @@ public:
     }
 
 private:
-    // Mean-normalised sum of squared differences of the patch against I1 displaced by s; with gradient
-    // sums when b is given.
+    // Mean-normalised sum of squared differences of the patch against I1 displaced by s, and into b (when
+    // given) the gradient-weighted sums the inverse search steps by.
     float residual(const Patch& q, const cv::Vec2f& s, float* b) const {
         float x = float(q.x0) + s[0], y = float(q.y0) + s[1];
         x = std::min(std::max(x, float(-kBorder)), float(L_.w + kBorder - ps_ - 1));
@@ -172,17 +172,9 @@ private:
     void descend(const Patch& q, cv::Vec2f& s, int steps) const {
         if (!q.solvable) return;
         const cv::Vec2f start = s;
-        cv::Vec2f last = s;
-        float lastCost = 0.f;
         for (int i = 0; i < steps; ++i) {
             float b[2];
-            const float cost = residual(q, s, b);
-            if (i > 0 && cost > lastCost) {  // the last step made it worse: undo it and stop
-                s = last;
-                break;
-            }
-            last = s;
-            lastCost = cost;
+            residual(q, s, b);
             s[0] -= q.inv11 * b[0] + q.inv12 * b[1];
             s[1] -= q.inv12 * b[0] + q.inv22 * b[1];
         }
