@@ -32,6 +32,11 @@ add_test(NAME bench.curly_coherence
 set_tests_properties(bench.curly_coherence PROPERTIES ENVIRONMENT "IMPASTO_VALIDATION=1"
                      PASS_REGULAR_EXPRESSION "fruits.jpg +fast +[0-9.]+ +[0-9.]+  [a-z]")
 
+# bench/flow_speed.sh: the core's Lucas-Kanade and dense flows against OpenCV's, side by side.
+add_executable(impasto_flow_speed ${CMAKE_SOURCE_DIR}/bench/flow_speed.cpp)
+target_link_libraries(impasto_flow_speed PRIVATE impasto_all opencv_imgcodecs)
+target_compile_options(impasto_flow_speed PRIVATE ${IMPASTO_WARNINGS})
+
 # bench/brushes/: the brushes the project ships for --brush-dir, and the README's swatch sheet.
 add_executable(impasto_make_brushes ${CMAKE_SOURCE_DIR}/bench/make_brushes.cpp)
 target_link_libraries(impasto_make_brushes PRIVATE impasto_all)

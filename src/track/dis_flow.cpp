@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.hpp"
@@ -21,6 +22,7 @@ constexpr float kEpsilon = 0.001f;
 constexpr float kZeta = 0.1f;
 constexpr float kSorOmega = 1.6f;
 constexpr int kSorIterations = 5;
+constexpr int kMaxPatch = 32;
 
 struct Level {
     int w = 0, h = 0;
@@ -28,17 +30,6 @@ struct Level {
     cv::Mat i1;          // CV_32F, the image flowed to, w x h
     cv::Mat i1ext;       // CV_32F, i1 with kBorder replicated on every side
 };
-
-// Bilinear read of the extended image at (x, y) in level coordinates, clamped inside its border.
-inline float sampleExt(const cv::Mat& ext, int w, int h, float x, float y) {
-    x = std::min(std::max(x, float(-kBorder)), float(w + kBorder - 2));
-    y = std::min(std::max(y, float(-kBorder)), float(h + kBorder - 2));
-    const int ix = int(std::floor(x)), iy = int(std::floor(y));
-    const float a = x - float(ix), b = y - float(iy);
-    const float* r0 = ext.ptr<float>(iy + kBorder) + ix + kBorder;
-    const float* r1 = ext.ptr<float>(iy + kBorder + 1) + ix + kBorder;
-    return (1.f - b) * ((1.f - a) * r0[0] + a * r0[1]) + b * ((1.f - a) * r1[0] + a * r1[1]);
-}
 
 // One patch of I0: its position and what the inverse search needs of it, fixed for the level.
 struct Patch {
@@ -130,20 +121,29 @@ private:
         const int ix = int(std::floor(x)), iy = int(std::floor(y));
         const float a = x - float(ix), c = y - float(iy);
         const float w00 = (1.f - a) * (1.f - c), w01 = a * (1.f - c), w10 = (1.f - a) * c, w11 = a * c;
-        float sd = 0, sd2 = 0, sgx = 0, sgy = 0;
-        for (int r = 0; r < ps_; ++r) {
-            const float* r0 = L_.i1ext.ptr<float>(iy + kBorder + r) + ix + kBorder;
-            const float* r1 = r0 + L_.i1ext.step1();
+        // Per-column partial sums (kMaxPatch wide): the inner loop has no reduction and vectorises.
+        float ad[kMaxPatch] = {}, ad2[kMaxPatch] = {}, agx[kMaxPatch] = {}, agy[kMaxPatch] = {};
+        const size_t step = L_.i1ext.step1();
+        const float* r0 = L_.i1ext.ptr<float>(iy + kBorder) + ix + kBorder;
+        for (int r = 0; r < ps_; ++r, r0 += step) {
+            const float* r1 = r0 + step;
             const float* t = L_.i0.ptr<float>(q.y0 + r) + q.x0;
             const float* gx = L_.gx.ptr<float>(q.y0 + r) + q.x0;
             const float* gy = L_.gy.ptr<float>(q.y0 + r) + q.x0;
             for (int col = 0; col < ps_; ++col) {
                 const float d = w00 * r0[col] + w01 * r0[col + 1] + w10 * r1[col] + w11 * r1[col + 1] - t[col];
-                sd += d;
-                sd2 += d * d;
-                sgx += d * gx[col];
-                sgy += d * gy[col];
+                ad[col] += d;
+                ad2[col] += d * d;
+                agx[col] += d * gx[col];
+                agy[col] += d * gy[col];
             }
+        }
+        float sd = 0, sd2 = 0, sgx = 0, sgy = 0;
+        for (int col = 0; col < ps_; ++col) {
+            sd += ad[col];
+            sd2 += ad2[col];
+            sgx += agx[col];
+            sgy += agy[col];
         }
         const float mean = sd / float(ps_ * ps_);
         if (b) {
@@ -190,36 +190,47 @@ private:
 };
 
 // Kroeger 2016 §2.2: each pixel's flow is the mean of the flows of the patches over it, each weighted
-// by 1 / max(1, |I1(x + u) - I0(x)|), its photometric error at the pixel.
+// by 1 / max(1, |I1(x + u) - I0(x)|), its photometric error at the pixel. Patch by patch, since a patch
+// reads I1 at one sub-pixel offset throughout; the last row and column of patches reach on to the
+// frame's edge, over the pixels no patch covers.
 void densify(const Level& L, const DisParams& p, int ws, int hs, const std::vector<cv::Vec2f>& flow, cv::Mat& u,
              cv::Mat& v) {
     const int ps = p.patchSize, st = p.patchStride;
-    auto span = [&](int x, int count, int& lo, int& hi) {
-        hi = std::min(count - 1, x / st);
-        lo = x - ps + 1 <= 0 ? 0 : (x - ps + 1 + st - 1) / st;
-        lo = std::min(lo, hi);  // a pixel beyond the last patch takes the nearest
-    };
+    cv::Mat sums = cv::Mat::zeros(L.h, L.w, CV_32FC3);  // weighted u, weighted v, weight
+    const size_t step = L.i1ext.step1();
+    for (int is = 0; is < hs; ++is)
+        for (int js = 0; js < ws; ++js) {
+            const cv::Vec2f f = flow[size_t(is * ws + js)];
+            const int x0 = js * st, y0 = is * st;
+            const int x1 = js == ws - 1 ? L.w : x0 + ps, y1 = is == hs - 1 ? L.h : y0 + ps;
+            float x = float(x0) + f[0], y = float(y0) + f[1];
+            x = std::min(std::max(x, float(-kBorder)), float(L.w + kBorder - (x1 - x0) - 1));
+            y = std::min(std::max(y, float(-kBorder)), float(L.h + kBorder - (y1 - y0) - 1));
+            const int ix = int(std::floor(x)), iy = int(std::floor(y));
+            const float a = x - float(ix), c = y - float(iy);
+            const float w00 = (1.f - a) * (1.f - c), w01 = a * (1.f - c), w10 = (1.f - a) * c, w11 = a * c;
+            const float* r0 = L.i1ext.ptr<float>(iy + kBorder) + ix + kBorder;
+            for (int yy = y0; yy < y1; ++yy, r0 += step) {
+                const float* r1 = r0 + step;
+                const float* t = L.i0.ptr<float>(yy);
+                float* out = sums.ptr<float>(yy);
+                for (int k = 0; k < x1 - x0; ++k) {
+                    const float d = w00 * r0[k] + w01 * r0[k + 1] + w10 * r1[k] + w11 * r1[k + 1] - t[x0 + k];
+                    const float weight = 1.f / std::max(1.f, std::abs(d));
+                    float* o = out + 3 * (x0 + k);
+                    o[0] += weight * f[0];
+                    o[1] += weight * f[1];
+                    o[2] += weight;
+                }
+            }
+        }
     for (int y = 0; y < L.h; ++y) {
-        int ilo, ihi;
-        span(y, hs, ilo, ihi);
-        const float* i0 = L.i0.ptr<float>(y);
+        const float* in = sums.ptr<float>(y);
         float* pu = u.ptr<float>(y);
         float* pv = v.ptr<float>(y);
         for (int x = 0; x < L.w; ++x) {
-            int jlo, jhi;
-            span(x, ws, jlo, jhi);
-            float su = 0, sv = 0, sw = 0;
-            for (int is = ilo; is <= ihi; ++is)
-                for (int js = jlo; js <= jhi; ++js) {
-                    const cv::Vec2f& f = flow[size_t(is * ws + js)];
-                    const float diff = sampleExt(L.i1ext, L.w, L.h, float(x) + f[0], float(y) + f[1]) - i0[x];
-                    const float weight = 1.f / std::max(1.f, std::abs(diff));
-                    su += weight * f[0];
-                    sv += weight * f[1];
-                    sw += weight;
-                }
-            pu[x] = su / sw;
-            pv[x] = sv / sw;
+            pu[x] = in[3 * x] / in[3 * x + 2];
+            pv[x] = in[3 * x + 1] / in[3 * x + 2];
         }
     }
 }
@@ -254,75 +265,111 @@ void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
     centralDifferences(ix, ixx, ixy);
     cv::Sobel(iy, iyy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
 
-    cv::Mat du = cv::Mat::zeros(h, w, CV_32F), dv = cv::Mat::zeros(h, w, CV_32F);
-    cv::Mat a11(h, w, CV_32F), a12(h, w, CV_32F), a22(h, w, CV_32F), b1(h, w, CV_32F), b2(h, w, CV_32F);
-    cv::Mat smooth(h, w, CV_32F);
+    // The increment and the links between neighbours live in frames one pixel wider all round, held at
+    // zero: a link to outside the image weighs nothing and the sweeps need no edge cases.
+    const cv::Size padded(w + 2, h + 2);
+    cv::Mat du = cv::Mat::zeros(padded, CV_32F), dv = cv::Mat::zeros(padded, CV_32F);
+    cv::Mat kx = cv::Mat::zeros(padded, CV_32F), ky = cv::Mat::zeros(padded, CV_32F);  // links right, down
+    cv::Mat cu(h, w, CV_32F), cv_(h, w, CV_32F), a12(h, w, CV_32F), iu(h, w, CV_32F), iv(h, w, CV_32F);
     const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon;
     const float delta2 = p.delta / 2.f, gamma2 = p.gamma / 2.f, alpha2 = p.alpha / 2.f;
     for (int iteration = 0; iteration < p.refineIterations; ++iteration) {
-        for (int y = 0; y < h; ++y) {
-            for (int x = 0; x < w; ++x) {
-                const float Ix = ix.at<float>(y, x), Iy = iy.at<float>(y, x), Iz = iz.at<float>(y, x);
-                const float Ixx = ixx.at<float>(y, x), Ixy = ixy.at<float>(y, x), Iyy = iyy.at<float>(y, x);
-                const float Ixz = ixz.at<float>(y, x), Iyz = iyz.at<float>(y, x);
-                const float dU = du.at<float>(y, x), dV = dv.at<float>(y, x);
-                // Colour constancy, normalised by the gradient's magnitude.
-                float norm = Ix * Ix + Iy * Iy + zeta2;
-                const float ec = Iz + Ix * dU + Iy * dV;
-                float weight = delta2 / std::sqrt(ec * ec / norm + eps2) / norm;
-                float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
-                float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
-                // Gradient constancy, each component normalised by its own gradient.
-                const float nx = Ixx * Ixx + Ixy * Ixy + zeta2, ny = Iyy * Iyy + Ixy * Ixy + zeta2;
-                const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
-                weight = gamma2 / std::sqrt(ex * ex / nx + ey * ey / ny + eps2);
-                A11 += weight * (Ixx * Ixx / nx + Ixy * Ixy / ny);
-                A12 += weight * (Ixx * Ixy / nx + Ixy * Iyy / ny);
-                A22 += weight * (Ixy * Ixy / nx + Iyy * Iyy / ny);
-                B1 -= weight * (Ixx * Ixz / nx + Ixy * Iyz / ny);
-                B2 -= weight * (Ixy * Ixz / nx + Iyy * Iyz / ny);
-                a11.at<float>(y, x) = A11;
-                a12.at<float>(y, x) = A12;
-                a22.at<float>(y, x) = A22;
-                b1.at<float>(y, x) = B1;
-                b2.at<float>(y, x) = B2;
-                // Smoothness of the whole flow (u + du), by forward differences; it weighs the pixel's links
-                // to its right and lower neighbours.
-                const int xr = std::min(x + 1, w - 1), yd = std::min(y + 1, h - 1);
-                const float uc = u.at<float>(y, x) + dU, vc = v.at<float>(y, x) + dV;
-                const float ux = u.at<float>(y, xr) + du.at<float>(y, xr) - uc;
-                const float vx = v.at<float>(y, xr) + dv.at<float>(y, xr) - vc;
-                const float uy = u.at<float>(yd, x) + du.at<float>(yd, x) - uc;
-                const float vy = v.at<float>(yd, x) + dv.at<float>(yd, x) - vc;
-                smooth.at<float>(y, x) = alpha2 / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
-            }
-        }
-        for (int sweep = 0; sweep < kSorIterations; ++sweep) {
-            for (int y = 0; y < h; ++y) {
+        // The robust weights at the current increment: the smoothness links first (they read the
+        // neighbours' increment), then each pixel's linear system, whose neighbour-free parts are fixed
+        // for this iteration's sweeps.
+        cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+            for (int y = rows.start; y < rows.end; ++y) {
+                const float *pu = u.ptr<float>(y), *pv = v.ptr<float>(y);
+                const float *nu = u.ptr<float>(std::min(y + 1, h - 1)), *nv = v.ptr<float>(std::min(y + 1, h - 1));
+                const float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
+                const float *ndu = du.ptr<float>(y + 2) + 1, *ndv = dv.ptr<float>(y + 2) + 1;
+                float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1;
                 for (int x = 0; x < w; ++x) {
-                    float sumW = 0, rhsU = b1.at<float>(y, x), rhsV = b2.at<float>(y, x);
-                    const float uc = u.at<float>(y, x), vc = v.at<float>(y, x);
-                    auto link = [&](int yy, int xx, float weight) {
-                        sumW += weight;
-                        rhsU += weight * (u.at<float>(yy, xx) + du.at<float>(yy, xx) - uc);
-                        rhsV += weight * (v.at<float>(yy, xx) + dv.at<float>(yy, xx) - vc);
-                    };
-                    if (x > 0) link(y, x - 1, smooth.at<float>(y, x - 1));
-                    if (x < w - 1) link(y, x + 1, smooth.at<float>(y, x));
-                    if (y > 0) link(y - 1, x, smooth.at<float>(y - 1, x));
-                    if (y < h - 1) link(y + 1, x, smooth.at<float>(y, x));
-                    float& dU = du.at<float>(y, x);
-                    float& dV = dv.at<float>(y, x);
-                    const float nu = (rhsU - a12.at<float>(y, x) * dV) / (a11.at<float>(y, x) + sumW);
-                    dU += kSorOmega * (nu - dU);
-                    const float nv = (rhsV - a12.at<float>(y, x) * dU) / (a22.at<float>(y, x) + sumW);
-                    dV += kSorOmega * (nv - dV);
+                    // Smoothness of the whole flow (u + du) by forward differences (none past the edge).
+                    const float uc = pu[x] + pdu[x], vc = pv[x] + pdv[x];
+                    const bool right = x < w - 1, down = y < h - 1;
+                    const float ux = right ? pu[x + 1] + pdu[x + 1] - uc : 0.f;
+                    const float vx = right ? pv[x + 1] + pdv[x + 1] - vc : 0.f;
+                    const float uy = down ? nu[x] + ndu[x] - uc : 0.f, vy = down ? nv[x] + ndv[x] - vc : 0.f;
+                    const float k = alpha2 / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
+                    pkx[x] = right ? k : 0.f;
+                    pky[x] = down ? k : 0.f;
                 }
             }
+        });
+        cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+            for (int y = rows.start; y < rows.end; ++y) {
+                const float *pIx = ix.ptr<float>(y), *pIy = iy.ptr<float>(y), *pIz = iz.ptr<float>(y);
+                const float *pIxx = ixx.ptr<float>(y), *pIxy = ixy.ptr<float>(y), *pIyy = iyy.ptr<float>(y);
+                const float *pIxz = ixz.ptr<float>(y), *pIyz = iyz.ptr<float>(y);
+                const float *pu = u.ptr<float>(y), *pv = v.ptr<float>(y);
+                const float *uu = u.ptr<float>(std::max(y - 1, 0)), *uv = v.ptr<float>(std::max(y - 1, 0));
+                const float *lu = u.ptr<float>(std::min(y + 1, h - 1)), *lv = v.ptr<float>(std::min(y + 1, h - 1));
+                const float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
+                const float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1, *uky = ky.ptr<float>(y) + 1;
+                float *pcu = cu.ptr<float>(y), *pcv = cv_.ptr<float>(y), *pa12 = a12.ptr<float>(y);
+                float *piu = iu.ptr<float>(y), *piv = iv.ptr<float>(y);
+                for (int x = 0; x < w; ++x) {
+                    const float Ix = pIx[x], Iy = pIy[x], Iz = pIz[x];
+                    const float Ixx = pIxx[x], Ixy = pIxy[x], Iyy = pIyy[x], Ixz = pIxz[x], Iyz = pIyz[x];
+                    const float dU = pdu[x], dV = pdv[x];
+                    // Colour constancy, normalised by the gradient's magnitude.
+                    const float norm = Ix * Ix + Iy * Iy + zeta2;
+                    const float ec = Iz + Ix * dU + Iy * dV;
+                    float weight = delta2 / std::sqrt(ec * ec / norm + eps2) / norm;
+                    float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
+                    float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
+                    // Gradient constancy, each component normalised by its own gradient.
+                    const float nx = Ixx * Ixx + Ixy * Ixy + zeta2, ny = Iyy * Iyy + Ixy * Ixy + zeta2;
+                    const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
+                    weight = gamma2 / std::sqrt(ex * ex / nx + ey * ey / ny + eps2);
+                    A11 += weight * (Ixx * Ixx / nx + Ixy * Ixy / ny);
+                    A12 += weight * (Ixx * Ixy / nx + Ixy * Iyy / ny);
+                    A22 += weight * (Ixy * Ixy / nx + Iyy * Iyy / ny);
+                    B1 -= weight * (Ixx * Ixz / nx + Ixy * Iyz / ny);
+                    B2 -= weight * (Ixy * Ixz / nx + Iyy * Iyz / ny);
+                    // The links pull the flow towards the neighbours' flow; their pull on the increment
+                    // is what the sweeps add.
+                    const float kl = pkx[x - 1], kr = pkx[x], ku = uky[x], kd = pky[x];
+                    const int il = std::max(x - 1, 0), ir = std::min(x + 1, w - 1);
+                    B1 += kl * (pu[il] - pu[x]) + kr * (pu[ir] - pu[x]) + ku * (uu[x] - pu[x]) + kd * (lu[x] - pu[x]);
+                    B2 += kl * (pv[il] - pv[x]) + kr * (pv[ir] - pv[x]) + ku * (uv[x] - pv[x]) + kd * (lv[x] - pv[x]);
+                    const float sumK = kl + kr + ku + kd;
+                    pcu[x] = B1;
+                    pcv[x] = B2;
+                    pa12[x] = A12;
+                    piu[x] = 1.f / (A11 + sumK);
+                    piv[x] = 1.f / (A22 + sumK);
+                }
+            }
+        });
+        // Red-black SOR: pixels of one colour depend only on the other's, so each half-sweep runs its
+        // rows in parallel.
+        for (int sweep = 0; sweep < 2 * kSorIterations; ++sweep) {
+            const int colour = sweep % 2;
+            cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+                for (int y = rows.start; y < rows.end; ++y) {
+                    float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
+                    const float *udu = du.ptr<float>(y) + 1, *udv = dv.ptr<float>(y) + 1;
+                    const float *ldu = du.ptr<float>(y + 2) + 1, *ldv = dv.ptr<float>(y + 2) + 1;
+                    const float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1, *uky = ky.ptr<float>(y) + 1;
+                    const float *pcu = cu.ptr<float>(y), *pcv = cv_.ptr<float>(y), *pa12 = a12.ptr<float>(y);
+                    const float *piu = iu.ptr<float>(y), *piv = iv.ptr<float>(y);
+                    for (int x = (y + colour) % 2; x < w; x += 2) {
+                        const float kl = pkx[x - 1], kr = pkx[x], ku = uky[x], kd = pky[x];
+                        const float nu = (pcu[x] + kl * pdu[x - 1] + kr * pdu[x + 1] + ku * udu[x] + kd * ldu[x] -
+                                          pa12[x] * pdv[x]) * piu[x];
+                        pdu[x] += kSorOmega * (nu - pdu[x]);
+                        const float nv = (pcv[x] + kl * pdv[x - 1] + kr * pdv[x + 1] + ku * udv[x] + kd * ldv[x] -
+                                          pa12[x] * pdu[x]) * piv[x];
+                        pdv[x] += kSorOmega * (nv - pdv[x]);
+                    }
+                }
+            });
         }
     }
-    u += du;
-    v += dv;
+    u += du(cv::Rect(1, 1, w, h));
+    v += dv(cv::Rect(1, 1, w, h));
 }
 
 }  // namespace
@@ -350,7 +397,7 @@ cv::Mat disFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, const DisParams
     if (prevGrey.type() != CV_8UC1 || curGrey.type() != CV_8UC1 || prevGrey.size() != curGrey.size() ||
         prevGrey.empty())
         throw Error("disFlow: expected two non-empty CV_8U frames of one size");
-    if (p.patchSize < 2 || p.patchStride < 1 || p.patchStride > p.patchSize || p.finestScale < 0 ||
+    if (p.patchSize < 2 || p.patchSize > kMaxPatch || p.patchStride < 1 || p.patchStride > p.patchSize || p.finestScale < 0 ||
         p.descentIterations < 1 || p.refineIterations < 0)
         throw Error("disFlow: invalid parameters");
     const int W = prevGrey.cols, H = prevGrey.rows;

@@ -45,7 +45,7 @@ struct LkParams {
 
 // Tracks `from` (in prev's frame) into next's frame. `to` receives the positions, `status` 1 for a
 // point found and 0 for one lost (its window left the image, or too little texture to solve). Both
-// pyramids need a border of at least window + 1 and as many levels as are used (the fewer of the two).
+// pyramids must be built for at least this window; the fewer levels of the two are used.
 void trackLucasKanade(const LkPyramid& prev, const LkPyramid& next, const std::vector<cv::Point2f>& from,
                       std::vector<cv::Point2f>& to, std::vector<uint8_t>& status, const LkParams& params);
 
