@@ -125,6 +125,8 @@ impasto_room(gpu CORE SOURCES ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS
 target_include_directories(impasto_gpu PRIVATE ${SHADER_OUT})
 impasto_room(field CORE ROOMS gpu base)
 impasto_room(track CORE ROOMS base LIBS ${CORE_OPENCV})
+# The flows' loops take square roots; without errno to set they vectorise (nothing reads errno).
+target_compile_options(impasto_track PRIVATE -fno-math-errno)
 impasto_room(strokes CORE ROOMS field track base)
 impasto_room(paint CORE ROOMS gpu strokes base)
 impasto_room(frame CORE ROOMS paint field track strokes gpu base)

@@ -39,6 +39,32 @@ struct Patch {
     bool solvable = false;
 };
 
+// Over a ps x ps patch: the sums of d, d^2, d gx and d gy, with d = I1 (bilinear from r0) - I0 (t).
+// Per-column partial sums, so the loop carries no reduction and vectorises.
+[[gnu::target_clones("avx2", "default")]] void patchSums(const float* __restrict r0, size_t step, float w00, float w01,
+                                                         float w10, float w11, const float* __restrict t,
+                                                         const float* __restrict gx, const float* __restrict gy,
+                                                         size_t tStep, int ps, float* out) {
+    float ad[kMaxPatch] = {}, ad2[kMaxPatch] = {}, agx[kMaxPatch] = {}, agy[kMaxPatch] = {};
+    for (int r = 0; r < ps; ++r, r0 += step, t += tStep, gx += tStep, gy += tStep) {
+        const float* __restrict r1 = r0 + step;
+        for (int c = 0; c < ps; ++c) {
+            const float d = w00 * r0[c] + w01 * r0[c + 1] + w10 * r1[c] + w11 * r1[c + 1] - t[c];
+            ad[c] += d;
+            ad2[c] += d * d;
+            agx[c] += d * gx[c];
+            agy[c] += d * gy[c];
+        }
+    }
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    for (int c = 0; c < ps; ++c) {
+        out[0] += ad[c];
+        out[1] += ad2[c];
+        out[2] += agx[c];
+        out[3] += agy[c];
+    }
+}
+
 class PatchSearch {
 public:
     PatchSearch(const Level& level, const DisParams& p) : L_(level), p_(p) {
@@ -121,30 +147,11 @@ private:
         const int ix = int(std::floor(x)), iy = int(std::floor(y));
         const float a = x - float(ix), c = y - float(iy);
         const float w00 = (1.f - a) * (1.f - c), w01 = a * (1.f - c), w10 = (1.f - a) * c, w11 = a * c;
-        // Per-column partial sums (kMaxPatch wide): the inner loop has no reduction and vectorises.
-        float ad[kMaxPatch] = {}, ad2[kMaxPatch] = {}, agx[kMaxPatch] = {}, agy[kMaxPatch] = {};
-        const size_t step = L_.i1ext.step1();
-        const float* r0 = L_.i1ext.ptr<float>(iy + kBorder) + ix + kBorder;
-        for (int r = 0; r < ps_; ++r, r0 += step) {
-            const float* r1 = r0 + step;
-            const float* t = L_.i0.ptr<float>(q.y0 + r) + q.x0;
-            const float* gx = L_.gx.ptr<float>(q.y0 + r) + q.x0;
-            const float* gy = L_.gy.ptr<float>(q.y0 + r) + q.x0;
-            for (int col = 0; col < ps_; ++col) {
-                const float d = w00 * r0[col] + w01 * r0[col + 1] + w10 * r1[col] + w11 * r1[col + 1] - t[col];
-                ad[col] += d;
-                ad2[col] += d * d;
-                agx[col] += d * gx[col];
-                agy[col] += d * gy[col];
-            }
-        }
-        float sd = 0, sd2 = 0, sgx = 0, sgy = 0;
-        for (int col = 0; col < ps_; ++col) {
-            sd += ad[col];
-            sd2 += ad2[col];
-            sgx += agx[col];
-            sgy += agy[col];
-        }
+        float sums[4];
+        patchSums(L_.i1ext.ptr<float>(iy + kBorder) + ix + kBorder, L_.i1ext.step1(), w00, w01, w10, w11,
+                  L_.i0.ptr<float>(q.y0) + q.x0, L_.gx.ptr<float>(q.y0) + q.x0, L_.gy.ptr<float>(q.y0) + q.x0,
+                  L_.i0.step1(), ps_, sums);
+        const float sd = sums[0], sd2 = sums[1], sgx = sums[2], sgy = sums[3];
         const float mean = sd / float(ps_ * ps_);
         if (b) {
             b[0] = sgx - q.sumGx * mean;
@@ -235,6 +242,88 @@ void densify(const Level& L, const DisParams& p, int ws, int hs, const std::vect
     }
 }
 
+// The smoothness links of rows `rows` at the current increment: the robust weight of the whole flow's
+// (u + du) forward differences, on the link to the right (kx) and the one below (ky); none past the edge.
+[[gnu::target_clones("avx2", "default")]] void smoothness(const cv::Mat& up, const cv::Mat& vp, const cv::Mat& du,
+                                                          const cv::Mat& dv, float alpha2, const cv::Range& rows,
+                                                          cv::Mat& kx, cv::Mat& ky) {
+    const int w = kx.cols - 2, h = kx.rows - 2;
+    const float eps2 = kEpsilon * kEpsilon;
+    for (int y = rows.start; y < rows.end; ++y) {
+        const float *__restrict pu = up.ptr<float>(y + 1) + 1, *__restrict pv = vp.ptr<float>(y + 1) + 1;
+        const float *__restrict nu = up.ptr<float>(y + 2) + 1, *__restrict nv = vp.ptr<float>(y + 2) + 1;
+        const float *__restrict pdu = du.ptr<float>(y + 1) + 1, *__restrict pdv = dv.ptr<float>(y + 1) + 1;
+        const float *__restrict ndu = du.ptr<float>(y + 2) + 1, *__restrict ndv = dv.ptr<float>(y + 2) + 1;
+        float *__restrict pkx = kx.ptr<float>(y + 1) + 1, *__restrict pky = ky.ptr<float>(y + 1) + 1;
+        const float down = y < h - 1 ? 1.f : 0.f;
+        for (int x = 0; x < w; ++x) {
+            const float uc = pu[x] + pdu[x], vc = pv[x] + pdv[x];
+            const float ux = pu[x + 1] + pdu[x + 1] - uc, vx = pv[x + 1] + pdv[x + 1] - vc;
+            const float uy = (nu[x] + ndu[x] - uc) * down, vy = (nv[x] + ndv[x] - vc) * down;
+            const float k = alpha2 / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
+            pkx[x] = k;
+            pky[x] = k * down;
+        }
+        pkx[w - 1] = 0.f;  // the padded increment past the edge is zero, not the edge's: no link there
+    }
+}
+
+struct DataTerm {
+    const cv::Mat &ix, &iy, &iz, &ixx, &ixy, &iyy, &ixz, &iyz, &up, &vp, &du, &dv, &kx, &ky;
+    cv::Mat &cu, &cv, &a12, &iu, &iv;
+    float delta2, gamma2;
+};
+
+// Each pixel's 2x2 system at the current increment, for rows `rows`: the robust colour and gradient
+// constancy terms (each normalised by its gradient), and the links' pull towards the neighbours' flow
+// (their pull on the increment is what the sweeps add). Kept as the right-hand side without the
+// neighbours' increments, the off-diagonal term and the reciprocal diagonals.
+[[gnu::target_clones("avx2", "default")]] void dataTerm(const DataTerm& d, const cv::Range& rows) {
+    const int w = d.cu.cols;
+    const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon;
+    for (int y = rows.start; y < rows.end; ++y) {
+        const float *__restrict pIx = d.ix.ptr<float>(y), *__restrict pIy = d.iy.ptr<float>(y);
+        const float *__restrict pIz = d.iz.ptr<float>(y), *__restrict pIxx = d.ixx.ptr<float>(y);
+        const float *__restrict pIxy = d.ixy.ptr<float>(y), *__restrict pIyy = d.iyy.ptr<float>(y);
+        const float *__restrict pIxz = d.ixz.ptr<float>(y), *__restrict pIyz = d.iyz.ptr<float>(y);
+        const float *__restrict pu = d.up.ptr<float>(y + 1) + 1, *__restrict pv = d.vp.ptr<float>(y + 1) + 1;
+        const float *__restrict uu = d.up.ptr<float>(y) + 1, *__restrict uv = d.vp.ptr<float>(y) + 1;
+        const float *__restrict lu = d.up.ptr<float>(y + 2) + 1, *__restrict lv = d.vp.ptr<float>(y + 2) + 1;
+        const float *__restrict pdu = d.du.ptr<float>(y + 1) + 1, *__restrict pdv = d.dv.ptr<float>(y + 1) + 1;
+        const float *__restrict pkx = d.kx.ptr<float>(y + 1) + 1, *__restrict pky = d.ky.ptr<float>(y + 1) + 1;
+        const float *__restrict uky = d.ky.ptr<float>(y) + 1;
+        float *__restrict pcu = d.cu.ptr<float>(y), *__restrict pcv = d.cv.ptr<float>(y);
+        float *__restrict pa12 = d.a12.ptr<float>(y), *__restrict piu = d.iu.ptr<float>(y), *__restrict piv = d.iv.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+            const float Ix = pIx[x], Iy = pIy[x], Iz = pIz[x];
+            const float Ixx = pIxx[x], Ixy = pIxy[x], Iyy = pIyy[x], Ixz = pIxz[x], Iyz = pIyz[x];
+            const float dU = pdu[x], dV = pdv[x];
+            const float inorm = 1.f / (Ix * Ix + Iy * Iy + zeta2);
+            const float ec = Iz + Ix * dU + Iy * dV;
+            float weight = d.delta2 / std::sqrt(ec * ec * inorm + eps2) * inorm;
+            float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
+            float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
+            const float inx = 1.f / (Ixx * Ixx + Ixy * Ixy + zeta2), iny = 1.f / (Iyy * Iyy + Ixy * Ixy + zeta2);
+            const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
+            weight = d.gamma2 / std::sqrt(ex * ex * inx + ey * ey * iny + eps2);
+            A11 += weight * (Ixx * Ixx * inx + Ixy * Ixy * iny);
+            A12 += weight * (Ixx * Ixy * inx + Ixy * Iyy * iny);
+            A22 += weight * (Ixy * Ixy * inx + Iyy * Iyy * iny);
+            B1 -= weight * (Ixx * Ixz * inx + Ixy * Iyz * iny);
+            B2 -= weight * (Ixy * Ixz * inx + Iyy * Iyz * iny);
+            const float kl = pkx[x - 1], kr = pkx[x], ku = uky[x], kd = pky[x];
+            B1 += kl * (pu[x - 1] - pu[x]) + kr * (pu[x + 1] - pu[x]) + ku * (uu[x] - pu[x]) + kd * (lu[x] - pu[x]);
+            B2 += kl * (pv[x - 1] - pv[x]) + kr * (pv[x + 1] - pv[x]) + ku * (uv[x] - pv[x]) + kd * (lv[x] - pv[x]);
+            const float sumK = kl + kr + ku + kd;
+            pcu[x] = B1;
+            pcv[x] = B2;
+            pa12[x] = A12;
+            piu[x] = 1.f / (A11 + sumK);
+            piv[x] = 1.f / (A22 + sumK);
+        }
+    }
+}
+
 void centralDifferences(const cv::Mat& src, cv::Mat& dx, cv::Mat& dy) {
     cv::Sobel(src, dx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
     cv::Sobel(src, dy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
@@ -271,77 +360,19 @@ void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
     cv::Mat du = cv::Mat::zeros(padded, CV_32F), dv = cv::Mat::zeros(padded, CV_32F);
     cv::Mat kx = cv::Mat::zeros(padded, CV_32F), ky = cv::Mat::zeros(padded, CV_32F);  // links right, down
     cv::Mat cu(h, w, CV_32F), cv_(h, w, CV_32F), a12(h, w, CV_32F), iu(h, w, CV_32F), iv(h, w, CV_32F);
-    const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon;
     const float delta2 = p.delta / 2.f, gamma2 = p.gamma / 2.f, alpha2 = p.alpha / 2.f;
+    // The flow, replicated one pixel out: a difference across the edge is zero.
+    cv::Mat up, vp;
+    cv::copyMakeBorder(u, up, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(v, vp, 1, 1, 1, 1, cv::BORDER_REPLICATE);
     for (int iteration = 0; iteration < p.refineIterations; ++iteration) {
         // The robust weights at the current increment: the smoothness links first (they read the
         // neighbours' increment), then each pixel's linear system, whose neighbour-free parts are fixed
         // for this iteration's sweeps.
+        cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) { smoothness(up, vp, du, dv, alpha2, rows, kx, ky); });
         cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-            for (int y = rows.start; y < rows.end; ++y) {
-                const float *pu = u.ptr<float>(y), *pv = v.ptr<float>(y);
-                const float *nu = u.ptr<float>(std::min(y + 1, h - 1)), *nv = v.ptr<float>(std::min(y + 1, h - 1));
-                const float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
-                const float *ndu = du.ptr<float>(y + 2) + 1, *ndv = dv.ptr<float>(y + 2) + 1;
-                float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1;
-                for (int x = 0; x < w; ++x) {
-                    // Smoothness of the whole flow (u + du) by forward differences (none past the edge).
-                    const float uc = pu[x] + pdu[x], vc = pv[x] + pdv[x];
-                    const bool right = x < w - 1, down = y < h - 1;
-                    const float ux = right ? pu[x + 1] + pdu[x + 1] - uc : 0.f;
-                    const float vx = right ? pv[x + 1] + pdv[x + 1] - vc : 0.f;
-                    const float uy = down ? nu[x] + ndu[x] - uc : 0.f, vy = down ? nv[x] + ndv[x] - vc : 0.f;
-                    const float k = alpha2 / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
-                    pkx[x] = right ? k : 0.f;
-                    pky[x] = down ? k : 0.f;
-                }
-            }
-        });
-        cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-            for (int y = rows.start; y < rows.end; ++y) {
-                const float *pIx = ix.ptr<float>(y), *pIy = iy.ptr<float>(y), *pIz = iz.ptr<float>(y);
-                const float *pIxx = ixx.ptr<float>(y), *pIxy = ixy.ptr<float>(y), *pIyy = iyy.ptr<float>(y);
-                const float *pIxz = ixz.ptr<float>(y), *pIyz = iyz.ptr<float>(y);
-                const float *pu = u.ptr<float>(y), *pv = v.ptr<float>(y);
-                const float *uu = u.ptr<float>(std::max(y - 1, 0)), *uv = v.ptr<float>(std::max(y - 1, 0));
-                const float *lu = u.ptr<float>(std::min(y + 1, h - 1)), *lv = v.ptr<float>(std::min(y + 1, h - 1));
-                const float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
-                const float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1, *uky = ky.ptr<float>(y) + 1;
-                float *pcu = cu.ptr<float>(y), *pcv = cv_.ptr<float>(y), *pa12 = a12.ptr<float>(y);
-                float *piu = iu.ptr<float>(y), *piv = iv.ptr<float>(y);
-                for (int x = 0; x < w; ++x) {
-                    const float Ix = pIx[x], Iy = pIy[x], Iz = pIz[x];
-                    const float Ixx = pIxx[x], Ixy = pIxy[x], Iyy = pIyy[x], Ixz = pIxz[x], Iyz = pIyz[x];
-                    const float dU = pdu[x], dV = pdv[x];
-                    // Colour constancy, normalised by the gradient's magnitude.
-                    const float norm = Ix * Ix + Iy * Iy + zeta2;
-                    const float ec = Iz + Ix * dU + Iy * dV;
-                    float weight = delta2 / std::sqrt(ec * ec / norm + eps2) / norm;
-                    float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
-                    float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
-                    // Gradient constancy, each component normalised by its own gradient.
-                    const float nx = Ixx * Ixx + Ixy * Ixy + zeta2, ny = Iyy * Iyy + Ixy * Ixy + zeta2;
-                    const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
-                    weight = gamma2 / std::sqrt(ex * ex / nx + ey * ey / ny + eps2);
-                    A11 += weight * (Ixx * Ixx / nx + Ixy * Ixy / ny);
-                    A12 += weight * (Ixx * Ixy / nx + Ixy * Iyy / ny);
-                    A22 += weight * (Ixy * Ixy / nx + Iyy * Iyy / ny);
-                    B1 -= weight * (Ixx * Ixz / nx + Ixy * Iyz / ny);
-                    B2 -= weight * (Ixy * Ixz / nx + Iyy * Iyz / ny);
-                    // The links pull the flow towards the neighbours' flow; their pull on the increment
-                    // is what the sweeps add.
-                    const float kl = pkx[x - 1], kr = pkx[x], ku = uky[x], kd = pky[x];
-                    const int il = std::max(x - 1, 0), ir = std::min(x + 1, w - 1);
-                    B1 += kl * (pu[il] - pu[x]) + kr * (pu[ir] - pu[x]) + ku * (uu[x] - pu[x]) + kd * (lu[x] - pu[x]);
-                    B2 += kl * (pv[il] - pv[x]) + kr * (pv[ir] - pv[x]) + ku * (uv[x] - pv[x]) + kd * (lv[x] - pv[x]);
-                    const float sumK = kl + kr + ku + kd;
-                    pcu[x] = B1;
-                    pcv[x] = B2;
-                    pa12[x] = A12;
-                    piu[x] = 1.f / (A11 + sumK);
-                    piv[x] = 1.f / (A22 + sumK);
-                }
-            }
+            DataTerm d{ix, iy, iz, ixx, ixy, iyy, ixz, iyz, up, vp, du, dv, kx, ky, cu, cv_, a12, iu, iv, delta2, gamma2};
+            dataTerm(d, rows);
         });
         // Red-black SOR: pixels of one colour depend only on the other's, so each half-sweep runs its
         // rows in parallel.
@@ -409,19 +440,22 @@ cv::Mat disFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, const DisParams
     const int finest = std::min(p.finestScale, coarsest);
 
     std::vector<Level> levels(size_t(coarsest) + 1);
-    cv::Mat i0, i1;
-    prevGrey.convertTo(i0, CV_32F);
-    curGrey.convertTo(i1, CV_32F);
+    // The pyramid is reduced at 8 bits, and only the levels searched are taken to floats.
+    cv::Mat grey0 = prevGrey, grey1 = curGrey;
     for (int s = 0; s <= coarsest; ++s) {
         Level& L = levels[size_t(s)];
         L.w = W >> s;
         L.h = H >> s;
-        if (s == 0) {
-            L.i0 = i0;
-            L.i1 = i1;
-        } else {
-            cv::resize(levels[size_t(s - 1)].i0, L.i0, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
-            cv::resize(levels[size_t(s - 1)].i1, L.i1, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+        if (s > 0) {
+            cv::Mat r0, r1;
+            cv::resize(grey0, r0, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+            cv::resize(grey1, r1, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+            grey0 = r0;
+            grey1 = r1;
+        }
+        if (s >= finest) {
+            grey0.convertTo(L.i0, CV_32F);
+            grey1.convertTo(L.i1, CV_32F);
         }
     }
     cv::Mat u, v;
