@@ -59,10 +59,14 @@ echo "$(wc -l <"$work/exports.txt") symbols, all impasto::"
 echo "== $soname loads the core's libraries only"
 ldd "$lib" >"$work/ldd.txt"
 loaded=$(wc -l <"$work/ldd.txt")
-[ "$loaded" -le 45 ] || { cat "$work/ldd.txt"; fail "libimpasto.so loads $loaded libraries (at most 45)"; }
-# OpenCV's dnn stays: Debian builds libopencv_video (the dense flow and KLT) against it.
+[ "$loaded" -le 32 ] || { cat "$work/ldd.txt"; fail "libimpasto.so loads $loaded libraries (at most 32)"; }
 if grep -E 'OpenImageIO|libav(codec|format|util)|libswscale|gdal|hdf5|x264|opencv_(videoio|imgcodecs)' "$work/ldd.txt"; then
     fail "libimpasto.so loads a tool's library"
+fi
+# The core tracks and measures flow itself (src/track/): OpenCV's video module, and the dnn, calib3d and
+# protobuf that Debian's build of it pulls in, stay with the tools.
+if grep -E 'opencv_(video|dnn|calib3d)\.|protobuf' "$work/ldd.txt"; then
+    fail "libimpasto.so loads OpenCV's video module or what it needs"
 fi
 echo "$loaded libraries"
 

@@ -256,6 +256,7 @@ void densify(const Level& L, const DisParams& p, int ws, int hs, const std::vect
         const float *__restrict ndu = du.ptr<float>(y + 2) + 1, *__restrict ndv = dv.ptr<float>(y + 2) + 1;
         float *__restrict pkx = kx.ptr<float>(y + 1) + 1, *__restrict pky = ky.ptr<float>(y + 1) + 1;
         const float down = y < h - 1 ? 1.f : 0.f;
+#pragma GCC ivdep
         for (int x = 0; x < w; ++x) {
             const float uc = pu[x] + pdu[x], vc = pv[x] + pdv[x];
             const float ux = pu[x + 1] + pdu[x + 1] - uc, vx = pv[x + 1] + pdv[x + 1] - vc;
@@ -280,7 +281,7 @@ struct DataTerm {
 // neighbours' increments, the off-diagonal term and the reciprocal diagonals.
 [[gnu::target_clones("avx2", "default")]] void dataTerm(const DataTerm& d, const cv::Range& rows) {
     const int w = d.cu.cols;
-    const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon;
+    const float zeta2 = kZeta * kZeta, eps2 = kEpsilon * kEpsilon, delta2 = d.delta2, gamma2 = d.gamma2;
     for (int y = rows.start; y < rows.end; ++y) {
         const float *__restrict pIx = d.ix.ptr<float>(y), *__restrict pIy = d.iy.ptr<float>(y);
         const float *__restrict pIz = d.iz.ptr<float>(y), *__restrict pIxx = d.ixx.ptr<float>(y);
@@ -294,18 +295,19 @@ struct DataTerm {
         const float *__restrict uky = d.ky.ptr<float>(y) + 1;
         float *__restrict pcu = d.cu.ptr<float>(y), *__restrict pcv = d.cv.ptr<float>(y);
         float *__restrict pa12 = d.a12.ptr<float>(y), *__restrict piu = d.iu.ptr<float>(y), *__restrict piv = d.iv.ptr<float>(y);
+#pragma GCC ivdep
         for (int x = 0; x < w; ++x) {
             const float Ix = pIx[x], Iy = pIy[x], Iz = pIz[x];
             const float Ixx = pIxx[x], Ixy = pIxy[x], Iyy = pIyy[x], Ixz = pIxz[x], Iyz = pIyz[x];
             const float dU = pdu[x], dV = pdv[x];
             const float inorm = 1.f / (Ix * Ix + Iy * Iy + zeta2);
             const float ec = Iz + Ix * dU + Iy * dV;
-            float weight = d.delta2 / std::sqrt(ec * ec * inorm + eps2) * inorm;
+            float weight = delta2 / std::sqrt(ec * ec * inorm + eps2) * inorm;
             float A11 = weight * Ix * Ix + zeta2, A12 = weight * Ix * Iy, A22 = weight * Iy * Iy + zeta2;
             float B1 = -weight * Iz * Ix, B2 = -weight * Iz * Iy;
             const float inx = 1.f / (Ixx * Ixx + Ixy * Ixy + zeta2), iny = 1.f / (Iyy * Iyy + Ixy * Ixy + zeta2);
             const float ex = Ixz + Ixx * dU + Ixy * dV, ey = Iyz + Ixy * dU + Iyy * dV;
-            weight = d.gamma2 / std::sqrt(ex * ex * inx + ey * ey * iny + eps2);
+            weight = gamma2 / std::sqrt(ex * ex * inx + ey * ey * iny + eps2);
             A11 += weight * (Ixx * Ixx * inx + Ixy * Ixy * iny);
             A12 += weight * (Ixx * Ixy * inx + Ixy * Iyy * iny);
             A22 += weight * (Ixy * Ixy * inx + Iyy * Iyy * iny);
@@ -328,6 +330,120 @@ void centralDifferences(const cv::Mat& src, cv::Mat& dx, cv::Mat& dy) {
     cv::Sobel(src, dx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
     cv::Sobel(src, dy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
 }
+
+// The SOR unknowns and coefficients split by colour ((x + y) % 2): row y of colour c holds the pixels
+// x = 2k + o, o = (y + c) % 2. For such a pixel the other colour's left and right neighbours are at k - 1 + o
+// and k + o of the other plane's same row, the ones above and below at k of its rows y -+ 1. The
+// increments have a border of zeros (a pixel past the edge moves nothing; its links weigh nothing).
+class ColourPlanes {
+public:
+    ColourPlanes(int w, int h) : w_(w), h_(h), half_((w + 1) / 2) {
+        for (int c = 0; c < 2; ++c) {
+            du_[c] = cv::Mat::zeros(h + 2, half_ + 2, CV_32F);
+            dv_[c] = cv::Mat::zeros(h + 2, half_ + 2, CV_32F);
+            for (cv::Mat& m : coef_[c]) m = cv::Mat::zeros(h, half_, CV_32F);
+        }
+    }
+
+    // From full frames: du, dv and kx, ky padded by one; the rest w x h.
+    void split(const cv::Mat& du, const cv::Mat& dv, const cv::Mat& kx, const cv::Mat& ky, const cv::Mat& cu,
+               const cv::Mat& cv, const cv::Mat& a12, const cv::Mat& iu, const cv::Mat& iv) {
+        for (int c = 0; c < 2; ++c)
+            for (int y = 0; y < h_; ++y) {
+                const int o = (y + c) & 1;
+                float* pdu = du_[c].ptr<float>(y + 1) + 1;
+                float* pdv = dv_[c].ptr<float>(y + 1) + 1;
+                float* q[kCoefficients];
+                for (int i = 0; i < kCoefficients; ++i) q[i] = coef_[c][i].ptr<float>(y);
+                const float *fdu = du.ptr<float>(y + 1) + 1, *fdv = dv.ptr<float>(y + 1) + 1;
+                const float *fkx = kx.ptr<float>(y + 1) + 1, *fky = ky.ptr<float>(y + 1) + 1, *uky = ky.ptr<float>(y) + 1;
+                const float *fcu = cu.ptr<float>(y), *fcv = cv.ptr<float>(y), *fa12 = a12.ptr<float>(y);
+                const float *fiu = iu.ptr<float>(y), *fiv = iv.ptr<float>(y);
+                for (int k = 0; k < half_; ++k) {
+                    const int x = 2 * k + o;
+                    if (x >= w_) {  // the shorter rows' last slot: fixed at zero
+                        pdu[k] = pdv[k] = 0.f;
+                        for (int i = 0; i < kCoefficients; ++i) q[i][k] = 0.f;
+                        continue;
+                    }
+                    pdu[k] = fdu[x];
+                    pdv[k] = fdv[x];
+                    q[kCu][k] = fcu[x];
+                    q[kCv][k] = fcv[x];
+                    q[kA12][k] = fa12[x];
+                    q[kIu][k] = fiu[x];
+                    q[kIv][k] = fiv[x];
+                    q[kLeft][k] = fkx[x - 1];
+                    q[kRight][k] = fkx[x];
+                    q[kUp][k] = uky[x];
+                    q[kDown][k] = fky[x];
+                }
+            }
+    }
+
+    void merge(cv::Mat& du, cv::Mat& dv) const {
+        for (int c = 0; c < 2; ++c)
+            for (int y = 0; y < h_; ++y) {
+                const int o = (y + c) & 1;
+                const float* pdu = du_[c].ptr<float>(y + 1) + 1;
+                const float* pdv = dv_[c].ptr<float>(y + 1) + 1;
+                float *fdu = du.ptr<float>(y + 1) + 1, *fdv = dv.ptr<float>(y + 1) + 1;
+                for (int k = 0; k < half_ && 2 * k + o < w_; ++k) {
+                    fdu[2 * k + o] = pdu[k];
+                    fdv[2 * k + o] = pdv[k];
+                }
+            }
+    }
+
+    void sweep(int c, const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) sweepRow(c, y);
+    }
+
+private:
+    enum { kCu, kCv, kA12, kIu, kIv, kLeft, kRight, kUp, kDown, kCoefficients };
+
+    [[gnu::target_clones("avx2", "default")]] void sweepRow(int c, int y) {
+        const int o = (y + c) & 1;
+        float* __restrict pdu = du_[c].ptr<float>(y + 1) + 1;
+        float* __restrict pdv = dv_[c].ptr<float>(y + 1) + 1;
+        const float* __restrict ou = du_[1 - c].ptr<float>(y + 1) + 1;
+        const float* __restrict ov = dv_[1 - c].ptr<float>(y + 1) + 1;
+        const float* __restrict uu = du_[1 - c].ptr<float>(y) + 1;
+        const float* __restrict uv = dv_[1 - c].ptr<float>(y) + 1;
+        const float* __restrict lu = du_[1 - c].ptr<float>(y + 2) + 1;
+        const float* __restrict lv = dv_[1 - c].ptr<float>(y + 2) + 1;
+        const float* __restrict cu = coef_[c][kCu].ptr<float>(y);
+        const float* __restrict cv = coef_[c][kCv].ptr<float>(y);
+        const float* __restrict a12 = coef_[c][kA12].ptr<float>(y);
+        const float* __restrict iu = coef_[c][kIu].ptr<float>(y);
+        const float* __restrict iv = coef_[c][kIv].ptr<float>(y);
+        const float* __restrict kl = coef_[c][kLeft].ptr<float>(y);
+        const float* __restrict kr = coef_[c][kRight].ptr<float>(y);
+        const float* __restrict ku = coef_[c][kUp].ptr<float>(y);
+        const float* __restrict kd = coef_[c][kDown].ptr<float>(y);
+        const float* __restrict leftU = ou - 1 + o;
+        const float* __restrict leftV = ov - 1 + o;
+        const float* __restrict rightU = ou + o;
+        const float* __restrict rightV = ov + o;
+        const int n = half_;
+        // No iteration reads what another writes (the neighbours are the other colour's): say so, as the
+        // compiler cannot prove it for this many arrays.
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            const float nu =
+                (cu[k] + kl[k] * leftU[k] + kr[k] * rightU[k] + ku[k] * uu[k] + kd[k] * lu[k] - a12[k] * pdv[k]) * iu[k];
+            const float du = pdu[k] + kSorOmega * (nu - pdu[k]);
+            pdu[k] = du;
+            const float nv =
+                (cv[k] + kl[k] * leftV[k] + kr[k] * rightV[k] + ku[k] * uv[k] + kd[k] * lv[k] - a12[k] * du) * iv[k];
+            pdv[k] += kSorOmega * (nv - pdv[k]);
+        }
+    }
+
+    int w_, h_, half_;
+    cv::Mat du_[2], dv_[2];
+    cv::Mat coef_[2][kCoefficients];
+};
 
 // Kroeger 2016 §2.3: the variational refinement of the dense flow, linearised about I1 warped by the
 // flow. Each fixed-point iteration re-weights the robust colour constancy, gradient constancy and
@@ -361,6 +477,7 @@ void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
     cv::Mat kx = cv::Mat::zeros(padded, CV_32F), ky = cv::Mat::zeros(padded, CV_32F);  // links right, down
     cv::Mat cu(h, w, CV_32F), cv_(h, w, CV_32F), a12(h, w, CV_32F), iu(h, w, CV_32F), iv(h, w, CV_32F);
     const float delta2 = p.delta / 2.f, gamma2 = p.gamma / 2.f, alpha2 = p.alpha / 2.f;
+    ColourPlanes planes(w, h);
     // The flow, replicated one pixel out: a difference across the edge is zero.
     cv::Mat up, vp;
     cv::copyMakeBorder(u, up, 1, 1, 1, 1, cv::BORDER_REPLICATE);
@@ -374,30 +491,15 @@ void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
             DataTerm d{ix, iy, iz, ixx, ixy, iyy, ixz, iyz, up, vp, du, dv, kx, ky, cu, cv_, a12, iu, iv, delta2, gamma2};
             dataTerm(d, rows);
         });
-        // Red-black SOR: pixels of one colour depend only on the other's, so each half-sweep runs its
-        // rows in parallel.
+        // Red-black SOR: pixels of one colour depend only on the other's. Each colour is held apart
+        // (ColourPlanes), so a half-sweep reads its neighbours at fixed offsets: its rows vectorise, and run
+        // in parallel.
+        planes.split(du, dv, kx, ky, cu, cv_, a12, iu, iv);
         for (int sweep = 0; sweep < 2 * kSorIterations; ++sweep) {
             const int colour = sweep % 2;
-            cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-                for (int y = rows.start; y < rows.end; ++y) {
-                    float *pdu = du.ptr<float>(y + 1) + 1, *pdv = dv.ptr<float>(y + 1) + 1;
-                    const float *udu = du.ptr<float>(y) + 1, *udv = dv.ptr<float>(y) + 1;
-                    const float *ldu = du.ptr<float>(y + 2) + 1, *ldv = dv.ptr<float>(y + 2) + 1;
-                    const float *pkx = kx.ptr<float>(y + 1) + 1, *pky = ky.ptr<float>(y + 1) + 1, *uky = ky.ptr<float>(y) + 1;
-                    const float *pcu = cu.ptr<float>(y), *pcv = cv_.ptr<float>(y), *pa12 = a12.ptr<float>(y);
-                    const float *piu = iu.ptr<float>(y), *piv = iv.ptr<float>(y);
-                    for (int x = (y + colour) % 2; x < w; x += 2) {
-                        const float kl = pkx[x - 1], kr = pkx[x], ku = uky[x], kd = pky[x];
-                        const float nu = (pcu[x] + kl * pdu[x - 1] + kr * pdu[x + 1] + ku * udu[x] + kd * ldu[x] -
-                                          pa12[x] * pdv[x]) * piu[x];
-                        pdu[x] += kSorOmega * (nu - pdu[x]);
-                        const float nv = (pcv[x] + kl * pdv[x - 1] + kr * pdv[x + 1] + ku * udv[x] + kd * ldv[x] -
-                                          pa12[x] * pdu[x]) * piv[x];
-                        pdv[x] += kSorOmega * (nv - pdv[x]);
-                    }
-                }
-            });
+            cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) { planes.sweep(colour, rows); });
         }
+        planes.merge(du, dv);
     }
     u += du(cv::Rect(1, 1, w, h));
     v += dv(cv::Rect(1, 1, w, h));
