@@ -111,10 +111,10 @@ void compare(FlowMethod method, double bound, double marginPx, double ratio) {
     EXPECT_LE(sumMine, ratio * sumTheirs);
 }
 
-TEST(DenseFlow, DisUltrafastFollowsKnownMotion) { compare(FlowMethod::DisUltrafast, 0.55, 0.2, 1.6); }
-TEST(DenseFlow, DisFastFollowsKnownMotion) { compare(FlowMethod::DisFast, 0.32, 0.1, 1.3); }
-TEST(DenseFlow, DisMediumFollowsKnownMotion) { compare(FlowMethod::DisMedium, 0.15, 0.075, 1.25); }
-TEST(DenseFlow, FarnebackFollowsKnownMotion) { compare(FlowMethod::Farneback, 1.1, 0.12, 1.1); }
+TEST(DenseFlow, DisUltrafastFollowsKnownMotion) { compare(FlowMethod::DisUltrafast, 0.5, 0.3, 1.4); }
+TEST(DenseFlow, DisFastFollowsKnownMotion) { compare(FlowMethod::DisFast, 0.3, 0.1, 1.2); }
+TEST(DenseFlow, DisMediumFollowsKnownMotion) { compare(FlowMethod::DisMedium, 0.15, 0.075, 1.2); }
+TEST(DenseFlow, FarnebackFollowsKnownMotion) { compare(FlowMethod::Farneback, 1.1, 0.12, 1.0); }
 
 TEST(DenseFlow, StillFrameGivesZeroFlow) {
     const cv::Mat a = loadGrey("fruits.jpg", cv::Size(320, 240));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -179,11 +180,14 @@ private:
     void descend(const Patch& q, cv::Vec2f& s, int steps) const {
         if (!q.solvable) return;
         const cv::Vec2f start = s;
+        float last = std::numeric_limits<float>::infinity();
         for (int i = 0; i < steps; ++i) {
             float b[2];
-            residual(q, s, b);
+            const float cost = residual(q, s, b);
             s[0] -= q.inv11 * b[0] + q.inv12 * b[1];
             s[1] -= q.inv12 * b[0] + q.inv22 * b[1];
+            if (cost >= last) break;
+            last = cost;
         }
         // A patch that ran further than its own size has found something else: it keeps where it started.
         const cv::Vec2f moved = s - start;
@@ -548,7 +552,12 @@ cv::Mat disFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, const DisParams
         Level& L = levels[size_t(s)];
         L.w = W >> s;
         L.h = H >> s;
-        if (s > 0) {
+        // The finest level searched straight from the frame (one rounding to 8 bits, not one per level:
+        // each adds noise that differs between the frames), the coarser ones each from the one below.
+        if (s == finest && s > 0) {
+            cv::resize(prevGrey, grey0, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+            cv::resize(curGrey, grey1, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
+        } else if (s > finest) {
             cv::Mat r0, r1;
             cv::resize(grey0, r0, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
             cv::resize(grey1, r1, cv::Size(L.w, L.h), 0, 0, cv::INTER_AREA);
