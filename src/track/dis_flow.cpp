@@ -180,6 +180,8 @@ private:
     void descend(const Patch& q, cv::Vec2f& s, int steps) const {
         if (!q.solvable) return;
         const cv::Vec2f start = s;
+        // It stops once the patch's distance stops falling (that step still taken): near the answer the
+        // steps only circle it, and more of them add noise, not accuracy.
         float last = std::numeric_limits<float>::infinity();
         for (int i = 0; i < steps; ++i) {
             float b[2];
