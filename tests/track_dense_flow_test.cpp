@@ -111,9 +111,9 @@ void compare(FlowMethod method, double bound, double marginPx, double ratio) {
     EXPECT_LE(sumMine, ratio * sumTheirs);
 }
 
-TEST(DenseFlow, DisUltrafastFollowsKnownMotion) { compare(FlowMethod::DisUltrafast, 0.5, 0.3, 1.4); }
-TEST(DenseFlow, DisFastFollowsKnownMotion) { compare(FlowMethod::DisFast, 0.3, 0.1, 1.2); }
-TEST(DenseFlow, DisMediumFollowsKnownMotion) { compare(FlowMethod::DisMedium, 0.15, 0.075, 1.2); }
+TEST(DenseFlow, DisUltrafastFollowsKnownMotion) { compare(FlowMethod::DisUltrafast, 0.45, 0.1, 1.1); }
+TEST(DenseFlow, DisFastFollowsKnownMotion) { compare(FlowMethod::DisFast, 0.3, 0.03, 1.05); }
+TEST(DenseFlow, DisMediumFollowsKnownMotion) { compare(FlowMethod::DisMedium, 0.12, 0.03, 1.05); }
 TEST(DenseFlow, FarnebackFollowsKnownMotion) { compare(FlowMethod::Farneback, 1.1, 0.12, 1.0); }
 
 TEST(DenseFlow, StillFrameGivesZeroFlow) {

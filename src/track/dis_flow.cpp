@@ -27,7 +27,7 @@ constexpr int kMaxPatch = 32;
 
 struct Level {
     int w = 0, h = 0;
-    cv::Mat i0, gx, gy;  // CV_32F, w x h: the image flowed from and its gradient
+    cv::Mat i0, gx, gy;  // CV_32F, w x h: the image flowed from and its (Sobel, 8x) gradient
     cv::Mat i1;          // CV_32F, the image flowed to, w x h
     cv::Mat i1ext;       // CV_32F, i1 with kBorder replicated on every side
 };
@@ -575,8 +575,11 @@ cv::Mat disFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, const DisParams
     for (int s = coarsest; s >= finest; --s) {
         Level& L = levels[size_t(s)];
         if (L.w < p.patchSize || L.h < p.patchSize) continue;
-        cv::Sobel(L.i0, L.gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
-        cv::Sobel(L.i0, L.gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
+        // Sobel's raw response, eight times the gradient: the inverse search's steps are then an eighth of
+        // Gauss-Newton's, a damped descent (OpenCV's DIS takes the same), which keeps patches whose only
+        // texture is noise from wandering after it; textured ones still converge within the steps.
+        cv::Sobel(L.i0, L.gx, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+        cv::Sobel(L.i0, L.gy, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
         cv::copyMakeBorder(L.i1, L.i1ext, kBorder, kBorder, kBorder, kBorder, cv::BORDER_REPLICATE);
         if (u.empty()) {
             u = cv::Mat::zeros(L.h, L.w, CV_32F);
