@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
+#include <utility>
 
 #include <glm/geometric.hpp>
 
@@ -105,6 +107,20 @@ struct LayerOutcome {
     PlanStats stats;
 };
 
+// What refitting makes of a carried stroke (LayerEvolution::refitOf). It does not depend on the
+// layer's coverage or spacing, which the strokes change one after another, so every layer's carried
+// strokes are refitted at once on all threads before each layer's pass takes the outcome, or drops
+// it where the stroke retires after all.
+struct Refit {
+    bool ready = false;
+    StrokeChange change = StrokeChange::Kept;
+    bool newShape = false;  // controlPoints replace the stroke's
+    std::vector<glm::vec2> controlPoints;
+    int misfitFrames = 0, longerFrames = 0;
+    bool reshaped = false;  // counts in reshapedStrokes
+    TraceResult::StopReason reason = TraceResult::MaxSteps;  // of the fresh trace
+};
+
 struct LayerContext {
     const CurlyParams& curly;
     const CoherenceParams& coherence;
@@ -137,14 +153,14 @@ public:
 
     // 1. The strokes this layer carries from the previous frame. Older strokes win the density
     //    contest, so decide in age order; the draw order stays as it was.
-    void carry(const std::vector<LiveStroke*>& carried) {
+    void carry(const std::vector<LiveStroke*>& carried, std::vector<Refit>& refits) {
         std::vector<size_t> byAge(carried.size());
         std::iota(byAge.begin(), byAge.end(), size_t(0));
         std::stable_sort(byAge.begin(), byAge.end(),
                          [&](size_t a, size_t b) { return carried[a]->age > carried[b]->age; });
         std::vector<char> keep(carried.size(), 0);
         for (size_t index : byAge) {
-            carryOrRetire(*carried[index]);
+            carryOrRetire(*carried[index], refits[index]);
             keep[index] = carried[index]->stroke.opacity > 0.f;
         }
         for (size_t i = 0; i < carried.size(); ++i)
@@ -197,6 +213,20 @@ public:
 
     LayerOutcome finish() { return std::move(out_); }
 
+    // Whether carryOrRetire may refit the stroke: it passes the tests that need no coverage.
+    bool mayRefit(const LiveStroke& s) const {
+        return !s.retiring && inside(s.anchor, width_, height_) &&
+               !(keptDetail_ > 0.f && map_->magnitudeAt(s.anchor) < keptDetail_);
+    }
+
+    // The stroke's refit and the centre line of the shape it leaves (into s.centreLine). Touches
+    // nothing but the stroke and `r`, so strokes may be prepared on several threads at once.
+    void prepare(LiveStroke& s, Refit& r) const {
+        r = refitOf(s);
+        strokeCentreLine(r.newShape ? r.controlPoints : s.stroke.controlPoints, curly_, s.centreLine);
+        r.ready = true;
+    }
+
 private:
     TraceResult trace(glm::vec2 anchor, const TraceHint& hint = {}) {
         TraceResult t = traceCurlyStroke(anchor, ctx_.frame.field, layer_, reference_, region_, hint);
@@ -232,7 +262,7 @@ private:
         strokeCentreLine(s.stroke.controlPoints, curly_, s.centreLine);
     }
 
-    void carryOrRetire(LiveStroke& s) {
+    void carryOrRetire(LiveStroke& s, Refit& r) {
         PlanStats& st = out_.stats;
         if (s.retiring) {
             s.stroke.opacity -= fadeStep_;
@@ -256,13 +286,14 @@ private:
             retire(s);
             ++st.retiredDensity;
         } else {
-            refit(s);
+            if (!r.ready) prepare(s, r);
+            apply(s, r);
             const glm::vec3 anchorColour = sampleReference(reference_, s.anchor) / 255.f;
             // A running colour: sensor noise averages out, real changes come through in a few frames.
             s.stroke.colour += (anchorColour - s.stroke.colour) * coherence_.colourSmoothing;
             s.stroke.opacity = std::min(1.f, s.stroke.opacity + fadeStep_);
             ++s.age;
-            markPainted(s);
+            impasto::markPainted(painted_, s.centreLine, layer_.widthPx);  // the refitted shape's (prepare)
             spacing_.insert(s.anchor);
             ++st.carriedStrokes;
         }
@@ -275,7 +306,8 @@ private:
     // warp gave it, and grows only once the fresh trace has reached a whole step further for growFrames
     // frames: blending it, or following every small change of its length, would let sensor noise and
     // the field's small changes make it wobble.
-    void refit(LiveStroke& s) {
+    Refit refitOf(const LiveStroke& s) const {
+        Refit r;
         glm::vec2 start = s.anchor;
         if (coherence_.boilPx > 0.f) {
             start += boilJitter(ctx_.seed, s.stroke.id, ctx_.frame.index, coherence_.boilPx);
@@ -290,34 +322,49 @@ private:
         hint.carriedSteps = int(std::lround(carriedLength / layer_.stepPx));
         hint.hysteresis = coherence_.stopHysteresis;
         hint.colour = &colour;
-        TraceResult t = trace(start, hint);
+        TraceResult t = traceCurlyStroke(start, ctx_.frame.field, layer_, reference_, region_, hint);
+        r.reason = t.reason;
         const size_t fits =
             fittingPrefix(cp, colour, tolerance, layer_.colourSpace, layer_.minSteps, reference_, map_, keptDetail_);
-        s.misfitFrames = fits < cp.size() ? s.misfitFrames + 1 : 0;
-        const bool misfit = s.misfitFrames >= std::max(1, coherence_.misfitFrames);
+        r.misfitFrames = fits < cp.size() ? s.misfitFrames + 1 : 0;
+        r.longerFrames = s.longerFrames;
+        const bool misfit = r.misfitFrames >= std::max(1, coherence_.misfitFrames);
         if (coherence_.boilPx <= 0.f && fits < cp.size() && !misfit) {
-            s.stroke.change = StrokeChange::Kept;
+            r.change = StrokeChange::Kept;
         } else if (coherence_.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer_.minSteps)) {
-            s.stroke.controlPoints.resize(fits);
-            s.stroke.change = StrokeChange::Shortened;
-            ++out_.stats.reshapedStrokes;
+            r.controlPoints.assign(cp.begin(), cp.begin() + std::ptrdiff_t(fits));
+            r.newShape = true;
+            r.change = StrokeChange::Shortened;
+            r.reshaped = true;
         } else if (coherence_.boilPx > 0.f || fits < cp.size()) {
-            s.stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
-                                                 coherence_.reshapeTolerance * layer_.widthPx);
-            s.stroke.change = StrokeChange::Reshaped;
-            ++out_.stats.reshapedStrokes;
+            r.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
+                                          coherence_.reshapeTolerance * layer_.widthPx);
+            r.newShape = true;
+            r.change = StrokeChange::Reshaped;
+            r.reshaped = true;
         } else {
             const float freshLength = polylineLength(t.controlPoints);
-            s.longerFrames = freshLength > carriedLength + layer_.stepPx ? s.longerFrames + 1 : 0;
-            const bool grows = s.longerFrames >= std::max(1, coherence_.growFrames);
-            s.stroke.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
+            r.longerFrames = freshLength > carriedLength + layer_.stepPx ? s.longerFrames + 1 : 0;
+            const bool grows = r.longerFrames >= std::max(1, coherence_.growFrames);
+            r.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
             if (grows) {
-                s.longerFrames = 0;
-                s.stroke.controlPoints = extendShape(
+                r.longerFrames = 0;
+                r.controlPoints = extendShape(
                     cp, t.controlPoints,
                     carriedLength + (1.f - coherence_.reshapeWeight) * (freshLength - carriedLength));
+                r.newShape = true;
             }
         }
+        return r;
+    }
+
+    void apply(LiveStroke& s, Refit& r) {
+        s.misfitFrames = r.misfitFrames;
+        s.longerFrames = r.longerFrames;
+        s.stroke.change = r.change;
+        if (r.newShape) s.stroke.controlPoints.swap(r.controlPoints);
+        if (r.reshaped) ++out_.stats.reshapedStrokes;
+        ++out_.stats.stopReasons[size_t(r.reason)];
     }
 
     int cellX(glm::vec2 p) const { return std::clamp(int(p.x / layer_.cellPx), 0, gridCols_ - 1); }
@@ -340,14 +387,9 @@ private:
     LayerOutcome out_;
 };
 
-LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
-                         const ReferenceImage& reference) {
-    LayerEvolution layer(ctx, li, carried.size(), reference);
-    layer.carry(carried);
-    layer.bearOnGrid();
-    if (li == 0) layer.fillGaps();
-    return layer.finish();
-}
+// Carried strokes refitted per task: enough to outweigh taking a task, few enough that the threads
+// finish together.
+constexpr size_t kRefitsPerTask = 32;
 
 }  // namespace
 
@@ -419,12 +461,39 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     std::vector<float> sigmas;
     for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
     const std::vector<ReferenceImage> references = makeReferences(frame.colours ? *frame.colours : frame.rgb8, sigmas, referenceBuffers_);
-    // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
-    // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};
+    std::vector<std::unique_ptr<LayerEvolution>> evolutions(layerCount);
+    forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {
+        evolutions[li] = std::make_unique<LayerEvolution>(ctx, li, carried[li].size(), references[li]);
+    });
+    // Most of a carried stroke's work is its refit, which needs no other stroke (see Refit): that of
+    // every layer first, spread evenly over the threads; the coarse layer alone would otherwise keep
+    // one thread busy long after the finer ones are done.
+    std::vector<std::vector<Refit>> refits(layerCount);
+    std::vector<std::pair<size_t, size_t>> toRefit;  // (layer, index in carried[layer])
+    for (size_t li = 0; li < layerCount; ++li) {
+        refits[li].resize(carried[li].size());
+        for (size_t i = 0; i < carried[li].size(); ++i)
+            if (evolutions[li]->mayRefit(*carried[li][i])) toRefit.emplace_back(li, i);
+    }
+    forEachTask((toRefit.size() + kRefitsPerTask - 1) / kRefitsPerTask, workerCount(toRefit.size(), kRefitsPerTask),
+                [&](size_t task) {
+                    const size_t end = std::min(toRefit.size(), (task + 1) * kRefitsPerTask);
+                    for (size_t k = task * kRefitsPerTask; k < end; ++k) {
+                        const auto [li, i] = toRefit[k];
+                        evolutions[li]->prepare(*carried[li][i], refits[li][i]);
+                    }
+                });
+    // Then the layers, which are independent (see LayerEvolution): one task each, the coarse layer
+    // (the gap fills) first; the outcome is the same on any number of threads.
     std::vector<LayerOutcome> layers(layerCount);
-    forEachTask(layerCount, workerCount(layerCount, 1),
-                [&](size_t li) { layers[li] = evolveLayer(ctx, li, carried[li], references[li]); });
+    forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {
+        LayerEvolution& layer = *evolutions[li];
+        layer.carry(carried[li], refits[li]);
+        layer.bearOnGrid();
+        if (li == 0) layer.fillGaps();
+        layers[li] = layer.finish();
+    });
 
     std::vector<LiveStroke> next;
     size_t total = 0;
