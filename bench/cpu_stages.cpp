@@ -63,10 +63,21 @@ int main(int argc, char** argv) {
         if (i == 1) CALLGRIND_START_INSTRUMENTATION;
         const CurlyFrame frame{frames[i], fields[i].pyramid, fields[i].detail, int(i)};
         auto t = Clock::now();
-        cv::Mat grey;
-        cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
-        const FeatureMatches matches = tracker.track(grey);
-        const cv::Mat histogram = SceneCutDetector::histogram(frames[i]);
+        FeatureMatches matches;
+        cv::Mat histogram;
+        forEachTask(3, 2, [&](size_t task) {
+            if (task == 1) {
+                strokes.prepareReferences(frames[i]);
+                return;
+            }
+            if (task == 2) {
+                histogram = SceneCutDetector::histogram(frames[i]);
+                return;
+            }
+            cv::Mat grey;
+            cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
+            matches = tracker.track(grey);
+        });
         const double tracking = msSince(t);
         t = Clock::now();
         if (i > 0) strokes.moveInto(warpAnchors(strokes.trackedPoints(), matches));

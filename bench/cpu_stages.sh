@@ -8,5 +8,5 @@
 set -euo pipefail
 source "$(dirname "$0")/cpu_bench.sh"
 prepare_clip cpu_stages impasto_cpu_stages 12 "$@"
-run_tool 'FeatureTracker::track|SceneCutDetector::histogram|warpAnchors|CurlyStrokeSet::advance|makeReferences|buildQuads|CurlyStrokeSet::drawable' \
-  '(instructions from frame 1 on, one thread; inclusive, so makeReferences is within CurlyStrokeSet::advance)'
+run_tool 'FeatureTracker::track|SceneCutDetector::histogram|warpAnchors|CurlyStrokeSet::advance|CurlyStrokeSet::prepareReferences|makeReferences|buildQuads|CurlyStrokeSet::drawable' \
+  '(instructions from frame 1 on, one thread; inclusive, so makeReferences is within CurlyStrokeSet::prepareReferences, which runs beside the tracking)'

@@ -16,6 +16,7 @@
 #include "paint/stroke_quads.hpp"
 #include "strokes/curly_evolution.hpp"
 #include "strokes/curly_planner.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 using namespace impasto;
 
@@ -314,6 +315,71 @@ TEST_F(PlannerOnFruits, KeptCentreLinesAreTheSplinesOwnSamples) {
     const std::vector<const std::vector<CurveSample>*> tooFew;
     QuadBatch batch;
     EXPECT_THROW(buildQuads(set.drawable(), layers, params, batch, &tooFew), Error);
+}
+
+// A video's carried frames: refitting every layer's strokes at once over the threads, and reference
+// images made ahead (prepareReferences, as the painter has them made while it tracks), give the
+// strokes a single thread making its own gives; references of another image are not taken.
+TEST_F(PlannerOnFruits, CarriedFramesAreTheSameOnAnyThreadsAndWithPreparedReferences) {
+    std::vector<cv::Mat> frames{rgb};
+    std::vector<CpuField> fields{field};
+    for (int k = 1; k <= 3; ++k) {
+        cv::Mat moved;
+        const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 5 * k, 0, 1, 3 * k);
+        cv::warpAffine(rgb, moved, shift, rgb.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+        frames.push_back(moved);
+        fields.push_back(cpuField(moved, params));
+    }
+    cv::Mat other;
+    cv::GaussianBlur(rgb, other, cv::Size(), 6.0);
+    struct Run {
+        std::vector<Stroke> strokes;
+        std::vector<PlanStats> stats;
+    };
+    enum Way { Alone, Pooled, Prepared, PreparedOther };
+    const auto run = [&](Way way) {
+        WorkerPool pool(way == Alone ? 1 : 2);
+        UsePool use(pool);
+        CurlyStrokeSet set(params, CoherenceParams{}, 7);
+        Run r;
+        for (size_t i = 0; i < frames.size(); ++i) {
+            if (way == Prepared) set.prepareReferences(frames[i]);
+            if (way == PreparedOther) set.prepareReferences(other);
+            const CurlyFrame frame{frames[i], fields[i].pyramid, fields[i].detail, int(i)};
+            PlanStats st;
+            if (i == 0) {
+                set.restart(frame, &st);
+            } else {
+                std::vector<glm::vec2> points = set.trackedPoints();
+                for (glm::vec2& p : points) p += glm::vec2(5.f, 3.f);
+                set.moveInto(points);
+                set.advance(frame, &st);
+            }
+            r.stats.push_back(st);
+        }
+        r.strokes = set.drawable();
+        return r;
+    };
+    const Run alone = run(Alone);
+    ASSERT_GT(alone.stats.back().carriedStrokes, 1000);
+    ASSERT_GT(alone.stats.back().reshapedStrokes, 0);
+    for (const Way way : {Pooled, Prepared, PreparedOther}) {
+        const Run r = run(way);
+        EXPECT_TRUE(sameStrokes(r.strokes, alone.strokes)) << "way " << way;
+        for (size_t i = 0; i < r.strokes.size() && i < alone.strokes.size(); ++i) {
+            EXPECT_EQ(r.strokes[i].opacity, alone.strokes[i].opacity) << "way " << way << ", stroke " << i;
+            EXPECT_EQ(r.strokes[i].change, alone.strokes[i].change) << "way " << way << ", stroke " << i;
+        }
+        for (size_t i = 1; i < r.stats.size(); ++i) {
+            const PlanStats &a = alone.stats[i], &b = r.stats[i];
+            EXPECT_EQ(b.carriedStrokes, a.carriedStrokes) << "way " << way << ", frame " << i;
+            EXPECT_EQ(b.reshapedStrokes, a.reshapedStrokes) << "way " << way << ", frame " << i;
+            EXPECT_EQ(b.bornStrokes, a.bornStrokes) << "way " << way << ", frame " << i;
+            EXPECT_EQ(b.retiredDensity, a.retiredDensity) << "way " << way << ", frame " << i;
+            EXPECT_EQ(b.stopReasons, a.stopReasons) << "way " << way << ", frame " << i;
+            EXPECT_EQ(b.strokesPerLayer, a.strokesPerLayer) << "way " << way << ", frame " << i;
+        }
+    }
 }
 
 TEST(Planner, SyntheticHalfTexturedImage) {

@@ -12,6 +12,7 @@
 
 #include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -151,6 +152,28 @@ TEST(TrackCorners, EveryLocalMaximumAboveTheThresholdIsACandidate) {
             EXPECT_EQ(c.strength[i], expected[i].strength) << i;
         }
     }
+}
+
+// The response is split into bands of rows over OpenCV's threads: any number of them gives the same
+// bits, the rows where two bands meet included.
+TEST(TrackCorners, ResponseIsTheSameOnAnyNumberOfThreads) {
+    const int threads = cv::getNumThreads();
+    for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 481), cv::Size(97, 61)}) {
+        const cv::Mat grey = loadGrey("graf1.png", size);
+        if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+        cv::setNumThreads(1);
+        CornerBuffers one;
+        const cv::Mat alone = harrisResponse(grey, one).clone();
+        ASSERT_GT(cv::countNonZero(alone), 0);
+        for (const int n : {2, 3, 5}) {
+            cv::setNumThreads(n);
+            CornerBuffers several;
+            EXPECT_EQ(cv::norm(harrisResponse(grey, several), alone, cv::NORM_INF), 0.0) << size << " on " << n;
+            // The bands' kept rings serve the next frame as well.
+            EXPECT_EQ(cv::norm(harrisResponse(grey, several), alone, cv::NORM_INF), 0.0) << size << " on " << n;
+        }
+    }
+    cv::setNumThreads(threads);
 }
 
 TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {

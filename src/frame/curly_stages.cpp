@@ -7,6 +7,7 @@
 #include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
 #include "strokes/anchor_warp.hpp"
+#include "strokes/parallel_tasks.hpp"
 
 namespace impasto {
 namespace {
@@ -56,12 +57,21 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     matches_ = {};
     histogram_.release();
     const bool coherent = params_.coherence.enabled;
-    if (coherent) {
-        cv::Mat grey;
-        cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
-        matches_ = tracker_.track(grey, params_.coherence.minMatches);
-        histogram_ = SceneCutDetector::histogram(rgb8);
-    }
+    // Beside the tracking, on another thread where the pool has one: the tracer's reference images,
+    // which need only the frame, and the scene-cut histogram.
+    forEachTask(3, 2, [&](size_t task) {
+        if (task == 1) {
+            strokes_.prepareReferences(colours_.empty() ? rgb8 : colours_);
+        } else if (!coherent) {
+            return;
+        } else if (task == 2) {
+            histogram_ = SceneCutDetector::histogram(rgb8);
+        } else {
+            cv::Mat grey;
+            cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
+            matches_ = tracker_.track(grey, params_.coherence.minMatches);
+        }
+    });
     result.matches = int(matches_.current.size());
     result.stagesMs[Stage::Tracking] += msSince(t0);
 

@@ -412,6 +412,16 @@ void CurlyStrokeSet::advance(const CurlyFrame& frame, PlanStats* stats) {
     evolve(frame, false, stats ? *stats : local);
 }
 
+void CurlyStrokeSet::prepareReferences(const cv::Mat& image) {
+    // One after another (OpenCV spreads each blur over the cores itself), into the buffers of the
+    // frame before.
+    std::vector<float> sigmas;
+    for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
+    references_.clear();  // lets go of the buffers, which makeReferences then writes again
+    references_ = makeReferences(image, sigmas, referenceBuffers_);
+    referencesOf_ = image;
+}
+
 std::vector<glm::vec2> CurlyStrokeSet::trackedPoints() const {
     std::vector<glm::vec2> points;
     for (const LiveStroke& s : live_) {
@@ -450,17 +460,22 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     resetStats(st, layerCount);
     if (frame.rgb8.empty() || layerCount == 0) {
         live_.clear();
+        references_.clear();
+        referencesOf_.release();
         return;
     }
     std::vector<std::vector<LiveStroke*>> carried(layerCount);
     for (LiveStroke& s : live_)
         if (s.stroke.layer >= 0 && size_t(s.stroke.layer) < layerCount) carried[size_t(s.stroke.layer)].push_back(&s);
 
-    // The reference images first, one after another (OpenCV spreads each blur over the cores
-    // itself), into the buffers of the frame before.
-    std::vector<float> sigmas;
-    for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
-    const std::vector<ReferenceImage> references = makeReferences(frame.colours ? *frame.colours : frame.rgb8, sigmas, referenceBuffers_);
+    // The reference images first, unless prepareReferences made them.
+    const cv::Mat& image = frame.colours ? *frame.colours : frame.rgb8;
+    const bool prepared = !references_.empty() && referencesOf_.data == image.data &&
+                          referencesOf_.size() == image.size() && referencesOf_.type() == image.type();
+    if (!prepared) prepareReferences(image);
+    const std::vector<ReferenceImage> references = std::move(references_);
+    references_.clear();
+    referencesOf_.release();
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};
     std::vector<std::unique_ptr<LayerEvolution>> evolutions(layerCount);
     forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {

@@ -51,6 +51,11 @@ public:
     void restart(const CurlyFrame& frame, PlanStats* stats = nullptr);
     // Carries the strokes into the frame. Call moveInto() first, with the feature warp of their points.
     void advance(const CurlyFrame& frame, PlanStats* stats = nullptr);
+    // Makes the layers' reference images for the next restart() or advance(), from the image their
+    // frame takes colours from (CurlyFrame::colours, else rgb8), which must not change until then:
+    // they need nothing but the frame, so a caller can have them made while it tracks. Without it
+    // (or given another image) restart() and advance() make them themselves.
+    void prepareReferences(const cv::Mat& image);
 
     // Every point that tracking must move from the previous frame into this one: the anchor and
     // the control points of each stroke, stroke by stroke. moveInto() takes them back, moved.
@@ -76,6 +81,9 @@ private:
     // and fault in megabytes per frame (a copy of the set shares them until it writes; see
     // makeReferences).
     ReferenceBuffers referenceBuffers_;
+    // prepareReferences' images until evolve() takes them, and the image they were made from.
+    std::vector<ReferenceImage> references_;
+    cv::Mat referencesOf_;
 };
 
 }  // namespace impasto

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.hpp"
@@ -73,23 +74,11 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
 // picked at load time: the loops are the same float operations (no FMA), so both give the same bits;
 // eight lanes instead of four take a third off its instructions (callgrind, 1024x768). Static, for the
 // clones' resolver would otherwise be exported from the shared library.
-[[gnu::target_clones("avx2", "default")]] static const cv::Mat& computeHarrisResponse(const cv::Mat& grey8,
-                                                                                       CornerBuffers& buffers) {
-    if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("corners: the frame must be a non-empty 8-bit grey image");
-    cv::Mat& response = buffers.response;
-    const int w = grey8.cols, h = grey8.rows;
-    response.create(h, w, CV_32F);
-    if (w <= 2 * kHarrisReach || h <= 2 * kHarrisReach) {
-        response.setTo(0.f);
-        return response;
-    }
-    // Only the border is not written below (the buffer is reused from frame to frame).
-    for (int y = 0; y < h; ++y) {
-        float* r = response.ptr<float>(y);
-        if (y < kHarrisReach || y >= h - kHarrisReach) std::fill(r, r + w, 0.f);
-        std::fill(r, r + kHarrisReach, 0.f);
-        std::fill(r + w - kHarrisReach, r + w, 0.f);
-    }
+// Rows [yBegin, yEnd) of the response (within kHarrisReach .. h - kHarrisReach), with `rows` as its
+// scratch: each row is the same arithmetic whichever band computes it.
+[[gnu::target_clones("avx2", "default")]] static void harrisRows(const cv::Mat& grey8, cv::Mat& response, int yBegin,
+                                                                  int yEnd, std::vector<float>& rows) {
+    const int w = grey8.cols;
     // cornerHarris scales the Sobel by 1 / (2^(aperture-1) * block * 255) for 8-bit input; the
     // products by its square.
     const double sobelScale = 1.0 / (4.0 * kHarrisBlockSize * 255.0);
@@ -100,7 +89,6 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
     // entry is written before it is read (columns 0 and w - 1 of the derived rows are never read), so
     // the kept buffer needs no clearing.
     const size_t stride = size_t(w);
-    std::vector<float>& rows = buffers.rows;
     rows.resize(stride * 19);
     float* const grey = rows.data();
     auto difference = [&](int y) { return rows.data() + (1 + size_t(y % 3)) * stride; };
@@ -134,14 +122,15 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
             yy[x] = dy * dy;
         }
     };
-    fillHalves(0);
-    fillHalves(1);
-    fillHalves(2);
-    fillProducts(1);
-    fillHalves(3);
-    fillProducts(2);
+    // The products of the band's first two rows' upper neighbours, and the halves they need.
+    fillHalves(yBegin - 2);
+    fillHalves(yBegin - 1);
+    fillHalves(yBegin);
+    fillProducts(yBegin - 1);
+    fillHalves(yBegin + 1);
+    fillProducts(yBegin);
     float* sums = rows.data() + 16 * stride;  // vertical sums of xx, xy, yy
-    for (int y = kHarrisReach; y < h - kHarrisReach; ++y) {
+    for (int y = yBegin; y < yEnd; ++y) {
         fillHalves(y + 2);
         fillProducts(y + 1);
         for (int c = 0; c < 3; ++c) {
@@ -162,11 +151,44 @@ std::vector<Candidate> spacedStrongest(std::vector<Candidate> candidates, int wi
             r[x] = a * c - b * b - k * (a + c) * (a + c);
         }
     }
-    return response;
 }
 
+// Rows of the response below this per band are not worth a thread: a band repeats four rows of the
+// ring's set-up.
+constexpr int kMinRowsPerBand = 96;
+
 const cv::Mat& harrisResponse(const cv::Mat& grey8, CornerBuffers& buffers) {
-    return computeHarrisResponse(grey8, buffers);
+    if (grey8.empty() || grey8.type() != CV_8UC1) throw Error("corners: the frame must be a non-empty 8-bit grey image");
+    cv::Mat& response = buffers.response;
+    const int w = grey8.cols, h = grey8.rows;
+    response.create(h, w, CV_32F);
+    if (w <= 2 * kHarrisReach || h <= 2 * kHarrisReach) {
+        response.setTo(0.f);
+        return response;
+    }
+    // Only the border is not written below (the buffer is reused from frame to frame).
+    for (int y = 0; y < h; ++y) {
+        float* r = response.ptr<float>(y);
+        if (y < kHarrisReach || y >= h - kHarrisReach) std::fill(r, r + w, 0.f);
+        std::fill(r, r + kHarrisReach, 0.f);
+        std::fill(r + w - kHarrisReach, r + w, 0.f);
+    }
+    // Bands of rows on OpenCV's threads (the tracker's other work runs there too), each with rings of
+    // its own; the response is the same for any number of bands.
+    const int inner = h - 2 * kHarrisReach;
+    const int bands = std::clamp(std::min(cv::getNumThreads(), inner / kMinRowsPerBand), 1, 8);
+    if (buffers.rows.size() < size_t(bands)) buffers.rows.resize(size_t(bands));
+    const auto band = [&](int b) {
+        const int y0 = kHarrisReach + int(int64_t(inner) * b / bands), y1 = kHarrisReach + int(int64_t(inner) * (b + 1) / bands);
+        harrisRows(grey8, response, y0, y1, buffers.rows[size_t(b)]);
+    };
+    if (bands == 1)
+        band(0);
+    else
+        cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+            for (int b = r.start; b < r.end; ++b) band(b);
+        });
+    return response;
 }
 
 Corners detectHarrisCorners(const cv::Mat& grey8, const CornerParams& params) {

@@ -36,7 +36,9 @@ struct Corners {
 // the response image is not allocated (and faulted in) again each time.
 struct CornerBuffers {
     cv::Mat response;         // CV_32F Harris response
-    std::vector<float> rows;  // rings of rows: the Sobel halves, the derivative products and their sums
+    // Per band of rows (harrisResponse splits the frame over OpenCV's threads), rings of rows: the
+    // Sobel halves, the derivative products and their sums.
+    std::vector<std::vector<float>> rows;
 };
 
 // The Harris response R = det M - k tr^2 M of cv::cornerHarris(grey8, kHarrisBlockSize,
