@@ -1,9 +1,11 @@
 #include "strokes/curly_evolution.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <thread>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -146,7 +148,8 @@ public:
           gridCols_(std::max(1, int(std::ceil(float(width_) / layer_.cellPx)))),
           gridRows_(std::max(1, int(std::ceil(float(height_) / layer_.cellPx)))),
           painted_(width_, height_, kCoverageCellPx, layer_.cellPx),
-          spacing_(width_, height_, coherence_.minAnchorSpacing * layer_.cellPx) {
+          spacing_(width_, height_, coherence_.minAnchorSpacing * layer_.cellPx),
+          anchors_(gridAnchors(width_, height_, layer_, map_, curly_.anchorJitter, ctx_.seed, layerIndex_)) {
         resetStats(out_.stats, curly_.layers.size());
         out_.strokes.reserve(carriedCount + 64);
     }
@@ -179,10 +182,8 @@ public:
                 occupied[size_t(cellY(s.anchor)) * size_t(gridCols_) + size_t(cellX(s.anchor))] = 1;
 
         const float newOpacity = ctx_.fresh || layerIndex_ == 0 ? 1.f : fadeStep_;
-        std::vector<GridAnchor> anchors =
-            gridAnchors(width_, height_, layer_, map_, curly_.anchorJitter, ctx_.seed, layerIndex_);
-        st.anchorsPerLayer[size_t(layerIndex_)] = int(anchors.size());
-        for (const GridAnchor& a : anchors) {
+        st.anchorsPerLayer[size_t(layerIndex_)] = int(anchors_.size());
+        for (const GridAnchor& a : anchors_) {
             // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
             // without gets a new stroke unless the layer's strokes already paint it.
             if (occupied[size_t(a.cellY) * size_t(gridCols_) + size_t(a.cellX)]) continue;
@@ -384,6 +385,7 @@ private:
     const int gridCols_, gridRows_;
     CoverageGrid painted_;
     SpacingIndex spacing_;
+    const std::vector<GridAnchor> anchors_;  // the layer's grid anchors this frame, where new strokes may start
     LayerOutcome out_;
 };
 
@@ -481,28 +483,50 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {
         evolutions[li] = std::make_unique<LayerEvolution>(ctx, li, carried[li].size(), references[li]);
     });
-    // Most of a carried stroke's work is its refit, which needs no other stroke (see Refit): that of
-    // every layer first, spread evenly over the threads; the coarse layer alone would otherwise keep
-    // one thread busy long after the finer ones are done.
+    // Most of a carried stroke's work is its refit, which needs no other stroke (see Refit), so the
+    // strokes of every layer are refitted in chunks on all threads, and each layer's pass (decisions
+    // and coverage, in age order: the layers are independent, see LayerEvolution) follows its own
+    // chunks: a layer's pass, then the next layer's chunks, the coarse layer first. Its pass is the
+    // longest (the gap fills too) and runs while the other threads refit the finer layers; the coarse
+    // layer's whole evolution would otherwise keep one thread busy long after the others are done. A
+    // pass waits for the chunks of its layer still being refitted elsewhere. The outcome is the same
+    // on any number of threads.
     std::vector<std::vector<Refit>> refits(layerCount);
-    std::vector<std::pair<size_t, size_t>> toRefit;  // (layer, index in carried[layer])
+    struct Task {
+        size_t layer;
+        size_t begin = 0, end = 0;  // a chunk of the layer's carried strokes to refit, or its pass
+        bool pass = false;
+    };
+    std::vector<Task> tasks;
+    std::vector<size_t> toRefit;  // per layer in turn, indices in carried[layer]
+    const auto pending = std::make_unique<std::atomic<size_t>[]>(layerCount);  // each layer's chunks not done
     for (size_t li = 0; li < layerCount; ++li) {
         refits[li].resize(carried[li].size());
+        const size_t first = toRefit.size();
         for (size_t i = 0; i < carried[li].size(); ++i)
-            if (evolutions[li]->mayRefit(*carried[li][i])) toRefit.emplace_back(li, i);
+            if (evolutions[li]->mayRefit(*carried[li][i])) toRefit.push_back(i);
+        size_t chunks = 0;
+        for (size_t b = first; b < toRefit.size(); b += kRefitsPerTask, ++chunks)
+            tasks.push_back({li, b, std::min(toRefit.size(), b + kRefitsPerTask), false});
+        pending[li].store(chunks);
+        tasks.push_back({li, 0, 0, true});
     }
-    forEachTask((toRefit.size() + kRefitsPerTask - 1) / kRefitsPerTask, workerCount(toRefit.size(), kRefitsPerTask),
-                [&](size_t task) {
-                    const size_t end = std::min(toRefit.size(), (task + 1) * kRefitsPerTask);
-                    for (size_t k = task * kRefitsPerTask; k < end; ++k) {
-                        const auto [li, i] = toRefit[k];
-                        evolutions[li]->prepare(*carried[li][i], refits[li][i]);
-                    }
-                });
-    // Then the layers, which are independent (see LayerEvolution): one task each, the coarse layer
-    // (the gap fills) first; the outcome is the same on any number of threads.
     std::vector<LayerOutcome> layers(layerCount);
-    forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {
+    const size_t threads = std::max(workerCount(toRefit.size(), kRefitsPerTask), workerCount(layerCount, 1));
+    forEachTask(tasks.size(), threads, [&](size_t t) {
+        const Task& task = tasks[t];
+        const size_t li = task.layer;
+        if (!task.pass) {
+            // Counted as done even when it throws, so that the pass does not wait for ever.
+            struct Done {
+                std::atomic<size_t>& left;
+                ~Done() { left.fetch_sub(1, std::memory_order_release); }
+            } done{pending[li]};
+            for (size_t k = task.begin; k < task.end; ++k)
+                evolutions[li]->prepare(*carried[li][toRefit[k]], refits[li][toRefit[k]]);
+            return;
+        }
+        while (pending[li].load(std::memory_order_acquire) != 0) std::this_thread::yield();
         LayerEvolution& layer = *evolutions[li];
         layer.carry(carried[li], refits[li]);
         layer.bearOnGrid();
