@@ -51,8 +51,9 @@ int main(int argc, char** argv) {
     std::vector<reference::ReferenceField> fields;
     for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
 
-    // The stages as CurlyStages runs them (src/frame/curly_stages.cpp), timed the same way, on the
-    // threads a painter would give them.
+    // The stages as CurlyStages runs them on a GPU (src/frame/curly_stages.cpp: the reference images
+    // are made beside the tracking, and timed with it), timed the same way, on the threads a painter
+    // would give them.
     WorkerPool pool(cpuThreadsFromEnvironment());
     UsePool use(pool);
     FeatureTracker tracker(params.tracker);

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "frame/gpu_frame.hpp"
+#include "gpu/context.hpp"
 #include "frame/scene_cut.hpp"
 #include "strokes/anchor_warp.hpp"
 #include "strokes/parallel_tasks.hpp"
@@ -37,7 +38,10 @@ CurlyStages::CurlyStages(const gpu::Context& ctx, const FrameInput& input, const
       field_(ctx, input.buffer(), input.width(), input.height(), params.curly.field, layerCells(params.curly),
              FieldOutputs::Pyramid, slots),
       tracker_(params.tracker),
-      strokes_(params.curly, params.coherence, params.seed) {}
+      strokes_(params.curly, params.coherence, params.seed),
+      // On a CPU driver the tensor field is computed on the cores while the CPU tracks, and the blurs
+      // would only take cores from it; there the tracing makes them, as it does without a GPU.
+      referencesBesideTracking_(ctx.properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) {}
 
 void CurlyStages::reset() {
     fresh_ = true;
@@ -58,10 +62,10 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     histogram_.release();
     const bool coherent = params_.coherence.enabled;
     // Beside the tracking, on another thread where the pool has one: the tracer's reference images,
-    // which need only the frame, and the scene-cut histogram.
+    // which need only the frame (on a GPU, see referencesBesideTracking_), and the scene-cut histogram.
     forEachTask(3, 2, [&](size_t task) {
         if (task == 1) {
-            strokes_.prepareReferences(colours_.empty() ? rgb8 : colours_);
+            if (referencesBesideTracking_) strokes_.prepareReferences(colours_.empty() ? rgb8 : colours_);
         } else if (!coherent) {
             return;
         } else if (task == 2) {

@@ -35,6 +35,8 @@ private:
     CurlyStrokeSet strokes_;
     int frameIndex_ = 0;
     bool fresh_ = true;
+    // Whether beginCpu makes the tracer's reference images beside the tracking (see beginCpu).
+    bool referencesBesideTracking_ = false;
     cv::Mat lastTrackedHistogram_;
     QuadBatch batch_;
     // Between beginCpu and finishCpu.
