@@ -114,7 +114,7 @@ struct LayerOutcome {
 // strokes are refitted at once on all threads before each layer's pass takes the outcome, or drops
 // it where the stroke retires after all.
 struct Refit {
-    bool ready = false;
+    bool ready = false;  // prepare() ran
     StrokeChange change = StrokeChange::Kept;
     bool newShape = false;  // controlPoints replace the stroke's
     std::vector<glm::vec2> controlPoints;
