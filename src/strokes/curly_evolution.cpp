@@ -5,7 +5,6 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
-#include <thread>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -520,13 +519,17 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
             // Counted as done even when it throws, so that the pass does not wait for ever.
             struct Done {
                 std::atomic<size_t>& left;
-                ~Done() { left.fetch_sub(1, std::memory_order_release); }
+                ~Done() {
+                    if (left.fetch_sub(1, std::memory_order_release) == 1) left.notify_all();
+                }
             } done{pending[li]};
             for (size_t k = task.begin; k < task.end; ++k)
                 evolutions[li]->prepare(*carried[li][toRefit[k]], refits[li][toRefit[k]]);
             return;
         }
-        while (pending[li].load(std::memory_order_acquire) != 0) std::this_thread::yield();
+        // Asleep, not spinning: on a machine with more work than cores the refitting thread needs the core.
+        for (size_t left; (left = pending[li].load(std::memory_order_acquire)) != 0;)
+            pending[li].wait(left, std::memory_order_acquire);
         LayerEvolution& layer = *evolutions[li];
         layer.carry(carried[li], refits[li]);
         layer.bearOnGrid();
