@@ -51,8 +51,9 @@ int main(int argc, char** argv) {
     std::vector<reference::ReferenceField> fields;
     for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
 
-    // The stages as CurlyStages runs them (src/frame/curly_stages.cpp), timed the same way, on the
-    // threads a painter would give them.
+    // The stages as CurlyStages runs them on a GPU (src/frame/curly_stages.cpp: the reference images
+    // are made beside the tracking, and timed with it), timed the same way, on the threads a painter
+    // would give them.
     WorkerPool pool(cpuThreadsFromEnvironment());
     UsePool use(pool);
     FeatureTracker tracker(params.tracker);
@@ -63,10 +64,21 @@ int main(int argc, char** argv) {
         if (i == 1) CALLGRIND_START_INSTRUMENTATION;
         const CurlyFrame frame{frames[i], fields[i].pyramid, fields[i].detail, int(i)};
         auto t = Clock::now();
-        cv::Mat grey;
-        cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
-        const FeatureMatches matches = tracker.track(grey);
-        const cv::Mat histogram = SceneCutDetector::histogram(frames[i]);
+        FeatureMatches matches;
+        cv::Mat histogram;
+        forEachTask(3, 2, [&](size_t task) {
+            if (task == 1) {
+                strokes.prepareReferences(frames[i]);
+                return;
+            }
+            if (task == 2) {
+                histogram = SceneCutDetector::histogram(frames[i]);
+                return;
+            }
+            cv::Mat grey;
+            cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
+            matches = tracker.track(grey);
+        });
         const double tracking = msSince(t);
         t = Clock::now();
         if (i > 0) strokes.moveInto(warpAnchors(strokes.trackedPoints(), matches));

@@ -1,8 +1,11 @@
 #include "strokes/curly_evolution.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <numeric>
+#include <utility>
 
 #include <glm/geometric.hpp>
 
@@ -105,6 +108,20 @@ struct LayerOutcome {
     PlanStats stats;
 };
 
+// What refitting makes of a carried stroke (LayerEvolution::refitOf). It does not depend on the
+// layer's coverage or spacing, which the strokes change one after another, so every layer's carried
+// strokes are refitted at once on all threads before each layer's pass takes the outcome, or drops
+// it where the stroke retires after all.
+struct Refit {
+    bool ready = false;  // prepare() ran
+    StrokeChange change = StrokeChange::Kept;
+    bool newShape = false;  // controlPoints replace the stroke's
+    std::vector<glm::vec2> controlPoints;
+    int misfitFrames = 0, longerFrames = 0;
+    bool reshaped = false;  // counts in reshapedStrokes
+    TraceResult::StopReason reason = TraceResult::MaxSteps;  // of the fresh trace
+};
+
 struct LayerContext {
     const CurlyParams& curly;
     const CoherenceParams& coherence;
@@ -130,21 +147,22 @@ public:
           gridCols_(std::max(1, int(std::ceil(float(width_) / layer_.cellPx)))),
           gridRows_(std::max(1, int(std::ceil(float(height_) / layer_.cellPx)))),
           painted_(width_, height_, kCoverageCellPx, layer_.cellPx),
-          spacing_(width_, height_, coherence_.minAnchorSpacing * layer_.cellPx) {
+          spacing_(width_, height_, coherence_.minAnchorSpacing * layer_.cellPx),
+          anchors_(gridAnchors(width_, height_, layer_, map_, curly_.anchorJitter, ctx_.seed, layerIndex_)) {
         resetStats(out_.stats, curly_.layers.size());
         out_.strokes.reserve(carriedCount + 64);
     }
 
     // 1. The strokes this layer carries from the previous frame. Older strokes win the density
     //    contest, so decide in age order; the draw order stays as it was.
-    void carry(const std::vector<LiveStroke*>& carried) {
+    void carry(const std::vector<LiveStroke*>& carried, std::vector<Refit>& refits) {
         std::vector<size_t> byAge(carried.size());
         std::iota(byAge.begin(), byAge.end(), size_t(0));
         std::stable_sort(byAge.begin(), byAge.end(),
                          [&](size_t a, size_t b) { return carried[a]->age > carried[b]->age; });
         std::vector<char> keep(carried.size(), 0);
         for (size_t index : byAge) {
-            carryOrRetire(*carried[index]);
+            carryOrRetire(*carried[index], refits[index]);
             keep[index] = carried[index]->stroke.opacity > 0.f;
         }
         for (size_t i = 0; i < carried.size(); ++i)
@@ -163,10 +181,8 @@ public:
                 occupied[size_t(cellY(s.anchor)) * size_t(gridCols_) + size_t(cellX(s.anchor))] = 1;
 
         const float newOpacity = ctx_.fresh || layerIndex_ == 0 ? 1.f : fadeStep_;
-        std::vector<GridAnchor> anchors =
-            gridAnchors(width_, height_, layer_, map_, curly_.anchorJitter, ctx_.seed, layerIndex_);
-        st.anchorsPerLayer[size_t(layerIndex_)] = int(anchors.size());
-        for (const GridAnchor& a : anchors) {
+        st.anchorsPerLayer[size_t(layerIndex_)] = int(anchors_.size());
+        for (const GridAnchor& a : anchors_) {
             // Chen 2011 §3.2.3 density control: a region with a stroke of its own needs no other; one
             // without gets a new stroke unless the layer's strokes already paint it.
             if (occupied[size_t(a.cellY) * size_t(gridCols_) + size_t(a.cellX)]) continue;
@@ -196,6 +212,20 @@ public:
     }
 
     LayerOutcome finish() { return std::move(out_); }
+
+    // Whether carryOrRetire may refit the stroke: it passes the tests that need no coverage.
+    bool mayRefit(const LiveStroke& s) const {
+        return !s.retiring && inside(s.anchor, width_, height_) &&
+               !(keptDetail_ > 0.f && map_->magnitudeAt(s.anchor) < keptDetail_);
+    }
+
+    // The stroke's refit and the centre line of the shape it leaves (into s.centreLine). Touches
+    // nothing but the stroke and `r`, so strokes may be prepared on several threads at once.
+    void prepare(LiveStroke& s, Refit& r) const {
+        r = refitOf(s);
+        strokeCentreLine(r.newShape ? r.controlPoints : s.stroke.controlPoints, curly_, s.centreLine);
+        r.ready = true;
+    }
 
 private:
     TraceResult trace(glm::vec2 anchor, const TraceHint& hint = {}) {
@@ -232,7 +262,7 @@ private:
         strokeCentreLine(s.stroke.controlPoints, curly_, s.centreLine);
     }
 
-    void carryOrRetire(LiveStroke& s) {
+    void carryOrRetire(LiveStroke& s, Refit& r) {
         PlanStats& st = out_.stats;
         if (s.retiring) {
             s.stroke.opacity -= fadeStep_;
@@ -256,13 +286,14 @@ private:
             retire(s);
             ++st.retiredDensity;
         } else {
-            refit(s);
+            if (!r.ready) prepare(s, r);
+            apply(s, r);
             const glm::vec3 anchorColour = sampleReference(reference_, s.anchor) / 255.f;
             // A running colour: sensor noise averages out, real changes come through in a few frames.
             s.stroke.colour += (anchorColour - s.stroke.colour) * coherence_.colourSmoothing;
             s.stroke.opacity = std::min(1.f, s.stroke.opacity + fadeStep_);
             ++s.age;
-            markPainted(s);
+            impasto::markPainted(painted_, s.centreLine, layer_.widthPx);  // the refitted shape's (prepare)
             spacing_.insert(s.anchor);
             ++st.carriedStrokes;
         }
@@ -275,7 +306,8 @@ private:
     // warp gave it, and grows only once the fresh trace has reached a whole step further for growFrames
     // frames: blending it, or following every small change of its length, would let sensor noise and
     // the field's small changes make it wobble.
-    void refit(LiveStroke& s) {
+    Refit refitOf(const LiveStroke& s) const {
+        Refit r;
         glm::vec2 start = s.anchor;
         if (coherence_.boilPx > 0.f) {
             start += boilJitter(ctx_.seed, s.stroke.id, ctx_.frame.index, coherence_.boilPx);
@@ -290,34 +322,49 @@ private:
         hint.carriedSteps = int(std::lround(carriedLength / layer_.stepPx));
         hint.hysteresis = coherence_.stopHysteresis;
         hint.colour = &colour;
-        TraceResult t = trace(start, hint);
+        TraceResult t = traceCurlyStroke(start, ctx_.frame.field, layer_, reference_, region_, hint);
+        r.reason = t.reason;
         const size_t fits =
             fittingPrefix(cp, colour, tolerance, layer_.colourSpace, layer_.minSteps, reference_, map_, keptDetail_);
-        s.misfitFrames = fits < cp.size() ? s.misfitFrames + 1 : 0;
-        const bool misfit = s.misfitFrames >= std::max(1, coherence_.misfitFrames);
+        r.misfitFrames = fits < cp.size() ? s.misfitFrames + 1 : 0;
+        r.longerFrames = s.longerFrames;
+        const bool misfit = r.misfitFrames >= std::max(1, coherence_.misfitFrames);
         if (coherence_.boilPx <= 0.f && fits < cp.size() && !misfit) {
-            s.stroke.change = StrokeChange::Kept;
+            r.change = StrokeChange::Kept;
         } else if (coherence_.boilPx <= 0.f && fits < cp.size() && fits > size_t(layer_.minSteps)) {
-            s.stroke.controlPoints.resize(fits);
-            s.stroke.change = StrokeChange::Shortened;
-            ++out_.stats.reshapedStrokes;
+            r.controlPoints.assign(cp.begin(), cp.begin() + std::ptrdiff_t(fits));
+            r.newShape = true;
+            r.change = StrokeChange::Shortened;
+            r.reshaped = true;
         } else if (coherence_.boilPx > 0.f || fits < cp.size()) {
-            s.stroke.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
-                                                 coherence_.reshapeTolerance * layer_.widthPx);
-            s.stroke.change = StrokeChange::Reshaped;
-            ++out_.stats.reshapedStrokes;
+            r.controlPoints = blendShapes(cp, t.controlPoints, coherence_.reshapeWeight,
+                                          coherence_.reshapeTolerance * layer_.widthPx);
+            r.newShape = true;
+            r.change = StrokeChange::Reshaped;
+            r.reshaped = true;
         } else {
             const float freshLength = polylineLength(t.controlPoints);
-            s.longerFrames = freshLength > carriedLength + layer_.stepPx ? s.longerFrames + 1 : 0;
-            const bool grows = s.longerFrames >= std::max(1, coherence_.growFrames);
-            s.stroke.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
+            r.longerFrames = freshLength > carriedLength + layer_.stepPx ? s.longerFrames + 1 : 0;
+            const bool grows = r.longerFrames >= std::max(1, coherence_.growFrames);
+            r.change = grows ? StrokeChange::Extended : StrokeChange::Kept;
             if (grows) {
-                s.longerFrames = 0;
-                s.stroke.controlPoints = extendShape(
+                r.longerFrames = 0;
+                r.controlPoints = extendShape(
                     cp, t.controlPoints,
                     carriedLength + (1.f - coherence_.reshapeWeight) * (freshLength - carriedLength));
+                r.newShape = true;
             }
         }
+        return r;
+    }
+
+    void apply(LiveStroke& s, Refit& r) {
+        s.misfitFrames = r.misfitFrames;
+        s.longerFrames = r.longerFrames;
+        s.stroke.change = r.change;
+        if (r.newShape) s.stroke.controlPoints.swap(r.controlPoints);
+        if (r.reshaped) ++out_.stats.reshapedStrokes;
+        ++out_.stats.stopReasons[size_t(r.reason)];
     }
 
     int cellX(glm::vec2 p) const { return std::clamp(int(p.x / layer_.cellPx), 0, gridCols_ - 1); }
@@ -337,17 +384,13 @@ private:
     const int gridCols_, gridRows_;
     CoverageGrid painted_;
     SpacingIndex spacing_;
+    const std::vector<GridAnchor> anchors_;  // the layer's grid anchors this frame, where new strokes may start
     LayerOutcome out_;
 };
 
-LayerOutcome evolveLayer(const LayerContext& ctx, size_t li, const std::vector<LiveStroke*>& carried,
-                         const ReferenceImage& reference) {
-    LayerEvolution layer(ctx, li, carried.size(), reference);
-    layer.carry(carried);
-    layer.bearOnGrid();
-    if (li == 0) layer.fillGaps();
-    return layer.finish();
-}
+// Carried strokes refitted per task: enough to outweigh taking a task, few enough that the threads
+// finish together.
+constexpr size_t kRefitsPerTask = 32;
 
 }  // namespace
 
@@ -368,6 +411,16 @@ void CurlyStrokeSet::restart(const CurlyFrame& frame, PlanStats* stats) {
 void CurlyStrokeSet::advance(const CurlyFrame& frame, PlanStats* stats) {
     PlanStats local;
     evolve(frame, false, stats ? *stats : local);
+}
+
+void CurlyStrokeSet::prepareReferences(const cv::Mat& image) {
+    // One after another (OpenCV spreads each blur over the cores itself), into the buffers of the
+    // frame before.
+    std::vector<float> sigmas;
+    for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
+    references_.clear();  // lets go of the buffers, which makeReferences then writes again
+    references_ = makeReferences(image, sigmas, referenceBuffers_);
+    referencesOf_ = image;
 }
 
 std::vector<glm::vec2> CurlyStrokeSet::trackedPoints() const {
@@ -408,23 +461,81 @@ void CurlyStrokeSet::evolve(const CurlyFrame& frame, bool fresh, PlanStats& st) 
     resetStats(st, layerCount);
     if (frame.rgb8.empty() || layerCount == 0) {
         live_.clear();
+        references_.clear();
+        referencesOf_.release();
         return;
     }
     std::vector<std::vector<LiveStroke*>> carried(layerCount);
     for (LiveStroke& s : live_)
         if (s.stroke.layer >= 0 && size_t(s.stroke.layer) < layerCount) carried[size_t(s.stroke.layer)].push_back(&s);
 
-    // The reference images first, one after another (OpenCV spreads each blur over the cores
-    // itself), into the buffers of the frame before.
-    std::vector<float> sigmas;
-    for (const LayerParams& layer : curly_.layers) sigmas.push_back(layer.blurSigma);
-    const std::vector<ReferenceImage> references = makeReferences(frame.colours ? *frame.colours : frame.rgb8, sigmas, referenceBuffers_);
-    // Then the layers, which are independent (see evolveLayer): one task each, the coarse layer
-    // (the longest strokes, the gap fills) first; the outcome is the same on any number of threads.
+    // The reference images first, unless prepareReferences made them.
+    const cv::Mat& image = frame.colours ? *frame.colours : frame.rgb8;
+    const bool prepared = !references_.empty() && referencesOf_.data == image.data &&
+                          referencesOf_.size() == image.size() && referencesOf_.type() == image.type();
+    if (!prepared) prepareReferences(image);
+    const std::vector<ReferenceImage> references = std::move(references_);
+    references_.clear();
+    referencesOf_.release();
     const LayerContext ctx{curly_, coherence_, seed_, frame, fresh};
+    std::vector<std::unique_ptr<LayerEvolution>> evolutions(layerCount);
+    forEachTask(layerCount, workerCount(layerCount, 1), [&](size_t li) {
+        evolutions[li] = std::make_unique<LayerEvolution>(ctx, li, carried[li].size(), references[li]);
+    });
+    // Most of a carried stroke's work is its refit, which needs no other stroke (see Refit), so the
+    // strokes of every layer are refitted in chunks on all threads, and each layer's pass (decisions
+    // and coverage, in age order: the layers are independent, see LayerEvolution) follows its own
+    // chunks: a layer's pass, then the next layer's chunks, the coarse layer first. Its pass is the
+    // longest (the gap fills too) and runs while the other threads refit the finer layers; the coarse
+    // layer's whole evolution would otherwise keep one thread busy long after the others are done. A
+    // pass waits for the chunks of its layer still being refitted elsewhere. The outcome is the same
+    // on any number of threads.
+    std::vector<std::vector<Refit>> refits(layerCount);
+    struct Task {
+        size_t layer;
+        size_t begin = 0, end = 0;  // a chunk of the layer's carried strokes to refit, or its pass
+        bool pass = false;
+    };
+    std::vector<Task> tasks;
+    std::vector<size_t> toRefit;  // per layer in turn, indices in carried[layer]
+    const auto pending = std::make_unique<std::atomic<size_t>[]>(layerCount);  // each layer's chunks not done
+    for (size_t li = 0; li < layerCount; ++li) {
+        refits[li].resize(carried[li].size());
+        const size_t first = toRefit.size();
+        for (size_t i = 0; i < carried[li].size(); ++i)
+            if (evolutions[li]->mayRefit(*carried[li][i])) toRefit.push_back(i);
+        size_t chunks = 0;
+        for (size_t b = first; b < toRefit.size(); b += kRefitsPerTask, ++chunks)
+            tasks.push_back({li, b, std::min(toRefit.size(), b + kRefitsPerTask), false});
+        pending[li].store(chunks);
+        tasks.push_back({li, 0, 0, true});
+    }
     std::vector<LayerOutcome> layers(layerCount);
-    forEachTask(layerCount, workerCount(layerCount, 1),
-                [&](size_t li) { layers[li] = evolveLayer(ctx, li, carried[li], references[li]); });
+    const size_t threads = std::max(workerCount(toRefit.size(), kRefitsPerTask), workerCount(layerCount, 1));
+    forEachTask(tasks.size(), threads, [&](size_t t) {
+        const Task& task = tasks[t];
+        const size_t li = task.layer;
+        if (!task.pass) {
+            // Counted as done even when it throws, so that the pass does not wait for ever.
+            struct Done {
+                std::atomic<size_t>& left;
+                ~Done() {
+                    if (left.fetch_sub(1, std::memory_order_release) == 1) left.notify_all();
+                }
+            } done{pending[li]};
+            for (size_t k = task.begin; k < task.end; ++k)
+                evolutions[li]->prepare(*carried[li][toRefit[k]], refits[li][toRefit[k]]);
+            return;
+        }
+        // Asleep, not spinning: on a machine with more work than cores the refitting thread needs the core.
+        for (size_t left; (left = pending[li].load(std::memory_order_acquire)) != 0;)
+            pending[li].wait(left, std::memory_order_acquire);
+        LayerEvolution& layer = *evolutions[li];
+        layer.carry(carried[li], refits[li]);
+        layer.bearOnGrid();
+        if (li == 0) layer.fillGaps();
+        layers[li] = layer.finish();
+    });
 
     std::vector<LiveStroke> next;
     size_t total = 0;
