@@ -14,21 +14,11 @@
 
 #include "base/params.hpp"
 #include "track/dense_flow.hpp"
+#include "support/gpu_test.hpp"
 
 using namespace impasto;
 
 namespace {
-
-const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
-
-cv::Mat loadGrey(const std::string& name, cv::Size size) {
-    const cv::Mat bgr = cv::imread(kData + name, cv::IMREAD_COLOR);
-    if (bgr.empty()) return {};
-    cv::Mat resized, grey;
-    cv::resize(bgr, resized, size, 0, 0, cv::INTER_AREA);
-    cv::cvtColor(resized, grey, cv::COLOR_BGR2GRAY);
-    return grey;
-}
 
 // Mean endpoint error of `flow` against the affine map `a` (p -> a p), over the frame less a margin
 // (where the warp reflected the photo into view there is no true flow).
@@ -89,7 +79,7 @@ void compare(FlowMethod method, double bound, double marginPx, double ratio) {
     const cv::Size size(640, 480);
     double sumMine = 0, sumTheirs = 0;
     for (const char* photo : {"fruits.jpg", "aero3.jpg", "baboon.jpg"}) {
-        const cv::Mat a = loadGrey(photo, size);
+        const cv::Mat a = impasto::testing::greyPhoto(photo, size);
         ASSERT_FALSE(a.empty()) << photo;
         for (const Motion& m : motions(size)) {
             cv::Mat b;
@@ -117,7 +107,7 @@ TEST(DenseFlow, DisMediumFollowsKnownMotion) { compare(FlowMethod::DisMedium, 0.
 TEST(DenseFlow, FarnebackFollowsKnownMotion) { compare(FlowMethod::Farneback, 1.1, 0.12, 1.0); }
 
 TEST(DenseFlow, StillFrameGivesZeroFlow) {
-    const cv::Mat a = loadGrey("fruits.jpg", cv::Size(320, 240));
+    const cv::Mat a = impasto::testing::greyPhoto("fruits.jpg", cv::Size(320, 240));
     ASSERT_FALSE(a.empty());
     for (FlowMethod m : {FlowMethod::DisUltrafast, FlowMethod::DisFast, FlowMethod::DisMedium, FlowMethod::Farneback}) {
         const double e = endpointError(denseFlow(a, a, m), cv::Matx23d(1, 0, 0, 0, 1, 0), 0);

@@ -26,18 +26,6 @@ using namespace impasto;
 
 namespace {
 
-const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
-
-cv::Mat loadGrey(const std::string& name, cv::Size size) {
-    const cv::Mat bgr = cv::imread(kData + name, cv::IMREAD_COLOR);
-    if (bgr.empty()) return {};
-    cv::Mat resized, grey;
-    cv::resize(bgr, resized, size, 0, 0, cv::INTER_AREA);
-    cv::cvtColor(resized, grey, cv::COLOR_BGR2GRAY);
-    return grey;
-}
-
-
 cv::Mat warped(const cv::Mat& grey, const cv::Matx33d& h) {
     cv::Mat out;
     cv::warpPerspective(grey, out, h, grey.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
@@ -159,8 +147,7 @@ TEST(TrackCorners, EveryLocalMaximumAboveTheThresholdIsACandidate) {
 TEST(TrackCorners, ResponseIsTheSameOnAnyNumberOfThreads) {
     const int threads = cv::getNumThreads();
     for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 481), cv::Size(97, 61)}) {
-        const cv::Mat grey = loadGrey("graf1.png", size);
-        if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+        const cv::Mat grey = impasto::testing::greyPhoto("graf1.png", size);
         cv::setNumThreads(1);
         CornerBuffers one;
         const cv::Mat alone = harrisResponse(grey, one).clone();
@@ -178,8 +165,7 @@ TEST(TrackCorners, ResponseIsTheSameOnAnyNumberOfThreads) {
 
 TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {
     for (const cv::Size size : {cv::Size(1024, 768), cv::Size(97, 61)}) {
-        const cv::Mat grey = loadGrey("graf1.png", size);
-        if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+        const cv::Mat grey = impasto::testing::greyPhoto("graf1.png", size);
         cv::Mat expected;
         cv::cornerHarris(grey, expected, kHarrisBlockSize, kHarrisApertureSize, kHarrisK, cv::BORDER_REFLECT_101);
         CornerBuffers buffers;
@@ -204,8 +190,7 @@ TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {
 }
 
 TEST(TrackCorners, SpacingAndCountAreHonouredStrongestFirst) {
-    const cv::Mat grey = loadGrey("graf1.png", {1024, 768});
-    if (grey.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    const cv::Mat grey = impasto::testing::greyPhoto("graf1.png", {1024, 768});
     CornerParams p;
     p.maxCorners = 300;
     p.minSpacingPx = 12.f;
@@ -235,8 +220,7 @@ INSTANTIATE_TEST_SUITE_P(Track, TrackerKinds, ::testing::Values(TrackerKind::Klt
 TEST_P(TrackerKinds, MatchesFollowAKnownHomographyOnPhotos) {
     for (const char* photo : {"graf1.png", "fruits.jpg"}) {
         for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 480)}) {
-            const cv::Mat a = loadGrey(photo, size);
-            if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+            const cv::Mat a = impasto::testing::greyPhoto(photo, size);
             const cv::Matx33d h = impasto::testing::cameraStep(size);
             const cv::Mat b = warped(a, h);
 
@@ -265,8 +249,7 @@ TEST_P(TrackerKinds, MatchesFollowAKnownHomographyOnPhotos) {
 }
 
 TEST_P(TrackerKinds, FirstFrameAndResetGiveNoMatches) {
-    const cv::Mat a = loadGrey("fruits.jpg", {640, 480});
-    if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    const cv::Mat a = impasto::testing::greyPhoto("fruits.jpg", {640, 480});
     const cv::Mat b = warped(a, impasto::testing::cameraStep(a.size()));
     FeatureTracker tracker(paramsOf(GetParam()));
     const FeatureMatches first = tracker.track(a);
@@ -286,8 +269,7 @@ TEST_P(TrackerKinds, FirstFrameAndResetGiveNoMatches) {
 
 TEST_P(TrackerKinds, BlankFramesGiveNoMatches) {
     const cv::Mat flat(480, 640, CV_8UC1, cv::Scalar(128));
-    const cv::Mat a = loadGrey("fruits.jpg", {640, 480});
-    if (a.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    const cv::Mat a = impasto::testing::greyPhoto("fruits.jpg", {640, 480});
     FeatureTracker tracker(paramsOf(GetParam()));
     tracker.track(flat);
     const FeatureMatches flatToFlat = tracker.track(flat);
@@ -299,9 +281,8 @@ TEST_P(TrackerKinds, BlankFramesGiveNoMatches) {
 }
 
 TEST_P(TrackerKinds, ASceneCutLeavesFewMatches) {
-    const cv::Mat fruits = loadGrey("fruits.jpg", {640, 480});
-    const cv::Mat baboon = loadGrey("baboon.jpg", {640, 480});
-    if (fruits.empty() || baboon.empty()) GTEST_SKIP() << "opencv-doc is not installed";
+    const cv::Mat fruits = impasto::testing::greyPhoto("fruits.jpg", {640, 480});
+    const cv::Mat baboon = impasto::testing::greyPhoto("baboon.jpg", {640, 480});
     FeatureTracker tracker(paramsOf(GetParam()));
     tracker.track(fruits);
     const FeatureMatches m = tracker.track(baboon);

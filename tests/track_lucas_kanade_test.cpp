@@ -14,21 +14,11 @@
 
 #include "track/corners.hpp"
 #include "track/lucas_kanade.hpp"
+#include "support/gpu_test.hpp"
 
 using namespace impasto;
 
 namespace {
-
-const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
-
-cv::Mat loadGrey(const std::string& name, cv::Size size) {
-    const cv::Mat bgr = cv::imread(kData + name, cv::IMREAD_COLOR);
-    if (bgr.empty()) return {};
-    cv::Mat resized, grey;
-    cv::resize(bgr, resized, size, 0, 0, cv::INTER_AREA);
-    cv::cvtColor(resized, grey, cv::COLOR_BGR2GRAY);
-    return grey;
-}
 
 // The photo moved by the affine map `a` (a point p goes to a * p), resampled bicubically.
 cv::Mat moved(const cv::Mat& grey, const cv::Matx23d& a) {
@@ -99,7 +89,7 @@ Accuracy accuracy(const std::vector<cv::Point2f>& from, const Tracked& t, const 
 TEST(LucasKanade, RecoversSubPixelShiftsOfRealPhotos) {
     const cv::Size size(640, 480);
     for (const char* photo : {"fruits.jpg", "aero3.jpg", "baboon.jpg"}) {
-        const cv::Mat a = loadGrey(photo, size);
+        const cv::Mat a = impasto::testing::greyPhoto(photo, size);
         ASSERT_FALSE(a.empty()) << photo;
         const std::vector<cv::Point2f> from = corners(a, 500);
         ASSERT_GT(from.size(), 100u) << photo;
@@ -116,7 +106,7 @@ TEST(LucasKanade, RecoversSubPixelShiftsOfRealPhotos) {
 
 TEST(LucasKanade, FollowsAnAffineWarpOfARealPhoto) {
     const cv::Size size(1024, 768);
-    const cv::Mat a = loadGrey("fruits.jpg", size);
+    const cv::Mat a = impasto::testing::greyPhoto("fruits.jpg", size);
     ASSERT_FALSE(a.empty());
     // 2 degrees of roll and 2% zoom about the centre, and a pan of (6.4, -3.7) px.
     cv::Matx23d m = cv::getRotationMatrix2D(cv::Point2f(512, 384), 2.0, 1.02);
@@ -132,7 +122,7 @@ TEST(LucasKanade, FollowsAnAffineWarpOfARealPhoto) {
 TEST(LucasKanade, AgreesWithOpenCvOnTheSamePoints) {
     const cv::Size size(1024, 768);
     for (const char* photo : {"fruits.jpg", "leuvenB.jpg", "baboon.jpg"}) {
-        const cv::Mat a = loadGrey(photo, size);
+        const cv::Mat a = impasto::testing::greyPhoto(photo, size);
         ASSERT_FALSE(a.empty()) << photo;
         cv::Matx23d m = cv::getRotationMatrix2D(cv::Point2f(500, 400), -1.5, 0.98);
         m(0, 2) += 9.0;
@@ -184,7 +174,7 @@ TEST(LucasKanade, LosesPointsWithoutTexture) {
 
 TEST(LucasKanade, RefinesFromAnInitialGuessOnOneLevel) {
     // The SIFT tracker's refinement: window 11, no pyramid, started from a guess a pixel or so off.
-    const cv::Mat a = loadGrey("fruits.jpg", cv::Size(640, 480));
+    const cv::Mat a = impasto::testing::greyPhoto("fruits.jpg", cv::Size(640, 480));
     ASSERT_FALSE(a.empty());
     const cv::Matx23d m(1, 0, 8.3, 0, 1, -6.6);
     const cv::Mat b = moved(a, m);

@@ -44,4 +44,10 @@ cv::Mat loadPhoto(const std::string& name, cv::Size size) {
     return rgb;
 }
 
+cv::Mat greyPhoto(const std::string& name, cv::Size size) {
+    cv::Mat grey;
+    cv::cvtColor(loadPhoto(name, size), grey, cv::COLOR_RGB2GRAY);
+    return grey;
+}
+
 }  // namespace impasto::testing

@@ -26,6 +26,8 @@ private:
 
 // A photo from Debian's opencv-doc (tests/install_deps.sh installs it), as RGB8, resized if asked.
 cv::Mat loadPhoto(const std::string& name, cv::Size size = {});
+// The same photo's luminance (CV_8UC1), as the trackers take it.
+cv::Mat greyPhoto(const std::string& name, cv::Size size = {});
 std::string photoPath(const std::string& name);
 // A test suite parameterised by photo file names names its tests by the photo without its extension.
 inline std::string photoName(const ::testing::TestParamInfo<const char*>& info) {
