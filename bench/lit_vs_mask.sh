@@ -3,10 +3,8 @@
 # run in turn ROUNDS times (the machine is shared and whole runs drift, so binaries alternate), on
 # vtest.avi at 640x480 and 1024x768: per binary and size the medians over the rounds of the bench's
 # painting, raw and mask-only figures and of painting / mask and mask / raw.
-# The painting includes the opaque-core pass and its depth test; the mask-only draw has neither. For
-# the lit fragment shader alone against the mask in one process, build with bench/lit_vs_mask.patch
-# applied (the raw draw then runs mask.frag and the mask-only draw stroke.frag, both without cores):
-# then 1 / (mask / raw) is lit / mask.
+# Both draws run the same opaque-core pass and depth test, so painting / mask is what the fragment
+# shader's relief and light cost over the brush mask alone.
 #   bench/lit_vs_mask.sh ROUNDS IMPASTO...
 #   e.g. bench/lit_vs_mask.sh 5 /tmp/ref/impasto build/release/impasto
 set -euo pipefail
