@@ -65,10 +65,11 @@ public:
     size_t lastQuadCount() const { return lastBatch_ ? lastBatch_->quads.size() : 0; }
 
 private:
-    // Uploads the frame and submits its analysis to the recorder; the CPU stages that need only the
-    // pixels run meanwhile. Returns the 8-bit frame the analysis sees.
+    // Uploads the frame and submits its analysis to the recorder, without waiting for it. Returns the
+    // 8-bit frame the analysis sees.
     cv::Mat beginFrame(const cv::Mat& frame, bool liveColour);
-    // Waits for the analysis, then the strokes on the CPU: the batch the stroke pass draws.
+    // The CPU stages that need only the pixels while the analysis runs, then, once it is back, the
+    // strokes: the batch the stroke pass draws.
     const QuadBatch& strokesOf(const cv::Mat& rgb8, FrameResult& result);
 
     const gpu::Context& ctx_;
