@@ -92,23 +92,11 @@ std::optional<FrameResult> FramePainter::paintOverlapped(const cv::Mat& frame) {
     const cv::Mat rgb8 = beginFrame(frame, false);
     // Frame n - 1's quads go to the renderer before frame n's strokes refill the stages' batch; its
     // painting follows frame n's analysis on the queue, so the analysis is back first.
-    if (pending_) {
-        renderer_->setQuads(*lastBatch_);
-        VkCommandBuffer cmd = paintRecorder_.begin();
-        paintTimer_.reset(cmd);
-        renderer_->record(cmd, paintTimer_, params_.canvas, 0, false);
-        renderer_->recordReadback(cmd, paintTimer_);
-        paintRecorder_.submit("painting");
-    }
+    if (pending_) submitPainting(paintRecorder_, paintTimer_, *renderer_, *lastBatch_, params_.canvas, false);
     strokesOf(rgb8, result);
     std::optional<FrameResult> done;
     if (pending_) {
-        paintRecorder_.wait("painting");
-        collectGpuTimes(paintTimer_, *pending_);
-        pending_->fragments = renderer_->fragmentInvocations();
-        auto t0 = FrameClock::now();
-        pending_->painting = renderer_->readback();
-        pending_->stagesMs[Stage::Readback] += msSince(t0);
+        readPainting(paintRecorder_, paintTimer_, *renderer_, *pending_);
         done = std::move(pending_);
     }
     pending_ = std::move(result);

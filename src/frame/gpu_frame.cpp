@@ -12,19 +12,30 @@ void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result) {
     }
 }
 
-void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
-                  const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result) {
+void submitPainting(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                    const QuadBatch& batch, glm::vec3 canvas, bool liveColour) {
     renderer.setQuads(batch);
     VkCommandBuffer cmd = recorder.begin();
     timer.reset(cmd);
     renderer.record(cmd, timer, canvas, 0, liveColour);
     renderer.recordReadback(cmd, timer);
-    recorder.submitAndWait("painting");
+    recorder.submit("painting");
+}
+
+void readPainting(gpu::CommandRecorder& recorder, const gpu::GpuTimer& timer, const StrokeRenderer& renderer,
+                  FrameResult& result) {
+    recorder.wait("painting");
     collectGpuTimes(timer, result);
     result.fragments = renderer.fragmentInvocations();
     auto t0 = FrameClock::now();
     result.painting = renderer.readback();
     result.stagesMs[Stage::Readback] += msSince(t0);
+}
+
+void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                  const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result) {
+    submitPainting(recorder, timer, renderer, batch, canvas, liveColour);
+    readPainting(recorder, timer, renderer, result);
 }
 
 double diagnosticDrawMs(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,

@@ -25,7 +25,13 @@ inline double msSince(FrameClock::time_point t0) {
 // Stage::TensorField.
 void collectGpuTimes(const gpu::GpuTimer& timer, FrameResult& result);
 
-// Draws the batch over the canvas colour, waits, and reads the painting into result.painting.
+// Draws the batch over the canvas colour and copies the canvas for the host, without waiting.
+void submitPainting(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
+                    const QuadBatch& batch, glm::vec3 canvas, bool liveColour);
+// Waits for that submission and reads the painting, its passes' times and fragment count into result.
+void readPainting(gpu::CommandRecorder& recorder, const gpu::GpuTimer& timer, const StrokeRenderer& renderer,
+                  FrameResult& result);
+// Both, one after the other.
 void paintAndRead(gpu::CommandRecorder& recorder, gpu::GpuTimer& timer, StrokeRenderer& renderer,
                   const QuadBatch& batch, glm::vec3 canvas, bool liveColour, FrameResult& result);
 
