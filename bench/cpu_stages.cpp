@@ -18,7 +18,7 @@
 #include "base/params.hpp"
 #include "cpu_bench.hpp"
 #include "edge/environment.hpp"
-#include "frame/scene_cut.hpp"
+#include "frame/curly_stages.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/anchor_warp.hpp"
 #include "strokes/curly_evolution.hpp"
@@ -66,19 +66,7 @@ int main(int argc, char** argv) {
         auto t = Clock::now();
         FeatureMatches matches;
         cv::Mat histogram;
-        forEachTask(3, 2, [&](size_t task) {
-            if (task == 1) {
-                strokes.prepareReferences(frames[i]);
-                return;
-            }
-            if (task == 2) {
-                histogram = SceneCutDetector::histogram(frames[i]);
-                return;
-            }
-            cv::Mat grey;
-            cv::cvtColor(frames[i], grey, cv::COLOR_RGB2GRAY);
-            matches = tracker.track(grey);
-        });
+        trackFrame(tracker, strokes, frames[i], cv::Mat(), true, true, params.coherence.minMatches, matches, histogram);
         const double tracking = msSince(t);
         t = Clock::now();
         if (i > 0) strokes.moveInto(warpAnchors(strokes.trackedPoints(), matches));

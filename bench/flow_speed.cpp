@@ -1,5 +1,5 @@
-// The core's Lucas-Kanade and dense flows side by side with OpenCV's (opencv_video, which the core no
-// longer links): the curly tracker's forward-backward KLT of 500 corners, and each dense flow preset,
+// The core's Lucas-Kanade and dense flows side by side with OpenCV's (opencv_video, which the core does
+// not link): the curly tracker's forward-backward KLT of 500 corners, and each dense flow preset,
 // on a photo moved by a small affine map. Runs alternate ours / OpenCV's; medians are printed.
 //   impasto_flow_speed [SIZE=1024x768] [RUNS=15] [PHOTO=fruits.jpg]
 #include <algorithm>

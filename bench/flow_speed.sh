@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The core's own Lucas-Kanade and dense flows (src/track/) against OpenCV's opencv_video, which the core
-# no longer links: the curly tracker's forward-backward KLT (window 21, 3 levels) of up to 500 corners
+# does not link: the curly tracker's forward-backward KLT (window 21, 3 levels) of up to 500 corners
 # and each dense flow preset, on a photo moved by a small affine map. Wall-time medians of runs that
 # alternate ours and OpenCV's; with --callgrind, each side's instruction count instead (one run, less a
 # run that does neither: loading and corner detection).

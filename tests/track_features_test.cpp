@@ -145,8 +145,13 @@ TEST(TrackCorners, EveryLocalMaximumAboveTheThresholdIsACandidate) {
 // The response is split into bands of rows over OpenCV's threads: any number of them gives the same
 // bits, the rows where two bands meet included.
 TEST(TrackCorners, ResponseIsTheSameOnAnyNumberOfThreads) {
-    const int threads = cv::getNumThreads();
-    for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 481), cv::Size(97, 61)}) {
+    // OpenCV's thread count is process-wide: put back whatever way the test ends.
+    struct RestoreThreads {
+        int threads = cv::getNumThreads();
+        ~RestoreThreads() { cv::setNumThreads(threads); }
+    } restore;
+    // Three bands that do not split the rows evenly, among others.
+    for (const cv::Size size : {cv::Size(1024, 768), cv::Size(640, 481), cv::Size(300, 333)}) {
         const cv::Mat grey = impasto::testing::greyPhoto("graf1.png", size);
         cv::setNumThreads(1);
         CornerBuffers one;
@@ -160,7 +165,6 @@ TEST(TrackCorners, ResponseIsTheSameOnAnyNumberOfThreads) {
             EXPECT_EQ(cv::norm(harrisResponse(grey, several), alone, cv::NORM_INF), 0.0) << size << " on " << n;
         }
     }
-    cv::setNumThreads(threads);
 }
 
 TEST(TrackCorners, ResponseIsCornerHarrissAwayFromTheBorder) {

@@ -1,6 +1,6 @@
 // The core's pyramidal Lucas-Kanade (track/lucas_kanade.hpp) on real photos moved by known sub-pixel
 // shifts and an affine warp, and side by side with OpenCV's calcOpticalFlowPyrLK (the reference it
-// replaces) on the same points: positions, lost points and the forward-backward verdict.
+// follows) on the same points: positions, lost points and the forward-backward verdict.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -129,7 +129,7 @@ TEST(LucasKanade, AgreesWithOpenCvOnTheSamePoints) {
         m(1, 2) += 5.5;
         const cv::Mat b = moved(a, m);
         const std::vector<cv::Point2f> from = corners(a, 500);
-        // Points off the frame too, which both must lose, and one on a flat patch painted in.
+        // Points off the frame too, which both must lose.
         std::vector<cv::Point2f> points = from;
         points.push_back({-40.f, 100.f});
         points.push_back({1100.f, 300.f});

@@ -13,8 +13,9 @@
 namespace impasto {
 namespace {
 
-// The w component of an entry: where its tensor came from (common.glsl's kFrom*).
-constexpr float kFromEdges = 1.f, kFromFill = 2.f, kFromPull = 3.f, kFromPush = 4.f;
+// The w component of an entry: where its tensor came from (common.glsl's kFrom*, TensorSource's values).
+constexpr float kFromEdges = float(TensorSource::Edges), kFromFill = float(TensorSource::Fill),
+                kFromPull = float(TensorSource::Pull), kFromPush = float(TensorSource::Push);
 
 glm::vec2 normalizedTensor(glm::vec2 t) {
     const float len = glm::length(t);

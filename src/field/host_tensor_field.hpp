@@ -1,7 +1,7 @@
 // The tensor field of GpuTensorField computed by the CPU itself: the same passes (luminance, blur,
 // Sobel tensor with its threshold and hysteresis, region sums, pyramid base, fill, pull, push) in the
 // same order and arithmetic, for a CPU Vulkan driver, whose compute shaders run on the same cores
-// several times slower than this code. Its pyramid and magnitude equal the GPU's to float rounding
+// slower than this compiled code. Its pyramid and magnitude equal the GPU's to float rounding
 // (tests/field_host_tensor_test.cpp). Without the layers' detail maps (the impressionist style's fields).
 #pragma once
 

@@ -53,29 +53,34 @@ void CurlyStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint
     field_.record(cmd, timer, slot);
 }
 
+void trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8, const cv::Mat& colours,
+                bool prepareReferences, bool coherent, int minMatches, FeatureMatches& matches, cv::Mat& histogram) {
+    matches = {};
+    histogram.release();
+    forEachTask(3, 2, [&](size_t task) {
+        if (task == 1) {
+            if (prepareReferences) strokes.prepareReferences(colours.empty() ? rgb8 : colours);
+        } else if (!coherent) {
+            return;
+        } else if (task == 2) {
+            histogram = SceneCutDetector::histogram(rgb8);
+        } else {
+            cv::Mat grey;
+            cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
+            matches = tracker.track(grey, minMatches);
+        }
+    });
+}
+
 void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.index = frameIndex_;
     result.stagesMs = {{Stage::TensorField, 0}, {Stage::Tracking, 0}, {Stage::Warping, 0},
                        {Stage::Tracing, 0},     {Stage::Painting, 0}, {Stage::Readback, 0}};
     auto t0 = FrameClock::now();
-    matches_ = {};
-    histogram_.release();
     const bool coherent = params_.coherence.enabled;
-    // Beside the tracking, on another thread where the pool has one: the tracer's reference images,
-    // which need only the frame (on a GPU, see referencesBesideTracking_), and the scene-cut histogram.
-    forEachTask(3, 2, [&](size_t task) {
-        if (task == 1) {
-            if (referencesBesideTracking_) strokes_.prepareReferences(colours_.empty() ? rgb8 : colours_);
-        } else if (!coherent) {
-            return;
-        } else if (task == 2) {
-            histogram_ = SceneCutDetector::histogram(rgb8);
-        } else {
-            cv::Mat grey;
-            cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
-            matches_ = tracker_.track(grey, params_.coherence.minMatches);
-        }
-    });
+    // The reference images beside the tracking on a GPU only (see referencesBesideTracking_).
+    trackFrame(tracker_, strokes_, rgb8, colours_, referencesBesideTracking_, coherent, params_.coherence.minMatches,
+               matches_, histogram_);
     result.matches = int(matches_.current.size());
     result.stagesMs[Stage::Tracking] += msSince(t0);
 

@@ -14,6 +14,12 @@
 
 namespace impasto {
 
+// The tracking of a frame (CV_8UC3 RGB) and what runs beside it on the pool's other thread: the feature
+// matches with the frame before (with coherence on), the scene-cut histogram (likewise), and with
+// prepareReferences the tracer's reference images of `colours` (the frame itself where empty).
+void trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8, const cv::Mat& colours,
+                bool prepareReferences, bool coherent, int minMatches, FeatureMatches& matches, cv::Mat& histogram);
+
 class CurlyStages : public PaintStages {
 public:
     CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);

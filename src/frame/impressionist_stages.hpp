@@ -37,8 +37,8 @@ private:
     uint32_t width_, height_;
     PaintParams params_;
     // The edges for clipping and the orientation field: Vulkan compute passes on a GPU; on a CPU driver,
-    // whose shaders run on the cores the host code would, the same passes on the host, several times
-    // cheaper there. One side of each is made.
+    // whose shaders run on the same cores as compiled host code but slower, the same passes on the host.
+    // One side of each is made.
     std::optional<GpuTensorField> clipField_, orientField_;
     std::optional<HostTensorField> hostClip_, hostOrient_;
     ImpressionistStrokeSet strokes_;

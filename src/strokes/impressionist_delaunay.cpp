@@ -74,9 +74,8 @@ uint64_t insertionKey(int index, glm::vec2 point) {
 }
 
 std::vector<int> insertionOrder(const std::vector<glm::vec2>& points) {
-    // Least significant digit first, each pass stable: linear in the points, where a comparison sort of
-    // the pairs costs a tenth of the stage's instructions; the indices start in increasing order, so
-    // equal keys keep it.
+    // Least significant digit first, each pass stable: linear in the points; the indices start in
+    // increasing order, so equal keys keep it.
     constexpr int kDigitBits = 12, kDigits = 3;  // 36 bits >= the keys' 2 + 32
     constexpr size_t kBuckets = size_t(1) << kDigitBits;
     const size_t n = points.size();

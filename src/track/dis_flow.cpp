@@ -467,7 +467,7 @@ void refine(const Level& L, const DisParams& p, cv::Mat& u, cv::Mat& v) {
             my[x] = float(y) + pv[x];
         }
     }
-    cv::Mat warped, average, iz, ix, iy, ixz, iyz, ixx, ixy, iyy, unused;
+    cv::Mat warped, average, iz, ix, iy, ixz, iyz, ixx, ixy, iyy;
     cv::remap(L.i1, warped, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     cv::addWeighted(L.i0, 0.5, warped, 0.5, 0.0, average);
     cv::subtract(warped, L.i0, iz);

@@ -1,8 +1,8 @@
 // Farneback's dense flow (Farneback 2003, "Two-Frame Motion Estimation Based on Polynomial Expansion"):
 // each neighbourhood of both frames is approximated by a quadratic polynomial (a Gaussian-weighted least
 // squares fit), and the displacement is what best maps the first frame's polynomials onto the second's,
-// averaged over a window, iterated and run coarse to fine. The parameters default to those the core has
-// always asked OpenCV's calcOpticalFlowFarneback for on video.
+// averaged over a window, iterated and run coarse to fine. The parameters default to OpenCV's documented
+// calcOpticalFlowFarneback settings for video.
 #pragma once
 
 #include <opencv2/core/mat.hpp>

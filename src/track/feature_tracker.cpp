@@ -50,11 +50,11 @@ FeatureTracker::FrameState FeatureTracker::describe(const cv::Mat& grey8) {
     FrameState s;
     s.size = grey8.size();
     s.corners = detectHarrisCorners(grey8, cornerParams(params_), cornerBuffers_).points;
+    if (params_.kind == TrackerKind::Sift && s.corners.empty()) return s;  // nothing to describe or refine
     // The pyramid is built once per frame, in the buffers of the one before last, and reused when this
     // frame becomes the previous one.
     s.pyramid = std::move(sparePyramid_);
     if (params_.kind == TrackerKind::Sift) {
-        if (s.corners.empty()) return s;
         // Chen 2011 §3.2.2: SIFT gradient histograms at the Harris corners. Upright (angle 0) and at a
         // fixed size: between consecutive frames rotation and scale barely change, and skipping
         // orientation assignment and scale search keeps the cost to the descriptors alone.

@@ -180,18 +180,13 @@ struct Tracker {
             float a11 = 0, a12 = 0, a22 = 0;
             {
                 float s11[8] = {}, s12[8] = {}, s22[8] = {};
-                int k = 0;
-                for (; k + 8 <= held; k += 8)
+                // held is whole lanes of eight (laneWidth).
+                for (int k = 0; k < held; k += 8)
                     for (int l = 0; l < 8; ++l) {
                         s11[l] += Ix[k + l] * Ix[k + l];
                         s12[l] += Ix[k + l] * Iy[k + l];
                         s22[l] += Iy[k + l] * Iy[k + l];
                     }
-                for (; k < held; ++k) {
-                    a11 += Ix[k] * Ix[k];
-                    a12 += Ix[k] * Iy[k];
-                    a22 += Iy[k] * Iy[k];
-                }
                 for (int l = 0; l < 8; ++l) {
                     a11 += s11[l];
                     a12 += s12[l];
