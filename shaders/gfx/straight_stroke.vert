@@ -3,6 +3,7 @@
 // Litwinowicz 1997 §3.A rendering: one quad per stroke around its clipped line, reaching the radius
 // beyond both (slightly extended) end points, plus half a pixel for the antialiased edge.
 #include "stroke_interface.glsl"
+#include "quad_corner.glsl"
 #include "live_colour.glsl"
 #include "wide_colour.glsl"
 #include "brush.glsl"
@@ -16,7 +17,9 @@ layout(location = 0) out vec4 outLocal;
 layout(location = 1) flat out vec4 outColour;
 
 void main() {
-    Quad q = quads[gl_InstanceIndex];
+    const int quad = quadIndex();
+    const uint corner = quadCorner();
+    Quad q = quads[quad];
     vec2 a = q.ends.xy, b = q.ends.zw;
     float radius = q.arc.w, extend = q.arc.x;
     float len = length(b - a);
@@ -27,9 +30,9 @@ void main() {
     // (straight_stroke.frag). On a CPU driver every fragment is paid for, kept or discarded.
     float margin = q.brush == kAntialiased ? 0.5 : 0.0;
     float reach = radius + extend + margin, side = radius + margin;
-    // Triangle strip: 0 = (end 1, left), 1 = (end 1, right), 2 = (end 2, left), 3 = (end 2, right).
-    float s = (gl_VertexIndex >> 1) == 0 ? -reach : len + reach;
-    float o = (gl_VertexIndex & 1) == 0 ? -side : side;
+    // Corners (quad_corner.glsl): 0 = (end 1, left), 1 = (end 1, right), 2 = (end 2, left), 3 = (end 2, right).
+    float s = (corner >> 1) == 0 ? -reach : len + reach;
+    float o = (corner & 1) == 0 ? -side : side;
     vec2 pos = a + t * s + n * o;
     gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
     if (q.brush == kAntialiased) {
@@ -40,7 +43,7 @@ void main() {
         outLocal = vec4((s + radius + extend) / full, o / (2.0 * radius) + 0.5, float(atlasLayer(q.brush, 0u)), q.cap);
     }
     outColour = unpackUnorm4x8(q.colour);
-    if (kWide) outColour.rgb = wideColours[gl_InstanceIndex].rgb;
+    if (kWide) outColour.rgb = wideColours[quad].rgb;
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:
     // dr, dg, db on the 0..255 scale and the intensity factor.
     if (pc.shading.w > 0.5)

@@ -5,6 +5,7 @@
 // reach on into the end caps. The relief's mip level is the same over a quad and is chosen here once
 // rather than per fragment (on a CPU driver the fragments are the cost).
 #include "stroke_interface.glsl"
+#include "quad_corner.glsl"
 #include "live_colour.glsl"
 #include "wide_colour.glsl"
 #include "brush.glsl"
@@ -18,18 +19,19 @@ layout(location = 3) flat out uint outLayer;  // of the brush atlas: the brush a
 layout(location = 4) flat out vec4 outLight;  // the light's and the halfway vector's x, y in the stroke's frame
 
 void main() {
-    Quad q = quads[gl_InstanceIndex];
-    // Triangle strip: 0 = (p0, left), 1 = (p0, right), 2 = (p1, left), 3 = (p1, right).
-    uint end = uint(gl_VertexIndex) >> 1;
-    float side = (gl_VertexIndex & 1) == 0 ? -1.0 : 1.0;
+    const int quad = quadIndex();
+    const uint corner = quadCorner();
+    Quad q = quads[quad];
+    uint end = corner >> 1;
+    float side = (corner & 1) == 0 ? -1.0 : 1.0;
     vec2 p = end == 0u ? q.ends.xy : q.ends.zw;
     vec2 n = end == 0u ? q.normals.xy : q.normals.zw;
     vec2 pos = p + n * side * q.arc.w;
-    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, drawOrderDepth(gl_InstanceIndex), 1.0);
+    gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, drawOrderDepth(quad), 1.0);
 
     outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
     outColour = unpackUnorm4x8(q.colour);
-    if (kWide) outColour.rgb = wideColours[gl_InstanceIndex].rgb;
+    if (kWide) outColour.rgb = wideColours[quad].rgb;
     if (pc.shading.w > 0.5) outColour.rgb = liveColour(colourPoint(q.colourAt), q.arc.w);
     vec2 chord = q.ends.zw - q.ends.xy;
     vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);

@@ -15,15 +15,18 @@
 // short of the quad's ends: a pixel centre on the edge a quad shares with the one before may be
 // painted by that earlier quad alone, and a core reaching onto it would hide it.
 #include "stroke_interface.glsl"
+#include "quad_corner.glsl"
 
 layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 
 const float kCoreSide = 0.6;  // of the half width
 
 void main() {
-    Quad q = quads[gl_InstanceIndex];
-    uint end = uint(gl_VertexIndex) >> 1;
-    float side = (gl_VertexIndex & 1) == 0 ? -1.0 : 1.0;
+    const int quad = quadIndex();
+    const uint corner = quadCorner();
+    Quad q = quads[quad];
+    uint end = corner >> 1;
+    float side = (corner & 1) == 0 ? -1.0 : 1.0;
     // The body's share of the quad, as parameters of its chord: 0 at s0, 1 at s1.
     float s0 = q.arc.x, s1 = q.arc.y, len = q.arc.z;
     float span = s1 - s0;
@@ -43,6 +46,6 @@ void main() {
     vec2 n = mix(q.normals.xy, q.normals.zw, t);
     vec2 pos = p + n * side * kCoreSide * q.arc.w;
     // A quad with no opaque core collapses to a point outside the view: nothing rasterized.
-    gl_Position = opaque ? vec4(pos / pc.viewport * 2.0 - 1.0, drawOrderDepth(gl_InstanceIndex), 1.0)
+    gl_Position = opaque ? vec4(pos / pc.viewport * 2.0 - 1.0, drawOrderDepth(quad), 1.0)
                          : vec4(-2.0, -2.0, 0.0, 1.0);
 }

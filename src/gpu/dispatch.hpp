@@ -38,6 +38,7 @@ namespace impasto::gpu {
     X(BindImageMemory)                 \
     X(CmdBeginQuery)                   \
     X(CmdBindDescriptorSets)           \
+    X(CmdBindIndexBuffer)              \
     X(CmdBindPipeline)                 \
     X(CmdBlitImage)                    \
     X(CmdCopyBuffer)                   \
@@ -45,6 +46,7 @@ namespace impasto::gpu {
     X(CmdCopyImageToBuffer)            \
     X(CmdDispatch)                     \
     X(CmdDraw)                         \
+    X(CmdDrawIndexed)                  \
     X(CmdEndQuery)                     \
     X(CmdFillBuffer)                   \
     X(CmdPipelineBarrier)              \

@@ -23,6 +23,7 @@ constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
 // The draw-order depth of the opaque-core pass (stroke_interface.glsl): a float, so that each of
 // 2^24 quads has a depth of its own.
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr uint32_t kIndexedQuads = 16384;
 
 bool depthSupported(const gpu::Context& ctx) {
     VkFormatProperties props{};
@@ -72,6 +73,15 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     s.maxLod = 0.f;
     gpu::check(ctx_.vk().CreateSampler(ctx.device(), &s, nullptr, sampler_.out()), "creating the brush sampler");
 
+    quadIndices_ = gpu::Buffer(ctx, VkDeviceSize(kIndexedQuads) * 6 * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                               gpu::MemoryUse::Upload, "quad indices");
+    {
+        uint32_t* idx = quadIndices_.as<uint32_t>();
+        for (uint32_t q = 0; q < kIndexedQuads; ++q) {
+            const uint32_t c[6] = {0, 1, 2, 1, 3, 2};
+            for (int k = 0; k < 6; ++k) idx[6 * q + k] = 4 * q + c[k];
+        }
+    }
     uploadBrushes(brushes);
     createLayouts();
     // Curly strokes paint behind their opaque cores' depth where the device has the depth format;
@@ -193,7 +203,7 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
 
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
     viewport.viewportCount = 1;
     viewport.scissorCount = 1;
@@ -399,6 +409,11 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.get(), 0, 1, &slot.set, 0, nullptr);
         ctx_.vk().CmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
+        ctx_.vk().CmdBindIndexBuffer(cmd, quadIndices_.handle(), 0, VK_INDEX_TYPE_UINT32);
+        const auto drawQuads = [&](uint32_t from, uint32_t count) {
+            for (uint32_t done = 0; done < count; done += kIndexedQuads)
+                ctx_.vk().CmdDrawIndexed(cmd, 6 * std::min(kIndexedQuads, count - done), 1, 0, int32_t(4 * (from + done)), 0);
+        };
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
         end = std::min(end, quads);
         first = std::min(first, end);
@@ -406,7 +421,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
             // Every layer's cores at once: depth keeps the latest at each pixel whatever the order.
             DebugLabel label(ctx_, cmd, "opaque_cores");
             ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, corePipeline_.get());
-            ctx_.vk().CmdDraw(cmd, 4, end - first, 0, first);
+            drawQuads(first, end - first);
             ctx_.vk().CmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         }
         // The fragment count: the layers' draws, not the cores' (lavapipe counts those too, with no
@@ -421,7 +436,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
             std::string name = (draw == Draw::Painting ? "paint_layer" : draw == Draw::Raw ? "raw_layer" : "mask_layer") +
                                std::to_string(layer);
             DebugLabel label(ctx_, cmd, name.c_str());
-            ctx_.vk().CmdDraw(cmd, 4, count, 0, from);
+            drawQuads(from, count);
         }
         queries_.end(cmd, query);
         ctx_.fn().cmdEndRendering(cmd);

@@ -129,6 +129,7 @@ private:
     VkImageLayout targetLayout_ = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
+    gpu::Buffer quadIndices_;
     std::vector<Slot> slots_;
     gpu::SamplerHandle sampler_;
     gpu::DescriptorSetLayoutHandle setLayout_;
