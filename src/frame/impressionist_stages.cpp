@@ -15,6 +15,7 @@
 #include "strokes/impressionist_clipping.hpp"
 #include "strokes/impressionist_colour.hpp"
 #include "strokes/impressionist_orientation.hpp"
+#include "strokes/parallel_tasks.hpp"
 #include "strokes/rng.hpp"
 #include "track/dense_flow.hpp"
 #include "track/dominant_motion.hpp"
@@ -149,27 +150,59 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
 
 const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     const ImpressionistParams& ip = params_.impressionist;
-    auto t0 = FrameClock::now();
     ImpressionistShading shading;
     TensorPyramid orientation;
-    if (hostClip_) {
-        const cv::Mat luminance = ip.clip || gpuOrientation() ? fieldLuminance(rgb8) : cv::Mat();
-        if (ip.clip) {
-            hostClip_->compute(luminance);
-            shading.magnitude = hostClip_->magnitude();
+    const auto makeFields = [&] {
+        auto t0 = FrameClock::now();
+        if (hostClip_) {
+            const cv::Mat luminance = ip.clip || gpuOrientation() ? fieldLuminance(rgb8) : cv::Mat();
+            if (ip.clip) {
+                hostClip_->compute(luminance);
+                shading.magnitude = hostClip_->magnitude();
+            }
+            if (gpuOrientation()) {
+                hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
+                hostOrient_->compute(luminance);
+                orientation = hostOrient_->pyramid();
+            }
+            result.stagesMs[Stage::TensorField] += msSince(t0);
+        } else {
+            if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
+            if (gpuOrientation()) orientation = orientField_->pyramid(slot);
+            result.stagesMs[Stage::Readback] += msSince(t0);
         }
-        if (gpuOrientation()) {
-            hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
-            hostOrient_->compute(luminance);
-            orientation = hostOrient_->pyramid();
+    };
+
+    // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
+    ImpressionistUpdateStats stats;
+    const int thisFrame = frameIndex_;
+    const int fadeFrames = params_.impressionist.fadeFrames;
+    const auto moveStrokes = [&] {
+        auto t0 = FrameClock::now();
+        if (carry_) {
+            result.event = FrameEvent::Tracked;
+            const uint32_t firstNew = strokes_.nextId();
+            if (fadeFrames > 0) before_.assign(strokes_.strokes().begin(), strokes_.strokes().end());
+            stats = strokes_.moveAddDelete(flow_, sharedMotion_);
+            if (fadeFrames > 0) {
+                births_.push_back({firstNew, thisFrame});
+                // Strokes born longer ago than the fade are whole.
+                while (!births_.empty() && thisFrame - births_.front().frame >= fadeFrames) births_.erase(births_.begin());
+            }
+        } else {
+            result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
+            strokes_.place(rgb8.cols, rgb8.rows);
+            // A new painting is whole at once, as the curly style's first frame.
+            births_.clear();
+            ghosts_.clear();
         }
-        result.stagesMs[Stage::TensorField] += msSince(t0);
-    } else {
-        if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
-        if (gpuOrientation()) orientation = orientField_->pyramid(slot);
-        result.stagesMs[Stage::Readback] += msSince(t0);
-    }
-    t0 = FrameClock::now();
+        result.stagesMs[Stage::Triangulation] += msSince(t0);
+    };
+    // The strokes move without the fields (the flow moves them), so on a CPU driver, whose host makes
+    // the fields, the two share the cores: the triangulation is mostly one thread's work.
+    forEachTask(2, 2, [&](size_t task) { task == 0 ? moveStrokes() : makeFields(); });
+
+    auto t0 = FrameClock::now();
     if (colours_.empty()) {
         shading.colourSource = rgb8;  // sampled as floats where the strokes are (colourStrokes)
     } else {
@@ -177,30 +210,6 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         shading.colourCeiling = std::numeric_limits<float>::max();
     }
     result.stagesMs[Stage::Colour] += msSince(t0);
-
-    // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
-    t0 = FrameClock::now();
-    ImpressionistUpdateStats stats;
-    const int thisFrame = frameIndex_;
-    const int fadeFrames = params_.impressionist.fadeFrames;
-    if (carry_) {
-        result.event = FrameEvent::Tracked;
-        const uint32_t firstNew = strokes_.nextId();
-        if (fadeFrames > 0) before_.assign(strokes_.strokes().begin(), strokes_.strokes().end());
-        stats = strokes_.moveAddDelete(flow_, sharedMotion_);
-        if (fadeFrames > 0) {
-            births_.push_back({firstNew, thisFrame});
-            // Strokes born longer ago than the fade are whole.
-            while (!births_.empty() && thisFrame - births_.front().frame >= fadeFrames) births_.erase(births_.begin());
-        }
-    } else {
-        result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
-        strokes_.place(rgb8.cols, rgb8.rows);
-        // A new painting is whole at once, as the curly style's first frame.
-        births_.clear();
-        ghosts_.clear();
-    }
-    result.stagesMs[Stage::Triangulation] += msSince(t0);
 
     t0 = FrameClock::now();
     if (!ip.constantAngle) {
