@@ -23,7 +23,8 @@ constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
 // The draw-order depth of the opaque-core pass (stroke_interface.glsl): a float, so that each of
 // 2^24 quads has a depth of its own.
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-constexpr uint32_t kIndexedQuads = 16384;
+// Quads drawn by one indexed draw: their four corners each are numbered within 16 bits.
+constexpr uint32_t kQuadsPerDraw = 16384;
 
 bool depthSupported(const gpu::Context& ctx) {
     VkFormatProperties props{};
@@ -73,16 +74,8 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     s.maxLod = 0.f;
     gpu::check(ctx_.vk().CreateSampler(ctx.device(), &s, nullptr, sampler_.out()), "creating the brush sampler");
 
-    quadIndices_ = gpu::Buffer(ctx, VkDeviceSize(kIndexedQuads) * 6 * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                               gpu::MemoryUse::Upload, "quad indices");
-    {
-        uint32_t* idx = quadIndices_.as<uint32_t>();
-        for (uint32_t q = 0; q < kIndexedQuads; ++q) {
-            const uint32_t c[6] = {0, 1, 2, 1, 3, 2};
-            for (int k = 0; k < 6; ++k) idx[6 * q + k] = 4 * q + c[k];
-        }
-    }
     uploadBrushes(brushes);
+    uploadQuadIndices();
     createLayouts();
     // Curly strokes paint behind their opaque cores' depth where the device has the depth format;
     // without it they paint every fragment, to the same picture.
@@ -94,6 +87,27 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     if (cores) corePipeline_ = createPipeline("stroke_core.vert", nullptr, Depth::WriteCores);
     straightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag");
     texturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true);
+}
+
+void StrokeRenderer::uploadQuadIndices() {
+    // Two triangles a quad over its corners 0-3 (quad_corner.glsl), in the order a triangle strip over
+    // them makes, (0, 1, 2) and (1, 3, 2), so that they rasterize as the strip would.
+    constexpr uint16_t kCorners[6] = {0, 1, 2, 1, 3, 2};
+    const VkDeviceSize bytes = VkDeviceSize(kQuadsPerDraw) * 6 * sizeof(uint16_t);
+    gpu::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload, "quad index staging");
+    uint16_t* index = staging.as<uint16_t>();
+    for (uint32_t q = 0; q < kQuadsPerDraw; ++q)
+        for (int k = 0; k < 6; ++k) index[6 * q + k] = uint16_t(4 * q + kCorners[k]);
+    quadIndices_ = gpu::Buffer(ctx_, bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                               gpu::MemoryUse::Device, "quad indices");
+    gpu::CommandRecorder rec(ctx_);
+    VkCommandBuffer cmd = rec.begin();
+    const VkBufferCopy region{0, 0, bytes};
+    ctx_.vk().CmdCopyBuffer(cmd, staging.handle(), quadIndices_.handle(), 1, &region);
+    gpu::pipelineBarrier(ctx_, cmd,
+                         {gpu::memoryBarrier(VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                             VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT)});
+    rec.submitAndWait("uploading quad indices");
 }
 
 void StrokeRenderer::uploadBrushes(const BrushAtlas& brushes) {
@@ -409,10 +423,11 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.get(), 0, 1, &slot.set, 0, nullptr);
         ctx_.vk().CmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
-        ctx_.vk().CmdBindIndexBuffer(cmd, quadIndices_.handle(), 0, VK_INDEX_TYPE_UINT32);
+        // The quads [from, from + count): the vertex offset makes the indices' corners the quads'.
+        ctx_.vk().CmdBindIndexBuffer(cmd, quadIndices_.handle(), 0, VK_INDEX_TYPE_UINT16);
         const auto drawQuads = [&](uint32_t from, uint32_t count) {
-            for (uint32_t done = 0; done < count; done += kIndexedQuads)
-                ctx_.vk().CmdDrawIndexed(cmd, 6 * std::min(kIndexedQuads, count - done), 1, 0, int32_t(4 * (from + done)), 0);
+            for (uint32_t done = 0; done < count; done += kQuadsPerDraw)
+                ctx_.vk().CmdDrawIndexed(cmd, 6 * std::min(kQuadsPerDraw, count - done), 1, 0, int32_t(4 * (from + done)), 0);
         };
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
         end = std::min(end, quads);
@@ -427,7 +442,7 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         // The fragment count: the layers' draws, not the cores' (lavapipe counts those too, with no
         // fragment shader to run), so painting and raw draw compare.
         queries_.begin(cmd, query);
-        // One instanced draw per layer, coarse to fine, so finer strokes land on top.
+        // The layers one after another, coarse to fine, so finer strokes land on top.
         for (size_t layer = 0; layer + 1 < slot.layerStart.size(); ++layer) {
             const uint32_t from = std::max(first, slot.layerStart[layer]);
             const uint32_t to = std::min(end, slot.layerStart[layer + 1]);

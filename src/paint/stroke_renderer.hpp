@@ -1,6 +1,6 @@
-// The stroke graphics pass: one instanced draw of quads per layer, coarse to fine, into an RGBA8
-// canvas, then the canvas copied out: to a readback buffer (own device) or blitted into a host
-// engine's image. Each frame in flight has its own instance buffer (the CPU fills the next while the
+// The stroke graphics pass: each layer's quads, coarse to fine, drawn from an index buffer
+// (quad_corner.glsl) into an RGBA8 canvas, then the canvas copied out: to a readback buffer (own
+// device) or blitted into a host engine's image. Each frame in flight has its own quad buffer (the CPU fills the next while the
 // GPU may still draw the last). Colours come with the quads (the CPU sampled them) or, "live", are
 // sampled on the GPU from the frame image at each stroke's colour point. Curly strokes come as subcurve quads with the
 // bump-mapped brush atlas; impressionist strokes as one quad per straight stroke. The same quads
@@ -97,6 +97,7 @@ private:
     // painter that never draws one never compiles them.
     void createDiagnosticPipelines();
     void uploadBrushes(const BrushAtlas& brushes);
+    void uploadQuadIndices();
     // What drawLayers draws: the painting or one of the diagnostic draws (1 + DiagnosticDraw).
     enum class Draw { Painting, Raw, MaskOnly };
     static constexpr uint32_t kDraws = 3;  // fragment queries per slot, one for each Draw
@@ -129,7 +130,7 @@ private:
     VkImageLayout targetLayout_ = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
-    gpu::Buffer quadIndices_;
+    gpu::Buffer quadIndices_;  // every draw's corners of kQuadsPerDraw quads (uploadQuadIndices)
     std::vector<Slot> slots_;
     gpu::SamplerHandle sampler_;
     gpu::DescriptorSetLayoutHandle setLayout_;
