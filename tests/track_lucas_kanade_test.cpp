@@ -1,6 +1,7 @@
 // The core's pyramidal Lucas-Kanade (track/lucas_kanade.hpp) on real photos moved by known sub-pixel
 // shifts and an affine warp, and side by side with OpenCV's calcOpticalFlowPyrLK (the reference it
 // follows) on the same points: positions, lost points and the forward-backward verdict.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -137,7 +138,8 @@ TEST(LucasKanade, AgreesWithOpenCvOnTheSamePoints) {
         const Tracked mine = ours(a, b, points, p), theirs = opencv(a, b, points, p);
         // Forward-backward as the tracker runs it: each result tracked back.
         const Tracked mineBack = ours(b, a, mine.to, p), theirsBack = opencv(b, a, theirs.to, p);
-        int both = 0, close = 0, statusSame = 0, fbSame = 0;
+        int both = 0, close = 0, same = 0, statusSame = 0, fbSame = 0;
+        double worst = 0;
         for (size_t i = 0; i < points.size(); ++i) {
             statusSame += mine.ok[i] == theirs.ok[i];
             const bool fbMine = mine.ok[i] && mineBack.ok[i] && cv::norm(mineBack.to[i] - points[i]) <= 1.0;
@@ -145,14 +147,19 @@ TEST(LucasKanade, AgreesWithOpenCvOnTheSamePoints) {
             fbSame += fbMine == fbTheirs;
             if (!mine.ok[i] || !theirs.ok[i]) continue;
             ++both;
-            close += cv::norm(mine.to[i] - theirs.to[i]) <= 0.05;
+            const double d = cv::norm(mine.to[i] - theirs.to[i]);
+            close += d <= 0.001;
+            same += d == 0;
+            worst = std::max(worst, d);
         }
         const double n = double(points.size());
-        std::printf("%-12s %zu points: %.3f within 0.05 px of OpenCV, status agrees %.3f, forward-backward %.3f\n",
-                    photo, points.size(), double(close) / both, statusSame / n, fbSame / n);
-        EXPECT_GE(double(close) / both, 0.95) << photo;
-        EXPECT_GE(statusSame / n, 0.99) << photo;
-        EXPECT_GE(fbSame / n, 0.98) << photo;
+        std::printf("%-12s %zu points: %.3f within 0.001 px of OpenCV (%.3f the same floats, at most %.5f px off), "
+                    "status agrees %.3f, forward-backward %.3f\n",
+                    photo, points.size(), double(close) / both, double(same) / both, worst, statusSame / n, fbSame / n);
+        // The same fixed-point sums as OpenCV's; what is left is the order of its float accumulation.
+        EXPECT_EQ(close, both) << photo;
+        EXPECT_EQ(statusSame, int(points.size())) << photo;
+        EXPECT_EQ(fbSame, int(points.size())) << photo;
         EXPECT_FALSE(mine.ok[points.size() - 2]);
         EXPECT_FALSE(mine.ok[points.size() - 1]);
     }

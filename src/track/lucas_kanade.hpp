@@ -1,8 +1,10 @@
 // Pyramidal Lucas-Kanade tracking of sparse points (Bouguet's pyramidal formulation of Lucas & Kanade
 // 1981), written to behave as OpenCV's calcOpticalFlowPyrLK does for the same arguments: Gaussian
 // pyramid by pyrDown, Scharr derivatives of the image tracked from, iterative Newton steps per level
-// with bilinear sampling, the same termination and the same reasons for losing a point. The core keeps
-// it so that it does not load opencv_video (whose Debian build pulls in dnn and calib3d).
+// with bilinear sampling, the same termination and the same reasons for losing a point. It keeps
+// OpenCV's fixed-point arithmetic too: 8-bit levels, 16-bit derivatives and 14-bit bilinear weights,
+// so that a window is a few cache lines and its sums are exact integers. The core keeps it so that it
+// does not load opencv_video (whose Debian build pulls in dnn and calib3d).
 #pragma once
 
 #include <cstdint>
@@ -13,9 +15,10 @@
 
 namespace impasto {
 
-// One level: the image and its x and y derivatives (CV_32F, intensity per pixel), each padded by
-// `border` pixels on every side (the image reflected, the derivatives zero, as OpenCV pads them) so a
-// window that reaches past the edge still reads defined values.
+// One level: the image (CV_8U) and its x and y Scharr derivatives (CV_16S, 32 times the intensity
+// gradient, unscaled as OpenCV keeps them), each padded by `border` pixels on every side (the image
+// reflected, the derivatives zero, as OpenCV pads them) so a window that reaches past the edge still
+// reads defined values.
 struct LkLevel {
     cv::Mat image, dx, dy;  // padded, (rows + 2 border) x (cols + 2 border)
     cv::Size size;          // the level's own size, without the border
