@@ -164,6 +164,7 @@ template <class Src>
     return {sum64(sx), sum64(sy)};
 }
 
+// The AVX2 kernels where the CPU has them, decided once; both paths give the same bits.
 bool hasAvx2() {
     static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
     return avx2;
