@@ -16,16 +16,16 @@ int64_t orient(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
 }
 
-// True when d lies strictly inside the circle through the positively oriented a b c. Exact: the lifted
-// terms and their cofactors are at most 2^61, so the sum of the three products stays below 2^124. (A
-// floating-point filter in front saves too few of the mesh's instructions to be worth its subtlety.)
+// True when d lies strictly inside the circle through the positively oriented a b c. Exact: coordinates
+// differ by at most 2^30, so the lifted terms and the cofactors fit 64 bits (at most 2^61) and each of
+// the three products, taken 64 x 64 -> 128 bits, is at most 2^122. (A floating-point filter in front
+// decides too few of the mesh's tests to be worth its subtlety: most of them are the cocircular quads
+// of the stroke grid, exactly 0.)
 bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx, int64_t dy) {
     using I = __int128;
     const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
-    const I alift = I(adx) * adx + I(ady) * ady;
-    const I blift = I(bdx) * bdx + I(bdy) * bdy;
-    const I clift = I(cdx) * cdx + I(cdy) * cdy;
-    const I det = alift * I(bdx * cdy - cdx * bdy) + blift * I(cdx * ady - adx * cdy) + clift * I(adx * bdy - bdx * ady);
+    const int64_t alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy, clift = cdx * cdx + cdy * cdy;
+    const I det = I(alift) * (bdx * cdy - cdx * bdy) + I(blift) * (cdx * ady - adx * cdy) + I(clift) * (adx * bdy - bdx * ady);
     return det > 0;
 }
 
@@ -40,32 +40,30 @@ DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices) {
     const size_t v = vertices + kCorners;
     position_.reserve(v);
     site_.reserve(v);
-    corner_.reserve(6 * v);  // a triangulation of V vertices has < 2 V triangles
-    twin_.reserve(6 * v);
+    half_.reserve(6 * v);  // a triangulation of V vertices has < 2 V triangles
     stamp_.reserve(2 * v);
     for (glm::vec2 c : {glm::vec2(0.f, 0.f), glm::vec2(width, 0.f), glm::vec2(width, height), glm::vec2(0.f, height)}) {
         position_.push_back(c);
-        site_.push_back(siteOf(c));
+        site_.push_back(*siteOf(c));
     }
-    setTriangle(addTriangle(), 0, 1, 2);
-    setTriangle(addTriangle(), 0, 2, 3);
+    addTriangle(0, 1, 2);
+    addTriangle(0, 2, 3);
     link(2, 3);  // the diagonal 2 -> 0 and 0 -> 2
 }
 
-int DelaunayMesh::addTriangle() {
+int DelaunayMesh::addTriangle(int a, int b, int c) {
     const int t = triangleCount();
-    corner_.insert(corner_.end(), 3, -1);
-    twin_.insert(twin_.end(), 3, -1);
-    stamp_.push_back(0);
+    half_.insert(half_.end(), {{a, -1}, {b, -1}, {c, -1}});
+    stamp_.push_back(epoch_);
+    changed_.push_back(t);
     return t;
 }
 
 void DelaunayMesh::setTriangle(int t, int a, int b, int c) {
-    const size_t h = 3 * size_t(t);
-    corner_[h] = a;
-    corner_[h + 1] = b;
-    corner_[h + 2] = c;
-    twin_[h] = twin_[h + 1] = twin_[h + 2] = -1;
+    HalfEdge* const e = &half_[3 * size_t(t)];
+    e[0] = {a, -1};
+    e[1] = {b, -1};
+    e[2] = {c, -1};
     touch(t);
 }
 
@@ -76,8 +74,8 @@ void DelaunayMesh::touch(int t) {
 }
 
 void DelaunayMesh::link(int a, int b) {
-    if (a >= 0) twin_[size_t(a)] = b;
-    if (b >= 0) twin_[size_t(b)] = a;
+    if (a >= 0) half_[size_t(a)].twin = b;
+    if (b >= 0) half_[size_t(b)].twin = a;
 }
 
 std::vector<int> DelaunayMesh::takeChanged() {
@@ -87,18 +85,20 @@ std::vector<int> DelaunayMesh::takeChanged() {
     return out;
 }
 
-DelaunayMesh::Site DelaunayMesh::siteOf(glm::vec2 p) {
-    return {std::llround(double(p.x) * kLatticePerPx), std::llround(double(p.y) * kLatticePerPx)};
+std::optional<DelaunayMesh::Site> DelaunayMesh::siteOf(glm::vec2 p) const {
+    // A float times 2^16 is exact in a double, and so is its sum with 0.5 as far out as the rectangle
+    // reaches, so truncating that sum rounds as std::llround does; the site x rounds to lies in
+    // [0, width_] exactly when x lies in (-0.5, width_ + 0.5).
+    const double x = double(p.x) * kLatticePerPx, y = double(p.y) * kLatticePerPx;
+    if (!(x > -0.5 && y > -0.5 && x < double(width_) + 0.5 && y < double(height_) + 0.5)) return std::nullopt;
+    return Site{int64_t(x + 0.5), int64_t(y + 0.5)};
 }
 
-bool DelaunayMesh::holds(Site p) const { return p.x >= 0 && p.y >= 0 && p.x <= width_ && p.y <= height_; }
-
 int DelaunayMesh::triangleAt(glm::vec2 p, int start) const {
-    // Far outside (or not finite): no lattice site to round to.
-    if (!(p.x >= 0.f && p.y >= 0.f && p.x <= kMaxSidePx && p.y <= kMaxSidePx)) return -1;
-    const Site s = siteOf(p);
-    if (!holds(s)) return -1;
-    return locate(s, start >= 0 && start < triangleCount() ? start : 0);
+    if (!(p.x >= 0.f && p.y >= 0.f)) return -1;  // not even a rounding's width to the left of or above the frame
+    const std::optional<Site> s = siteOf(p);
+    if (!s) return -1;
+    return locate(*s, start >= 0 && start < triangleCount() ? start : 0);
 }
 
 int DelaunayMesh::locate(Site p, int start) const {
@@ -107,18 +107,19 @@ int DelaunayMesh::locate(Site p, int start) const {
     int t = start, entered = -1;
     const int limit = 4 * triangleCount() + 16;
     for (int step = 0; step < limit; ++step) {
+        const int h = 3 * t;
+        const Site c[3] = {site_[size_t(origin(h))], site_[size_t(origin(h + 1))], site_[size_t(origin(h + 2))]};
         int across = -1;
         for (int i = 0; i < 3; ++i) {
-            const int h = 3 * t + i;
-            if (h == entered) continue;
-            const Site a = site_[size_t(corner_[size_t(h)])], b = site_[size_t(corner_[size_t(next(h))])];
+            if (h + i == entered) continue;
+            const Site a = c[i], b = c[i == 2 ? 0 : i + 1];
             if (orient(a.x, a.y, b.x, b.y, p.x, p.y) < 0) {
-                across = h;
+                across = h + i;
                 break;
             }
         }
         if (across < 0) return t;
-        entered = twin_[size_t(across)];
+        entered = twin(across);
         if (entered < 0) break;  // beyond the rectangle: cannot happen for a point inside it
         t = entered / 3;
     }
@@ -126,7 +127,7 @@ int DelaunayMesh::locate(Site p, int start) const {
     for (int u = 0; u < triangleCount(); ++u) {
         bool inside = true;
         for (int i = 0; i < 3 && inside; ++i) {
-            const Site a = site_[size_t(corner_[size_t(3 * u + i)])], b = site_[size_t(corner_[size_t(next(3 * u + i))])];
+            const Site a = site_[size_t(origin(3 * u + i))], b = site_[size_t(origin(next(3 * u + i)))];
             inside = orient(a.x, a.y, b.x, b.y, p.x, p.y) >= 0;
         }
         if (inside) return u;
@@ -135,17 +136,19 @@ int DelaunayMesh::locate(Site p, int start) const {
 }
 
 DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
-    const Site s = siteOf(p);
-    if (!holds(s))
+    const std::optional<Site> site = siteOf(p);
+    if (!site)
         throw Error("delaunay: point (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies outside the frame");
+    const Site s = *site;
     const int t = locate(s, last_);
     last_ = t;
+    const int corners[3] = {origin(3 * t), origin(3 * t + 1), origin(3 * t + 2)};
+    const Site sites[3] = {site_[size_t(corners[0])], site_[size_t(corners[1])], site_[size_t(corners[2])]};
     int onEdge = -1;
     for (int i = 0; i < 3; ++i) {
-        const int h = 3 * t + i, v = corner_[size_t(h)];
-        const Site a = site_[size_t(v)], b = site_[size_t(corner_[size_t(next(h))])];
-        if (a.x == s.x && a.y == s.y) return {v, true};
-        if (orient(a.x, a.y, b.x, b.y, s.x, s.y) == 0) onEdge = h;
+        const Site a = sites[i], b = sites[i == 2 ? 0 : i + 1];
+        if (a.x == s.x && a.y == s.y) return {corners[i], true};
+        if (orient(a.x, a.y, b.x, b.y, s.x, s.y) == 0) onEdge = 3 * t + i;
     }
     const int v = vertexCount();
     position_.push_back(p);
@@ -153,81 +156,80 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
 
     if (onEdge < 0) {
         // Inside t = (a, b, c): three triangles around p.
-        const int h = 3 * t;
-        const int a = corner_[size_t(h)], b = corner_[size_t(h + 1)], c = corner_[size_t(h + 2)];
-        const int oab = twin_[size_t(h)], obc = twin_[size_t(h + 1)], oca = twin_[size_t(h + 2)];
-        const int t1 = addTriangle(), t2 = addTriangle();
+        const int a = corners[0], b = corners[1], c = corners[2];
+        const int oab = twin(3 * t), obc = twin(3 * t + 1), oca = twin(3 * t + 2);
         setTriangle(t, a, b, v);
-        setTriangle(t1, b, c, v);
-        setTriangle(t2, c, a, v);
+        const int t1 = addTriangle(b, c, v), t2 = addTriangle(c, a, v);
         link(3 * t, oab);
         link(3 * t1, obc);
         link(3 * t2, oca);
         link(3 * t + 1, 3 * t1 + 2);
         link(3 * t + 2, 3 * t2 + 1);
         link(3 * t1 + 1, 3 * t2 + 2);
-        legalize(3 * t);
-        legalize(3 * t1);
-        legalize(3 * t2);
+        for (const int h : {3 * t2, 3 * t1, 3 * t}) flips_.push_back(h);  // checked from the back
+        legalize(v);
         return {v, false};
     }
 
     // On the edge a -> b of t = (a, b, c), and of u = (b, a, d) across it unless it is the boundary:
     // each split in two at p.
-    const int h = onEdge, o = twin_[size_t(h)];
-    const int a = corner_[size_t(h)], b = corner_[size_t(next(h))], c = corner_[size_t(prev(h))];
-    const int obc = twin_[size_t(next(h))], oca = twin_[size_t(prev(h))];
-    const int t2 = addTriangle();
+    const int h = onEdge, o = twin(h);
+    const int a = origin(h), b = origin(next(h)), c = origin(prev(h));
+    const int obc = twin(next(h)), oca = twin(prev(h));
     setTriangle(t, a, v, c);
-    setTriangle(t2, v, b, c);
+    const int t2 = addTriangle(v, b, c);
     link(3 * t + 2, oca);
     link(3 * t2 + 1, obc);
     link(3 * t2 + 2, 3 * t + 1);
+    // Checked from the back: u's and u2's edges first.
+    for (const int h : {3 * t2 + 1, 3 * t + 2}) flips_.push_back(h);
     if (o >= 0) {
-        const int u = o / 3, d = corner_[size_t(prev(o))];
-        const int oad = twin_[size_t(next(o))], odb = twin_[size_t(prev(o))];
-        const int u2 = addTriangle();
+        const int u = o / 3, d = origin(prev(o));
+        const int oad = twin(next(o)), odb = twin(prev(o));
         setTriangle(u, b, v, d);
-        setTriangle(u2, v, a, d);
+        const int u2 = addTriangle(v, a, d);
         link(3 * u, 3 * t2);
         link(3 * u + 2, odb);
         link(3 * u2, 3 * t);
         link(3 * u2 + 1, oad);
         link(3 * u2 + 2, 3 * u + 1);
-        legalize(3 * u + 2);
-        legalize(3 * u2 + 1);
+        for (const int h : {3 * u2 + 1, 3 * u + 2}) flips_.push_back(h);
     }
-    legalize(3 * t + 2);
-    legalize(3 * t2 + 1);
+    legalize(v);
     return {v, false};
 }
 
-void DelaunayMesh::legalize(int halfEdge) {
-    // Lawson's flips around a new point p: `halfEdge` lies opposite p in its triangle. Its edge is
-    // flipped when the vertex across it falls inside the triangle's circumcircle, and then the two
-    // edges that newly face p are checked in turn.
-    flips_.clear();
-    flips_.push_back(halfEdge);
+void DelaunayMesh::legalize(int vertex) {
+    // Lawson's flips around the new vertex p0, from the edges facing it in flips_, last first: an edge
+    // is flipped when the vertex across it falls inside its triangle's circumcircle, and then the two
+    // edges that newly face p0 are checked in turn, the one just made last. Only flips_ and changed_
+    // grow here, so the other arrays are held as pointers, which no store makes the compiler reload.
+    HalfEdge* const e = half_.data();
+    const Site* const site = site_.data();
+    const Site s0 = site[vertex];
     while (!flips_.empty()) {
-        const int a = flips_.back();
+        int a = flips_.back();
         flips_.pop_back();
-        const int b = twin_[size_t(a)];
-        if (b < 0) continue;
-        const int ar = prev(a), al = next(a), bl = prev(b), br = next(b);
-        const int p0 = corner_[size_t(ar)], pr = corner_[size_t(a)], pl = corner_[size_t(al)], p1 = corner_[size_t(bl)];
-        const Site s0 = site_[size_t(p0)], sr = site_[size_t(pr)], sl = site_[size_t(pl)], s1 = site_[size_t(p1)];
-        if (!inCircle(s0.x, s0.y, sr.x, sr.y, sl.x, sl.y, s1.x, s1.y)) continue;
-        // (pr, pl, p0) and (pl, pr, p1) become (p1, pl, p0) and (p0, pr, p1).
-        corner_[size_t(a)] = p1;
-        corner_[size_t(b)] = p0;
-        const int hbl = twin_[size_t(bl)], har = twin_[size_t(ar)];
-        link(a, hbl);
-        link(b, har);
-        link(ar, bl);
-        touch(a / 3);
-        touch(b / 3);
-        flips_.push_back(a);
-        flips_.push_back(br);
+        for (;;) {
+            // a runs pr -> pl in (pr, pl, p0), b pl -> pr in (pl, pr, p1).
+            const int b = e[a].twin;
+            if (b < 0) break;
+            const int ar = prev(a), bl = prev(b), p1 = e[bl].origin;
+            const Site sr = site[e[a].origin], sl = site[e[b].origin], s1 = site[p1];
+            if (!inCircle(s0.x, s0.y, sr.x, sr.y, sl.x, sl.y, s1.x, s1.y)) break;
+            // They become (p1, pl, p0) and (p0, pr, p1).
+            const int hbl = e[bl].twin, har = e[ar].twin;
+            e[a] = {p1, hbl};
+            e[b] = {vertex, har};
+            if (hbl >= 0) e[hbl].twin = a;
+            if (har >= 0) e[har].twin = b;
+            e[ar].twin = bl;
+            e[bl].twin = ar;
+            touch(a / 3);
+            touch(b / 3);
+            flips_.push_back(a);
+            a = next(b);
+        }
     }
 }
 

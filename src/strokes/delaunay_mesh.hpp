@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -40,17 +41,17 @@ public:
     Insertion insert(glm::vec2 p);
 
     int vertexCount() const { return int(position_.size()); }
-    int triangleCount() const { return int(corner_.size() / 3); }
+    int triangleCount() const { return int(half_.size() / 3); }
     // The position a vertex was inserted with (not its lattice site).
     glm::vec2 position(int vertex) const { return position_[size_t(vertex)]; }
 
     // Half-edges: triangle t has 3t, 3t+1, 3t+2, positively oriented ((b - a) x (c - a) > 0: counter-
     // clockwise with y up, clockwise on screen); half-edge h runs from origin(h) to origin(next(h)).
-    int origin(int halfEdge) const { return corner_[size_t(halfEdge)]; }
+    int origin(int halfEdge) const { return half_[size_t(halfEdge)].origin; }
     // The same edge seen from the neighbouring triangle, or -1 on the rectangle's boundary.
-    int twin(int halfEdge) const { return twin_[size_t(halfEdge)]; }
-    static int next(int halfEdge) { return halfEdge % 3 == 2 ? halfEdge - 2 : halfEdge + 1; }
-    static int prev(int halfEdge) { return halfEdge % 3 == 0 ? halfEdge + 2 : halfEdge - 1; }
+    int twin(int halfEdge) const { return half_[size_t(halfEdge)].twin; }
+    static int next(int halfEdge) { return unsigned(halfEdge) % 3u == 2 ? halfEdge - 2 : halfEdge + 1; }
+    static int prev(int halfEdge) { return unsigned(halfEdge) % 3u == 0 ? halfEdge + 2 : halfEdge - 1; }
 
     // The triangle holding p, found by a walk from triangle `start` (the answer for a nearby point
     // makes it a step or two); -1 when p lies outside the rectangle. A point on an edge or a vertex
@@ -66,26 +67,29 @@ private:
     struct Site {
         int64_t x, y;
     };
+    struct HalfEdge {
+        int origin, twin;  // as origin() and twin() say
+    };
 
-    static Site siteOf(glm::vec2 p);
-    bool holds(Site p) const;  // p lies in the rectangle
+    // p's lattice site, rounded to the nearest (halves away from zero); none when that site lies
+    // outside the rectangle or p is not a number.
+    std::optional<Site> siteOf(glm::vec2 p) const;
     int locate(Site p, int start) const;
     void setTriangle(int t, int a, int b, int c);  // its twins become -1 until linked
+    int addTriangle(int a, int b, int c);          // setTriangle on a new triangle
     void touch(int t);                             // lists t in changed_ once per epoch
     void link(int a, int b);
-    void legalize(int halfEdge);
-    int addTriangle();
+    void legalize(int vertex);                     // the edges in flips_, around the new vertex
 
     int64_t width_, height_;                 // in lattice units
     std::vector<glm::vec2> position_;        // per vertex
     std::vector<Site> site_;                 // per vertex
-    std::vector<int> corner_;                // per half-edge: its origin vertex
-    std::vector<int> twin_;                  // per half-edge
+    std::vector<HalfEdge> half_;
     std::vector<uint32_t> stamp_;            // per triangle: the epoch it was last listed in changed_
     std::vector<int> changed_;
     uint32_t epoch_ = 1;
     int last_ = 0;                           // where the next walk starts
-    std::vector<int> flips_;                 // legalize's work list, kept between insertions
+    std::vector<int> flips_;                 // legalize's work list (edges opposite the new vertex), kept between insertions
 };
 
 }  // namespace impasto
