@@ -121,7 +121,7 @@ int DelaunayMesh::locate(Site p, int start) const {
         if (across < 0) return t;
         entered = twin(across);
         if (entered < 0) break;  // beyond the rectangle: cannot happen for a point inside it
-        t = entered / 3;
+        t = triangleOf(entered);
     }
     // Never expected; a plain scan keeps a bug here from becoming a wrong mesh.
     for (int u = 0; u < triangleCount(); ++u) {
@@ -184,7 +184,7 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
     // Checked from the back: u's and u2's edges first.
     for (const int h : {3 * t2 + 1, 3 * t + 2}) flips_.push_back(h);
     if (o >= 0) {
-        const int u = o / 3, d = origin(prev(o));
+        const int u = triangleOf(o), d = origin(prev(o));
         const int oad = twin(next(o)), odb = twin(prev(o));
         setTriangle(u, b, v, d);
         const int u2 = addTriangle(v, a, d);
@@ -225,8 +225,8 @@ void DelaunayMesh::legalize(int vertex) {
             if (har >= 0) e[har].twin = b;
             e[ar].twin = bl;
             e[bl].twin = ar;
-            touch(a / 3);
-            touch(b / 3);
+            touch(triangleOf(a));
+            touch(triangleOf(b));
             flips_.push_back(a);
             a = next(b);
         }

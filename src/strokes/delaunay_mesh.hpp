@@ -50,7 +50,7 @@ public:
     int origin(int halfEdge) const { return half_[size_t(halfEdge)].origin; }
     // The same edge seen from the neighbouring triangle, or -1 on the rectangle's boundary.
     int twin(int halfEdge) const { return half_[size_t(halfEdge)].twin; }
-    static int next(int halfEdge) { return unsigned(halfEdge) % 3u == 2 ? halfEdge - 2 : halfEdge + 1; }
+    static int next(int halfEdge) { return unsigned(halfEdge + 1) % 3u == 0 ? halfEdge - 2 : halfEdge + 1; }
     static int prev(int halfEdge) { return unsigned(halfEdge) % 3u == 0 ? halfEdge + 2 : halfEdge - 1; }
 
     // The triangle holding p, found by a walk from triangle `start` (the answer for a nearby point
@@ -74,6 +74,7 @@ private:
     // p's lattice site, rounded to the nearest (halves away from zero); none when that site lies
     // outside the rectangle or p is not a number.
     std::optional<Site> siteOf(glm::vec2 p) const;
+    static int triangleOf(int halfEdge) { return int(unsigned(halfEdge) / 3u); }
     int locate(Site p, int start) const;
     void setTriangle(int t, int a, int b, int c);  // its twins become -1 until linked
     int addTriangle(int a, int b, int c);          // setTriangle on a new triangle

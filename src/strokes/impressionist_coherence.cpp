@@ -93,8 +93,9 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
             ++stats.movedOut;
     }
 
-    std::vector<glm::vec2> centres(old.size());
-    for (size_t i = 0; i < old.size(); ++i) centres[i] = old[i].centre;
+    std::vector<glm::vec2> centres;
+    centres.reserve(old.size());
+    for (const ImpressionistStroke& s : old) centres.push_back(s.centre);
     RefineRules rules;
     rules.maxArea = params_.maxTriangleAreaPx2;
     rules.maxRadius = params_.coverRadiusPx;

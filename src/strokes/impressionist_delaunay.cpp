@@ -79,11 +79,13 @@ std::vector<int> insertionOrder(const std::vector<glm::vec2>& points) {
     constexpr int kDigitBits = 12, kDigits = 3;  // 36 bits >= the keys' 2 + 32
     constexpr size_t kBuckets = size_t(1) << kDigitBits;
     const size_t n = points.size();
-    std::vector<uint64_t> keys(n), keysTmp(n);
-    std::vector<int> order(n), orderTmp(n);
+    std::vector<uint64_t> keys, keysTmp(n);
+    std::vector<int> order, orderTmp(n);
+    keys.reserve(n);
+    order.reserve(n);
     for (size_t i = 0; i < n; ++i) {
-        keys[i] = insertionKey(int(i), points[i]);
-        order[i] = int(i);
+        keys.push_back(insertionKey(int(i), points[i]));
+        order.push_back(int(i));
     }
     std::vector<size_t> start(kBuckets);
     for (int d = 0; d < kDigits; ++d) {
