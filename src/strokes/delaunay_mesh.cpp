@@ -91,7 +91,7 @@ std::optional<DelaunayMesh::Site> DelaunayMesh::siteOf(glm::vec2 p) const {
     // [0, width_] exactly when x lies in (-0.5, width_ + 0.5).
     const double x = double(p.x) * kLatticePerPx, y = double(p.y) * kLatticePerPx;
     if (!(x > -0.5 && y > -0.5 && x < double(width_) + 0.5 && y < double(height_) + 0.5)) return std::nullopt;
-    return Site{int64_t(x + 0.5), int64_t(y + 0.5)};
+    return Site{int32_t(x + 0.5), int32_t(y + 0.5)};
 }
 
 int DelaunayMesh::triangleAt(glm::vec2 p, int start) const {

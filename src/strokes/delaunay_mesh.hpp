@@ -65,7 +65,7 @@ public:
 
 private:
     struct Site {
-        int64_t x, y;
+        int32_t x, y;  // at most 2^30; the predicates widen them to 64 bits
     };
     struct HalfEdge {
         int origin, twin;  // as origin() and twin() say

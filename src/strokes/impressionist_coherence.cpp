@@ -1,5 +1,6 @@
 #include "strokes/impressionist_coherence.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -124,7 +125,7 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
 
     // §3.C: along each triangulation edge, of two strokes closer than closenessPx the one drawn further
     // back goes; a point already discarded is compared through the stroke that replaced it.
-    const auto position = [&](int i) { return i < int(n) ? old[size_t(i)].centre : mesh.added[size_t(i) - n]; };
+    centres.insert(centres.end(), mesh.added.begin(), mesh.added.end());  // per point index, as in mesh.edges
     std::vector<int> rep(n + m);
     std::iota(rep.begin(), rep.end(), 0);
     const float close2 = params_.closenessPx * params_.closenessPx;
@@ -132,7 +133,7 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         a = replacement(rep, a);
         b = replacement(rep, b);
         if (a == b) continue;
-        const glm::vec2 d = position(a) - position(b);
+        const glm::vec2 d = centres[size_t(a)] - centres[size_t(b)];
         if (glm::dot(d, d) >= close2) continue;
         if (rank[size_t(a)] < rank[size_t(b)]) std::swap(a, b);  // a: in front, b: behind
         rep[size_t(b)] = a;
@@ -151,23 +152,22 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     std::vector<char> pruned;
     if (!mesh.removable.empty()) {
         pruned.assign(n + m, 0);
-        std::vector<int> degree(n + m + 1, 0);
-        for (auto [a, b] : mesh.edges) ++degree[size_t(a) + 1], ++degree[size_t(b) + 1];
-        std::partial_sum(degree.begin(), degree.end(), degree.begin());
-        std::vector<int> adjacency(size_t(degree.back()));
-        std::vector<int> fill(degree.begin(), degree.end() - 1);
-        for (auto [a, b] : mesh.edges) adjacency[size_t(fill[size_t(a)]++)] = b, adjacency[size_t(fill[size_t(b)]++)] = a;
-        std::vector<char> blocked(n + m, 0);
-        const auto blockAround = [&](int i) {
-            blocked[size_t(i)] = 1;
-            for (int k = degree[size_t(i)]; k < degree[size_t(i) + 1]; ++k) blocked[size_t(adjacency[size_t(k)])] = 1;
-        };
-        for (size_t i = 0; i < n + m; ++i)
-            if (rep[i] != int(i)) blockAround(int(i));
+        // Blocked: deleted, or next to a deletion. Only removable strokes are ever looked at, so a prune
+        // needs its removable neighbours alone: the arcs between removable strokes, sorted by the first.
+        std::vector<char> blocked(n + m);
+        for (size_t i = 0; i < n + m; ++i) blocked[i] = rep[i] != int(i);
+        std::vector<std::pair<int, int>> arcs;
+        for (auto [a, b] : mesh.edges) {
+            if (rep[size_t(a)] != a) blocked[size_t(b)] = 1;
+            if (rep[size_t(b)] != b) blocked[size_t(a)] = 1;
+            if (mesh.removable[size_t(a)] && mesh.removable[size_t(b)]) arcs.insert(arcs.end(), {{a, b}, {b, a}});
+        }
+        std::sort(arcs.begin(), arcs.end());
         for (int i : display) {  // back to front
             if (blocked[size_t(i)] || !mesh.removable[size_t(i)]) continue;
             pruned[size_t(i)] = 1;
-            blockAround(i);
+            for (auto k = std::lower_bound(arcs.begin(), arcs.end(), std::pair(i, -1)); k != arcs.end() && k->first == i; ++k)
+                blocked[size_t(k->second)] = 1;
         }
     }
 
