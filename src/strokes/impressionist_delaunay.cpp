@@ -264,9 +264,12 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     // come twice; the second visit finds the pair already resolved.
     const int halfEdges = 3 * mesh.triangleCount();
     result.edges.reserve(result.edges.size() + size_t(halfEdges));  // ~1.4 M at 200k strokes: no regrowth
-    for (int h = 0; h < halfEdges; ++h) {
-        const int oa = owner[size_t(mesh.origin(h))], ob = owner[size_t(mesh.origin(DelaunayMesh::next(h)))];
-        if (oa >= 0 && ob >= 0) result.edges.emplace_back(oa, ob);
+    for (int h = 0; h < halfEdges; h += 3) {
+        const int o[3] = {owner[size_t(mesh.origin(h))], owner[size_t(mesh.origin(h + 1))], owner[size_t(mesh.origin(h + 2))]};
+        for (int i = 0; i < 3; ++i) {
+            const int oa = o[i], ob = o[i == 2 ? 0 : i + 1];
+            if (oa >= 0 && ob >= 0) result.edges.emplace_back(oa, ob);
+        }
     }
 
     // What removing each stroke alone would leave behind (the deletion that mirrors the split rule): it is
@@ -312,9 +315,11 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
                 } while (e != e0 && ring.size() < 64);
                 if (!closed || e != e0 || ring.size() < 3) continue;
                 double starArea = 0.0;
+                glm::dvec2 a(ring[0] - org);
                 for (size_t i = 0; i < ring.size(); ++i) {
-                    const glm::vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
-                    starArea += double(a.x - org.x) * double(b.y - org.y) - double(a.y - org.y) * double(b.x - org.x);
+                    const glm::dvec2 b(ring[i + 1 == ring.size() ? 0 : i + 1] - org);
+                    starArea += a.x * b.y - a.y * b.x;
+                    a = b;
                 }
                 if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
                 const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
