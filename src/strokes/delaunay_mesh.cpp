@@ -19,8 +19,8 @@ int64_t orient(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64
 // True when d lies strictly inside the circle through the positively oriented a b c. Exact: coordinates
 // differ by at most 2^30, so the lifted terms and the cofactors fit 64 bits (at most 2^61) and each of
 // the three products, taken 64 x 64 -> 128 bits, is at most 2^122. (A floating-point filter in front
-// decides too few of the mesh's tests to be worth its subtlety: most of them are the cocircular quads
-// of the stroke grid, exactly 0.)
+// would decide most of the impressionist mesh's tests, all but the stroke grid's cocircular quads, which
+// are exactly 0, yet it costs more than the three products it spares: bench/README.md.)
 bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx, int64_t dy) {
     using I = __int128;
     const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
