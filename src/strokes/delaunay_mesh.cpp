@@ -214,11 +214,11 @@ void DelaunayMesh::legalize(int vertex) {
             // a runs pr -> pl in (pr, pl, p0), b pl -> pr in (pl, pr, p1).
             const int b = e[a].twin;
             if (b < 0) break;
-            const int ar = prev(a), bl = prev(b), p1 = e[bl].origin;
+            const int bl = prev(b), p1 = e[bl].origin;
             const Site sr = site[e[a].origin], sl = site[e[b].origin], s1 = site[p1];
             if (!inCircle(s0.x, s0.y, sr.x, sr.y, sl.x, sl.y, s1.x, s1.y)) break;
             // They become (p1, pl, p0) and (p0, pr, p1).
-            const int hbl = e[bl].twin, har = e[ar].twin;
+            const int ar = prev(a), hbl = e[bl].twin, har = e[ar].twin;
             e[a] = {p1, hbl};
             e[b] = {vertex, har};
             if (hbl >= 0) e[hbl].twin = a;
