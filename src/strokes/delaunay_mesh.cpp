@@ -95,7 +95,7 @@ std::optional<DelaunayMesh::Site> DelaunayMesh::siteOf(glm::vec2 p) const {
 }
 
 int DelaunayMesh::triangleAt(glm::vec2 p, int start) const {
-    if (!(p.x >= 0.f && p.y >= 0.f)) return -1;  // not even a rounding's width to the left of or above the frame
+    if (!(p.x >= 0.f && p.y >= 0.f)) return -1;  // left of or above the frame, by however little
     const std::optional<Site> s = siteOf(p);
     if (!s) return -1;
     return locate(*s, start >= 0 && start < triangleCount() ? start : 0);
@@ -202,7 +202,7 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
 void DelaunayMesh::legalize(int vertex) {
     // Lawson's flips around the new vertex p0, from the edges facing it in flips_, last first: an edge
     // is flipped when the vertex across it falls inside its triangle's circumcircle, and then the two
-    // edges that newly face p0 are checked in turn, the one just made last. Only flips_ and changed_
+    // edges that newly face p0 are checked in turn, (pr, p1) and then (p1, pl). Only flips_ and changed_
     // grow here, so the other arrays are held as pointers, which no store makes the compiler reload.
     HalfEdge* const e = half_.data();
     const Site* const site = site_.data();

@@ -90,7 +90,7 @@ private:
     std::vector<int> changed_;
     uint32_t epoch_ = 1;
     int last_ = 0;                           // where the next walk starts
-    std::vector<int> flips_;                 // legalize's work list (edges opposite the new vertex), kept between insertions
+    std::vector<int> flips_;                 // legalize's work list, kept between insertions
 };
 
 }  // namespace impasto
