@@ -5,18 +5,22 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/float_to_int.hpp"
+
 namespace impasto {
 
 glm::vec2 TensorPyramid::tensorAt(int level, glm::vec2 px) const {
     const TensorLevel& l = levels[size_t(std::clamp(level, 0, int(levels.size()) - 1))];
     // Region centres sit at (i + 0.5) * regionPx.
     float fx = px.x / l.regionPx - 0.5f, fy = px.y / l.regionPx - 0.5f;
-    float x0f = std::floor(fx), y0f = std::floor(fy);
-    float tx = fx - x0f, ty = fy - y0f;
-    int x0 = std::clamp(int(x0f), 0, l.width - 1), x1 = std::clamp(int(x0f) + 1, 0, l.width - 1);
-    int y0 = std::clamp(int(y0f), 0, l.height - 1), y1 = std::clamp(int(y0f) + 1, 0, l.height - 1);
-    glm::vec2 top = l.at(x0, y0) * (1 - tx) + l.at(x1, y0) * tx;
-    glm::vec2 bottom = l.at(x0, y1) * (1 - tx) + l.at(x1, y1) * tx;
+    const int xf = floorToInt(fx), yf = floorToInt(fy);
+    float tx = fx - float(xf), ty = fy - float(yf);
+    int x0 = std::clamp(xf, 0, l.width - 1), x1 = std::clamp(xf + 1, 0, l.width - 1);
+    int y0 = std::clamp(yf, 0, l.height - 1), y1 = std::clamp(yf + 1, 0, l.height - 1);
+    const glm::vec2* r0 = l.tensor.data() + size_t(y0) * size_t(l.width);
+    const glm::vec2* r1 = l.tensor.data() + size_t(y1) * size_t(l.width);
+    glm::vec2 top = r0[x0] * (1 - tx) + r0[x1] * tx;
+    glm::vec2 bottom = r1[x0] * (1 - tx) + r1[x1] * tx;
     return top * (1 - ty) + bottom * ty;
 }
 
@@ -39,21 +43,16 @@ glm::vec2 TensorPyramid::strokeDirection(int level, glm::vec2 px) const {
     return strokeDirectionOf(tensorAt(level, px));
 }
 
-DetailClass DetailMap::atPixel(glm::vec2 px) const {
-    int x = std::clamp(int(px.x / cellPx), 0, width - 1);
-    int y = std::clamp(int(px.y / cellPx), 0, height - 1);
-    return at(x, y);
-}
-
 float DetailMap::magnitudeAt(glm::vec2 px) const {
     if (width <= 0 || height <= 0) return 0.f;
     float fx = px.x / cellPx - 0.5f, fy = px.y / cellPx - 0.5f;
-    float x0f = std::floor(fx), y0f = std::floor(fy);
-    float tx = fx - x0f, ty = fy - y0f;
-    int x0 = std::clamp(int(x0f), 0, width - 1), x1 = std::clamp(int(x0f) + 1, 0, width - 1);
-    int y0 = std::clamp(int(y0f), 0, height - 1), y1 = std::clamp(int(y0f) + 1, 0, height - 1);
-    auto m = [&](int x, int y) { return meanMagnitude[size_t(y) * width + x]; };
-    return (m(x0, y0) * (1 - tx) + m(x1, y0) * tx) * (1 - ty) + (m(x0, y1) * (1 - tx) + m(x1, y1) * tx) * ty;
+    const int xf = floorToInt(fx), yf = floorToInt(fy);
+    float tx = fx - float(xf), ty = fy - float(yf);
+    int x0 = std::clamp(xf, 0, width - 1), x1 = std::clamp(xf + 1, 0, width - 1);
+    int y0 = std::clamp(yf, 0, height - 1), y1 = std::clamp(yf + 1, 0, height - 1);
+    const float* r0 = meanMagnitude.data() + size_t(y0) * size_t(width);
+    const float* r1 = meanMagnitude.data() + size_t(y1) * size_t(width);
+    return (r0[x0] * (1 - tx) + r0[x1] * tx) * (1 - ty) + (r1[x0] * (1 - tx) + r1[x1] * tx) * ty;
 }
 
 }  // namespace impasto

@@ -2,6 +2,7 @@
 // detail class of every layer region. Plain data and lookups, no Vulkan.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -48,7 +49,9 @@ struct DetailMap {
     std::vector<float> meanMagnitude;  // mean Sobel magnitude P over the region's pixels
 
     DetailClass at(int x, int y) const { return cls[size_t(y) * width + x]; }
-    DetailClass atPixel(glm::vec2 px) const;
+    DetailClass atPixel(glm::vec2 px) const {
+        return at(std::clamp(int(px.x / cellPx), 0, width - 1), std::clamp(int(px.y / cellPx), 0, height - 1));
+    }
     // Mean edge magnitude interpolated bilinearly between region centres: smooth as content moves.
     float magnitudeAt(glm::vec2 px) const;
 };

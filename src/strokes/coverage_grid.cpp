@@ -1,9 +1,13 @@
 #include "strokes/coverage_grid.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 
 #include <glm/geometric.hpp>
+
+#include "base/float_to_int.hpp"
 
 namespace impasto {
 namespace {
@@ -21,16 +25,15 @@ void axis(int imagePx, float cellPx, float layerCellPx, int layerCount, std::vec
     }
 }
 
-// int(std::floor(v)) and int(std::ceil(v)) for finite |v| < 2^31, without the rounding sequences
-// SSE2 needs for them (roundss is SSE4.1): they were an eighth of markSegment's instructions.
-int floorToInt(float v) {
-    const int i = int(v);
-    return i - int(float(i) > v);
-}
-
-int ceilToInt(float v) {
-    const int i = int(v);
-    return i + int(float(i) < v);
+// kWordCells marks (each 0 or 1) as one word, the first in the lowest byte. The marks end in
+// kWordCells - 1 bytes of padding, so that a row's last cells can be read so too.
+static_assert(std::endian::native == std::endian::little);
+constexpr int kWordCells = 8;
+constexpr uint64_t kEveryByte = 0x0101010101010101u;
+uint64_t wordAt(const uint8_t* marks) {
+    uint64_t w;
+    std::memcpy(&w, marks, sizeof w);
+    return w;
 }
 
 }  // namespace
@@ -43,7 +46,7 @@ CoverageGrid::CoverageGrid(int imageWidth, int imageHeight, float cellPx, float 
     axis(imageHeight, cellPx, layerCellPx, layerHeight_, centreY_, layerOfY_);
     width_ = int(centreX_.size());
     height_ = int(centreY_.size());
-    marks_.assign(size_t(width_) * size_t(height_), 0);
+    marks_.assign(size_t(width_) * size_t(height_) + kWordCells - 1, 0);
     layerMarked_.assign(size_t(layerWidth_) * size_t(layerHeight_), 0);
     // Coverage cells per layer cell: the product of the counts along each axis.
     std::vector<uint32_t> perColumn(size_t(layerWidth_), 0), perRow(size_t(layerHeight_), 0);
@@ -56,8 +59,8 @@ CoverageGrid::CoverageGrid(int imageWidth, int imageHeight, float cellPx, float 
 }
 
 bool CoverageGrid::markedAt(glm::vec2 px) const {
-    int x = std::clamp(int(std::floor(px.x / cellPx_)), 0, width_ - 1);
-    int y = std::clamp(int(std::floor(px.y / cellPx_)), 0, height_ - 1);
+    int x = std::clamp(floorToInt(px.x / cellPx_), 0, width_ - 1);
+    int y = std::clamp(floorToInt(px.y / cellPx_), 0, height_ - 1);
     return marked(x, y);
 }
 
@@ -99,13 +102,26 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
         const float xa = a.x + t0 * ab.x, xb = a.x + t1 * ab.x;
         const int x0 = std::max(0, floorToInt((std::min(xa, xb) - radius) / cellPx_ - 0.5f));
         const int x1 = std::min(width_ - 1, ceilToInt((std::max(xa, xb) + radius) / cellPx_ - 0.5f));
-        const uint8_t* row = marks_.data() + index(0, y);
-        for (int x = x0; x <= x1; ++x) {
-            if (row[x]) continue;
-            glm::vec2 c{centreX_[size_t(x)], cy};
-            float t = std::clamp(glm::dot(c - a, ab) * inv, 0.f, 1.f);
-            glm::vec2 d = c - (a + t * ab);
-            if (glm::dot(d, d) <= r2) mark(x, y);
+        uint8_t* row = marks_.data() + index(0, y);
+        uint32_t* layerRow = layerMarked_.data() + size_t(layerOfY_[size_t(y)]) * size_t(layerWidth_);
+        // The cell test below is glm::dot(c - a, ab) and glm::dot(d, d) written out, with what is
+        // fixed along the row taken out of the loop: the same operations in the same order.
+        const float rowDot = (cy - a.y) * ab.y;
+        for (int x = x0; x <= x1; x += kWordCells) {
+            // The unmarked cells of eight at once: where strokes overlap most are marked already.
+            uint64_t unmarked = ~wordAt(row + x) & kEveryByte;
+            if (const int n = x1 - x + 1; n < kWordCells) unmarked &= kEveryByte >> (8 * (kWordCells - n));
+            for (; unmarked != 0; unmarked &= unmarked - 1) {
+                const int i = x + std::countr_zero(unmarked) / 8;
+                const float cx = centreX_[size_t(i)];
+                const float t = std::clamp(((cx - a.x) * ab.x + rowDot) * inv, 0.f, 1.f);
+                const float dx = cx - (a.x + t * ab.x), dy = cy - (a.y + t * ab.y);
+                if (dx * dx + dy * dy <= r2) {
+                    row[i] = 1;
+                    ++markedCount_;
+                    ++layerRow[layerOfX_[size_t(i)]];
+                }
+            }
         }
     }
 }

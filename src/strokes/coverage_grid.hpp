@@ -25,7 +25,7 @@ public:
     // Centre of the part of the cell inside the image.
     glm::vec2 centre(int x, int y) const { return {centreX_[size_t(x)], centreY_[size_t(y)]}; }
     size_t markedCount() const { return markedCount_; }
-    bool complete() const { return markedCount_ == marks_.size(); }
+    bool complete() const { return markedCount_ == size_t(width_) * size_t(height_); }
 
     // Share of the coverage cells of layer cell (lx, ly) that are marked, in 0..1.
     float layerCellPainted(int lx, int ly) const;
@@ -46,7 +46,7 @@ private:
     int layerWidth_ = 0, layerHeight_ = 0;
     std::vector<float> centreX_, centreY_;
     std::vector<int> layerOfX_, layerOfY_;
-    std::vector<uint8_t> marks_;
+    std::vector<uint8_t> marks_;  // row by row, then padding (coverage_grid.cpp)
     std::vector<uint32_t> layerMarked_, layerTotal_;
     size_t markedCount_ = 0;
 };

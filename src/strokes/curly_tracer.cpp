@@ -42,13 +42,14 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
     const float h = hint.carriedSteps >= 0 ? hint.hysteresis : 0.f;
     const float cosEased = std::cos(glm::radians(std::min(89.f, layer.cutoffDeg * (1.f + h))));
     const float cosTight = std::cos(glm::radians(layer.cutoffDeg * (1.f - h)));
+    const float cosPlain = std::cos(glm::radians(layer.cutoffDeg));
     const float colourEased = layer.colourThreshold * (1.f + h), colourTight = layer.colourThreshold * (1.f - h);
     glm::vec2 p = anchor, previous = hint.heading;
     r.reason = TraceResult::MaxSteps;
     for (int steps = 0; steps < layer.maxSteps; ++steps) {
         const bool mayStop = steps >= layer.minSteps;
         const bool withinCarried = steps < hint.carriedSteps;
-        const float cosCutoff = h > 0.f ? (withinCarried ? cosEased : cosTight) : std::cos(glm::radians(layer.cutoffDeg));
+        const float cosCutoff = h > 0.f ? (withinCarried ? cosEased : cosTight) : cosPlain;
         const float colourThreshold = h > 0.f ? (withinCarried ? colourEased : colourTight) : layer.colourThreshold;
         glm::vec2 d = pyramid.strokeDirection(layer.fieldLevel, p);
         if (steps > 0 || previous != glm::vec2(0.f)) {

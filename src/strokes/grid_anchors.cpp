@@ -11,10 +11,20 @@ namespace {
 // Purposes of the random streams (StrokeRng::stream), one stream per purpose and layer.
 enum : uint64_t { kJitterStream = 1, kOrderStream = 2 };
 
-// Extent of grid cell i along an axis, cut at the image border.
-void cellSpan(int i, float cellPx, int imagePx, float& lo, float& hi) {
-    lo = float(i) * cellPx;
-    hi = std::min(float(i + 1) * cellPx, float(imagePx));
+// Extent of each grid cell along an axis, cut at the image border, and the last position inside
+// it: the upper bound is exclusive, so anchors stay a hair inside and cells and anchors one to one.
+struct CellSpan {
+    float lo, hi, last;
+};
+
+std::vector<CellSpan> cellSpans(int cells, float cellPx, int imagePx) {
+    std::vector<CellSpan> spans;
+    spans.reserve(size_t(cells));
+    for (int i = 0; i < cells; ++i) {
+        const float lo = float(i) * cellPx, hi = std::min(float(i + 1) * cellPx, float(imagePx));
+        spans.push_back({lo, hi, std::nextafter(hi, lo)});
+    }
+    return spans;
 }
 
 }  // namespace
@@ -27,20 +37,18 @@ std::vector<GridAnchor> gridAnchors(int width, int height, const LayerParams& la
     const float reach = jitter * layer.cellPx;
     std::vector<GridAnchor> anchors;
     anchors.reserve(size_t(cols) * size_t(rows));
+    const std::vector<CellSpan> xs = cellSpans(cols, layer.cellPx, width), ys = cellSpans(rows, layer.cellPx, height);
     for (int y = 0; y < rows; ++y) {
+        const CellSpan& sy = ys[size_t(y)];
         for (int x = 0; x < cols; ++x) {
+            const CellSpan& sx = xs[size_t(x)];
             // Drawn for every cell, eligible or not, so one cell's jitter never depends on
             // another cell's detail class.
             float jx = (2.f * rng.uniform01() - 1.f) * reach;
             float jy = (2.f * rng.uniform01() - 1.f) * reach;
-            float x0, x1, y0, y1;
-            cellSpan(x, layer.cellPx, width, x0, x1);
-            cellSpan(y, layer.cellPx, height, y0, y1);
-            glm::vec2 centre{0.5f * (x0 + x1), 0.5f * (y0 + y1)};
+            glm::vec2 centre{0.5f * (sx.lo + sx.hi), 0.5f * (sy.lo + sy.hi)};
             if (detail && detail->width > 0 && detail->atPixel(centre) < layer.minDetail) continue;
-            // The upper bounds are exclusive: stay a hair inside, so cells and anchors stay one to one.
-            glm::vec2 p{std::clamp(centre.x + jx, x0, std::nextafter(x1, x0)),
-                        std::clamp(centre.y + jy, y0, std::nextafter(y1, y0))};
+            glm::vec2 p{std::clamp(centre.x + jx, sx.lo, sx.last), std::clamp(centre.y + jy, sy.lo, sy.last)};
             anchors.push_back({p, x, y});
         }
     }

@@ -82,6 +82,11 @@ glm::vec3 bilinear(const cv::Mat& reference, glm::vec2 px) {
     return top + ty * (bottom - top);
 }
 
+// Out of line, so that sampleReference itself needs no stack frame.
+[[noreturn, gnu::noinline]] void throwUnsampleable(int type) {
+    throw Error("stroke reference: sampleReference expects CV_8UC3 or CV_32FC3, not " + cv::typeToString(type));
+}
+
 }  // namespace
 
 glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px) {
@@ -90,9 +95,7 @@ glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px) {
     switch (reference.rgb.type()) {
         case CV_8UC3: return bilinear<uint8_t, 3>(reference.rgb, at);
         case CV_32FC3: return bilinear<float, 3>(reference.rgb, at);
-        default:
-            throw Error("stroke reference: sampleReference expects CV_8UC3 or CV_32FC3, not " +
-                        cv::typeToString(reference.rgb.type()));
+        default: throwUnsampleable(reference.rgb.type());
     }
 }
 
@@ -116,9 +119,6 @@ glm::vec3 hsvCone(glm::vec3 c) {
 
 }  // namespace
 
-float colourDistance(glm::vec3 a, glm::vec3 b, ColourSpace space) {
-    if (space == ColourSpace::Rgb) return glm::distance(a, b);
-    return 255.f * glm::distance(hsvCone(a), hsvCone(b));
-}
+float hsvConeDistance(glm::vec3 a, glm::vec3 b) { return 255.f * glm::distance(hsvCone(a), hsvCone(b)); }
 
 }  // namespace impasto

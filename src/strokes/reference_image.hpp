@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <opencv2/core/mat.hpp>
@@ -68,6 +69,9 @@ glm::vec3 sampleReference(const ReferenceImage& reference, glm::vec2 px);
 // S*V as the radius, V as the height), times 255. The cone keeps hue from mattering where it is
 // meaningless (greys, darks), and its scale matches RGB's within a factor of about 1.7
 // (black-white: 255 vs 441 in RGB; red-blue: 442 vs 361), so thresholds carry over roughly.
-float colourDistance(glm::vec3 a, glm::vec3 b, ColourSpace space);
+float hsvConeDistance(glm::vec3 a, glm::vec3 b);  // colourDistance in HSV
+inline float colourDistance(glm::vec3 a, glm::vec3 b, ColourSpace space) {
+    return space == ColourSpace::Rgb ? glm::distance(a, b) : hsvConeDistance(a, b);
+}
 
 }  // namespace impasto
