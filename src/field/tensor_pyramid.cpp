@@ -9,16 +9,15 @@
 
 namespace impasto {
 
-glm::vec2 TensorPyramid::tensorAt(int level, glm::vec2 px) const {
-    const TensorLevel& l = levels[size_t(std::clamp(level, 0, int(levels.size()) - 1))];
+glm::vec2 TensorLevel::tensorAt(glm::vec2 px) const {
     // Region centres sit at (i + 0.5) * regionPx.
-    float fx = px.x / l.regionPx - 0.5f, fy = px.y / l.regionPx - 0.5f;
+    float fx = px.x / regionPx - 0.5f, fy = px.y / regionPx - 0.5f;
     const int xf = floorToInt(fx), yf = floorToInt(fy);
     float tx = fx - float(xf), ty = fy - float(yf);
-    int x0 = std::clamp(xf, 0, l.width - 1), x1 = std::clamp(xf + 1, 0, l.width - 1);
-    int y0 = std::clamp(yf, 0, l.height - 1), y1 = std::clamp(yf + 1, 0, l.height - 1);
-    const glm::vec2* r0 = l.tensor.data() + size_t(y0) * size_t(l.width);
-    const glm::vec2* r1 = l.tensor.data() + size_t(y1) * size_t(l.width);
+    int x0 = std::clamp(xf, 0, width - 1), x1 = std::clamp(xf + 1, 0, width - 1);
+    int y0 = std::clamp(yf, 0, height - 1), y1 = std::clamp(yf + 1, 0, height - 1);
+    const glm::vec2* r0 = tensor.data() + size_t(y0) * size_t(width);
+    const glm::vec2* r1 = tensor.data() + size_t(y1) * size_t(width);
     glm::vec2 top = r0[x0] * (1 - tx) + r0[x1] * tx;
     glm::vec2 bottom = r1[x0] * (1 - tx) + r1[x1] * tx;
     return top * (1 - ty) + bottom * ty;
@@ -39,8 +38,8 @@ glm::vec2 strokeDirectionOf(glm::vec2 t) {
     return {-g.y, g.x};  // rotated by 90 degrees: along the edge
 }
 
-glm::vec2 TensorPyramid::strokeDirection(int level, glm::vec2 px) const {
-    return strokeDirectionOf(tensorAt(level, px));
+glm::vec2 TensorPyramid::strokeDirection(int index, glm::vec2 px) const {
+    return strokeDirectionOf(tensorAt(index, px));
 }
 
 float DetailMap::magnitudeAt(glm::vec2 px) const {

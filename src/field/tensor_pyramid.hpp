@@ -25,16 +25,22 @@ struct TensorLevel {
     std::vector<TensorSource> source;  // how each region got its tensor
 
     glm::vec2 at(int x, int y) const { return tensor[size_t(y) * width + x]; }
+    // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
+    glm::vec2 tensorAt(glm::vec2 px) const;
 };
 
 struct TensorPyramid {
     int imageWidth = 0, imageHeight = 0;
     std::vector<TensorLevel> levels;  // 0 = finest (regions of FieldParams::regionPx), last = 1x1
 
+    // The level `index` clamped to those there are (of which there must be one).
+    const TensorLevel& level(int index) const {
+        return levels[size_t(std::clamp(index, 0, int(levels.size()) - 1))];
+    }
     // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
-    glm::vec2 tensorAt(int level, glm::vec2 px) const;
+    glm::vec2 tensorAt(int index, glm::vec2 px) const { return level(index).tensorAt(px); }
     // Unit vector along the edges (normal to the gradient) at px; the sign is arbitrary.
-    glm::vec2 strokeDirection(int level, glm::vec2 px) const;
+    glm::vec2 strokeDirection(int index, glm::vec2 px) const;
 };
 
 // Unit vector along the edges for a tensor (a, b): the major eigenvector is the gradient direction

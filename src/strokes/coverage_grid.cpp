@@ -82,10 +82,12 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
     const float len2 = glm::dot(ab, ab), r2 = radius * radius;
     const float inv = len2 > 0.f ? 1.f / len2 : 0.f;
     // Rows whose centre can be within reach; cell centres sit near (i + 0.5) cellPx (the cut
-    // border cell's a little lower), and the floor/ceil give a cell of slack either way.
+    // border cell's a little lower), and the floor/ceil give a cell of slack either way (which
+    // also absorbs the rounding of a multiplication by the reciprocal, unlike the cell test).
+    const float perCell = 1.f / cellPx_;
     const float ylo = std::min(a.y, b.y) - radius, yhi = std::max(a.y, b.y) + radius;
-    const int y0 = std::max(0, floorToInt(ylo / cellPx_ - 0.5f));
-    const int y1 = std::min(height_ - 1, ceilToInt(yhi / cellPx_ - 0.5f));
+    const int y0 = std::max(0, floorToInt(ylo * perCell - 0.5f));
+    const int y1 = std::min(height_ - 1, ceilToInt(yhi * perCell - 0.5f));
     for (int y = y0; y <= y1; ++y) {
         const float cy = centreY_[size_t(y)];
         // Only the part of the segment within `radius` of this row can reach it: clip the
@@ -100,8 +102,8 @@ void CoverageGrid::markSegment(glm::vec2 a, glm::vec2 b, float radius) {
             if (t0 > t1) continue;
         }
         const float xa = a.x + t0 * ab.x, xb = a.x + t1 * ab.x;
-        const int x0 = std::max(0, floorToInt((std::min(xa, xb) - radius) / cellPx_ - 0.5f));
-        const int x1 = std::min(width_ - 1, ceilToInt((std::max(xa, xb) + radius) / cellPx_ - 0.5f));
+        const int x0 = std::max(0, floorToInt((std::min(xa, xb) - radius) * perCell - 0.5f));
+        const int x1 = std::min(width_ - 1, ceilToInt((std::max(xa, xb) + radius) * perCell - 0.5f));
         uint8_t* row = marks_.data() + index(0, y);
         uint32_t* layerRow = layerMarked_.data() + size_t(layerOfY_[size_t(y)]) * size_t(layerWidth_);
         // The cell test below is glm::dot(c - a, ab) and glm::dot(d, d) written out, with what is

@@ -24,29 +24,41 @@ namespace {
 enum : uint64_t { kBrushStream = 3 };  // 4 is boilJitter's (rng.hpp)
 
 // Anchors of the strokes kept so far in one layer, bucketed for "is any within r of p?" queries.
+// Each bucket is a list threaded through one array of points, newest first: the buckets cost no
+// allocation of their own, however many of them the layer's grid has.
 class SpacingIndex {
 public:
     SpacingIndex(int width, int height, float radius)
         : radius_(radius), cell_(std::max(1.f, radius)),
           cols_(int(std::ceil(float(width) / cell_)) + 1), rows_(int(std::ceil(float(height) / cell_)) + 1),
-          buckets_(size_t(cols_) * size_t(rows_)) {}
+          newest_(size_t(cols_) * size_t(rows_), kNone) {}
 
     bool near(glm::vec2 p) const {
         if (radius_ <= 0.f) return false;
         int cx = cellOf(p.x, cols_), cy = cellOf(p.y, rows_);
         for (int y = std::max(0, cy - 1); y <= std::min(rows_ - 1, cy + 1); ++y)
             for (int x = std::max(0, cx - 1); x <= std::min(cols_ - 1, cx + 1); ++x)
-                for (glm::vec2 q : buckets_[size_t(y) * cols_ + x])
-                    if (glm::distance(p, q) < radius_) return true;
+                for (uint32_t i = newest_[size_t(y) * cols_ + x]; i != kNone; i = points_[i].older)
+                    if (glm::distance(p, points_[i].position) < radius_) return true;
         return false;
     }
-    void insert(glm::vec2 p) { buckets_[size_t(cellOf(p.y, rows_)) * cols_ + cellOf(p.x, cols_)].push_back(p); }
+    void insert(glm::vec2 p) {
+        uint32_t& newest = newest_[size_t(cellOf(p.y, rows_)) * cols_ + cellOf(p.x, cols_)];
+        points_.push_back({p, newest});
+        newest = uint32_t(points_.size() - 1);
+    }
 
 private:
+    static constexpr uint32_t kNone = ~0u;
+    struct Point {
+        glm::vec2 position;
+        uint32_t older;  // the bucket's next point, or kNone
+    };
     int cellOf(float v, int n) const { return std::clamp(int(v / cell_), 0, n - 1); }
     float radius_, cell_;
     int cols_, rows_;
-    std::vector<std::vector<glm::vec2>> buckets_;
+    std::vector<uint32_t> newest_;  // per bucket, its newest point, or kNone
+    std::vector<Point> points_;
 };
 
 // In a carried frame a region without an anchor of its own gets a new stroke only when less than

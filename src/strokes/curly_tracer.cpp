@@ -44,6 +44,7 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
     const float cosTight = std::cos(glm::radians(layer.cutoffDeg * (1.f - h)));
     const float cosPlain = std::cos(glm::radians(layer.cutoffDeg));
     const float colourEased = layer.colourThreshold * (1.f + h), colourTight = layer.colourThreshold * (1.f - h);
+    const TensorLevel& field = pyramid.level(layer.fieldLevel);
     glm::vec2 p = anchor, previous = hint.heading;
     r.reason = TraceResult::MaxSteps;
     for (int steps = 0; steps < layer.maxSteps; ++steps) {
@@ -51,7 +52,7 @@ TraceResult traceCurlyStroke(glm::vec2 anchor, const TensorPyramid& pyramid,
         const bool withinCarried = steps < hint.carriedSteps;
         const float cosCutoff = h > 0.f ? (withinCarried ? cosEased : cosTight) : cosPlain;
         const float colourThreshold = h > 0.f ? (withinCarried ? colourEased : colourTight) : layer.colourThreshold;
-        glm::vec2 d = pyramid.strokeDirection(layer.fieldLevel, p);
+        glm::vec2 d = strokeDirectionOf(field.tensorAt(p));
         if (steps > 0 || previous != glm::vec2(0.f)) {
             // The tensor's direction is ambiguous by a half-turn; take the one without a kink.
             float c = glm::dot(d, previous);
