@@ -64,6 +64,14 @@ bool CoverageGrid::markedAt(glm::vec2 px) const {
     return marked(x, y);
 }
 
+int CoverageGrid::nextUnmarked(int x, int y) const {
+    const uint8_t* row = marks_.data() + index(0, y);
+    for (; x < width_; x += kWordCells)
+        if (const uint64_t unmarked = ~wordAt(row + x) & kEveryByte; unmarked != 0)
+            return std::min(width_, x + std::countr_zero(unmarked) / 8);
+    return width_;
+}
+
 float CoverageGrid::layerCellPainted(int lx, int ly) const {
     size_t i = size_t(ly) * size_t(layerWidth_) + size_t(lx);
     return layerTotal_[i] == 0 ? 1.f : float(layerMarked_[i]) / float(layerTotal_[i]);

@@ -21,6 +21,8 @@ public:
     float cellPx() const { return cellPx_; }
 
     bool marked(int x, int y) const { return marks_[index(x, y)] != 0; }
+    // The first unmarked cell of row y from column x on, or width() where there is none.
+    int nextUnmarked(int x, int y) const;
     bool markedAt(glm::vec2 px) const;
     // Centre of the part of the cell inside the image.
     glm::vec2 centre(int x, int y) const { return {centreX_[size_t(x)], centreY_[size_t(y)]}; }

@@ -213,8 +213,7 @@ public:
     void fillGaps() {
         PlanStats& st = out_.stats;
         for (int y = 0; y < painted_.height(); ++y)
-            for (int x = 0; x < painted_.width(); ++x) {
-                if (painted_.marked(x, y)) continue;
+            for (int x = painted_.nextUnmarked(0, y); x < painted_.width(); x = painted_.nextUnmarked(x + 1, y)) {
                 bear(painted_.centre(x, y), 1.f);
                 out_.strokes.back().stroke.change = StrokeChange::GapFill;
                 painted_.mark(x, y);

@@ -1,6 +1,7 @@
 #include "strokes/reference_image.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -61,6 +62,16 @@ std::vector<ReferenceImage> makeReferences(const cv::Mat& rgb8, const std::vecto
 
 namespace {
 
+// float(v) for every 8-bit v: a load where a conversion takes three instructions.
+const std::array<float, 256> kLevels = [] {
+    std::array<float, 256> levels{};
+    for (size_t v = 0; v < levels.size(); ++v) levels[v] = float(v);
+    return levels;
+}();
+
+float toFloat(uint8_t v) { return kLevels[v]; }
+float toFloat(float v) { return v; }
+
 // sampleReference for one pixel type: the type switch stays outside the arithmetic, which is the
 // same for every type (8-bit channels become floats before any maths), so results agree exactly.
 template <class Channel, int kChannels>
@@ -75,7 +86,7 @@ glm::vec3 bilinear(const cv::Mat& reference, glm::vec2 px) {
     const Channel* r1 = reference.ptr<Channel>(y1);
     auto v = [](const Channel* row, int x) {
         const Channel* c = row + size_t(x) * kChannels;
-        return glm::vec3(float(c[0]), float(c[1]), float(c[2]));
+        return glm::vec3(toFloat(c[0]), toFloat(c[1]), toFloat(c[2]));
     };
     glm::vec3 top = v(r0, x0) + tx * (v(r0, x1) - v(r0, x0));
     glm::vec3 bottom = v(r1, x0) + tx * (v(r1, x1) - v(r1, x0));
