@@ -207,28 +207,25 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
     const int segments = segmentCount(controls.size());
 
     // Dense pass: as many samples per segment as its control polygon is long (a bound on the
-    // segment's own length), so short fine-layer steps are not oversampled. They are written by
-    // index into storage that only ever grows, `count` of them.
-    const size_t bound = size_t(segments) * kMaxDensePerSegment + 1;
-    if (sc.dense.size() < bound) sc.dense.resize(bound);
-    DenseSample* dense = sc.dense.data();
-    size_t count = 0;
+    // segment's own length), so short fine-layer steps are not oversampled.
+    std::vector<DenseSample>& dense = sc.dense;
+    dense.clear();
     float arc = 0.f;
-    const DenseWeights& table = denseWeights();
     for (int s = 0; s < segments; ++s) {
         const glm::vec2* p = sc.padded.data() + s;
         float hull = glm::length(p[1] - p[0]) + glm::length(p[2] - p[1]) + glm::length(p[3] - p[2]);
         int k = std::clamp(ceilToInt(hull / (3.f * kDenseSpacingPx)), 2, kMaxDensePerSegment);
+        const DenseWeights& table = denseWeights();
         for (int j = 0; j < k; ++j) {
             const float t = table.t[size_t(k)][size_t(j)];
             glm::vec2 x = evalWeighted(p, table.w[size_t(k)][size_t(j)]);
-            if (count > 0) arc += glm::length(x - dense[count - 1].position);
-            dense[count++] = {x, arc, s, t};
+            if (!dense.empty()) arc += glm::length(x - dense.back().position);
+            dense.push_back({x, arc, s, t});
         }
     }
     glm::vec2 end = endPoint(sc.padded);
-    arc += glm::length(end - dense[count - 1].position);
-    dense[count++] = {end, arc, segments - 1, 1.f};
+    arc += glm::length(end - dense.back().position);
+    dense.push_back({end, arc, segments - 1, 1.f});
 
     // Split recursively (Douglas-Peucker, with a length cap), depth first and left first so that
     // kept samples come out in curve order.
@@ -239,13 +236,13 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
         glm::vec2 tan = unitOr(derivAt(sc.padded.data() + d.segment, d.t), ok);
         if (!ok) {
             auto pos = [&](size_t j) { return dense[j].position; };
-            tan = fallbackTangent(size_t(i), count, pos);
+            tan = fallbackTangent(size_t(i), dense.size(), pos);
         }
         out.push_back({d.position, tan, d.arcLength});
     };
     keep(0);
     sc.stack.clear();
-    sc.stack.emplace_back(0, int(count) - 1);
+    sc.stack.emplace_back(0, int(dense.size()) - 1);
     while (!sc.stack.empty()) {
         auto [a, b] = sc.stack.back();
         sc.stack.pop_back();
