@@ -2,6 +2,7 @@
 // detail class of every layer region. Plain data and lookups, no Vulkan.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -24,16 +25,22 @@ struct TensorLevel {
     std::vector<TensorSource> source;  // how each region got its tensor
 
     glm::vec2 at(int x, int y) const { return tensor[size_t(y) * width + x]; }
+    // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
+    glm::vec2 tensorAt(glm::vec2 px) const;
 };
 
 struct TensorPyramid {
     int imageWidth = 0, imageHeight = 0;
     std::vector<TensorLevel> levels;  // 0 = finest (regions of FieldParams::regionPx), last = 1x1
 
+    // The level `index` clamped to those there are (of which there must be one).
+    const TensorLevel& level(int index) const {
+        return levels[size_t(std::clamp(index, 0, int(levels.size()) - 1))];
+    }
     // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
-    glm::vec2 tensorAt(int level, glm::vec2 px) const;
+    glm::vec2 tensorAt(int index, glm::vec2 px) const { return level(index).tensorAt(px); }
     // Unit vector along the edges (normal to the gradient) at px; the sign is arbitrary.
-    glm::vec2 strokeDirection(int level, glm::vec2 px) const;
+    glm::vec2 strokeDirection(int index, glm::vec2 px) const;
 };
 
 // Unit vector along the edges for a tensor (a, b): the major eigenvector is the gradient direction
@@ -48,7 +55,9 @@ struct DetailMap {
     std::vector<float> meanMagnitude;  // mean Sobel magnitude P over the region's pixels
 
     DetailClass at(int x, int y) const { return cls[size_t(y) * width + x]; }
-    DetailClass atPixel(glm::vec2 px) const;
+    DetailClass atPixel(glm::vec2 px) const {
+        return at(std::clamp(int(px.x / cellPx), 0, width - 1), std::clamp(int(px.y / cellPx), 0, height - 1));
+    }
     // Mean edge magnitude interpolated bilinearly between region centres: smooth as content moves.
     float magnitudeAt(glm::vec2 px) const;
 };

@@ -6,6 +6,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/float_to_int.hpp"
+
 namespace impasto {
 namespace {
 
@@ -212,7 +214,7 @@ void sampleAdaptive(const std::vector<glm::vec2>& controls, float tolerancePx, f
     for (int s = 0; s < segments; ++s) {
         const glm::vec2* p = sc.padded.data() + s;
         float hull = glm::length(p[1] - p[0]) + glm::length(p[2] - p[1]) + glm::length(p[3] - p[2]);
-        int k = std::clamp(int(std::ceil(hull / (3.f * kDenseSpacingPx))), 2, kMaxDensePerSegment);
+        int k = std::clamp(ceilToInt(hull / (3.f * kDenseSpacingPx)), 2, kMaxDensePerSegment);
         const DenseWeights& table = denseWeights();
         for (int j = 0; j < k; ++j) {
             const float t = table.t[size_t(k)][size_t(j)];
