@@ -60,9 +60,14 @@ int main(int argc, char** argv) {
     int w = 1024, h = 768;
     if (argc > 1 && std::sscanf(argv[1], "%dx%d", &w, &h) != 2) return 2;
     const int runs = argc > 2 ? std::atoi(argv[2]) : 15;
-    const std::string photo = std::string("/usr/share/doc/opencv-doc/examples/data/") + (argc > 3 ? argv[3] : "fruits.jpg");
+    // A name from the opencv-doc data folder, or a path.
+    const std::string name = argc > 3 ? argv[3] : "fruits.jpg";
+    const std::string photo = name.find('/') == std::string::npos ? "/usr/share/doc/opencv-doc/examples/data/" + name : name;
     cv::Mat bgr = cv::imread(photo, cv::IMREAD_COLOR), a, b;
-    if (bgr.empty()) return 1;
+    if (bgr.empty()) {
+        std::fprintf(stderr, "flow_speed: cannot read the photo %s\n", photo.c_str());
+        return 1;
+    }
     cv::resize(bgr, bgr, cv::Size(w, h), 0, 0, cv::INTER_AREA);
     cv::cvtColor(bgr, a, cv::COLOR_BGR2GRAY);
     cv::Matx23d m = cv::getRotationMatrix2D(cv::Point2f(float(w) / 2, float(h) / 2), 1.0, 1.01);

@@ -4,7 +4,7 @@
 # and each dense flow preset, on a photo moved by a small affine map. Wall-time medians of runs that
 # alternate ours and OpenCV's; with --callgrind, each side's instruction count instead (one run, less a
 # run that does neither: loading and corner detection).
-#   bench/flow_speed.sh [BUILD_DIR] [SIZE] [RUNS] [PHOTO] [--callgrind]
+#   bench/flow_speed.sh [BUILD_DIR] [SIZE] [RUNS] [PHOTO] [--callgrind]   (PHOTO: a name in opencv-doc's data folder, or a path)
 #   e.g. bench/flow_speed.sh build/release 1024x768 15 baboon.jpg --callgrind
 set -euo pipefail
 build=${1:-build/release}

@@ -292,6 +292,19 @@ TEST_F(GpuTest, DiagonalEdgeGivesADiagonalField) {
 
 // strokeDirectionOf takes the half angle by algebra: the direction, and its sign, that
 // atan2 / sin / cos give, on every side of the circle and at its seams (b = +-0, a < 0).
+TEST(PyramidLayout, HalvesToOneByOneAndRefusesAnEmptyFrame) {
+    const std::vector<impasto::PyramidLevelLayout> levels = impasto::pyramidLayout(100, 30, 8);
+    ASSERT_EQ(levels.size(), 5u);  // 13x4, 7x2, 4x1, 2x1, 1x1
+    EXPECT_EQ(levels[0].width, 13u);
+    EXPECT_EQ(levels[0].height, 4u);
+    EXPECT_EQ(levels[1].offset, 52u);
+    EXPECT_EQ(levels.back().width, 1u);
+    EXPECT_EQ(levels.back().height, 1u);
+    EXPECT_THROW(impasto::pyramidLayout(0, 30, 8), impasto::Error);
+    EXPECT_THROW(impasto::pyramidLayout(100, 0, 8), impasto::Error);
+    EXPECT_THROW(impasto::pyramidLayout(100, 30, 0), impasto::Error);
+}
+
 TEST(TensorDirection, HalfAngleWithoutTrigonometryAgreesWithAtan2) {
     const auto byAngle = [](glm::vec2 t) {
         const float theta = 0.5f * std::atan2(t.y, t.x);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <iterator>
+#include <string>
 
 #include "base/error.hpp"
 #include "field/host_tensor_field.hpp"
@@ -42,6 +43,10 @@ constexpr uint32_t kTopEntries = kLocalSize * kLocalSize;
 }  // namespace
 
 std::vector<PyramidLevelLayout> pyramidLayout(uint32_t width, uint32_t height, uint32_t regionPx) {
+    // A side of no regions never halves to 1.
+    if (width == 0 || height == 0 || regionPx == 0)
+        throw Error("tensor field: no pyramid for a " + std::to_string(width) + "x" + std::to_string(height) +
+                    " frame in regions of " + std::to_string(regionPx) + " px");
     std::vector<PyramidLevelLayout> levels;
     uint32_t w = divUp(width, regionPx), h = divUp(height, regionPx), offset = 0;
     for (;;) {
