@@ -29,6 +29,9 @@ const int kReliefLevels = 7;
 // clamped; the stroke shaders divide the scale back out.
 const float kReliefSlopeScale = 2.0f;
 
+// Stroke quads a draw instance holds (shaders/gfx/quad_corner.glsl, src/paint/stroke_renderer.cpp).
+const int kQuadsPerInstance = 64;
+
 #ifdef __cplusplus
 }  // namespace impasto
 #endif

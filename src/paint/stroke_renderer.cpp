@@ -14,6 +14,7 @@
 #include "gpu/blit.hpp"
 #include "gpu/check.hpp"
 #include "gpu/commands.hpp"
+#include "gpu/shader_constants.h"
 #include "paint/brush_layers.hpp"
 
 namespace impasto {
@@ -23,8 +24,6 @@ constexpr VkFormat kTargetFormat = VK_FORMAT_R8G8B8A8_UNORM;
 // The draw-order depth of the opaque-core pass (stroke_interface.glsl): a float, so that each of
 // 2^24 quads has a depth of its own.
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-// Quads drawn by one indexed draw: their four corners each are numbered within 16 bits.
-constexpr uint32_t kQuadsPerDraw = 16384;
 
 bool depthSupported(const gpu::Context& ctx) {
     VkFormatProperties props{};
@@ -93,10 +92,10 @@ void StrokeRenderer::uploadQuadIndices() {
     // Two triangles a quad over its corners 0-3 (quad_corner.glsl), in the order a triangle strip over
     // them makes, (0, 1, 2) and (1, 3, 2), so that they rasterize as the strip would.
     constexpr uint16_t kCorners[6] = {0, 1, 2, 1, 3, 2};
-    const VkDeviceSize bytes = VkDeviceSize(kQuadsPerDraw) * 6 * sizeof(uint16_t);
+    const VkDeviceSize bytes = VkDeviceSize(kQuadsPerInstance) * 6 * sizeof(uint16_t);
     gpu::Buffer staging(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Upload, "quad index staging");
     uint16_t* index = staging.as<uint16_t>();
-    for (uint32_t q = 0; q < kQuadsPerDraw; ++q)
+    for (uint32_t q = 0; q < uint32_t(kQuadsPerInstance); ++q)
         for (int k = 0; k < 6; ++k) index[6 * q + k] = uint16_t(4 * q + kCorners[k]);
     quadIndices_ = gpu::Buffer(ctx_, bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                gpu::MemoryUse::Device, "quad indices");
@@ -423,11 +422,14 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
         ctx_.vk().CmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_.get(), 0, 1, &slot.set, 0, nullptr);
         ctx_.vk().CmdPushConstants(cmd, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                            &push);
-        // The quads [from, from + count): the vertex offset makes the indices' corners the quads'.
+        // The quads [from, from + count): whole instances of kQuadsPerInstance, then one of the rest;
+        // the vertex offset makes the indices' corners those of the draw's first quad.
         ctx_.vk().CmdBindIndexBuffer(cmd, quadIndices_.handle(), 0, VK_INDEX_TYPE_UINT16);
         const auto drawQuads = [&](uint32_t from, uint32_t count) {
-            for (uint32_t done = 0; done < count; done += kQuadsPerDraw)
-                ctx_.vk().CmdDrawIndexed(cmd, 6 * std::min(kQuadsPerDraw, count - done), 1, 0, int32_t(4 * (from + done)), 0);
+            const uint32_t perInstance = uint32_t(kQuadsPerInstance), whole = count / perInstance;
+            const uint32_t rest = count - whole * perInstance;
+            if (whole > 0) ctx_.vk().CmdDrawIndexed(cmd, 6 * perInstance, whole, 0, int32_t(4 * from), 0);
+            if (rest > 0) ctx_.vk().CmdDrawIndexed(cmd, 6 * rest, 1, 0, int32_t(4 * (from + whole * perInstance)), 0);
         };
         const uint32_t quads = slot.layerStart.empty() ? 0 : slot.layerStart.back();
         end = std::min(end, quads);

@@ -1,6 +1,7 @@
-// The stroke graphics pass: each layer's quads, coarse to fine, drawn from an index buffer
-// (quad_corner.glsl) into an RGBA8 canvas, then the canvas copied out: to a readback buffer (own
-// device) or blitted into a host engine's image. Each frame in flight has its own quad buffer (the CPU fills the next while the
+// The stroke graphics pass: each layer's quads, coarse to fine, drawn as instances of
+// kQuadsPerInstance quads (quad_corner.glsl) into an RGBA8 canvas, then the canvas copied out: to a
+// readback buffer (own device) or blitted into a host engine's image. Each frame in flight has its own
+// quad buffer (the CPU fills the next while the
 // GPU may still draw the last). Colours come with the quads (the CPU sampled them) or, "live", are
 // sampled on the GPU from the frame image at each stroke's colour point. Curly strokes come as subcurve quads with the
 // bump-mapped brush atlas; impressionist strokes as one quad per straight stroke. The same quads
@@ -130,7 +131,7 @@ private:
     VkImageLayout targetLayout_ = VK_IMAGE_LAYOUT_UNDEFINED;
     gpu::Image depth_;  // the opaque cores' draw-order depth; none where the device lacks the format
     gpu::Buffer readback_;
-    gpu::Buffer quadIndices_;  // every draw's corners of kQuadsPerDraw quads (uploadQuadIndices)
+    gpu::Buffer quadIndices_;  // the corners of an instance's quads (uploadQuadIndices)
     std::vector<Slot> slots_;
     gpu::SamplerHandle sampler_;
     gpu::DescriptorSetLayoutHandle setLayout_;
