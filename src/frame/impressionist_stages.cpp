@@ -165,11 +165,11 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
                 hostOrient_->compute(luminance);
                 orientation = hostOrient_->pyramid();
             }
-            result.stagesMs[Stage::TensorField] += msSince(t0);
+            result.stagesMs.at(Stage::TensorField) += msSince(t0);
         } else {
             if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
             if (gpuOrientation()) orientation = orientField_->pyramid(slot);
-            result.stagesMs[Stage::Readback] += msSince(t0);
+            result.stagesMs.at(Stage::Readback) += msSince(t0);
         }
     };
 
@@ -196,10 +196,11 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
             births_.clear();
             ghosts_.clear();
         }
-        result.stagesMs[Stage::Triangulation] += msSince(t0);
+        result.stagesMs.at(Stage::Triangulation) += msSince(t0);
     };
     // The strokes move without the fields (the flow moves them), so on a CPU driver, whose host makes
-    // the fields, the two share the cores: the triangulation is mostly one thread's work.
+    // the fields, the two share the cores: the triangulation is mostly one thread's work. Each adds to
+    // its own stage's time, through at(), which reads the map without writing it.
     forEachTask(2, 2, [&](size_t task) { task == 0 ? moveStrokes() : makeFields(); });
 
     auto t0 = FrameClock::now();
