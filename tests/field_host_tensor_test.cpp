@@ -22,8 +22,8 @@
 #include "field/gpu_tensor_field.hpp"
 #include "field/host_tensor_field.hpp"
 #include "frame/frame_input.hpp"
-#include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
+#include "support/field_run.hpp"
 #include "support/gpu_test.hpp"
 
 namespace impasto {
@@ -55,14 +55,8 @@ public:
         : ctx_(ctx), input_(ctx, w, h, 1), gpu_(ctx, input_.buffer(), w, h, params, {}, outputs), host_(w, h, params, outputs) {}
 
     void run(const cv::Mat& rgb) {
-        input_.upload(rgb);
-        gpu::CommandRecorder rec(ctx_);
         gpu::GpuTimer timer(ctx_, 32);
-        VkCommandBuffer cmd = rec.begin();
-        timer.reset(cmd);
-        input_.recordUpload(cmd, timer);
-        gpu_.record(cmd, timer);
-        rec.submitAndWait("host tensor field test");
+        testing::runField(ctx_, input_, gpu_, rgb, timer);
         host_.compute(fieldLuminance(rgb));
     }
 

@@ -15,6 +15,7 @@
 #include "gpu/barriers.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
+#include "support/field_run.hpp"
 #include "support/gpu_test.hpp"
 #include "support/tensor_field_reference.hpp"
 
@@ -37,14 +38,8 @@ GpuField runGpu(gpu::Context& ctx, const cv::Mat& rgb, const FieldParams& params
     FrameInput input(ctx, uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
     GpuTensorField field(ctx, input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
                          std::vector<uint32_t>(cells.begin(), cells.end()));
-    input.upload(rgb);
-    gpu::CommandRecorder rec(ctx);
     gpu::GpuTimer timer(ctx, 16);
-    VkCommandBuffer cmd = rec.begin();
-    timer.reset(cmd);
-    input.recordUpload(cmd, timer);
-    field.record(cmd, timer);
-    rec.submitAndWait("tensor field test");
+    testing::runField(ctx, input, field, rgb, timer);
     return {field.pyramid(), field.detailMaps()};
 }
 
@@ -200,14 +195,8 @@ TEST_F(GpuTest, MagnitudeMatchesTheCpuWithAndWithoutBlurAndPyramid) {
             FrameInput input(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), 1);
             GpuTensorField field(ctx(), input.buffer(), uint32_t(rgb.cols), uint32_t(rgb.rows), params,
                                  std::vector<uint32_t>(kCells.begin(), kCells.end()), outputs);
-            input.upload(rgb);
-            gpu::CommandRecorder rec(ctx());
             gpu::GpuTimer timer(ctx(), 16);
-            VkCommandBuffer cmd = rec.begin();
-            timer.reset(cmd);
-            input.recordUpload(cmd, timer);
-            field.record(cmd, timer);
-            rec.submitAndWait("magnitude test");
+            testing::runField(ctx(), input, field, rgb, timer);
             const cv::Mat gpu = field.magnitude();
             const auto results = timer.results();
             const bool pulled = std::any_of(results.begin(), results.end(),
