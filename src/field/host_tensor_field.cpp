@@ -145,7 +145,6 @@ HostTensorField::HostTensorField(uint32_t width, uint32_t height, const FieldPar
       levels_(pyramidLayout(width, height, uint32_t(std::max(1, params.regionPx)))),
       readPyramid_(outputs != FieldOutputs::Magnitude),
       readMagnitude_(outputs != FieldOutputs::Pyramid) {
-    if (width == 0 || height == 0) throw Error("HostTensorField: an empty frame");
     if (readPyramid_) {
         const size_t entries = levels_.back().offset + 1;
         sums_.resize(size_t(levels_[0].width) * levels_[0].height);
