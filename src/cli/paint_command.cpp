@@ -365,8 +365,9 @@ void PaintRun::paintFrames() {
         ++submitted_;
         cv::Mat rgb8 = rgb;
         if (wide_) rgb.convertTo(rgb8, CV_8U);
-        // The source may read its next frame into the same pixels.
-        waiting.push_back(rgb8.data == frame_.data ? rgb8.clone() : rgb8);
+        // Overlapped, the source may read its next frame into the same pixels before this one's
+        // painting is back; otherwise it is kept below, before the next read.
+        waiting.push_back(overlapped && rgb8.data == frame_.data ? rgb8.clone() : rgb8);
         if (done) keepOldest(*done);
     }
     if (overlapped && !faulted && submitted_ > painted_ && paintNext(cv::Mat(), true, done) && done) keepOldest(*done);
