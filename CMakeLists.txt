@@ -132,6 +132,9 @@ impasto_room(track CORE ROOMS base LIBS ${CORE_OPENCV})
 target_compile_options(impasto_track PRIVATE -fno-math-errno)
 impasto_room(strokes CORE ROOMS field track base)
 impasto_room(paint CORE ROOMS gpu strokes base)
+# The hidden strokes' row spans take square roots and choose between values that the loop computes
+# under no condition: without errno, and with no trap to keep, the loop vectorises.
+set_source_files_properties(src/paint/hidden_strokes.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 impasto_room(frame CORE ROOMS paint field track strokes gpu base)
 impasto_room(config CORE ROOMS base LIBS nlohmann_json::nlohmann_json)
 impasto_room(impasto CORE ROOMS frame config gpu paint base)

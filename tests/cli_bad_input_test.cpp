@@ -685,6 +685,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{"paint IN OUT --config DIR/none.json", "none.json"},
                       std::pair{"paint IN OUT --config DIR", "is a folder"},
                       std::pair{"config --config DIR", "is a folder"},
+                      std::pair{"bench IN --config DIR/wrong_type.json", "wrong_type.json"},
+                      std::pair{"bench IN --config DIR/none.json", "none.json"},
                       std::pair{"config --config DIR/bad.json", "bad.json"},
                       std::pair{"paint IN OUT --frames -1", "--frames"},
                       std::pair{"paint IN OUT --frames many", "--frames"},

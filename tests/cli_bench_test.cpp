@@ -1,6 +1,7 @@
 // `impasto bench` run as a user would: a table on stdout, the JSON (the DESIGN.md timings schema per run plus
 // the benchmark's figures) and a chart per size; bad options are one-line usage errors.
 #include <algorithm>
+#include <fstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,7 +48,16 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
             EXPECT_GE(hi, median);
         }
         EXPECT_GT(run["strokes_per_frame"]["median"].get<double>(), 0.0);
-        EXPECT_GE(run["quads_per_frame"]["median"].get<double>(), run["strokes_per_frame"]["median"].get<double>());
+        // A curly stroke is one quad or more; an impressionist one a quad, unless later ones hide it (a CPU
+        // driver draws only the rest: ImpressionistParams::hiddenStrokesOn).
+        const double quads = run["quads_per_frame"]["median"], strokes = run["strokes_per_frame"]["median"];
+        if (run["style"] == "curly") {
+            EXPECT_GE(quads, strokes);
+        } else if (type == "cpu") {
+            EXPECT_LT(quads, 0.9 * strokes);
+        } else {
+            EXPECT_EQ(quads, strokes);
+        }
         EXPECT_GT(run["fragments_per_frame"]["median"].get<double>(),
                   double(run["width"].get<int>() * run["height"].get<int>())) << "every pixel is shaded at least once";
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
@@ -138,9 +148,32 @@ TEST(CliBench, TakesEveryInputFormPaintTakes) {
     EXPECT_EQ(bench.err, paint.err);
 }
 
+// A parameter file applies to both styles' presets, as paint's does to its preset: here, which side
+// deals with the impressionist strokes that later ones hide (the GPU draws every one).
+TEST(CliBench, TakesAParameterFile) {
+    const fs::path dir = freshDir("bench_config");
+    std::ofstream(dir / "all.json") << R"({"impressionist": {"hiddenStrokesOn": "gpu"}})";
+    std::ofstream(dir / "visible.json") << R"({"impressionist": {"hiddenStrokesOn": "cpu"}})";
+    std::vector<double> quads, strokes;
+    for (const char* config : {"all.json", "visible.json"}) {
+        auto r = runImpasto("bench " + q(testing::photoPath("tree.avi")) + " --style impressionist --size 160x120 " +
+                            "--frames 2 --warmup 0 --peers off --quiet --config " + q(dir / config) + " --json " +
+                            q(dir / "b.json"));
+        ASSERT_EQ(r.exitCode, 0) << config << ": " << r.err;
+        const auto j = nlohmann::json::parse(readFile(dir / "b.json"));
+        ASSERT_EQ(j["runs"].size(), 1u);
+        quads.push_back(j["runs"][0]["quads_per_frame"]["median"]);
+        strokes.push_back(j["runs"][0]["strokes_per_frame"]["median"]);
+    }
+    EXPECT_EQ(strokes[0], strokes[1]);
+    EXPECT_EQ(quads[0], strokes[0]);
+    EXPECT_LT(quads[1], 0.9 * strokes[1]);
+}
+
 TEST(CliBench, BadOptionsAreOneLineUsageErrors) {
     const std::string clip = q(testing::photoPath("tree.avi"));
-    for (const std::string args : {" --size 0x0", " --style cubist", " --frames 0", " --peers maybe", " --warmup -1"}) {
+    for (const std::string args : {" --size 0x0", " --style cubist", " --frames 0", " --peers maybe", " --warmup -1",
+                                   " --config /no/such/params.json"}) {
         auto r = runImpasto("bench " + clip + args);
         EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
         EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;

@@ -15,10 +15,10 @@ namespace impasto {
 enum class Style { Curly, Impressionist };
 enum class ColourSpace { Rgb, Hsv };
 enum class Tessellation { Fixed, Adaptive };  // Fixed = Chen 2011 §3.3: 4 samples per B-spline segment
-// Where a piece of the analysis that either side can compute is computed (TrackerParams::harrisOn,
-// CurlyParams::referencesOn). Auto: on the GPU beside the tensor field where the device is a GPU, on
-// the CPU on a CPU driver, whose "GPU" is the same cores (src/frame/curly_stages.cpp decides); Gpu: on
-// the GPU on any device (the tests run that side on lavapipe so); Cpu: on the CPU on any device.
+// Where a piece of the work that either side can do is done (TrackerParams::harrisOn,
+// CurlyParams::referencesOn, ImpressionistParams::hiddenStrokesOn). Auto: on the GPU where the device
+// is a GPU, on the CPU on a CPU driver, whose "GPU" is the same cores (frame/compute_side.hpp decides);
+// Gpu: on the GPU on any device (the tests run that side on lavapipe so); Cpu: on the CPU on any device.
 enum class ComputeSide { Auto, Cpu, Gpu };
 
 // Region detail classes (Chen 2011 §3): from the summed edge magnitude of each layer region.
@@ -221,6 +221,11 @@ struct ImpressionistParams {
     // instead of popping (0 = pop). Shorter than the curly style's fade: longer ones make a moving
     // camera's clip less steady than popping does (bench/README.md).
     int fadeFrames = 2;
+    // Not in the paper: where the strokes that later opaque ones cover entirely are dealt with, with the
+    // same pixels either way (paint/hidden_strokes.hpp). Cpu: found and left out of the draw; Gpu: drawn
+    // and painted over. A CPU driver pays for every quad, and there leaving them out is much cheaper;
+    // a GPU draws them for next to nothing, and there the CPU would only add to the frame's CPU stages.
+    ComputeSide hiddenStrokesOn = ComputeSide::Auto;
 };
 
 struct PaintParams {

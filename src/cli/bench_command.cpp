@@ -46,6 +46,8 @@ void addBenchCommand(CLI::App& app, BenchCommandOptions& o) {
     cmd->add_option("--json", o.json, "Write every figure to FILE.json (DESIGN.md timings schema per run, plus more)");
     cmd->add_option("--svg", o.svg, "Write a stacked-bar chart per size: FILE_WxH.svg");
     cmd->add_option("--device", o.device, "Vulkan device: index or part of its name (default: the best GPU)");
+    cmd->add_option("--config", o.config,
+                    "JSON parameter file (see `impasto config`) over both styles' presets; --style picks the style");
     cmd->add_flag("-q,--quiet", o.quiet, "No progress on stderr");
 }
 
@@ -72,6 +74,10 @@ int runBench(const BenchCommandOptions& o) {
     b.peerFrames = o.peerFrames;
     b.curly = presetParams("default");
     b.impressionist = presetParams("impressionist");
+    if (!o.config.empty()) {
+        b.curly = loadConfigFile(o.config, b.curly);
+        b.impressionist = loadConfigFile(o.config, b.impressionist);
+    }
     std::error_code ec;
     // Every input form paint takes (image, video, pattern, folder), checked by the one reader before
     // the long work, with its errors.

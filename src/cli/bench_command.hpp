@@ -20,6 +20,7 @@ struct BenchCommandOptions {
     std::string peers = "on";
     std::string json, svg;
     std::string device;
+    std::string config;  // a JSON parameter file over both styles' presets
     bool quiet = false;
 };
 

@@ -314,6 +314,9 @@ const std::vector<ParamDesc>& impressionistTable() {
         PARAM(clipFollowPx, ">= 0", "a move of a clipped half-length up to this is blended in, px"),
         PARAM(followWeight, "in (0, 1]", "weight of a new sample in those running values (~ the last 1 / this frames)"),
         PARAM(fadeFrames, ">= 0", "new strokes fade in and deleted ones fade out over this many frames (0 = pop)"),
+        PARAM(hiddenStrokesOn, nullptr,
+              "strokes later opaque ones cover entirely: cpu = left out of the draw, gpu = drawn and painted over "
+              "(the same pixels either way); auto: gpu on a GPU device, else cpu"),
     };
     return table;
 }

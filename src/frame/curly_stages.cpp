@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/compute_side.hpp"
 #include "frame/gpu_frame.hpp"
 #include "gpu/context.hpp"
 #include "frame/scene_cut.hpp"
@@ -18,14 +19,6 @@ std::vector<uint32_t> layerCells(const CurlyParams& p) {
     std::vector<uint32_t> cells;
     for (const LayerParams& l : p.layers) cells.push_back(uint32_t(std::max(1.f, std::round(l.cellPx))));
     return cells;
-}
-
-// On a GPU the CPU stages set the frame rate, and the Harris response and the reference blurs are a
-// good part of them: the GPU makes them beside the tensor field. On a CPU driver the GPU's work runs
-// on the cores the tracking and tracing need, so the CPU keeps them.
-bool onGpu(const gpu::Context& ctx, ComputeSide side) {
-    return side == ComputeSide::Gpu ||
-           (side == ComputeSide::Auto && ctx.properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU);
 }
 
 // Only the KLT tracker takes its corners a frame late, and only a coherent painting tracks at all.

@@ -36,6 +36,7 @@ public:
     // The first frame, and every frame with coherence off or after a cut, is painted from scratch;
     // later ones carry the strokes over.
     const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
+    const QuadBatch& everyQuad() const override { return batch_; }
     void reset() override;
 
 private:

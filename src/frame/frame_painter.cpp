@@ -121,7 +121,7 @@ std::optional<FrameResult> FramePainter::finishOverlapped() {
 
 cv::Mat FramePainter::paintPrefix(size_t quads) {
     if (!lastBatch_) throw Error("internal error: a prefix of a painting before any frame was painted");
-    const QuadBatch& all = *lastBatch_;
+    const QuadBatch& all = stages_->everyQuad();
     quads = std::min(quads, all.quads.size());
     grown_ = kNotGrowing;
     prefix_.kind = all.kind;
@@ -139,7 +139,7 @@ cv::Mat FramePainter::paintPrefix(size_t quads) {
 
 cv::Mat FramePainter::growPrefix(size_t quads) {
     if (!lastBatch_) throw Error("internal error: a prefix of a painting before any frame was painted");
-    const QuadBatch& all = *lastBatch_;
+    const QuadBatch& all = stages_->everyQuad();
     quads = std::min(quads, all.quads.size());
     if (grown_ == kNotGrowing || quads < grown_) {
         renderer_->setQuads(all);

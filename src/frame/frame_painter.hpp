@@ -54,15 +54,17 @@ public:
     // brush mask alone, no relief or light, in GPU ms; 0 for the impressionist style.
     double maskDrawMs();
     // The last frame's painting with only its first `quads` quads drawn, in painting order (layer by
-    // layer, each stroke from its start to its end), by the same stroke pass: a time-lapse of the
-    // painting being made. CV_8UC4 RGBA (wide: CV_32FC4). The next paint() is as if this had not been called.
+    // layer, each stroke from its start to its end, hidden strokes too), by the same stroke pass: a
+    // time-lapse of the painting being made. CV_8UC4 RGBA (wide: CV_32FC4). The next paint() is as if
+    // this had not been called.
     cv::Mat paintPrefix(size_t quads);
     // The same painting, grown: called with a rising number of quads, each call draws only the quads
     // added since the last onto the canvas as that call left it, and reads it back (a smaller number, or
     // any other draw in between, starts again from a cleared canvas). The pixels are paintPrefix's.
     cv::Mat growPrefix(size_t quads);
-    // How many quads the last frame drew.
-    size_t lastQuadCount() const { return lastBatch_ ? lastBatch_->quads.size() : 0; }
+    // How many quads the last frame's painting order holds, every stroke's (paintPrefix's whole; the
+    // painting itself may have left out strokes that later ones hide).
+    size_t lastQuadCount() const { return lastBatch_ ? stages_->everyQuad().quads.size() : 0; }
 
 private:
     // Uploads the frame and submits its analysis to the recorder, without waiting for it. Returns the

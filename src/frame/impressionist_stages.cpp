@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "frame/compute_side.hpp"
 #include "frame/gpu_frame.hpp"
 #include "frame/scene_cut.hpp"
 #include "paint/brushes.hpp"
@@ -52,6 +53,7 @@ ImpressionistStages::ImpressionistStages(const gpu::Context& ctx, const FrameInp
       params_(params),
       strokes_(params.impressionist, params.seed),
       tracker_(params.tracker) {
+    if (!onGpu(ctx, params.impressionist.hiddenStrokesOn)) hidden_.emplace(width_, height_);
     if (ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) {
         hostClip_.emplace(width_, height_, clippingField(params.impressionist), FieldOutputs::Magnitude);
         hostOrient_.emplace(width_, height_, orientationField(params.impressionist), FieldOutputs::Pyramid);
@@ -290,9 +292,14 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     if (!births_.empty())
         for (ImpressionistStroke& p : *published_) p.opacity = fadeIn(p.id);
     result.impressionist = published_;
+    // What the GPU is given to draw: every stroke, or only those that leave paint.
+    const QuadBatch* drawn = &batch_;
+    if (hidden_) {
+        hidden_->drop(batch_, visible_);
+        drawn = &visible_;
+    }
     result.stagesMs[Stage::Quads] += msSince(t0);
-
-    return batch_;
+    return *drawn;
 }
 
 float ImpressionistStages::fadeIn(uint32_t id) const {

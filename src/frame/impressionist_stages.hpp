@@ -12,6 +12,7 @@
 #include "field/gpu_tensor_field.hpp"
 #include "field/host_tensor_field.hpp"
 #include "frame/paint_stages.hpp"
+#include "paint/hidden_strokes.hpp"
 #include "strokes/impressionist_coherence.hpp"
 #include "track/dense_flow.hpp"
 #include "track/feature_tracker.hpp"
@@ -27,7 +28,9 @@ public:
     void recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) override;
     // The optical flow from the last frame (and the scene-cut test).
     void beginCpu(const cv::Mat& rgb8, FrameResult& result) override;
+    // Without the strokes later ones hide, where the CPU leaves them out (hiddenStrokesOn).
     const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) override;
+    const QuadBatch& everyQuad() const override { return batch_; }
     void reset() override;
 
 private:
@@ -52,7 +55,9 @@ private:
     cv::Mat noiseResponse_;
     int frameIndex_ = 0;
     bool fresh_ = true;
-    QuadBatch batch_;
+    QuadBatch batch_;  // every stroke's quad, in the display order
+    std::optional<HiddenStrokes> hidden_;
+    QuadBatch visible_;  // batch_ without the hidden strokes, where hidden_ finds them
     // Textured strokes: the atlas brushes they pick from (by id), and for each its RGBA layer + 1 (0: grey).
     std::vector<uint32_t> brushes_;
     std::vector<float> colourLayers_;

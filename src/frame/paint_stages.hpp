@@ -38,6 +38,10 @@ public:
     // After the slot's analysis has finished: this frame's strokes, as quads for the stroke pass (the
     // stages' own batch, refilled each frame so its storage is reused: valid until the next call).
     virtual const QuadBatch& finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) = 0;
+    // The last finishCpu's quads of every stroke, in painting order, for a time-lapse of the painting
+    // being made: finishCpu's batch may leave out strokes that later ones cover entirely, which paint
+    // nothing in the finished painting but do on the way to it.
+    virtual const QuadBatch& everyQuad() const = 0;
     // The next frame starts a new painting (as after a scene cut).
     virtual void reset() = 0;
     // The frame at more than 8 bits, for the next finishCpus' stroke colours (CV_32FC3 RGB on 0..255,

@@ -1,0 +1,222 @@
+#include "paint/hidden_strokes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "base/error.hpp"
+#include "strokes/parallel_tasks.hpp"
+
+namespace impasto {
+namespace {
+
+constexpr float kSpare = 1.f / 32.f;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+// A band's rows; a stroke's rows in one band are found together, eight to a vector.
+constexpr int32_t kBandRows = 16;
+// Below this a line's direction component is taken as 0 (its bound is a row bound instead), so that
+// no bound divides by less: a bound is then within 2e-3 px of its true place (|x| < 2e4 px).
+constexpr float kFlat = 1e-3f;
+
+using Line = HiddenStrokes::Line;
+
+// The straight-stroke shaders' geometry (straight_stroke.vert, straight_stroke.frag): the line from a
+// to b runs on by `extend` past both ends; an antialiased stroke's alpha is radius + 1/2 minus the
+// distance to it, clamped to [0, 1]; a textured one covers the rectangle radius + extend past the ends
+// and radius across, which lies within radius x sqrt 2 of the extended line.
+//
+// Along the line from a (unit direction u, length len), a point at dy = y - a.y is at along = u.x (x - a.x)
+// + u.y dy and across = u.x dy - u.y (x - a.x); the band between the discs is 0 <= along <= len,
+// |across| < r. Each condition bounds x between two lines in dy, or, where its x coefficient is below
+// kFlat, bounds dy instead: widened (outer) or narrowed (inner) by what the x term can add over the
+// capsule, so that the outer capsule only grows and the inner one only shrinks.
+Line lineOf(const QuadInstance& q, uint32_t index, uint32_t height) {
+    const glm::vec2 a0{q.ends.x, q.ends.y}, b0{q.ends.z, q.ends.w};
+    const float radius = q.arc.w, extend = q.arc.x;
+    const float len0 = glm::length(b0 - a0);
+    const glm::vec2 u = len0 > 1e-6f ? (b0 - a0) / len0 : glm::vec2(1.f, 0.f);
+    const glm::vec2 a = a0 - u * extend;
+    const float len = len0 + 2.f * extend;
+    const glm::vec2 b = a + u * len;
+    const bool antialiased = q.brush == kAntialiasedBrush;
+    const float outer = (antialiased ? radius + 0.5f : radius * std::sqrt(2.f)) + kSpare;
+    const float inner = radius - 0.5f - kSpare;
+    Line l{a.x, a.y, b.x, b.y, 0.f, -kInf, kInf, 0.f, {}, {}, false, 1, 0, index};
+    l.opaque = antialiased && (q.colour >> 24) == 255u && inner > 0.f;
+    const float reach = len + 2.f * outer + 2.f;  // |x - a.x| over the capsule, with a pixel to spare
+    const auto radiusOf = [&](float r, float grow) {
+        HiddenStrokes::Radius c{r * r, kInf, -kInf, kInf};
+        const auto rows = [&](float k, float lo, float hi) {  // k dy in [lo, hi], |k| ~ 1
+            const float from = lo / k, to = hi / k;
+            c.dyLo = std::max(c.dyLo, std::min(from, to));
+            c.dyHi = std::min(c.dyHi, std::max(from, to));
+        };
+        if (std::abs(u.x) < kFlat) rows(u.y, -grow * std::abs(u.x) * reach, len + grow * std::abs(u.x) * reach);
+        if (std::abs(u.y) >= kFlat) c.half = r / std::abs(u.y);
+        else rows(u.x, -r - grow * std::abs(u.y) * reach, r + grow * std::abs(u.y) * reach);
+        return c;
+    };
+    if (std::abs(u.x) >= kFlat) {
+        l.alongM = -u.y / u.x;
+        l.alongLo = std::min(0.f, len / u.x);
+        l.alongHi = std::max(0.f, len / u.x);
+    }
+    if (std::abs(u.y) >= kFlat) l.acrossM = u.x / u.y;
+    l.outer = radiusOf(outer, 1.f);
+    l.inner = radiusOf(l.opaque ? inner : 0.f, -1.f);
+    // The rows whose centres y + 1/2 lie within outer of the line's, on the canvas.
+    const bool finite = std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(b.x) && std::isfinite(b.y) &&
+                        std::isfinite(outer);
+    const float first = std::max(std::ceil(std::min(a.y, b.y) - outer - 0.5f), 0.f);
+    const float last = std::min(std::floor(std::max(a.y, b.y) + outer - 0.5f), float(height) - 1.f);
+    if (finite && first <= last) {
+        l.firstRow = int32_t(first);
+        l.lastRow = int32_t(last);
+    }
+    return l;
+}
+
+// The columns [first, last] (clamped to the canvas; first > last: none) whose pixel centres lie in the
+// capsule of radius `c`, for the rows from `top` on, eight at a time (the rows a stroke reaches in a
+// band: `rows` of them, rounded up to eight).
+[[gnu::target_clones("avx2", "default")]] void bandColumns(const Line& line, const HiddenStrokes::Radius& radius,
+                                                           int32_t top, int32_t rows, int32_t width,
+                                                           int32_t* __restrict first, int32_t* __restrict last) {
+    // Selections, not branches, and every operand read before the loop, so that the loop vectorises.
+    const Line l = line;
+    const HiddenStrokes::Radius c = radius;
+    const float right = float(width - 1), canvas = float(width);
+    const int32_t lanes = (rows + 7) & ~7;
+    for (int32_t k = 0; k < lanes; ++k) {
+        const float y = float(top + k) + 0.5f;
+        const float da = y - l.ay, db = y - l.by;
+        const float ha = c.r2 - da * da, hb = c.r2 - db * db;
+        const float sa = std::sqrt(ha > 0.f ? ha : 0.f), sb = std::sqrt(hb > 0.f ? hb : 0.f);
+        // Every value is computed before it is chosen: an operation under a condition could trap, and
+        // the compiler would keep the branch.
+        const float loA = l.ax - sa, hiA = l.ax + sa, loB = l.bx - sb, hiB = l.bx + sb;
+        float lo = ha > 0.f ? loA : kInf, hi = ha > 0.f ? hiA : -kInf;
+        lo = (hb > 0.f) & (loB < lo) ? loB : lo;
+        hi = (hb > 0.f) & (hiB > hi) ? hiB : hi;
+        const float alongLo = l.alongM * da + l.alongLo, acrossLo = l.acrossM * da - c.half;
+        const float alongHi = l.alongM * da + l.alongHi, acrossHi = l.acrossM * da + c.half;
+        const float sLo = l.ax + (alongLo > acrossLo ? alongLo : acrossLo);
+        const float sHi = l.ax + (alongHi < acrossHi ? alongHi : acrossHi);
+        const bool strip = (da >= c.dyLo) & (da <= c.dyHi) & (sLo < sHi);
+        lo = strip & (sLo < lo) ? sLo : lo;
+        hi = strip & (sHi > hi) ? sHi : hi;
+        // Pixel centres x + 1/2 in [lo, hi], within the canvas (an empty row: first = width, last = -1).
+        float f = std::ceil(lo - 0.5f), e = std::floor(hi - 0.5f);
+        f = f < 0.f ? 0.f : f;
+        f = f > canvas ? canvas : f;
+        e = e < -1.f ? -1.f : e;
+        e = e > right ? right : e;
+        first[k] = int32_t(f);
+        last[k] = int32_t(e);
+    }
+}
+
+// Whether the columns [first, last] of a row of bits are all set; set them.
+bool allSet(const uint64_t* row, int32_t first, int32_t last) {
+    const int32_t w0 = first >> 6, w1 = last >> 6;
+    const uint64_t head = ~0ull << (first & 63), tail = ~0ull >> (63 - (last & 63));
+    if (w0 == w1) return (row[w0] & head & tail) == (head & tail);
+    if ((row[w0] & head) != head || (row[w1] & tail) != tail) return false;
+    for (int32_t w = w0 + 1; w < w1; ++w)
+        if (row[w] != ~0ull) return false;
+    return true;
+}
+
+void setAll(uint64_t* row, int32_t first, int32_t last) {
+    const int32_t w0 = first >> 6, w1 = last >> 6;
+    const uint64_t head = ~0ull << (first & 63), tail = ~0ull >> (63 - (last & 63));
+    if (w0 == w1) {
+        row[w0] |= head & tail;
+        return;
+    }
+    row[w0] |= head;
+    row[w1] |= tail;
+    for (int32_t w = w0 + 1; w < w1; ++w) row[w] = ~0ull;
+}
+
+}  // namespace
+
+HiddenStrokes::HiddenStrokes(uint32_t width, uint32_t height)
+    : width_(width), height_(height), words_((width + 63) / 64) {}
+
+size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
+    if (all.kind != QuadKind::StraightStroke || all.layerStart.size() > 2)
+        throw Error("internal error: hidden strokes are found among one layer of straight strokes");
+    const size_t n = all.quads.size();
+    if (all.wide && all.wideColours.size() != n)
+        throw Error("internal error: " + std::to_string(all.wideColours.size()) + " wide colours for " +
+                    std::to_string(n) + " quads");
+    const uint32_t bands = (height_ + kBandRows - 1) / kBandRows;
+    // Each stroke into the bands its rows reach, in drawing order.
+    lines_.resize(n);
+    constexpr size_t kChunk = 4096;
+    forEachTask((n + kChunk - 1) / kChunk, workerCount(n, kChunk), [&](size_t c) {
+        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) lines_[i] = lineOf(all.quads[i], uint32_t(i), height_);
+    });
+    bandStart_.assign(size_t(bands) + 1, 0);
+    for (const Line& l : lines_) {
+        if (l.firstRow <= l.lastRow)
+            for (int32_t b = l.firstRow / kBandRows; b <= l.lastRow / kBandRows; ++b) ++bandStart_[size_t(b) + 1];
+    }
+    for (uint32_t b = 0; b < bands; ++b) bandStart_[b + 1] += bandStart_[b];
+    bandLines_.resize(bandStart_[bands]);
+    fill_.assign(bandStart_.begin(), bandStart_.end() - 1);
+    for (const Line& l : lines_)
+        if (l.firstRow <= l.lastRow)
+            for (int32_t b = l.firstRow / kBandRows; b <= l.lastRow / kBandRows; ++b) bandLines_[fill_[size_t(b)]++] = l;
+    opaque_.assign(size_t(height_) * words_, 0);
+    shown_.resize(bands);
+    // A band's pixels see only the strokes that reach them, so each band decides on its own, last
+    // stroke first: a stroke shows in it if it reaches a pixel no later opaque paint covers, and then
+    // its own opaque middle covers its pixels there. (Where it is hidden in a band, its middle there is
+    // covered already.) A stroke shows if it shows in any band.
+    forEachTask(bands, workerCount(bands, 4), [&](size_t band) {
+        const int32_t top = int32_t(band) * kBandRows;
+        const int32_t bottom = std::min(int32_t(height_), top + kBandRows) - 1;
+        std::vector<uint32_t>& shown = shown_[band];
+        shown.clear();
+        alignas(32) int32_t first[kBandRows], last[kBandRows];
+        for (uint32_t k = bandStart_[band + 1]; k-- > bandStart_[band];) {
+            const Line& l = bandLines_[k];
+            const int32_t from = std::max(l.firstRow, top), to = std::min(l.lastRow, bottom);
+            bandColumns(l, l.outer, from, to - from + 1, int32_t(width_), first, last);
+            bool shows = false;
+            for (int32_t y = from; y <= to && !shows; ++y)
+                shows = first[y - from] <= last[y - from] &&
+                        !allSet(&opaque_[size_t(y) * words_], first[y - from], last[y - from]);
+            if (!shows) continue;
+            shown.push_back(l.index);
+            if (!l.opaque) continue;
+            bandColumns(l, l.inner, from, to - from + 1, int32_t(width_), first, last);
+            for (int32_t y = from; y <= to; ++y)
+                if (first[y - from] <= last[y - from]) setAll(&opaque_[size_t(y) * words_], first[y - from], last[y - from]);
+        }
+    });
+    keep_.assign(n, 0);
+    for (const std::vector<uint32_t>& shown : shown_)
+        for (uint32_t i : shown) keep_[i] = 1;
+
+    visible.kind = all.kind;
+    visible.wide = all.wide;
+    visible.quads.clear();
+    visible.wideColours.clear();
+    if (visible.quads.capacity() < n) visible.quads.reserve(n);
+    for (size_t i = 0; i < n; ++i) {
+        if (!keep_[i]) continue;
+        visible.quads.push_back(all.quads[i]);
+        if (all.wide) visible.wideColours.push_back(all.wideColours[i]);
+    }
+    visible.layerStart = {0, uint32_t(visible.quads.size())};
+    visible.strokesPerLayer = all.strokesPerLayer;
+    return n - visible.quads.size();
+}
+
+}  // namespace impasto
