@@ -15,8 +15,10 @@ namespace {
 
 constexpr float kSpare = 1.f / 32.f;
 constexpr float kInf = std::numeric_limits<float>::infinity();
-// A band's rows; a stroke's rows in one band are found together, eight to a vector.
-constexpr int32_t kBandRows = 16;
+// The rows a strip of the canvas holds at least (one task's), and those whose spans are found together,
+// eight to a vector.
+constexpr uint32_t kStripRows = 32;
+constexpr int32_t kBlockRows = 16;
 // Below this a line's direction component is taken as 0 (its bound is a row bound instead), so that
 // no bound divides by less: a bound is then within 2e-3 px of its true place (|x| < 2e4 px).
 constexpr float kFlat = 1e-3f;
@@ -33,7 +35,7 @@ using Line = HiddenStrokes::Line;
 // |across| < r. Each condition bounds x between two lines in dy, or, where its x coefficient is below
 // kFlat, bounds dy instead: widened (outer) or narrowed (inner) by what the x term can add over the
 // capsule, so that the outer capsule only grows and the inner one only shrinks.
-Line lineOf(const QuadInstance& q, uint32_t index, uint32_t height) {
+Line lineOf(const QuadInstance& q, uint32_t height, HiddenStrokes::Rows& rows) {
     const glm::vec2 a0{q.ends.x, q.ends.y}, b0{q.ends.z, q.ends.w};
     const float radius = q.arc.w, extend = q.arc.x;
     const float len0 = glm::length(b0 - a0);
@@ -44,7 +46,7 @@ Line lineOf(const QuadInstance& q, uint32_t index, uint32_t height) {
     const bool antialiased = q.brush == kAntialiasedBrush;
     const float outer = (antialiased ? radius + 0.5f : radius * std::sqrt(2.f)) + kSpare;
     const float inner = radius - 0.5f - kSpare;
-    Line l{a.x, a.y, b.x, b.y, 0.f, -kInf, kInf, 0.f, {}, {}, false, 1, 0, index};
+    Line l{a.x, a.y, b.x, b.y, 0.f, -kInf, kInf, 0.f, {}, {}, false};
     l.opaque = antialiased && (q.colour >> 24) == 255u && inner > 0.f;
     const float reach = len + 2.f * outer + 2.f;  // |x - a.x| over the capsule, with a pixel to spare
     const auto radiusOf = [&](float r, float grow) {
@@ -72,17 +74,13 @@ Line lineOf(const QuadInstance& q, uint32_t index, uint32_t height) {
                         std::isfinite(outer);
     const float first = std::max(std::ceil(std::min(a.y, b.y) - outer - 0.5f), 0.f);
     const float last = std::min(std::floor(std::max(a.y, b.y) + outer - 0.5f), float(height) - 1.f);
-    if (finite && first <= last) {
-        l.firstRow = int32_t(first);
-        l.lastRow = int32_t(last);
-    }
+    rows = finite && first <= last ? HiddenStrokes::Rows{int32_t(first), int32_t(last)} : HiddenStrokes::Rows{1, 0};
     return l;
 }
 
 // The columns [first, last] (clamped to the canvas; first > last: none) whose pixel centres lie in the
-// capsule of radius `c`, for the rows from `top` on, eight at a time (the rows a stroke reaches in a
-// band: `rows` of them, rounded up to eight).
-[[gnu::target_clones("avx2", "default")]] void bandColumns(const Line& line, const HiddenStrokes::Radius& radius,
+// capsule of radius `c`, for `rows` rows (at most kBlockRows) from `top` on, eight at a time.
+[[gnu::target_clones("avx2", "default")]] void rowColumns(const Line& line, const HiddenStrokes::Radius& radius,
                                                            int32_t top, int32_t rows, int32_t width,
                                                            int32_t* __restrict first, int32_t* __restrict last) {
     // Selections, not branches, and every operand read before the loop, so that the loop vectorises.
@@ -154,50 +152,48 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     if (all.wide && all.wideColours.size() != n)
         throw Error("internal error: " + std::to_string(all.wideColours.size()) + " wide colours for " +
                     std::to_string(n) + " quads");
-    const uint32_t bands = (height_ + kBandRows - 1) / kBandRows;
-    // Each stroke into the bands its rows reach, in drawing order.
     lines_.resize(n);
+    rows_.resize(n);
     constexpr size_t kChunk = 4096;
     forEachTask((n + kChunk - 1) / kChunk, workerCount(n, kChunk), [&](size_t c) {
-        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) lines_[i] = lineOf(all.quads[i], uint32_t(i), height_);
+        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+            lines_[i] = lineOf(all.quads[i], height_, rows_[i]);
+        }
     });
-    bandStart_.assign(size_t(bands) + 1, 0);
-    for (const Line& l : lines_) {
-        if (l.firstRow <= l.lastRow)
-            for (int32_t b = l.firstRow / kBandRows; b <= l.lastRow / kBandRows; ++b) ++bandStart_[size_t(b) + 1];
-    }
-    for (uint32_t b = 0; b < bands; ++b) bandStart_[b + 1] += bandStart_[b];
-    bandLines_.resize(bandStart_[bands]);
-    fill_.assign(bandStart_.begin(), bandStart_.end() - 1);
-    for (const Line& l : lines_)
-        if (l.firstRow <= l.lastRow)
-            for (int32_t b = l.firstRow / kBandRows; b <= l.lastRow / kBandRows; ++b) bandLines_[fill_[size_t(b)]++] = l;
     opaque_.assign(size_t(height_) * words_, 0);
-    shown_.resize(bands);
-    // A band's pixels see only the strokes that reach them, so each band decides on its own, last
-    // stroke first: a stroke shows in it if it reaches a pixel no later opaque paint covers, and then
-    // its own opaque middle covers its pixels there. (Where it is hidden in a band, its middle there is
-    // covered already.) A stroke shows if it shows in any band.
-    forEachTask(bands, workerCount(bands, 4), [&](size_t band) {
-        const int32_t top = int32_t(band) * kBandRows;
-        const int32_t bottom = std::min(int32_t(height_), top + kBandRows) - 1;
-        std::vector<uint32_t>& shown = shown_[band];
+    // A strip of rows' pixels see only the strokes that reach them, so each strip decides on its own,
+    // last stroke first: a stroke shows in it if it reaches a pixel no later opaque paint covers, and
+    // then its own opaque middle covers its pixels there. (Where it is hidden in a strip, its middle
+    // there is covered already.) A stroke shows if it shows in any strip. Each strip reads the strokes
+    // in one pass, from their rows alone where they miss it.
+    const size_t threads = workerCount(height_, kStripRows);
+    const size_t strips = std::clamp<size_t>(height_ / kStripRows, 1, 2 * threads);
+    shown_.resize(strips);
+    forEachTask(strips, threads, [&](size_t strip) {
+        const int32_t top = int32_t(height_ * strip / strips), bottom = int32_t(height_ * (strip + 1) / strips) - 1;
+        std::vector<uint32_t>& shown = shown_[strip];
         shown.clear();
-        alignas(32) int32_t first[kBandRows], last[kBandRows];
-        for (uint32_t k = bandStart_[band + 1]; k-- > bandStart_[band];) {
-            const Line& l = bandLines_[k];
-            const int32_t from = std::max(l.firstRow, top), to = std::min(l.lastRow, bottom);
-            bandColumns(l, l.outer, from, to - from + 1, int32_t(width_), first, last);
+        alignas(32) int32_t first[kBlockRows], last[kBlockRows];
+        for (size_t i = n; i-- > 0;) {
+            if (rows_[i].last < top || rows_[i].first > bottom) continue;
+            const Line& l = lines_[i];
+            const int32_t from = std::max(rows_[i].first, top), to = std::min(rows_[i].last, bottom);
             bool shows = false;
-            for (int32_t y = from; y <= to && !shows; ++y)
-                shows = first[y - from] <= last[y - from] &&
-                        !allSet(&opaque_[size_t(y) * words_], first[y - from], last[y - from]);
+            for (int32_t y0 = from; y0 <= to && !shows; y0 += kBlockRows) {
+                const int32_t rows = std::min(to - y0 + 1, kBlockRows);
+                rowColumns(l, l.outer, y0, rows, int32_t(width_), first, last);
+                for (int32_t k = 0; k < rows && !shows; ++k)
+                    shows = first[k] <= last[k] && !allSet(&opaque_[size_t(y0 + k) * words_], first[k], last[k]);
+            }
             if (!shows) continue;
-            shown.push_back(l.index);
+            shown.push_back(uint32_t(i));
             if (!l.opaque) continue;
-            bandColumns(l, l.inner, from, to - from + 1, int32_t(width_), first, last);
-            for (int32_t y = from; y <= to; ++y)
-                if (first[y - from] <= last[y - from]) setAll(&opaque_[size_t(y) * words_], first[y - from], last[y - from]);
+            for (int32_t y0 = from; y0 <= to; y0 += kBlockRows) {
+                const int32_t rows = std::min(to - y0 + 1, kBlockRows);
+                rowColumns(l, l.inner, y0, rows, int32_t(width_), first, last);
+                for (int32_t k = 0; k < rows; ++k)
+                    if (first[k] <= last[k]) setAll(&opaque_[size_t(y0 + k) * words_], first[k], last[k]);
+            }
         }
     });
     keep_.assign(n, 0);

@@ -23,14 +23,14 @@ public:
     // hides what lies within its radius - 1/2 of its line (where its alpha is 1); a textured or fading
     // stroke hides nothing, but is dropped where it is hidden. The pixel tests keep 1/32 px to spare
     // either way, so a driver's rounding of positions and varyings cannot turn a dropped stroke's pixel
-    // visible. Runs in bands of rows on the current pool's threads. Returns how many were dropped.
+    // visible. Runs in strips of rows on the current pool's threads. Returns how many were dropped.
     size_t drop(const QuadBatch& all, QuadBatch& visible);
 
     // A stroke's line as the shaders draw it, from a to b, and the capsules around it of the radius
     // where it can leave paint (outer) and of the one where its paint is opaque (inner, where `opaque`),
     // as a row at dy = y - a.y meets them: the discs at the ends, and the band between them, which
     // bounds x - a.x to [alongM dy + alongLo, alongM dy + alongHi] and to acrossM dy +- half, for dy in
-    // [dyLo, dyHi]. It reaches the canvas rows [firstRow, lastRow] (first > last: none).
+    // [dyLo, dyHi].
     struct Radius {
         float r2, half, dyLo, dyHi;
     };
@@ -38,19 +38,18 @@ public:
         float ax, ay, bx, by, alongM, alongLo, alongHi, acrossM;
         Radius outer, inner;
         bool opaque;
-        int32_t firstRow, lastRow;
-        uint32_t index;  // in the batch
+    };
+    // The canvas rows a line reaches (first > last: none).
+    struct Rows {
+        int32_t first, last;
     };
 
 private:
     uint32_t width_, height_, words_;
     std::vector<Line> lines_;
-    // Per band of rows, a copy of the lines that reach it, in drawing order: each band reads its own
-    // in one pass rather than the batch's quads all over.
-    std::vector<uint32_t> bandStart_, fill_;
-    std::vector<Line> bandLines_;
-    std::vector<std::vector<uint32_t>> shown_;     // per band, the strokes seen in it, last drawn first
-    std::vector<uint64_t> opaque_;                 // per canvas row, a bit per pixel covered by opaque paint
+    std::vector<Rows> rows_;                    // apart from the lines, for the strips' scans
+    std::vector<std::vector<uint32_t>> shown_;  // per strip of rows, the strokes seen in it, last drawn first
+    std::vector<uint64_t> opaque_;              // per canvas row, a bit per pixel covered by opaque paint
     std::vector<uint8_t> keep_;
 };
 
