@@ -5,6 +5,10 @@
 
 layout(binding = 2) uniform sampler2D frameColour;
 
+// Set at pipeline creation, not per draw: a CPU driver runs a branch's fetches for every vertex even
+// where a uniform value skips it, and five taps a vertex cost the painting a good part of its time.
+layout(constant_id = 5) const bool kLiveColour = false;
+
 vec2 colourPoint(uint packed) { return vec2(float(packed & 0xFFFFu), float(packed >> 16)) * 0.25; }
 
 // The frame's colour around p (pixels), averaged over a cross of taps `spread` pixels out: the CPU

@@ -46,7 +46,7 @@ void main() {
     if (kWide) outColour.rgb = wideColours[quad].rgb;
     // Straight strokes carry their stored perturbation (Litwinowicz 1997 §3.A) in the unused normals:
     // dr, dg, db on the 0..255 scale and the intensity factor.
-    if (pc.shading.w > 0.5)
+    if (kLiveColour)
         outColour.rgb = clamp((textureLod(frameColour, colourPoint(q.colourAt) / pc.viewport, 0.0).rgb * 255.0 + q.normals.xyz) *
                                   q.normals.w, 0.0, 255.0) / 255.0;
 }

@@ -32,7 +32,7 @@ void main() {
     outSV = vec2(end == 0u ? q.arc.x : q.arc.y, side * 0.5 + 0.5);
     outColour = unpackUnorm4x8(q.colour);
     if (kWide) outColour.rgb = wideColours[quad].rgb;
-    if (pc.shading.w > 0.5) outColour.rgb = liveColour(colourPoint(q.colourAt), q.arc.w);
+    if (kLiveColour) outColour.rgb = liveColour(colourPoint(q.colourAt), q.arc.w);
     vec2 chord = q.ends.zw - q.ends.xy;
     vec2 tangent = dot(chord, chord) > 1e-12 ? normalize(chord) : vec2(-n.y, n.x);
     outFrame = vec4(tangent, q.arc.z, q.cap);

@@ -30,7 +30,7 @@ layout(constant_id = 4) const bool kWide = false;
 
 layout(push_constant) uniform Push {
     vec4 light;     // xyz: unit vector towards the light (x right, y down, z out of the canvas); w: bump strength
-    vec4 shading;   // diffuse, specular, shininess, live colour (1: sampled from the frame, 0: the quad's)
+    vec4 shading;   // diffuse, specular, shininess, unused
     vec4 halfway;   // xyz: unit halfway vector between the light and the viewer (+z); w: its flat-canvas
                     // specular term, pow(halfway.z, shininess)
     vec2 viewport;  // target size in pixels

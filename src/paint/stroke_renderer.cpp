@@ -88,6 +88,19 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     texturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true);
 }
 
+const gpu::PipelineHandle& StrokeRenderer::paintingPipeline(const Slot& slot, bool live) {
+    const bool straight = slot.kind == QuadKind::StraightStroke;
+    if (!live) return straight ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_) : subcurvePipeline_;
+    gpu::PipelineHandle& pipeline =
+        straight ? (slot.textured ? liveTexturedStraightPipeline_ : liveStraightPipeline_) : liveSubcurvePipeline_;
+    if (pipeline.get() == VK_NULL_HANDLE)
+        pipeline = straight ? createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, slot.textured, true)
+                            : createPipeline("stroke.vert", "stroke.frag",
+                                             corePipeline_.get() != VK_NULL_HANDLE ? Depth::TestCores : Depth::None,
+                                             false, true);
+    return pipeline;
+}
+
 void StrokeRenderer::uploadQuadIndices() {
     // Two triangles a quad over its corners 0-3 (quad_corner.glsl), in the order a triangle strip over
     // them makes, (0, 1, 2) and (1, 3, 2), so that they rasterize as the strip would.
@@ -179,7 +192,8 @@ void StrokeRenderer::createLayouts() {
     }
 }
 
-gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured) {
+gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const char* fragment, Depth depth, bool textured,
+                                                   bool live) {
     VkDevice d = ctx_.device();
     const gpu::ShaderModuleHandle vertModule = gpu::createShaderModule(ctx_, vertex);
     const gpu::ShaderModuleHandle fragModule =
@@ -192,22 +206,25 @@ gpu::PipelineHandle StrokeRenderer::createPipeline(const char* vertex, const cha
     const float shininess = light_.shininess;
     // straight_stroke.frag's kColourBrushes (constant 2): the atlas has colour textures (brush_layers.hpp).
     // stroke.frag's kBrushCount (constant 3): where the colour textures start.
+    // kLiveColour (constant 5, live_colour.glsl, the vertex shaders): colours sampled from the frame.
     struct {
         int32_t wholeShininess;
         VkBool32 textured;
         VkBool32 colourBrushes;
         int32_t brushCount;
         VkBool32 wide;
+        VkBool32 live;
     } constants{shininess >= 0.f && shininess <= 63.f && shininess == std::floor(shininess) ? int32_t(shininess) : -1,
                 textured ? VK_TRUE : VK_FALSE, colourBrushes_ ? VK_TRUE : VK_FALSE, brushCount_,
-                wide_ ? VK_TRUE : VK_FALSE};
-    const VkSpecializationMapEntry entries[5] = {
+                wide_ ? VK_TRUE : VK_FALSE, live ? VK_TRUE : VK_FALSE};
+    const VkSpecializationMapEntry entries[6] = {
         {0, offsetof(decltype(constants), wholeShininess), sizeof(int32_t)},
         {1, offsetof(decltype(constants), textured), sizeof(VkBool32)},
         {2, offsetof(decltype(constants), colourBrushes), sizeof(VkBool32)},
         {3, offsetof(decltype(constants), brushCount), sizeof(int32_t)},
-        {4, offsetof(decltype(constants), wide), sizeof(VkBool32)}};
-    const VkSpecializationInfo specialization{5, entries, sizeof(constants), &constants};
+        {4, offsetof(decltype(constants), wide), sizeof(VkBool32)},
+        {5, offsetof(decltype(constants), live), sizeof(VkBool32)}};
+    const VkSpecializationInfo specialization{6, entries, sizeof(constants), &constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main",
          &specialization},
@@ -399,14 +416,13 @@ void StrokeRenderer::drawLayers(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::
     glm::vec3 l = glm::normalize(light_.direction);
     glm::vec3 h = glm::normalize(l + glm::vec3(0.f, 0.f, 1.f));
     StrokePush push{{l.x, l.y, l.z, light_.bumpStrength},
-                    {light_.diffuse, light_.specular, light_.shininess, liveColour ? 1.f : 0.f},
+                    {light_.diffuse, light_.specular, light_.shininess, 0.f},
                     {h.x, h.y, h.z, std::pow(h.z, light_.shininess)},
                     {float(width_), float(height_)}};
     const gpu::PipelineHandle& chosen =
         draw == Draw::Raw        ? (straight ? rawStraightPipeline_ : rawSubcurvePipeline_)
         : draw == Draw::MaskOnly ? maskSubcurvePipeline_
-        : straight               ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_)
-                                 : subcurvePipeline_;
+                                 : paintingPipeline(slot, liveColour);
     const VkPipeline pipeline = chosen.get();
     const char* pass = draw == Draw::Raw ? "raw_draw" : draw == Draw::MaskOnly ? "mask_draw" : "painting";
     uint32_t query = kDraws * slotIndex + uint32_t(draw);

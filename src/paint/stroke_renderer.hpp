@@ -91,9 +91,10 @@ private:
     void createLayouts();
     // How a pipeline uses the opaque-core depth: not at all, writing the cores, or painting behind them.
     enum class Depth { None, WriteCores, TestCores };
-    // fragment may be null (WriteCores: depth only); textured: straight_stroke.frag's brush.
+    // fragment may be null (WriteCores: depth only); textured: straight_stroke.frag's brush; live: the
+    // vertex shaders sample the stroke colours from the frame (live_colour.glsl).
     gpu::PipelineHandle createPipeline(const char* vertex, const char* fragment, Depth depth = Depth::None,
-                                       bool textured = false);
+                                       bool textured = false, bool live = false);
     // The diagnostic draws' pipelines, made at the first diagnostic draw (diagnostic_draws.cpp): a
     // painter that never draws one never compiles them.
     void createDiagnosticPipelines();
@@ -116,6 +117,8 @@ private:
         bool textured = false;  // straight strokes with a brush texture, not antialiased lines
         std::vector<uint32_t> layerStart;
     };
+    // The pipeline that paints the slot's quads, with live colours or the quads' own.
+    const gpu::PipelineHandle& paintingPipeline(const Slot& slot, bool live);
 
     const gpu::Context& ctx_;
     uint32_t width_, height_;
@@ -140,6 +143,9 @@ private:
     gpu::PipelineHandle subcurvePipeline_, straightPipeline_, texturedStraightPipeline_;
     gpu::PipelineHandle corePipeline_;  // the curly quads' opaque cores, depth only; none without depth_
     gpu::PipelineHandle rawSubcurvePipeline_, rawStraightPipeline_, maskSubcurvePipeline_;  // diagnostic
+    // The painting's pipelines that sample live colours, made at the first live draw (paintingPipeline):
+    // only a host engine's pipelined mode draws one.
+    gpu::PipelineHandle liveSubcurvePipeline_, liveStraightPipeline_, liveTexturedStraightPipeline_;
     FragmentQueries queries_;
 };
 
