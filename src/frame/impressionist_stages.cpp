@@ -242,11 +242,17 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     batch.quads.clear();
     batch.wideColours.clear();
     const auto& strokes = strokes_.strokes();
+    const size_t n = strokes.size();
     // With room to grow, so that a count creeping up by a few strokes a frame does not reallocate (and
     // fault in) the whole buffer every frame.
-    if (batch.quads.capacity() < strokes.size()) batch.quads.reserve(strokes.size() + strokes.size() / 8);
+    if (batch.quads.capacity() < n) batch.quads.reserve(n + n / 8);
+    if (!published_ || published_.use_count() > 1)
+        published_ = std::make_shared<std::vector<ImpressionistStroke>>();
+    if (published_->capacity() < n) published_->reserve(n + n / 8);
+    published_->resize(n);
     const float boil = params_.coherence.boilPx;
-    const auto draw = [&](const ImpressionistStroke& s, glm::vec2 a, glm::vec2 b, float opacity) {
+    const auto draw = [&](const ImpressionistStroke& s, glm::vec2 a, glm::vec2 b, float opacity,
+                          std::vector<QuadInstance>& quads, std::vector<glm::vec4>& wide) {
         if (boil > 0.f) {
             // Drawn, never stored, so the strokes do not random-walk away.
             const glm::vec2 jitter = boilJitter(params_.seed, s.id, result.index, boil);
@@ -257,40 +263,54 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         const uint32_t brush = brushes_.empty() ? kAntialiasedBrush : brushes_[pick];
         // The normals carry the stored colour perturbation, for colours sampled live on the GPU; the cap,
         // unused by straight strokes, a colour brush's RGBA layer + 1.
-        batch.quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},
-                               packColour(s.colour, opacity), brush, brushes_.empty() ? 0.f : colourLayers_[pick],
-                               packColourPoint(s.centre)});
-        if (batch.wide) batch.wideColours.push_back(glm::vec4(s.colour, 1.f));
+        quads.push_back({{a, b}, glm::vec4(s.dColour, s.dIntensity), {0.f, 0.f, 0.f, s.radius},
+                         packColour(s.colour, opacity), brush, brushes_.empty() ? 0.f : colourLayers_[pick],
+                         packColourPoint(s.centre)});
+        if (batch.wide) wide.push_back(glm::vec4(s.colour, 1.f));
     };
     // The fading-out strokes go where they were in the order: after the live stroke before them.
     std::unordered_multimap<uint32_t, const Ghost*> ghostsAfter;
     for (const Ghost& g : ghosts_) ghostsAfter.emplace(g.after, &g);
-    const auto drawGhostsAfter = [&](uint32_t id) {
+    const auto drawGhostsAfter = [&](uint32_t id, std::vector<QuadInstance>& quads, std::vector<glm::vec4>& wide) {
         if (ghostsAfter.empty()) return;
         const auto [from, to] = ghostsAfter.equal_range(id);
         for (auto it = from; it != to; ++it)
-            draw(it->second->stroke, it->second->a, it->second->b, float(it->second->left) / float(fadeFrames + 1));
+            draw(it->second->stroke, it->second->a, it->second->b, float(it->second->left) / float(fadeFrames + 1),
+                 quads, wide);
     };
-    drawGhostsAfter(kFront);
-    for (const ImpressionistStroke& s : strokes) {
-        glm::vec2 a, b;
-        drawnEnds(s, ip, a, b);
-        draw(s, a, b, fadeIn(s.id));
-        drawGhostsAfter(s.id);
+    drawGhostsAfter(kFront, batch.quads, batch.wideColours);
+    // In chunks over the pool's threads, each into its own storage, joined in order; the strokes the
+    // frame reports are copied on the way (with their fades).
+    constexpr size_t kChunk = 8192;
+    const size_t chunks = (n + kChunk - 1) / kChunk;
+    chunkQuads_.resize(std::max(chunkQuads_.size(), chunks));
+    chunkWide_.resize(std::max(chunkWide_.size(), chunks));
+    forEachTask(chunks, workerCount(n, kChunk), [&](size_t c) {
+        std::vector<QuadInstance>& quads = chunkQuads_[c];
+        std::vector<glm::vec4>& wide = chunkWide_[c];
+        quads.clear();
+        wide.clear();
+        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+            const ImpressionistStroke& s = strokes[i];
+            glm::vec2 a, b;
+            drawnEnds(s, ip, a, b);
+            const float opacity = fadeIn(s.id);
+            draw(s, a, b, opacity, quads, wide);
+            drawGhostsAfter(s.id, quads, wide);
+            ImpressionistStroke& p = (*published_)[i] = s;
+            if (!births_.empty()) p.opacity = opacity;
+        }
+    });
+    for (size_t c = 0; c < chunks; ++c) {
+        batch.quads.insert(batch.quads.end(), chunkQuads_[c].begin(), chunkQuads_[c].end());
+        batch.wideColours.insert(batch.wideColours.end(), chunkWide_[c].begin(), chunkWide_[c].end());
     }
     batch.layerStart = {0, uint32_t(batch.quads.size())};
-    batch.strokesPerLayer = {uint32_t(strokes.size())};
-    result.plan.strokesPerLayer = {int(strokes.size())};
+    batch.strokesPerLayer = {uint32_t(n)};
+    result.plan.strokesPerLayer = {int(n)};
     result.plan.bornStrokes = int(stats.added);
     result.plan.retiredDensity = int(stats.deleted);
     result.plan.retiredOutOfFrame = int(stats.movedOut);
-    if (!published_ || published_.use_count() > 1)
-        published_ = std::make_shared<std::vector<ImpressionistStroke>>();
-    // Into the capacity of an earlier frame's, with room to grow likewise.
-    if (published_->capacity() < strokes.size()) published_->reserve(strokes.size() + strokes.size() / 8);
-    published_->assign(strokes.begin(), strokes.end());
-    if (!births_.empty())
-        for (ImpressionistStroke& p : *published_) p.opacity = fadeIn(p.id);
     result.impressionist = published_;
     // What the GPU is given to draw: every stroke, or only those that leave paint.
     const QuadBatch* drawn = &batch_;

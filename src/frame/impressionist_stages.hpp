@@ -58,6 +58,9 @@ private:
     QuadBatch batch_;  // every stroke's quad, in the display order
     std::optional<HiddenStrokes> hidden_;
     QuadBatch visible_;  // batch_ without the hidden strokes, where hidden_ finds them
+    // The quads of each chunk of strokes (and of the ghosts drawn after them), made apart and joined.
+    std::vector<std::vector<QuadInstance>> chunkQuads_;
+    std::vector<std::vector<glm::vec4>> chunkWide_;
     // Textured strokes: the atlas brushes they pick from (by id), and for each its RGBA layer + 1 (0: grey).
     std::vector<uint32_t> brushes_;
     std::vector<float> colourLayers_;
