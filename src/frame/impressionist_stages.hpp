@@ -81,7 +81,7 @@ private:
     std::vector<Ghost> ghosts_;
     std::vector<ImpressionistStroke> before_;  // the last frame's strokes, for the ghosts of the deleted
     float fadeIn(uint32_t id) const;
-    void updateGhosts(const std::vector<ImpressionistStroke>& previous);
+    void updateGhosts(const std::vector<ImpressionistStroke>& previous, uint32_t firstNew);
     std::shared_ptr<std::vector<ImpressionistStroke>> published_;  // FrameResult::impressionist
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;
