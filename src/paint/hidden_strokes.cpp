@@ -20,7 +20,8 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr uint32_t kStripRows = 32;
 constexpr int32_t kBlockRows = 16;
 // Below this a line's direction component is taken as 0 (its bound is a row bound instead), so that
-// no bound divides by less: a bound is then within 2e-3 px of its true place (|x| < 2e4 px).
+// no bound divides by less: the quotients stay under 2e4 px, where a float is within 2e-3 px, well
+// inside kSpare.
 constexpr float kFlat = 1e-3f;
 
 using Line = HiddenStrokes::Line;
