@@ -248,6 +248,8 @@ Result PostProcess::create(const PostProcessDesc& desc, std::unique_ptr<PostProc
         impl->input = std::make_unique<FrameInput>(ctx, desc.maxExtent.width, desc.maxExtent.height, impl->slots);
         impl->stages = makePaintStages(ctx, *impl->input, impl->params, impl->slots);
         impl->renderer = makeStrokeRenderer(ctx, *impl->input, impl->params, impl->slots);
+        // The pipelined mode paints with the colours of the frame it records (recordFrame).
+        if (impl->latency == Latency::Pipelined) impl->renderer->prepareLiveColours();
         for (uint32_t s = 0; s < impl->slots; ++s) {
             VkEventCreateInfo info{VK_STRUCTURE_TYPE_EVENT_CREATE_INFO};
             gpu::EventHandle e(ctx);

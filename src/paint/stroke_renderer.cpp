@@ -88,17 +88,20 @@ StrokeRenderer::StrokeRenderer(const gpu::Context& ctx, uint32_t width, uint32_t
     texturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true);
 }
 
+void StrokeRenderer::prepareLiveColours() {
+    if (liveSubcurvePipeline_.get() != VK_NULL_HANDLE) return;
+    liveSubcurvePipeline_ = createPipeline("stroke.vert", "stroke.frag",
+                                           corePipeline_.get() != VK_NULL_HANDLE ? Depth::TestCores : Depth::None,
+                                           false, true);
+    liveStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, false, true);
+    liveTexturedStraightPipeline_ = createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, true, true);
+}
+
 const gpu::PipelineHandle& StrokeRenderer::paintingPipeline(const Slot& slot, bool live) {
     const bool straight = slot.kind == QuadKind::StraightStroke;
     if (!live) return straight ? (slot.textured ? texturedStraightPipeline_ : straightPipeline_) : subcurvePipeline_;
-    gpu::PipelineHandle& pipeline =
-        straight ? (slot.textured ? liveTexturedStraightPipeline_ : liveStraightPipeline_) : liveSubcurvePipeline_;
-    if (pipeline.get() == VK_NULL_HANDLE)
-        pipeline = straight ? createPipeline("straight_stroke.vert", "straight_stroke.frag", Depth::None, slot.textured, true)
-                            : createPipeline("stroke.vert", "stroke.frag",
-                                             corePipeline_.get() != VK_NULL_HANDLE ? Depth::TestCores : Depth::None,
-                                             false, true);
-    return pipeline;
+    prepareLiveColours();
+    return straight ? (slot.textured ? liveTexturedStraightPipeline_ : liveStraightPipeline_) : liveSubcurvePipeline_;
 }
 
 void StrokeRenderer::uploadQuadIndices() {

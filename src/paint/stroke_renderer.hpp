@@ -55,6 +55,9 @@ public:
 
     // Copies the quads into the slot's instance buffer (grown when needed, never shrunk).
     void setQuads(const QuadBatch& batch, uint32_t slot = 0);
+    // Makes the pipelines that draw with live colours, which are otherwise made at the first live
+    // record(): a host that paints that way calls it up front, so that no frame waits for a compile.
+    void prepareLiveColours();
     // Clears to the canvas colour and draws every layer of the slot's quads; liveColour: colours from
     // the frame image instead of the quads'.
     void record(VkCommandBuffer cmd, gpu::GpuTimer& timer, glm::vec3 canvas, uint32_t slot = 0,
@@ -143,8 +146,8 @@ private:
     gpu::PipelineHandle subcurvePipeline_, straightPipeline_, texturedStraightPipeline_;
     gpu::PipelineHandle corePipeline_;  // the curly quads' opaque cores, depth only; none without depth_
     gpu::PipelineHandle rawSubcurvePipeline_, rawStraightPipeline_, maskSubcurvePipeline_;  // diagnostic
-    // The painting's pipelines that sample live colours, made at the first live draw (paintingPipeline):
-    // only a host engine's pipelined mode draws one.
+    // The painting's pipelines that sample live colours (prepareLiveColours): only a host engine's
+    // pipelined mode draws one.
     gpu::PipelineHandle liveSubcurvePipeline_, liveStraightPipeline_, liveTexturedStraightPipeline_;
     FragmentQueries queries_;
 };
