@@ -157,6 +157,45 @@ TEST(ImpressionistCoherence, ConvergingStrokesAreDeletedDivergingOnesFilled) {
     EXPECT_TRUE(noEmptyCell(in.strokes(), w, h));
 }
 
+// The strokes a frame takes out (for their fade-out): every one the new list lacks, each as the last
+// frame had it (its centre from before the move) and after the nearest stroke before it in the last
+// order that stays; both ways out: pushed out of the frame by a pan, deleted by a zoom out.
+TEST(ImpressionistCoherence, ReportsTheStrokesItTakesOutAsTheyWere) {
+    const int w = 320, h = 240;
+    const cv::Mat frame = texturedFrame(w, h);
+    for (const cv::Mat& flow : {constantFlow(w, h, 7.5f, -3.f), zoomFlow(w, h, 0.8f)}) {
+        ImpressionistStrokeSet set(ImpressionistParams{}, 3);
+        set.restart(frame);
+        set.advance(frame, zoomFlow(w, h, 0.9f));
+        const std::vector<ImpressionistStroke> last = set.strokes();
+        std::vector<RemovedStroke> removed;
+        const ImpressionistUpdateStats st = set.moveAddDelete(flow, ImpressionistStrokeSet::kNoMotion, &removed);
+        ASSERT_GT(removed.size(), 100u);
+        // The deleted count also holds new strokes deleted at once, which never existed for the caller.
+        EXPECT_GE(removed.size(), st.movedOut);
+        EXPECT_LE(removed.size(), st.movedOut + st.deleted);
+        std::set<uint32_t> now;
+        for (const ImpressionistStroke& s : set.strokes()) now.insert(s.id);
+        // The expected list: the last order's strokes the new one lacks, each after the last one kept.
+        size_t k = 0;
+        std::optional<uint32_t> after;
+        for (const ImpressionistStroke& s : last) {
+            if (now.count(s.id)) {
+                after = s.id;
+                continue;
+            }
+            ASSERT_LT(k, removed.size());
+            const RemovedStroke& r = removed[k++];
+            EXPECT_EQ(r.stroke.id, s.id);
+            EXPECT_EQ(r.stroke.centre, s.centre) << "not where the last frame painted it";
+            EXPECT_EQ(r.stroke.end1, s.end1);
+            EXPECT_EQ(r.stroke.colour, s.colour);
+            EXPECT_EQ(r.after, after);
+        }
+        EXPECT_EQ(k, removed.size());
+    }
+}
+
 TEST(ImpressionistCoherence, DisplayOrderKeepsOldStrokesAndSpreadsNewOnes) {
     const int w = 320, h = 240;
     const cv::Mat frame = texturedFrame(w, h);

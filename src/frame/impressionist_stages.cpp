@@ -180,14 +180,12 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     ImpressionistUpdateStats stats;
     const int thisFrame = frameIndex_;
     const int fadeFrames = params_.impressionist.fadeFrames;
-    uint32_t firstNew = 0;  // the first id born this frame
     const auto moveStrokes = [&] {
         auto t0 = FrameClock::now();
         if (carry_) {
             result.event = FrameEvent::Tracked;
-            firstNew = strokes_.nextId();
-            if (fadeFrames > 0) before_.assign(strokes_.strokes().begin(), strokes_.strokes().end());
-            stats = strokes_.moveAddDelete(flow_, sharedMotion_);
+            const uint32_t firstNew = strokes_.nextId();
+            stats = strokes_.moveAddDelete(flow_, sharedMotion_, fadeFrames > 0 ? &removed_ : nullptr);
             if (fadeFrames > 0) {
                 births_.push_back({firstNew, thisFrame});
                 // Strokes born longer ago than the fade are whole.
@@ -227,7 +225,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     }
     result.stagesMs[Stage::Orientation] += msSince(t0);
     strokes_.shade(shading, &stats);
-    if (carry_ && fadeFrames > 0) updateGhosts(before_, firstNew);
+    if (carry_ && fadeFrames > 0) updateGhosts();
     result.stagesMs[Stage::Orientation] += stats.orientationMs;
     result.stagesMs[Stage::Clipping] += stats.clippingMs;
     result.stagesMs[Stage::Colour] += stats.colourMs;
@@ -335,49 +333,32 @@ float ImpressionistStages::fadeIn(uint32_t id) const {
     return 1.f;
 }
 
-void ImpressionistStages::updateGhosts(const std::vector<ImpressionistStroke>& previous, uint32_t firstNew) {
-    const std::vector<ImpressionistStroke>& now = strokes_.strokes();
+void ImpressionistStages::updateGhosts() {
     const auto carried = [&](glm::vec2 p) {
         const cv::Matx23f& m = sharedMotion_;
         return glm::vec2(m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2));
     };
-    // Strokes deleted (or pushed out) this frame fade out from where they were last painted. The strokes
-    // that stay keep their order (ImpressionistStrokeSet::moveAddDelete), so one walk over both lists,
-    // past the ones born this frame, finds the others.
-    std::vector<Ghost> next;
     std::unordered_set<uint32_t> gone;
-    uint32_t before = kFront;
-    size_t j = 0, stayed = 0;
-    for (const ImpressionistStroke& p : previous) {
-        while (j < now.size() && now[j].id >= firstNew) ++j;
-        if (j < now.size() && now[j].id == p.id) {
-            before = p.id;
-            ++j;
-            ++stayed;
-            continue;
-        }
-        gone.insert(p.id);
-        Ghost g{p, {}, {}, before, params_.impressionist.fadeFrames};
-        drawnEnds(p, params_.impressionist, g.a, g.b);
-        g.a = carried(g.a);
-        g.b = carried(g.b);
-        next.push_back(std::move(g));
-    }
-    const size_t born = size_t(std::count_if(now.begin(), now.end(), [&](const ImpressionistStroke& s) { return s.id >= firstNew; }));
-    if (stayed + born != now.size())
-        throw Error("internal error: the impressionist strokes that stayed changed their order");
-    // The older ghosts fade on, with the motion the frame shares, before this frame's; one whose live
-    // stroke before it went goes to the front.
-    std::vector<Ghost> older;
+    for (const RemovedStroke& r : removed_) gone.insert(r.stroke.id);
+    // The older ghosts fade on, with the motion the frame shares; one whose live stroke before it went
+    // goes to the front.
+    std::vector<Ghost> next;
     for (Ghost& g : ghosts_) {
         if (--g.left <= 0) continue;
         g.a = carried(g.a);
         g.b = carried(g.b);
         if (g.after != kFront && gone.count(g.after)) g.after = kFront;
-        older.push_back(std::move(g));
+        next.push_back(std::move(g));
     }
-    older.insert(older.end(), std::make_move_iterator(next.begin()), std::make_move_iterator(next.end()));
-    ghosts_ = std::move(older);
+    // Strokes deleted (or pushed out) this frame fade out from where they were last painted.
+    for (RemovedStroke& r : removed_) {
+        Ghost g{std::move(r.stroke), {}, {}, r.after.value_or(kFront), params_.impressionist.fadeFrames};
+        drawnEnds(g.stroke, params_.impressionist, g.a, g.b);
+        g.a = carried(g.a);
+        g.b = carried(g.b);
+        next.push_back(std::move(g));
+    }
+    ghosts_ = std::move(next);
 }
 
 }  // namespace impasto

@@ -79,9 +79,9 @@ private:
     static constexpr uint32_t kFront = 0xFFFFFFFFu;
     std::vector<Birth> births_;
     std::vector<Ghost> ghosts_;
-    std::vector<ImpressionistStroke> before_;  // the last frame's strokes, for the ghosts of the deleted
+    std::vector<RemovedStroke> removed_;  // the strokes this frame took out, for their ghosts
     float fadeIn(uint32_t id) const;
-    void updateGhosts(const std::vector<ImpressionistStroke>& previous, uint32_t firstNew);
+    void updateGhosts();
     std::shared_ptr<std::vector<ImpressionistStroke>> published_;  // FrameResult::impressionist
     // Between beginCpu and finishCpu.
     cv::Mat grey_, flow_, histogram_;

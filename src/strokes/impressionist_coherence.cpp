@@ -68,7 +68,8 @@ ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& rgb8, co
     return stats;
 }
 
-ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared) {
+ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared,
+                                                               std::vector<RemovedStroke>* removed) {
     if (flow.type() != CV_32FC2 || flow.cols != width_ || flow.rows != height_)
         throw Error("impressionist: the flow must be CV_32FC2 of the frame's size");
     const auto t0 = std::chrono::steady_clock::now();
@@ -78,6 +79,23 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     // the frame shares is applied exactly; of the rest, steps shorter than flowNoisePx are the flow's
     // noise (params.hpp) and leave the centre where the shared motion put it.
     const float noise2 = params_.flowNoisePx * params_.flowNoisePx;
+    // For the strokes taken out: where each was before the move, and which of the last order go.
+    std::vector<glm::vec2> wasAt;
+    std::vector<uint32_t> idAt;
+    std::vector<char> gone;
+    std::vector<size_t> lastIndex;  // per stroke still in the frame, its place in the last order
+    if (removed) {
+        removed->clear();
+        wasAt.resize(strokes_.size());
+        idAt.resize(strokes_.size());
+        for (size_t i = 0; i < strokes_.size(); ++i) {
+            wasAt[i] = strokes_[i].centre;
+            idAt[i] = strokes_[i].id;
+        }
+        gone.assign(strokes_.size(), 0);
+        lastIndex.reserve(strokes_.size());
+    }
+    std::vector<std::pair<size_t, ImpressionistStroke>> taken;  // with its place in the last order
     // Each centre on its own, over the cores; then those still in the frame, in order, kept in place.
     forEachItem(strokes_, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
@@ -89,13 +107,19 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     std::vector<glm::vec2> centres;
     centres.reserve(old.size());
     size_t kept = 0;
-    for (ImpressionistStroke& s : old) {
+    for (size_t i = 0; i < old.size(); ++i) {
+        ImpressionistStroke& s = old[i];
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_)) {
             centres.push_back(s.centre);
-            if (&old[kept] != &s) old[kept] = std::move(s);
+            if (removed) lastIndex.push_back(i);
+            if (kept != i) old[kept] = std::move(s);
             ++kept;
         } else {
             ++stats.movedOut;
+            if (removed) {
+                gone[i] = 1;
+                taken.emplace_back(i, std::move(s));
+            }
         }
     }
     old.resize(kept);
@@ -205,6 +229,10 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     for (int i : display) {
         if (rep[size_t(i)] != i || (!pruned.empty() && pruned[size_t(i)])) {
             ++stats.deleted;
+            if (removed && i < int(n)) {
+                gone[lastIndex[size_t(i)]] = 1;
+                taken.emplace_back(lastIndex[size_t(i)], std::move(old[size_t(i)]));
+            }
             continue;
         }
         if (i < int(n)) {
@@ -216,6 +244,21 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     }
     // Deleted new strokes never existed for the caller: count them out of both.
     strokes_ = std::move(next);
+    if (removed) {
+        // In the last order, each after the nearest stroke before it that stays, from where it was.
+        std::sort(taken.begin(), taken.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::optional<uint32_t> after;
+        size_t next = 0;
+        for (size_t i = 0; i < gone.size(); ++i) {
+            if (!gone[i]) {
+                after = idAt[i];
+                continue;
+            }
+            ImpressionistStroke& s = taken[next++].second;
+            s.centre = wasAt[i];
+            removed->push_back({std::move(s), after});
+        }
+    }
     ++frame_;
     stats.triangulateMs = msSince(t0);
     return stats;

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -27,6 +28,14 @@ struct ImpressionistUpdateStats {
     double orientationMs = 0.0;
     double clippingMs = 0.0;     // edge image + clipping
     double colourMs = 0.0;
+};
+
+// A stroke moveAddDelete took out (pushed out of the frame or deleted), as it was before the move: as
+// the last frame painted it.
+struct RemovedStroke {
+    ImpressionistStroke stroke;
+    // The nearest stroke before it in the last frame's order that stays, by id; none: nothing before it stays.
+    std::optional<uint32_t> after;
 };
 
 // What a frame's strokes are shaded from. The CPU makes all three from the frame (prepareShading);
@@ -62,7 +71,9 @@ public:
     // The halves of restart() and advance(), for a caller that shades from GPU-made images: place() is the
     // fresh grid without shading.
     void place(int width, int height);
-    ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion);
+    // `removed`, if given, gets the strokes it takes out, in the last frame's order.
+    ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion,
+                                           std::vector<RemovedStroke>* removed = nullptr);
     void shade(const ImpressionistShading& shading, ImpressionistUpdateStats* stats = nullptr);
     ImpressionistShading prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats = nullptr) const;
 
