@@ -13,7 +13,6 @@
 #include "eval/image_metrics.hpp"
 #include "eval/temporal_error.hpp"
 #include "frame/frame_painter.hpp"
-#include "io/video_io.hpp"
 #include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"
 
@@ -49,17 +48,6 @@ std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& fra
     return out;
 }
 
-std::vector<cv::Mat> readFrames(const std::string& path, int n, cv::Size size) {
-    auto source = FrameSource::open(path);
-    std::vector<cv::Mat> frames;
-    cv::Mat f;
-    while (int(frames.size()) < n && source->read(f)) {
-        cv::Mat g;
-        cv::resize(f, g, size, 0, 0, cv::INTER_AREA);
-        frames.push_back(g);
-    }
-    return frames;
-}
 
 double percentile(std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
@@ -169,7 +157,7 @@ TEST_F(GpuTest, ImpressionistNoisyStillStaysStill) {
 // the canvas never shows, and the count neither piles up nor thins out.
 TEST_F(GpuTest, ImpressionistHundredFramesNoHolesBoundedCount) {
     const cv::Size size{320, 240};
-    std::vector<cv::Mat> frames = readFrames(testing::photoPath("vtest.avi"), 88, size);
+    std::vector<cv::Mat> frames = testing::readClip(testing::photoPath("vtest.avi"), 88, size);
     ASSERT_EQ(frames.size(), 88u);
     const testing::KnownMotionClip fast = testing::makeKnownMotionClip(
         testing::photoPath("baboon.jpg"), size, 12, testing::CameraPath{{9.0, -6.0}, 0.02, 1.0, {0, 0}, 1});

@@ -15,7 +15,6 @@
 #include "frame/gpu_reference_images.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/timestamps.hpp"
-#include "io/frame_source.hpp"
 #include "strokes/reference_image.hpp"
 #include "support/field_run.hpp"
 #include "support/gpu_test.hpp"
@@ -206,13 +205,7 @@ TEST_F(GpuTest, ReferenceImagesFromTheGpuPaintTheStill) {
 
 // Carried strokes are re-traced on the GPU's references as well: a clip's frames are the same bytes.
 TEST_F(GpuTest, ReferenceImagesFromTheGpuPaintTheClip) {
-    auto source = FrameSource::open(testing::photoPath("vtest.avi"));
-    std::vector<cv::Mat> frames;
-    cv::Mat f, small;
-    while (frames.size() < 4 && source->read(f)) {
-        cv::resize(f, small, {320, 240}, 0, 0, cv::INTER_AREA);
-        frames.push_back(small.clone());
-    }
+    const std::vector<cv::Mat> frames = testing::readClip(testing::photoPath("vtest.avi"), 4, {320, 240});
     ASSERT_EQ(frames.size(), 4u);
     const std::vector<cv::Mat> cpu = paintClip(ctx(), frames, ComputeSide::Cpu);
     const std::vector<cv::Mat> gpu = paintClip(ctx(), frames, ComputeSide::Gpu);

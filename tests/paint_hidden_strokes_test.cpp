@@ -21,7 +21,6 @@
 #include "base/params.hpp"
 #include "frame/frame_painter.hpp"
 #include "io/brush_files.hpp"
-#include "io/video_io.hpp"
 #include "paint/hidden_strokes.hpp"
 #include "strokes/parallel_tasks.hpp"
 #include "support/gpu_test.hpp"
@@ -259,14 +258,7 @@ TEST_F(GpuTest, WithoutTheHiddenStrokesStillsPaintTheSameBytes) {
 }
 
 TEST_F(GpuTest, WithoutTheHiddenStrokesAClipWithFadesAndBoilingPaintsTheSameBytes) {
-    auto source = FrameSource::open(testing::photoPath("vtest.avi"));
-    std::vector<cv::Mat> frames;
-    cv::Mat f;
-    while (frames.size() < 5 && source->read(f)) {
-        cv::Mat g;
-        cv::resize(f, g, {320, 240}, 0, 0, cv::INTER_AREA);
-        frames.push_back(g);
-    }
+    const std::vector<cv::Mat> frames = testing::readClip(testing::photoPath("vtest.avi"), 5, {320, 240});
     ASSERT_EQ(frames.size(), 5u);
     PaintParams p = impressionistOn(ComputeSide::Cpu);
     p.impressionist.fadeFrames = 3;  // fading strokes born and deleted every frame

@@ -14,7 +14,6 @@
 #include "frame/gpu_harris.hpp"
 #include "gpu/shader_constants.h"
 #include "gpu/timestamps.hpp"
-#include "io/video_io.hpp"
 #include "support/field_run.hpp"
 #include "support/gpu_test.hpp"
 #include "support/known_motion.hpp"
@@ -147,14 +146,7 @@ std::vector<FrameResult> paintClip(gpu::Context& ctx, const std::vector<cv::Mat>
 }
 
 TEST_F(GpuTest, ACurlyClipWithTheGpusCornersIsTheCpusPainting) {
-    auto source = FrameSource::open("/usr/share/doc/opencv-doc/examples/data/vtest.avi");
-    std::vector<cv::Mat> frames;
-    cv::Mat f;
-    while (frames.size() < 6 && source->read(f)) {
-        cv::Mat small;
-        cv::resize(f, small, {320, 240}, 0, 0, cv::INTER_AREA);
-        frames.push_back(small);
-    }
+    const std::vector<cv::Mat> frames = testing::readClip(testing::photoPath("vtest.avi"), 6, {320, 240});
     ASSERT_EQ(frames.size(), 6u);
     const std::vector<FrameResult> cpu = paintClip(ctx(), frames, ComputeSide::Cpu);
     const std::vector<FrameResult> gpu = paintClip(ctx(), frames, ComputeSide::Gpu);

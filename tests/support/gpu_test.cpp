@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "io/frame_source.hpp"
 #include "io/image_io.hpp"
 
 namespace impasto::testing {
@@ -48,6 +49,18 @@ cv::Mat greyPhoto(const std::string& name, cv::Size size) {
     cv::Mat grey;
     cv::cvtColor(loadPhoto(name, size), grey, cv::COLOR_RGB2GRAY);
     return grey;
+}
+
+std::vector<cv::Mat> readClip(const std::string& path, int frames, cv::Size size) {
+    auto source = FrameSource::open(path);
+    std::vector<cv::Mat> out;
+    cv::Mat f;
+    while (int(out.size()) < frames && source->read(f)) {
+        cv::Mat g;
+        cv::resize(f, g, size, 0, 0, cv::INTER_AREA);
+        out.push_back(g);
+    }
+    return out;
 }
 
 }  // namespace impasto::testing

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core/mat.hpp>
@@ -29,6 +30,9 @@ cv::Mat loadPhoto(const std::string& name, cv::Size size = {});
 // The same photo's luminance (CV_8UC1), as the trackers take it.
 cv::Mat greyPhoto(const std::string& name, cv::Size size = {});
 std::string photoPath(const std::string& name);
+// The first `frames` frames of a clip (any input FrameSource opens: a file of opencv-doc's by photoPath,
+// a video, a pattern), resized to `size` by area; fewer where the clip is shorter.
+std::vector<cv::Mat> readClip(const std::string& path, int frames, cv::Size size);
 // A test suite parameterised by photo file names names its tests by the photo without its extension.
 inline std::string photoName(const ::testing::TestParamInfo<const char*>& info) {
     const std::string name = info.param;
