@@ -79,21 +79,12 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     // the frame shares is applied exactly; of the rest, steps shorter than flowNoisePx are the flow's
     // noise (params.hpp) and leave the centre where the shared motion put it.
     const float noise2 = params_.flowNoisePx * params_.flowNoisePx;
-    // For the strokes taken out: where each was before the move, and which of the last order go.
-    std::vector<glm::vec2> wasAt;
-    std::vector<uint32_t> idAt;
-    std::vector<char> gone;
-    std::vector<size_t> lastIndex;  // per stroke still in the frame, its place in the last order
+    // For the strokes taken out: the last order's places, each stroke's from before the move.
     if (removed) {
         removed->clear();
-        wasAt.resize(strokes_.size());
-        idAt.resize(strokes_.size());
-        for (size_t i = 0; i < strokes_.size(); ++i) {
-            wasAt[i] = strokes_[i].centre;
-            idAt[i] = strokes_[i].id;
-        }
-        gone.assign(strokes_.size(), 0);
-        lastIndex.reserve(strokes_.size());
+        last_.resize(strokes_.size());
+        for (size_t i = 0; i < strokes_.size(); ++i) last_[i] = {strokes_[i].centre, strokes_[i].id, false};
+        lastIndex_.clear();
     }
     std::vector<std::pair<size_t, ImpressionistStroke>> taken;  // with its place in the last order
     // Each centre on its own, over the cores; then those still in the frame, in order, kept in place.
@@ -111,13 +102,13 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         ImpressionistStroke& s = old[i];
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_)) {
             centres.push_back(s.centre);
-            if (removed) lastIndex.push_back(i);
+            if (removed) lastIndex_.push_back(i);
             if (kept != i) old[kept] = std::move(s);
             ++kept;
         } else {
             ++stats.movedOut;
             if (removed) {
-                gone[i] = 1;
+                last_[i].gone = true;
                 taken.emplace_back(i, std::move(s));
             }
         }
@@ -230,8 +221,8 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         if (rep[size_t(i)] != i || (!pruned.empty() && pruned[size_t(i)])) {
             ++stats.deleted;
             if (removed && i < int(n)) {
-                gone[lastIndex[size_t(i)]] = 1;
-                taken.emplace_back(lastIndex[size_t(i)], std::move(old[size_t(i)]));
+                last_[lastIndex_[size_t(i)]].gone = true;
+                taken.emplace_back(lastIndex_[size_t(i)], std::move(old[size_t(i)]));
             }
             continue;
         }
@@ -249,13 +240,13 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         std::sort(taken.begin(), taken.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
         std::optional<uint32_t> after;
         size_t next = 0;
-        for (size_t i = 0; i < gone.size(); ++i) {
-            if (!gone[i]) {
-                after = idAt[i];
+        for (const LastPlace& place : last_) {
+            if (!place.gone) {
+                after = place.id;
                 continue;
             }
             ImpressionistStroke& s = taken[next++].second;
-            s.centre = wasAt[i];
+            s.centre = place.centre;
             removed->push_back({std::move(s), after});
         }
     }

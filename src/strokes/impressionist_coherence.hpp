@@ -91,6 +91,16 @@ private:
     uint32_t nextId_ = 0;
     uint64_t frame_ = 0;
     int width_ = 0, height_ = 0;
+    // moveAddDelete's record of the strokes it takes out, kept between frames so that it allocates
+    // nothing: per place in the last order, the stroke's centre before the move, its id, whether it
+    // goes; and per stroke still in the frame after the move, its place in the last order.
+    struct LastPlace {
+        glm::vec2 centre;
+        uint32_t id;
+        bool gone;
+    };
+    std::vector<LastPlace> last_;
+    std::vector<size_t> lastIndex_;
 };
 
 }  // namespace impasto
