@@ -29,8 +29,11 @@ double cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) { return (b.x - a.x) * (c
 int checkMesh(const DelaunayMesh& mesh, double width, double height) {
     const auto pos = [&](int v) { return glm::dvec2(mesh.position(v)); };
     double area = 0.0;
-    int boundary = 0, notDelaunay = 0;
+    int boundary = 0, notDelaunay = 0, triangles = 0, vertices = 0;
+    for (int v = 0; v < mesh.vertexCount(); ++v) vertices += mesh.hasVertex(v);
     for (int t = 0; t < mesh.triangleCount(); ++t) {
+        if (!mesh.alive(t)) continue;
+        ++triangles;
         const glm::dvec2 a = pos(mesh.origin(3 * t)), b = pos(mesh.origin(3 * t + 1)), c = pos(mesh.origin(3 * t + 2));
         const double twice = cross(a, b, c);
         EXPECT_GT(twice, 0.0) << "triangle " << t << " is not positively oriented";
@@ -57,8 +60,8 @@ int checkMesh(const DelaunayMesh& mesh, double width, double height) {
     EXPECT_NEAR(area, width * height, 1e-6 * width * height);
     // A triangulation of a convex polygon with V vertices, B of them on its boundary (as many as boundary
     // edges), has 2V - B - 2 triangles.
-    EXPECT_EQ(mesh.triangleCount(), 2 * mesh.vertexCount() - boundary - 2);
-    return mesh.triangleCount();
+    EXPECT_EQ(triangles, 2 * vertices - boundary - 2);
+    return triangles;
 }
 
 using Tri = std::array<std::pair<float, float>, 3>;
@@ -66,6 +69,7 @@ using Tri = std::array<std::pair<float, float>, 3>;
 std::set<Tri> trianglesOf(const DelaunayMesh& mesh) {
     std::set<Tri> out;
     for (int t = 0; t < mesh.triangleCount(); ++t) {
+        if (!mesh.alive(t)) continue;
         Tri k;
         for (int i = 0; i < 3; ++i) {
             const glm::vec2 p = mesh.position(mesh.origin(3 * t + i));
@@ -233,4 +237,127 @@ TEST(DelaunayMesh, TriangleAtFindsTheHoldingTriangleFromAnyStart) {
                               glm::vec2(NAN, 5.f), glm::vec2(1e30f, 1e30f)})
         EXPECT_EQ(mesh.triangleAt(p), -1) << p.x << "," << p.y;
     EXPECT_GE(mesh.triangleAt({640.f, 480.f}, 12345), 0);  // a corner; a start out of range is ignored
+}
+
+namespace {
+
+// A point on a 1/1024 px lattice inside w x h: the mesh takes it exactly, and points in general
+// position have one Delaunay triangulation, so two meshes of them can be compared triangle for triangle.
+glm::vec2 latticePoint(std::mt19937& rng, int w, int h) {
+    return {float(rng() % uint32_t(w * 1024 - 1) + 1) / 1024.f, float(rng() % uint32_t(h * 1024 - 1) + 1) / 1024.f};
+}
+
+std::set<Tri> freshTriangles(const std::vector<glm::vec2>& points, float w, float h) {
+    DelaunayMesh fresh(w, h);
+    for (const glm::vec2 p : points) fresh.insert(p);
+    return trianglesOf(fresh);
+}
+
+}  // namespace
+
+// Removing vertices leaves the Delaunay triangulation of the rest, the one a fresh mesh of them has;
+// their slots go to the next insertions.
+TEST(DelaunayMesh, RemovalsLeaveTheTriangulationOfTheRest) {
+    const int w = 64, h = 48;
+    std::mt19937 rng(7);
+    DelaunayMesh mesh{float(w), float(h)};
+    std::vector<int> vertex;
+    std::vector<glm::vec2> point;
+    for (int i = 0; i < 1500; ++i) {
+        // Some on the sides, where a vertex's star is open.
+        glm::vec2 p = latticePoint(rng, w, h);
+        if (i % 50 == 0) p.x = 0.f;
+        if (i % 50 == 25) p.y = float(h);
+        const DelaunayMesh::Insertion ins = mesh.insert(p);
+        ASSERT_FALSE(ins.existed);
+        vertex.push_back(ins.vertex);
+        point.push_back(p);
+    }
+    std::vector<size_t> order(vertex.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<char> gone(vertex.size(), 0);
+    for (size_t k = 0; k < order.size() * 2 / 3; ++k) {
+        mesh.remove(vertex[order[k]], k % 2 ? -1 : 3 * mesh.triangleAt(point[order[k]]));
+        gone[order[k]] = 1;
+    }
+    checkMesh(mesh, w, h);
+    std::vector<glm::vec2> rest;
+    for (size_t i = 0; i < point.size(); ++i)
+        if (!gone[i]) rest.push_back(point[i]);
+    EXPECT_EQ(trianglesOf(mesh), freshTriangles(rest, float(w), float(h)));
+    // The freed slots are taken again; the numbers stay below the most there were.
+    const int slots = mesh.vertexCount(), triangleSlots = mesh.triangleCount();
+    for (int i = 0; i < 600; ++i) rest.push_back(latticePoint(rng, w, h)), mesh.insert(rest.back());
+    EXPECT_EQ(mesh.vertexCount(), slots);
+    EXPECT_LE(mesh.triangleCount(), triangleSlots);
+    checkMesh(mesh, w, h);
+    EXPECT_EQ(trianglesOf(mesh), freshTriangles(rest, float(w), float(h)));
+    EXPECT_THROW(mesh.remove(2), Error);  // a corner
+}
+
+// The stroke grid is cocircular everywhere; its vertices, and those on the sides, come out whole.
+TEST(DelaunayMesh, RemovalsFromAGridKeepItValid) {
+    const float w = 40.f, h = 30.f;
+    DelaunayMesh mesh(w, h);
+    std::vector<int> vertex;
+    for (float y = 0.f; y <= h; y += 2.f)
+        for (float x = 0.f; x <= w; x += 2.f)
+            if (const DelaunayMesh::Insertion ins = mesh.insert({x, y}); !ins.existed) vertex.push_back(ins.vertex);
+    std::mt19937 rng(3);
+    std::shuffle(vertex.begin(), vertex.end(), rng);
+    for (size_t k = 0; k < vertex.size(); ++k) {
+        mesh.remove(vertex[k]);
+        if (k % 40 == 0) checkMesh(mesh, w, h);
+    }
+    EXPECT_EQ(checkMesh(mesh, w, h), 2);  // the frame's two triangles again
+}
+
+// Moves, with the vertices the mesh would not move taken out and put in again where they went, end in
+// the triangulation a fresh mesh of the new places has: small steps (flips), large ones (folds), a
+// shared pan, and steps onto and off the sides.
+TEST(DelaunayMesh, MovesEndInTheTriangulationOfTheNewPlaces) {
+    const int w = 80, h = 60;
+    std::mt19937 rng(1997);
+    DelaunayMesh mesh{float(w), float(h)};
+    std::vector<int> vertex;
+    std::vector<glm::vec2> point;
+    for (int i = 0; i < 2000; ++i) {
+        point.push_back(latticePoint(rng, w, h));
+        vertex.push_back(mesh.insert(point.back()).vertex);
+    }
+    std::normal_distribution<float> small(0.f, 0.3f), large(0.f, 6.f);
+    size_t refused = 0;
+    for (int round = 0; round < 6; ++round) {
+        std::vector<std::pair<int, glm::vec2>> moves;
+        std::vector<int> of(size_t(mesh.vertexCount()), -1);  // per vertex, its point
+        for (size_t i = 0; i < point.size(); ++i) {
+            if (round == 2 && i % 3) continue;  // some stay
+            glm::vec2 d = round == 3 ? glm::vec2(1.5f, -0.75f) : glm::vec2(small(rng), small(rng));
+            if (round >= 4 && i % 10 == 0) d = {large(rng), large(rng)};
+            glm::vec2 p = glm::clamp(point[i] + d, glm::vec2(1.f / 1024.f), glm::vec2(float(w), float(h)) - 1.f / 1024.f);
+            p = glm::round(p * 1024.f) / 1024.f;
+            if (round == 5 && i % 97 == 0) p.y = 0.f;  // onto a side
+            point[i] = p;
+            of[size_t(vertex[i])] = int(i);
+            moves.emplace_back(vertex[i], p);
+        }
+        mesh.takeChanged();
+        const std::vector<int> kept = mesh.move(moves);
+        const std::vector<int> changed = mesh.takeChanged();
+        EXPECT_FALSE(changed.empty());
+        refused += kept.size();
+        for (const int v : kept) mesh.remove(v);
+        for (const int v : kept) {
+            const size_t i = size_t(of[size_t(v)]);
+            const DelaunayMesh::Insertion ins = mesh.insert(point[i]);
+            ASSERT_FALSE(ins.existed);
+            vertex[i] = ins.vertex;
+        }
+        checkMesh(mesh, w, h);
+        EXPECT_EQ(trianglesOf(mesh), freshTriangles(point, float(w), float(h))) << "round " << round;
+    }
+    EXPECT_GT(refused, 100u);  // the large steps fold the mesh, and the side vertices do not move
+    EXPECT_THROW(mesh.move({{vertex[0], glm::vec2(-1.f, 5.f)}}), Error);
+    EXPECT_THROW(mesh.move({{1, glm::vec2(5.f, 5.f)}}), Error);  // a corner
 }

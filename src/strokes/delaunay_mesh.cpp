@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "base/error.hpp"
 
@@ -52,15 +53,27 @@ DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices) {
 }
 
 int DelaunayMesh::addTriangle(int a, int b, int c) {
+    if (!freeTriangles_.empty()) {
+        const int t = freeTriangles_.back();
+        freeTriangles_.pop_back();
+        setTriangle(t, a, b, c);
+        return t;
+    }
     const int t = triangles_++;
     if (size_t(triangles_) > stamp_.size()) grow();
     HalfEdge* const e = &half_[3 * size_t(t)];
     e[0] = {a, -1};
     e[1] = {b, -1};
     e[2] = {c, -1};
-    stamp_[size_t(t)] = epoch_;
+    stamp_[size_t(t)] = epoch_;  // a slot never used before: its stamp is unset
     changed_.push_back(t);
     return t;
+}
+
+void DelaunayMesh::freeTriangle(int t) {
+    HalfEdge* const e = &half_[3 * size_t(t)];
+    e[0] = e[1] = e[2] = {-1, -1};
+    freeTriangles_.push_back(t);
 }
 
 void DelaunayMesh::grow() {
@@ -107,7 +120,7 @@ int DelaunayMesh::triangleAt(glm::vec2 p, int start) const {
     if (!(p.x >= 0.f && p.y >= 0.f)) return -1;  // left of or above the frame, by however little
     const std::optional<Site> s = siteOf(p);
     if (!s) return -1;
-    return locate(*s, start >= 0 && start < triangleCount() ? start : 0);
+    return locate(*s, start >= 0 && start < triangleCount() && alive(start) ? start : last_);
 }
 
 int DelaunayMesh::locate(Site p, int start) const {
@@ -134,6 +147,7 @@ int DelaunayMesh::locate(Site p, int start) const {
     }
     // Never expected; a plain scan keeps a bug here from becoming a wrong mesh.
     for (int u = 0; u < triangleCount(); ++u) {
+        if (!alive(u)) continue;
         bool inside = true;
         for (int i = 0; i < 3 && inside; ++i) {
             const Site a = site_[size_t(origin(3 * u + i))], b = site_[size_t(origin(next(3 * u + i)))];
@@ -159,9 +173,16 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
         if (a.x == s.x && a.y == s.y) return {corners[i], true};
         if (orient(a.x, a.y, b.x, b.y, s.x, s.y) == 0) onEdge = 3 * t + i;
     }
-    const int v = vertexCount();
-    position_.push_back(p);
-    site_.push_back(s);
+    int v = vertexCount();
+    if (freeVertices_.empty()) {
+        position_.push_back(p);
+        site_.push_back(s);
+    } else {
+        v = freeVertices_.back();
+        freeVertices_.pop_back();
+        position_[size_t(v)] = p;
+        site_[size_t(v)] = s;
+    }
 
     if (onEdge < 0) {
         // Inside t = (a, b, c): three triangles around p.
@@ -240,6 +261,186 @@ void DelaunayMesh::legalize(int vertex) {
             a = next(b);
         }
     }
+}
+
+void DelaunayMesh::restoreDelaunay() {
+    // Lawson's flip algorithm: in any triangulation an edge that fails the in-circle test has a convex
+    // quadrilateral, so it can be flipped, and flipping such edges until none is left ends in the
+    // Delaunay triangulation. Each flip puts the quadrilateral's four sides on the list.
+    HalfEdge* const e = half_.data();
+    const Site* const site = site_.data();
+    while (!flips_.empty()) {
+        const int h = flips_.back();
+        flips_.pop_back();
+        const int g = e[h].twin;
+        if (g < 0) continue;
+        // h runs a -> b in (a, b, c), g b -> a in (b, a, d); they become (d, b, c) and (c, a, d).
+        const int hn = next(h), hp = prev(h), gn = next(g), gp = prev(g);
+        const Site sa = site[e[h].origin], sb = site[e[hn].origin], sc = site[e[hp].origin], sd = site[e[gp].origin];
+        if (!inCircle(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y, sd.x, sd.y)) continue;
+        const int c = e[hp].origin, d = e[gp].origin, tgp = e[gp].twin, thp = e[hp].twin;
+        e[h] = {d, tgp};
+        e[g] = {c, thp};
+        if (tgp >= 0) e[tgp].twin = h;
+        if (thp >= 0) e[thp].twin = g;
+        e[hp].twin = gp;
+        e[gp].twin = hp;
+        touch(triangleOf(h));
+        touch(triangleOf(g));
+        flips_.insert(flips_.end(), {h, hn, g, gn});
+    }
+}
+
+int DelaunayMesh::leavingEdge(int vertex) const {
+    // The walk to a vertex's own site ends in a triangle that has it as a corner: no triangle holds
+    // another vertex, inside or on an edge.
+    const int t = locate(site_[size_t(vertex)], last_);
+    for (int i = 0; i < 3; ++i)
+        if (origin(3 * t + i) == vertex) return 3 * t + i;
+    throw Error("delaunay: a vertex is not where its site is (the mesh is broken)");
+}
+
+void DelaunayMesh::remove(int vertex, int leaving) {
+    if (vertex < kCorners || vertex >= vertexCount() || !hasVertex(vertex))
+        throw Error("delaunay: vertex " + std::to_string(vertex) + " cannot be removed");
+    const int h0 = leaving >= 0 && leaving < 3 * triangles_ && origin(leaving) == vertex ? leaving : leavingEdge(vertex);
+    // Its star, counter-clockwise, from the side when it lies on one (the star is then open).
+    int first = h0;
+    for (int e = h0;;) {
+        const int o = twin(e);
+        if (o < 0) {
+            first = e;
+            break;
+        }
+        e = next(o);
+        if (e == h0) break;
+    }
+    // The hole's boundary: ring[i] -> ring[i + 1] with outer[i] the half-edge across it (-1 on a side);
+    // an open star closes with the side's straight edge from its last neighbour to its first.
+    std::vector<int> star, ring, outer;
+    for (int e = first;;) {
+        star.push_back(triangleOf(e));
+        ring.push_back(origin(next(e)));
+        outer.push_back(twin(next(e)));
+        const int o = twin(prev(e));
+        if (o < 0) {
+            ring.push_back(origin(prev(e)));
+            outer.push_back(-1);
+            break;
+        }
+        e = o;
+        if (e == first) break;
+    }
+    // Ear clipping: a simple polygon always has an ear, a strictly convex corner whose triangle holds no
+    // other corner of the polygon, on its edges either; its new side goes on the flip list.
+    const auto at = [&](size_t i) { return site_[size_t(ring[i])]; };
+    size_t used = 0;
+    const auto make = [&](size_t ia, size_t ib, size_t ic, int ea, int eb, int ec) {
+        const int t = star[used++];
+        setTriangle(t, ring[ia], ring[ib], ring[ic]);
+        link(3 * t, ea);
+        link(3 * t + 1, eb);
+        link(3 * t + 2, ec);
+        return t;
+    };
+    std::vector<size_t> poly(ring.size());
+    for (size_t i = 0; i < poly.size(); ++i) poly[i] = i;
+    while (poly.size() > 3) {
+        const size_t k = poly.size();
+        size_t ear = k;
+        for (size_t j = 0; j < k && ear == k; ++j) {
+            const size_t ia = poly[(j + k - 1) % k], ib = poly[j], ic = poly[(j + 1) % k];
+            const Site a = at(ia), b = at(ib), c = at(ic);
+            if (orient(a.x, a.y, b.x, b.y, c.x, c.y) <= 0) continue;
+            bool empty = true;
+            for (size_t r = 0; r < k && empty; ++r) {
+                const size_t ir = poly[r];
+                if (ir == ia || ir == ib || ir == ic) continue;
+                const Site p = at(ir);
+                empty = !(orient(a.x, a.y, b.x, b.y, p.x, p.y) >= 0 && orient(b.x, b.y, c.x, c.y, p.x, p.y) >= 0 &&
+                          orient(c.x, c.y, a.x, a.y, p.x, p.y) >= 0);
+            }
+            if (empty) ear = j;
+        }
+        if (ear == k) throw Error("delaunay: the hole of a removed vertex has no ear (the mesh is broken)");
+        const size_t jp = (ear + k - 1) % k;
+        const int t = make(poly[jp], poly[ear], poly[(ear + 1) % k], outer[poly[jp]], outer[poly[ear]], -1);
+        outer[poly[jp]] = 3 * t + 2;  // the polygon's new side, poly[jp] -> poly[ear + 1], is across it
+        flips_.push_back(3 * t + 2);
+        poly.erase(poly.begin() + std::ptrdiff_t(ear));
+    }
+    const int t = make(poly[0], poly[1], poly[2], outer[poly[0]], outer[poly[1]], outer[poly[2]]);
+    last_ = t;
+    for (size_t i = used; i < star.size(); ++i) freeTriangle(star[i]);
+    site_[size_t(vertex)] = {-1, -1};
+    freeVertices_.push_back(vertex);
+    restoreDelaunay();
+}
+
+std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>& moves) {
+    std::vector<int> kept;
+    std::vector<int> slot(size_t(vertexCount()), -1);  // per vertex: its entry in moves while it moves
+    std::vector<Site> to(moves.size());
+    const auto onSide = [&](Site s) { return s.x == 0 || s.y == 0 || s.x == width_ || s.y == height_; };
+    for (size_t i = 0; i < moves.size(); ++i) {
+        const auto [v, p] = moves[i];
+        if (v < kCorners || v >= vertexCount() || !hasVertex(v))
+            throw Error("delaunay: vertex " + std::to_string(v) + " cannot be moved");
+        const std::optional<Site> s = siteOf(p);
+        if (!s)
+            throw Error("delaunay: point (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies outside the frame");
+        const Site now = site_[size_t(v)];
+        if (s->x == now.x && s->y == now.y) {
+            position_[size_t(v)] = p;
+            continue;
+        }
+        // A vertex on a side holds the mesh's boundary straight.
+        if (onSide(now)) {
+            kept.push_back(v);
+            continue;
+        }
+        slot[size_t(v)] = int(i);
+        to[i] = *s;
+    }
+    const auto at = [&](int v) { return slot[size_t(v)] >= 0 ? to[size_t(slot[size_t(v)])] : site_[size_t(v)]; };
+    std::vector<int> affected;
+    for (int t = 0; t < triangles_; ++t) {
+        if (!alive(t)) continue;
+        if (slot[size_t(origin(3 * t))] >= 0 || slot[size_t(origin(3 * t + 1))] >= 0 || slot[size_t(origin(3 * t + 2))] >= 0)
+            affected.push_back(t);
+    }
+    // With the sides fixed, a mesh whose triangles all keep a positive orientation is still a
+    // triangulation of the rectangle. Where one folds or flattens, its moving corners stay; that can
+    // fold a neighbour in turn, and it ends at the latest when none moves (the mesh as it was).
+    for (bool folded = true; folded;) {
+        folded = false;
+        for (const int t : affected) {
+            const int a = origin(3 * t), b = origin(3 * t + 1), c = origin(3 * t + 2);
+            if (slot[size_t(a)] < 0 && slot[size_t(b)] < 0 && slot[size_t(c)] < 0) continue;
+            const Site sa = at(a), sb = at(b), sc = at(c);
+            if (orient(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y) > 0) continue;
+            for (const int v : {a, b, c}) {
+                if (slot[size_t(v)] < 0) continue;
+                slot[size_t(v)] = -1;
+                kept.push_back(v);
+            }
+            folded = true;
+        }
+    }
+    for (size_t i = 0; i < moves.size(); ++i) {
+        const int v = moves[i].first;
+        if (slot[size_t(v)] != int(i)) continue;
+        site_[size_t(v)] = to[i];
+        position_[size_t(v)] = moves[i].second;
+    }
+    for (const int t : affected) {
+        if (slot[size_t(origin(3 * t))] < 0 && slot[size_t(origin(3 * t + 1))] < 0 && slot[size_t(origin(3 * t + 2))] < 0)
+            continue;
+        touch(t);
+        flips_.insert(flips_.end(), {3 * t, 3 * t + 1, 3 * t + 2});
+    }
+    restoreDelaunay();
+    return kept;
 }
 
 }  // namespace impasto

@@ -13,12 +13,18 @@
 // exact integer arithmetic (64 and 128 bits), so near-collinear or cocircular points (the initial
 // 2-px grid is all cocircular quads) can never make the walk or the flips disagree with themselves.
 // Two points on one lattice site are one vertex.
+//
+// Kept from frame to frame (the impressionist strokes ride the flow): vertices move all at once, with
+// Lawson's flips restoring the Delaunay property around the moves, and are taken out again, the hole
+// triangulated anew; a move that would fold the mesh over is refused, and the caller takes that vertex
+// out and inserts it where it went. A slot freed by a removal is taken by the next triangle or vertex.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <new>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -42,9 +48,21 @@ public:
     // p must lie in the rectangle (throws otherwise).
     Insertion insert(glm::vec2 p);
 
+    // Takes out a vertex that is not a corner: its triangles give way to a triangulation of the hole,
+    // made Delaunay by flips. `leaving`, if it is a half-edge from the vertex, spares finding one.
+    void remove(int vertex, int leaving = -1);
+    // Moves moves[i].first to moves[i].second (inside the rectangle; throws otherwise), all at once,
+    // and flips edges until the mesh is Delaunay again. A vertex on the rectangle's sides does not
+    // move, nor does one whose triangles would fold over or flatten with the others' moves: those are
+    // returned, where they were. Every triangle with a moved corner is listed by takeChanged.
+    std::vector<int> move(const std::vector<std::pair<int, glm::vec2>>& moves);
+
+    // Vertex and triangle numbers are below these; a removal leaves free slots among them.
     int vertexCount() const { return int(position_.size()); }
     int triangleCount() const { return triangles_; }
-    // The position a vertex was inserted with (not its lattice site).
+    bool hasVertex(int vertex) const { return site_[size_t(vertex)].x >= 0; }
+    bool alive(int triangle) const { return half_[3 * size_t(triangle)].origin >= 0; }
+    // The position a vertex was inserted with, or moved to (not its lattice site).
     glm::vec2 position(int vertex) const { return position_[size_t(vertex)]; }
 
     // Half-edges: triangle t has 3t, 3t+1, 3t+2, positively oriented ((b - a) x (c - a) > 0: counter-
@@ -60,9 +78,9 @@ public:
     // gets one of the triangles that share it.
     int triangleAt(glm::vec2 p, int start = 0) const;
 
-    // The triangles written (made or changed) since the last call, each once. Every triangle an
-    // insertion makes has the new point as a corner, so after a batch of insertions these are all the
-    // triangles that can be new.
+    // The triangles written (made or changed) since the last call, each once; some may have been freed
+    // since (alive() says). Every triangle an insertion makes has the new point as a corner, so after a
+    // batch of insertions these are all the triangles that can be new.
     std::vector<int> takeChanged();
 
 private:
@@ -84,6 +102,9 @@ private:
     void touch(int t);                             // lists t in changed_ once per epoch
     void link(int a, int b);
     void legalize(int vertex);                     // the edges in flips_, around the new vertex
+    void restoreDelaunay();                        // any edges in flips_, in any triangulation
+    int leavingEdge(int vertex) const;             // a half-edge from the vertex, by a walk
+    void freeTriangle(int t);
 
     int64_t width_, height_;                 // in lattice units
     std::vector<glm::vec2> position_;        // per vertex
@@ -108,6 +129,7 @@ private:
     uint32_t epoch_ = 1;
     int last_ = 0;                           // where the next walk starts
     std::vector<int> flips_;                 // legalize's work list, kept between insertions
+    std::vector<int> freeTriangles_, freeVertices_;
 };
 
 }  // namespace impasto
