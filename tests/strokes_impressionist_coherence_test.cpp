@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.hpp"
 #include "base/params.hpp"
 #include "strokes/impressionist_coherence.hpp"
 #include "strokes/impressionist_delaunay.hpp"
@@ -565,4 +567,76 @@ TEST(ImpressionistDelaunay, InsertionOrderIsTheSortedKeysWithTiesByIndex) {
     }
     EXPECT_EQ(rounds.size(), 3u) << "the three rounds, the sparse ones first";
     EXPECT_TRUE(insertionOrder({}).empty());
+}
+
+namespace {
+
+// A refinement's lists as positions, so that two refinements that number their added points differently
+// compare: the edges as sorted position pairs (each as often as listed), the added points sorted, and the
+// removable points' positions.
+struct RefinementByPlace {
+    std::multiset<std::pair<std::pair<float, float>, std::pair<float, float>>> edges;
+    std::multiset<std::pair<float, float>> added, removable;
+};
+
+RefinementByPlace byPlace(const std::vector<glm::vec2>& points, const DelaunayRefinement& r) {
+    const auto at = [&](int i) {
+        const glm::vec2 p = size_t(i) < points.size() ? points[size_t(i)] : r.added[size_t(i) - points.size()];
+        return std::pair(p.x, p.y);
+    };
+    RefinementByPlace out;
+    for (const auto& [a, b] : r.edges) out.edges.insert(std::minmax(at(a), at(b)));
+    for (const glm::vec2 p : r.added) out.added.insert({p.x, p.y});
+    for (size_t i = 0; i < r.removable.size(); ++i)
+        if (r.removable[i]) out.removable.insert(at(int(i)));
+    return out;
+}
+
+}  // namespace
+
+// The mesh kept from frame to frame gives what a fresh triangulation of the same points gives, frame after
+// frame: the strokes' centres drift, pan, fold past each other and leave the frame, some are deleted, the
+// added points join them, and a new stroke now and then has no vertex yet.
+TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
+    const int w = 96, h = 72;
+    RefineRules rules;
+    rules.maxArea = 2.f;
+    rules.maxRadius = 1.55f;
+    rules.redundantFraction = 0.85f;
+    std::mt19937 rng(2011);
+    std::uniform_real_distribution<float> ux(0.f, float(w)), uy(0.f, float(h));
+    std::vector<glm::vec2> points;
+    for (int i = 0; i < 1800; ++i) points.emplace_back(ux(rng), uy(rng));
+    std::vector<int> vertices;
+    StrokeMesh kept(w, h);
+    std::normal_distribution<float> jitter(0.f, 0.2f), fold(0.f, 4.f);
+    size_t compared = 0;
+    for (int frame = 0; frame < 8; ++frame) {
+        const DelaunayRefinement fresh = refineMesh(points, w, h, rules);
+        const DelaunayRefinement ours = kept.refine(points, vertices, rules);
+        ASSERT_EQ(ours.vertex.size(), points.size() + ours.added.size());
+        ASSERT_EQ(fresh.removable.size(), ours.removable.size());
+        const RefinementByPlace a = byPlace(points, ours), b = byPlace(points, fresh);
+        EXPECT_TRUE(a.edges == b.edges) << "frame " << frame;
+        EXPECT_TRUE(a.added == b.added) << "frame " << frame << ": " << a.added.size() << " against " << b.added.size();
+        EXPECT_TRUE(a.removable == b.removable) << "frame " << frame;
+        compared += ours.edges.size();
+        // The next frame's points: these and the added ones, less some deleted, moved; each keeps its vertex.
+        std::vector<glm::vec2> next;
+        std::vector<int> nextVertices;
+        for (size_t i = 0; i < ours.vertex.size(); ++i) {
+            if (rng() % 50 == 0) continue;  // deleted
+            glm::vec2 p = i < points.size() ? points[i] : ours.added[i - points.size()];
+            if (frame % 3 == 1) p += glm::vec2(1.25f, 0.5f);  // a pan, which pushes some out
+            else if (p.x < float(w) / 2.f) p += glm::vec2(jitter(rng), jitter(rng));
+            if (frame >= 4 && rng() % 40 == 0) p += glm::vec2(fold(rng), fold(rng));  // past its neighbours
+            if (!(p.x >= 0.f && p.y >= 0.f && p.x < float(w) && p.y < float(h))) continue;
+            next.push_back(p);
+            nextVertices.push_back(rng() % 200 == 0 ? -1 : ours.vertex[i]);
+        }
+        points = std::move(next);
+        vertices = std::move(nextVertices);
+    }
+    EXPECT_GT(compared, 8u * 9000u);
+    EXPECT_THROW(kept.refine(points, std::vector<int>(3, -1), rules), Error);  // vertices for other points
 }

@@ -48,6 +48,8 @@ void ImpressionistStrokeSet::place(int width, int height) {
     strokes_ = initialStrokes(width_, height_, params_, seed_ ^ (frame_ * 0x9E3779B97F4A7C15ull));
     for (auto& s : strokes_) s.id += nextId_;
     nextId_ += uint32_t(strokes_.size());
+    mesh_.emplace(width_, height_);
+    vertex_.clear();
     ++frame_;
 }
 
@@ -96,12 +98,16 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     });
     std::vector<ImpressionistStroke>& old = strokes_;
     std::vector<glm::vec2> centres;
+    std::vector<int> vertices;  // per centre, its vertex in the kept mesh
     centres.reserve(old.size());
+    const bool meshed = vertex_.size() == old.size();  // else the mesh is made afresh
+    if (meshed) vertices.reserve(old.size());
     size_t kept = 0;
     for (size_t i = 0; i < old.size(); ++i) {
         ImpressionistStroke& s = old[i];
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_)) {
             centres.push_back(s.centre);
+            if (meshed) vertices.push_back(vertex_[i]);
             if (removed) lastIndex_.push_back(i);
             if (kept != i) old[kept] = std::move(s);
             ++kept;
@@ -161,7 +167,8 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         }
         rep = std::move(replaced);
     };
-    const DelaunayRefinement mesh = refineMesh(centres, width_, height_, rules, orderAndClose);
+    if (!mesh_) mesh_.emplace(width_, height_);
+    const DelaunayRefinement mesh = mesh_->refine(centres, vertices, rules, orderAndClose);
     stats.refineRounds = mesh.rounds;
     const size_t m = mesh.added.size();
 
@@ -217,6 +224,7 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
 
     std::vector<ImpressionistStroke> next;
     next.reserve(n + m);
+    vertex_.clear();
     for (int i : display) {
         if (rep[size_t(i)] != i || (!pruned.empty() && pruned[size_t(i)])) {
             ++stats.deleted;
@@ -226,6 +234,7 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
             }
             continue;
         }
+        vertex_.push_back(mesh.vertex[size_t(i)]);
         if (i < int(n)) {
             next.push_back(std::move(old[size_t(i)]));
         } else {

@@ -14,6 +14,7 @@
 #include <opencv2/core/matx.hpp>
 
 #include "base/params.hpp"
+#include "strokes/impressionist_delaunay.hpp"
 #include "strokes/impressionist_orientation.hpp"
 #include "strokes/impressionist_stroke.hpp"
 
@@ -101,6 +102,10 @@ private:
     };
     std::vector<LastPlace> last_;
     std::vector<size_t> lastIndex_;
+    // The Delaunay mesh of the centres, kept from frame to frame, and per stroke its vertex there (-1:
+    // none yet); place() starts it afresh.
+    std::optional<StrokeMesh> mesh_;
+    std::vector<int> vertex_;
 };
 
 }  // namespace impasto

@@ -6,6 +6,9 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <numeric>
+#include <string>
+#include <tuple>
 #include <utility>
 
 #include <glm/vec2.hpp>
@@ -164,62 +167,125 @@ DelaunayRefinement refineByArea(const std::vector<glm::vec2>& points, int width,
 
 DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, int height, const RefineRules& rules,
                               const std::function<void(const DelaunayRefinement&)>& beside) {
+    return StrokeMesh(width, height).refine(points, {}, rules, beside);
+}
+
+StrokeMesh::StrokeMesh(int width, int height) : width_(width), height_(height) {
     if (width <= 0 || height <= 0) throw Error("refineByArea: empty frame");
+}
+
+DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, const std::vector<int>& vertices,
+                                      const RefineRules& rules,
+                                      const std::function<void(const DelaunayRefinement&)>& beside) {
     if (!(rules.maxArea > 0.f)) throw Error("refineByArea: maxArea must be > 0");
     if (!(rules.maxRadius >= 0.f) || !(rules.redundantFraction >= 0.f && rules.redundantFraction < 1.f))
         throw Error("refineByArea: maxRadius must be >= 0 and redundantFraction in [0, 1)");
+    if (!vertices.empty() && vertices.size() != points.size())
+        throw Error("refineMesh: " + std::to_string(vertices.size()) + " vertices for " + std::to_string(points.size()) + " points");
+    const int width = width_, height = height_;
     const float maxArea = rules.maxArea, maxRadius = rules.maxRadius;
     DelaunayRefinement result;
     const int n = int(points.size());
-    // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
+    result.vertex.assign(size_t(n), -1);
     const float guardStep = std::max(1.f, std::sqrt(2.f * maxArea));
-    DelaunayMesh mesh(float(width), float(height),
-                      size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8);
-    // Per vertex: its point index (n + k for added[k]), or -1 for the corners and guards.
-    std::vector<int> owner(DelaunayMesh::kCorners, -1);
-    owner.reserve(size_t(n) + size_t(n) / 10);
-    const auto insert = [&](glm::vec2 p) {
-        const DelaunayMesh::Insertion ins = mesh.insert(p);
-        if (!ins.existed) owner.push_back(-1);
-        return ins;
-    };
-
-    // §3.C: the corners make the triangulation cover the whole frame even when the flow pulled the
-    // strokes away from its border; the mesh starts from them. Guard vertices along the sides, a stroke
-    // spacing apart, keep the triangles along the frame small, so that a strip between a side and the
-    // strokes is split by the area test into pieces a stroke's size, not into long fans from the
-    // corners. Like the corners they are not strokes.
-    const auto guardSide = [&](glm::vec2 from, glm::vec2 to) {
-        const int steps = std::max(1, int(std::ceil(glm::distance(from, to) / guardStep)));
-        for (int k = 1; k < steps; ++k) insert(from + (to - from) * (float(k) / float(steps)));
-    };
-    const glm::vec2 c00{0.f, 0.f}, c10{float(width), 0.f}, c11{float(width), float(height)}, c01{0.f, float(height)};
-    guardSide(c00, c10);
-    guardSide(c10, c11);
-    guardSide(c11, c01);
-    guardSide(c01, c00);
-    // Insertion order: a biased randomised order (after Amenta, Choi, Rote 2003) of three rounds, 1/64,
-    // 7/64 and 7/8 of the points by a hash of their index, each in Morton order. Morton order alone keeps
-    // the walks short but grows the mesh from one corner, so each point lands in the long triangles
-    // between that front and the far sides and takes ~10 flips (1.2 G instructions a frame at 200k
-    // strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh costs 0.85 G.
-    // Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
-    for (const int i : insertionOrder(points)) {
-        const DelaunayMesh::Insertion ins = insert(points[size_t(i)]);
+    std::vector<int>& owner = owner_;
+    // A point on a vertex of its own owns it; one on another point's site gets a zero-length edge to that
+    // point, and one on a corner or guard no vertex (the closeness test cannot see it).
+    const auto insertPoint = [&](int i) {
+        const DelaunayMesh::Insertion ins = mesh_->insert(points[size_t(i)]);
+        if (size_t(ins.vertex) >= owner.size()) owner.resize(size_t(ins.vertex) + 1, -1);
         if (!ins.existed) {
             owner[size_t(ins.vertex)] = i;
+            result.vertex[size_t(i)] = ins.vertex;
         } else if (owner[size_t(ins.vertex)] >= 0) {
-            result.edges.emplace_back(owner[size_t(ins.vertex)], i);  // same position: a zero-length edge
+            result.edges.emplace_back(owner[size_t(ins.vertex)], i);
         }
-        // else on a corner or guard: no vertex of its own; the closeness test cannot see it
+    };
+    const bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_;
+    if (fresh) {
+        // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
+        mesh_.emplace(float(width), float(height),
+                      size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8);
+        guardStep_ = guardStep;
+        owner.assign(DelaunayMesh::kCorners, -1);
+        owner.reserve(size_t(n) + size_t(n) / 10);
+        // §3.C: the corners make the triangulation cover the whole frame even when the flow pulled the
+        // strokes away from its border; the mesh starts from them. Guard vertices along the sides, a
+        // stroke spacing apart, keep the triangles along the frame small, so that a strip between a side
+        // and the strokes is split by the area test into pieces a stroke's size, not into long fans from
+        // the corners. Like the corners they are not strokes.
+        const auto guardSide = [&](glm::vec2 from, glm::vec2 to) {
+            const int steps = std::max(1, int(std::ceil(glm::distance(from, to) / guardStep)));
+            for (int k = 1; k < steps; ++k)
+                if (!mesh_->insert(from + (to - from) * (float(k) / float(steps))).existed) owner.push_back(-1);
+        };
+        const glm::vec2 c00{0.f, 0.f}, c10{float(width), 0.f}, c11{float(width), float(height)}, c01{0.f, float(height)};
+        guardSide(c00, c10);
+        guardSide(c10, c11);
+        guardSide(c11, c01);
+        guardSide(c01, c00);
+        firstStroke_ = mesh_->vertexCount();
+        // Insertion order: a biased randomised order (after Amenta, Choi, Rote 2003) of three rounds, 1/64,
+        // 7/64 and 7/8 of the points by a hash of their index, each in Morton order. Morton order alone
+        // keeps the walks short but grows the mesh from one corner, so each point lands in the long
+        // triangles between that front and the far sides and takes ~10 flips (1.2 G instructions a frame
+        // at 200k strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh
+        // costs 0.85 G. Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
+        for (const int i : insertionOrder(points)) insertPoint(i);
+    } else {
+        // The last frame's mesh: the strokes' vertices no point names go, the others move to their
+        // points, and the points with none, or whose move the mesh refused, go in.
+        DelaunayMesh& mesh = *mesh_;
+        std::fill(owner.begin() + firstStroke_, owner.end(), -1);
+        std::vector<int> pending;
+        for (int i = 0; i < n; ++i) {
+            const int v = vertices[size_t(i)];
+            if (v >= firstStroke_ && v < mesh.vertexCount() && mesh.hasVertex(v) && owner[size_t(v)] < 0)
+                owner[size_t(v)] = i;
+            else
+                pending.push_back(i);
+        }
+        std::vector<int> leaving(owner.size(), -1);
+        for (int t = 0; t < mesh.triangleCount(); ++t)
+            if (mesh.alive(t))
+                for (int k = 0; k < 3; ++k) leaving[size_t(mesh.origin(3 * t + k))] = 3 * t + k;
+        for (int v = firstStroke_; v < mesh.vertexCount(); ++v)
+            if (mesh.hasVertex(v) && owner[size_t(v)] < 0) mesh.remove(v, leaving[size_t(v)]);
+        std::vector<std::pair<int, glm::vec2>> moves;
+        for (int v = firstStroke_; v < int(owner.size()); ++v) {
+            const int i = owner[size_t(v)];
+            if (i >= 0 && mesh.position(v) != points[size_t(i)]) moves.emplace_back(v, points[size_t(i)]);
+        }
+        for (const int v : mesh.move(moves)) {
+            pending.push_back(owner[size_t(v)]);
+            owner[size_t(v)] = -1;
+            mesh.remove(v);
+        }
+        for (int v = firstStroke_; v < int(owner.size()); ++v)
+            if (owner[size_t(v)] >= 0) result.vertex[size_t(owner[size_t(v)])] = v;
+        // In Morton order, as the walks like them.
+        std::sort(pending.begin(), pending.end(), [&](int a, int b) {
+            const uint32_t ka = mortonKey(points[size_t(a)]), kb = mortonKey(points[size_t(b)]);
+            return ka != kb ? ka < kb : a < b;
+        });
+        for (const int i : pending) insertPoint(i);
     }
+    DelaunayMesh& mesh = *mesh_;
 
     // Strokes are the vertices with an owner; corners and guards are not.
     const auto isStroke = [&](int v) { return owner[size_t(v)] >= 0; };
     // The split test of triangle t: its area (the paper), or, for a face of three strokes when maxRadius
     // is set, the radius of its circumcircle, which holds no stroke centre. If so, its Steiner point.
     const auto split = [&](int t, std::vector<glm::vec2>& out) {
-        const int a = mesh.origin(3 * t), b = mesh.origin(3 * t + 1), c = mesh.origin(3 * t + 2);
+        // From its lowest corner (by y, then x): the float arithmetic below then gives a triangle the same
+        // result however a mesh happens to number its corners.
+        int a = mesh.origin(3 * t), b = mesh.origin(3 * t + 1), c = mesh.origin(3 * t + 2);
+        const auto lower = [&](int u, int v) {
+            const glm::vec2 pu = mesh.position(u), pv = mesh.position(v);
+            return pu.y < pv.y || (pu.y == pv.y && pu.x < pv.x);
+        };
+        if (lower(b, a) && !lower(c, b)) std::tie(a, b, c) = std::tuple(b, c, a);
+        else if (lower(c, a) && lower(c, b)) std::tie(a, b, c) = std::tuple(c, a, b);
         const glm::vec2 pa = mesh.position(a), pb = mesh.position(b), pc = mesh.position(c);
         const float area = triangleArea(pa, pb, pc);
         bool large;
@@ -235,31 +301,45 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
     };
 
     std::vector<glm::vec2> steiner;
-    mesh.takeChanged();
+    std::vector<int> touched;  // the triangles made or changed this frame, for the removable flags
     constexpr int kTrianglesPerTask = 16384;  // the passes over every triangle split in chunks of this many
     {
-        // Every triangle's test on its own, over the cores, each task's points joined in task order: the
-        // same list as one pass over the triangles.
-        const int triangles = mesh.triangleCount();
-        const size_t tasks = size_t((triangles + kTrianglesPerTask - 1) / kTrianglesPerTask);
+        // The triangles to test: all of a fresh mesh; of a kept one, those that changed since the last
+        // frame's refinement left none too large (up to its maxRounds), in triangle order. Each test on
+        // its own, over the cores, each task's points joined in task order: the same list as one pass.
+        std::vector<int> candidates = mesh.takeChanged();
+        touched = candidates;
+        if (fresh) {
+            candidates.resize(size_t(mesh.triangleCount()));
+            std::iota(candidates.begin(), candidates.end(), 0);
+        } else {
+            std::erase_if(candidates, [&](int t) { return !mesh.alive(t); });
+            std::sort(candidates.begin(), candidates.end());
+        }
+        const int count = int(candidates.size());
+        const size_t tasks = size_t((count + kTrianglesPerTask - 1) / kTrianglesPerTask);
         std::vector<std::vector<glm::vec2>> found(tasks);
-        forEachTask(tasks, workerCount(size_t(triangles), kTrianglesPerTask), [&](size_t task) {
-            const int end = std::min(triangles, int(task + 1) * kTrianglesPerTask);
-            for (int t = int(task) * kTrianglesPerTask; t < end; ++t) split(t, found[task]);
+        forEachTask(tasks, workerCount(size_t(count), kTrianglesPerTask), [&](size_t task) {
+            const int end = std::min(count, int(task + 1) * kTrianglesPerTask);
+            for (int k = int(task) * kTrianglesPerTask; k < end; ++k) split(candidates[size_t(k)], found[task]);
         });
         for (const std::vector<glm::vec2>& f : found) steiner.insert(steiner.end(), f.begin(), f.end());
     }
     for (int round = 0; round < rules.maxRounds && !steiner.empty(); ++round) {
         ++result.rounds;
         for (const glm::vec2& p : steiner) {
-            const DelaunayMesh::Insertion ins = insert(p);
+            const DelaunayMesh::Insertion ins = mesh.insert(p);
             if (ins.existed) continue;
+            if (size_t(ins.vertex) >= owner.size()) owner.resize(size_t(ins.vertex) + 1, -1);
             owner[size_t(ins.vertex)] = n + int(result.added.size());
+            result.vertex.push_back(ins.vertex);
             result.added.push_back(p);
         }
         // Only triangles this round made can be new, and each has one of its vertices as a corner.
         steiner.clear();
-        for (int t : mesh.takeChanged()) split(t, steiner);
+        const std::vector<int> changed = mesh.takeChanged();
+        for (int t : changed) split(t, steiner);
+        touched.insert(touched.end(), changed.begin(), changed.end());
     }
 
     // The edge list for the closeness test: each triangle's edges between two strokes, in triangle order.
@@ -277,7 +357,8 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
                 if (f <= 0.f) return;
                 std::vector<int> out(owner.size(), -1);
                 int* const o = out.data();
-                for (int h = 0, end = 3 * triangles; h < end; ++h) o[mesh.origin(h)] = h;
+                for (int h = 0, end = 3 * triangles; h < end; ++h)
+                    if (const int v = mesh.origin(h); v >= 0) o[v] = h;  // a free slot's origins are -1
                 outEdge = std::move(out);
                 return;
             }
@@ -288,6 +369,7 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
             const int* const own = owner.data();
             for (int t = first; t < end; ++t) {
                 const int h = 3 * t;
+                if (!mesh.alive(t)) continue;
                 const int o[3] = {own[mesh.origin(h)], own[mesh.origin(h + 1)], own[mesh.origin(h + 2)]};
                 for (int i = 0; i < 3; ++i) {
                     const int oa = o[i], ob = o[i == 2 ? 0 : i + 1];
@@ -316,9 +398,17 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
         const double meanBound = maxRadius > 0.f ? std::max(1.2990381 * double(radiusBound) * double(radiusBound), double(areaBound))
                                                  : double(areaBound);
         result.removable.assign(size_t(n) + result.added.size(), 0);
-        // Each vertex alone, over the cores: a flag depends on the vertex's own star only. `beside` first,
-        // as one more task, which reads nothing the flags' tasks write.
+        // A flag depends on the vertex's own star only: a kept mesh works it out again for the corners of
+        // the triangles that changed (a moved vertex changes all of its own) and keeps the rest.
         const int vertexCount = int(owner.size());
+        std::vector<char> dirty(size_t(vertexCount), fresh ? 1 : 0);
+        if (!fresh)
+            for (const int t : touched)
+                if (mesh.alive(t))
+                    for (int k = 0; k < 3; ++k) dirty[size_t(mesh.origin(3 * t + k))] = 1;
+        removable_.resize(size_t(vertexCount), 0);
+        // Each vertex alone, over the cores. `beside` first, as one more task, which reads nothing the
+        // flags' tasks write.
         constexpr int kVerticesPerTask = 8192;
         const size_t chunks = size_t((vertexCount + kVerticesPerTask - 1) / kVerticesPerTask), first = beside ? 1 : 0;
         forEachTask(first + chunks, workerCount(size_t(vertexCount), kVerticesPerTask) + first, [&](size_t task) {
@@ -330,27 +420,22 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
             std::vector<glm::vec2> ring;
             std::vector<char> ringIsStroke;
             const int end = std::min(vertexCount, (chunk + 1) * kVerticesPerTask);
-            for (int v = std::max(DelaunayMesh::kCorners, chunk * kVerticesPerTask); v < end; ++v) {
-                const int index = owner[size_t(v)];
+            const auto removableStar = [&](int v) {
                 const int e0 = outEdge[size_t(v)];
-                if (index < 0 || e0 < 0) continue;
+                if (e0 < 0) return false;
                 const glm::vec2 org = mesh.position(v);
                 ring.clear();
                 ringIsStroke.clear();
                 // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
-                bool closed = true;
                 int e = e0;
                 do {
                     const int w = mesh.origin(DelaunayMesh::next(e));
                     ring.push_back(mesh.position(w));
                     ringIsStroke.push_back(isStroke(w));
                     e = mesh.twin(DelaunayMesh::prev(e));
-                    if (e < 0) {
-                        closed = false;
-                        break;
-                    }
+                    if (e < 0) return false;
                 } while (e != e0 && ring.size() < 64);
-                if (!closed || e != e0 || ring.size() < 3) continue;
+                if (e != e0 || ring.size() < 3) return false;
                 double starArea = 0.0;
                 glm::dvec2 a(ring[0] - org);
                 for (size_t i = 0; i < ring.size(); ++i) {
@@ -358,11 +443,16 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
                     starArea += a.x * b.y - a.y * b.x;
                     a = b;
                 }
-                if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) continue;
+                if (0.5 * std::abs(starArea) / double(ring.size() - 2) > meanBound) return false;
                 const RemovalCost cost = removalCost({org.x, org.y}, ring, ringIsStroke);
-                const bool fits = maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
-                                                  : cost.maxArea <= areaBound;
-                result.removable[size_t(index)] = fits;
+                return maxRadius > 0.f ? cost.maxStrokeRadius <= radiusBound && cost.maxBorderArea <= areaBound
+                                       : cost.maxArea <= areaBound;
+            };
+            for (int v = std::max(DelaunayMesh::kCorners, chunk * kVerticesPerTask); v < end; ++v) {
+                const int index = owner[size_t(v)];
+                if (index < 0) continue;
+                if (dirty[size_t(v)]) removable_[size_t(v)] = removableStar(v);
+                result.removable[size_t(index)] = removable_[size_t(v)];
             }
         });
     }

@@ -6,10 +6,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include <glm/vec2.hpp>
+
+#include "strokes/delaunay_mesh.hpp"
 
 namespace impasto {
 
@@ -24,6 +27,9 @@ struct DelaunayRefinement {
     // the bound that applies to it (RefineRules), so the point is not needed for coverage. 0 for points
     // on the hull, on a corner or guard vertex, or sharing a vertex with another point.
     std::vector<char> removable;
+    // Per point (indexed as in edges): its vertex in the StrokeMesh, for the next frame's refine; -1 when
+    // it shares another point's vertex or lies on a corner or guard vertex.
+    std::vector<int> vertex;
 };
 
 // When a triangle of the mesh is too large and gets a new vertex.
@@ -52,6 +58,30 @@ struct RefineRules {
 // not the flags overlaps them.
 DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, int height, const RefineRules& rules,
                               const std::function<void(const DelaunayRefinement&)>& beside = {});
+
+// refineMesh's mesh kept from one frame to the next. The strokes ride the flow, so most of a frame's
+// triangulation is the last one's: moving its vertices (Lawson's flips where an edge stops being
+// Delaunay), taking out the strokes that went and putting in the points that came cost a fraction of
+// triangulating anew. The result is refineMesh's, up to the order of its lists and the choice among
+// cocircular points' triangulations: the split test starts from the triangles that changed.
+class StrokeMesh {
+public:
+    StrokeMesh(int width, int height);
+    // refineMesh of this frame's points, where vertices[i] is the vertex the last refine gave points[i]
+    // (DelaunayRefinement::vertex) or -1. The strokes' vertices no point names are taken out. With no
+    // vertices, or other rules' guard spacing, the mesh is made afresh.
+    DelaunayRefinement refine(const std::vector<glm::vec2>& points, const std::vector<int>& vertices,
+                              const RefineRules& rules,
+                              const std::function<void(const DelaunayRefinement&)>& beside = {});
+
+private:
+    int width_, height_;
+    std::optional<DelaunayMesh> mesh_;
+    float guardStep_ = 0.f;
+    int firstStroke_ = 0;     // vertices below it are the corners and guards
+    std::vector<int> owner_;  // per vertex: its point this frame (n + k for added[k]), -1 for none
+    std::vector<char> removable_;  // per stroke vertex: its removable flag, kept while its star is
+};
 
 // The order refineMesh inserts the points in: by insertionKey (its round, then Morton order), equal keys by
 // index, as std::sort of (key, index) pairs would give, by a stable radix sort of the keys' 34 bits.
