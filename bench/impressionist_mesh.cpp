@@ -1,7 +1,9 @@
 // The impressionist style's bookkeeping alone (Litwinowicz 1997 §3.C: centres moved by the optical
 // flow, the Delaunay mesh refined, strokes added and deleted; the bench's "triangulation" stage) on raw
 // RGB frames, with no Vulkan driver, so that `valgrind --tool=callgrind` can count its instructions.
-// The flow is the bench's (DIS on the frames). Only frames 1.. are measured, and callgrind counts the
+// The flow is the bench's (DIS on the frames), and the motion the frame shares is measured from tracked
+// features and kept out of the flow's noise test as the impasto command does (a still camera's
+// estimate moves every centre by a few thousandths of a pixel). Only frames 1.. are measured, and callgrind counts the
 // bookkeeping alone (CALLGRIND_START/STOP_INSTRUMENTATION around it; run with --instr-atstart=no).
 // Its parts that split over the cores use a pool of IMPASTO_CPU_THREADS threads (the cores when unset), as
 // the impasto command's do; bench/impressionist_mesh.sh counts instructions with one.
@@ -17,6 +19,8 @@
 #include "strokes/impressionist_coherence.hpp"
 #include "strokes/parallel_tasks.hpp"
 #include "track/dense_flow.hpp"
+#include "track/dominant_motion.hpp"
+#include "track/feature_tracker.hpp"
 
 using namespace impasto;
 
@@ -26,16 +30,24 @@ int main(int argc, char** argv) {
 
     WorkerPool pool(cpuThreadsFromEnvironment());
     UsePool use(pool);
-    const ImpressionistParams params = defaultParams().impressionist;
-    ImpressionistStrokeSet strokes(params, defaultParams().seed);
+    const PaintParams all = defaultParams();
+    const ImpressionistParams& params = all.impressionist;
+    ImpressionistStrokeSet strokes(params, all.seed);
     strokes.restart(frames[0]);
     std::vector<double> ms;
-    cv::Mat previous = flowGrey(frames[0]);
+    FeatureTracker tracker(all.tracker);
+    FlowTextureBuffers texture;
+    cv::Mat previous = flowGrey(frames[0]), response;
+    tracker.track(previous);
+    double previousNoise = noiseSigma(previous, response);
     for (size_t i = 1; i < frames.size(); ++i) {
         const cv::Mat grey = flowGrey(frames[i]);
-        const cv::Mat flow = denseFlow(previous, grey, params.flow);
+        cv::Mat flow = denseFlow(previous, grey, params.flow);
+        const cv::Matx23f shared = dominantMotion(tracker.track(grey), grey.size(), all.coherence.minMatches).affine;
+        keepMeasurableFlow(flow, previous, previousNoise, shared, params.flowTextureToNoise, texture);
+        previousNoise = noiseSigma(grey, response);
         CALLGRIND_START_INSTRUMENTATION;
-        const ImpressionistUpdateStats st = strokes.moveAddDelete(flow);
+        const ImpressionistUpdateStats st = strokes.moveAddDelete(flow, shared);
         CALLGRIND_STOP_INSTRUMENTATION;
         ms.push_back(st.triangulateMs);
         std::printf("frame %zu: %zu strokes, %zu added, %zu deleted, %d refinement rounds | triangulation %.1f ms\n", i,

@@ -30,6 +30,24 @@ bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_
     return det > 0;
 }
 
+// inCircle, decided in doubles where that is sure (after Shewchuk 1997, whose error bound for the
+// in-circle determinant from exact differences is (10 + 96 eps) eps times its permanent): the moves'
+// flips test edges whose points have drifted off the stroke grid, so few tests are close enough to 0 to
+// need the exact products, which insertions into the grid's cocircular quads always do.
+bool inCircleFiltered(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx, int64_t dy) {
+    const double adx = double(ax - dx), ady = double(ay - dy), bdx = double(bx - dx), bdy = double(by - dy),
+                 cdx = double(cx - dx), cdy = double(cy - dy);
+    const double alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy, clift = cdx * cdx + cdy * cdy;
+    const double bc = bdx * cdy - cdx * bdy, ca = cdx * ady - adx * cdy, ab = adx * bdy - bdx * ady;
+    const double det = alift * bc + blift * ca + clift * ab;
+    const double permanent = (std::abs(bdx * cdy) + std::abs(cdx * bdy)) * alift + (std::abs(cdx * ady) + std::abs(adx * cdy)) * blift +
+                             (std::abs(adx * bdy) + std::abs(bdx * ady)) * clift;
+    constexpr double kEps = 0x1p-53, kBound = (10.0 + 96.0 * kEps) * kEps;
+    if (det > kBound * permanent) return true;
+    if (-det > kBound * permanent) return false;
+    return inCircle(ax, ay, bx, by, cx, cy, dx, dy);
+}
+
 }  // namespace
 
 DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices) {
@@ -277,7 +295,7 @@ void DelaunayMesh::restoreDelaunay() {
         // h runs a -> b in (a, b, c), g b -> a in (b, a, d); they become (d, b, c) and (c, a, d).
         const int hn = next(h), hp = prev(h), gn = next(g), gp = prev(g);
         const Site sa = site[e[h].origin], sb = site[e[hn].origin], sc = site[e[hp].origin], sd = site[e[gp].origin];
-        if (!inCircle(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y, sd.x, sd.y)) continue;
+        if (!inCircleFiltered(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y, sd.x, sd.y)) continue;
         const int c = e[hp].origin, d = e[gp].origin, tgp = e[gp].twin, thp = e[hp].twin;
         e[h] = {d, tgp};
         e[g] = {c, thp};
@@ -411,20 +429,34 @@ std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>
     }
     // With the sides fixed, a mesh whose triangles all keep a positive orientation is still a
     // triangulation of the rectangle. Where one folds or flattens, its moving corners stay; that can
-    // fold a neighbour in turn, and it ends at the latest when none moves (the mesh as it was).
-    for (bool folded = true; folded;) {
-        folded = false;
-        for (const int t : affected) {
-            const int a = origin(3 * t), b = origin(3 * t + 1), c = origin(3 * t + 2);
-            if (slot[size_t(a)] < 0 && slot[size_t(b)] < 0 && slot[size_t(c)] < 0) continue;
-            const Site sa = at(a), sb = at(b), sc = at(c);
-            if (orient(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y) > 0) continue;
-            for (const int v : {a, b, c}) {
-                if (slot[size_t(v)] < 0) continue;
-                slot[size_t(v)] = -1;
-                kept.push_back(v);
-            }
-            folded = true;
+    // fold a neighbour in turn, so their triangles are looked at again (each moving vertex's
+    // triangles are listed, by vertex, in around). It ends at the latest when none moves (the mesh as
+    // it was).
+    std::vector<int> start(size_t(vertexCount()) + 1, 0), around;
+    for (const int t : affected)
+        for (int k = 0; k < 3; ++k)
+            if (const int v = origin(3 * t + k); slot[size_t(v)] >= 0) ++start[size_t(v) + 1];
+    for (size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+    around.resize(size_t(start.back()));
+    {
+        std::vector<int> fill(start.begin(), start.end() - 1);
+        for (const int t : affected)
+            for (int k = 0; k < 3; ++k)
+                if (const int v = origin(3 * t + k); slot[size_t(v)] >= 0) around[size_t(fill[size_t(v)]++)] = t;
+    }
+    std::vector<int> work(affected.rbegin(), affected.rend());
+    while (!work.empty()) {
+        const int t = work.back();
+        work.pop_back();
+        const int a = origin(3 * t), b = origin(3 * t + 1), c = origin(3 * t + 2);
+        if (slot[size_t(a)] < 0 && slot[size_t(b)] < 0 && slot[size_t(c)] < 0) continue;
+        const Site sa = at(a), sb = at(b), sc = at(c);
+        if (orient(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y) > 0) continue;
+        for (const int v : {a, b, c}) {
+            if (slot[size_t(v)] < 0) continue;
+            slot[size_t(v)] = -1;
+            kept.push_back(v);
+            work.insert(work.end(), around.begin() + start[size_t(v)], around.begin() + start[size_t(v) + 1]);
         }
     }
     for (size_t i = 0; i < moves.size(); ++i) {
@@ -433,11 +465,19 @@ std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>
         site_[size_t(v)] = to[i];
         position_[size_t(v)] = moves[i].second;
     }
+    // The edges of the triangles that changed shape, each once: an edge between two of them from the
+    // side of its lower half-edge.
+    std::vector<char> reshaped(size_t(triangles_), 0);
+    for (const int t : affected)
+        reshaped[size_t(t)] = slot[size_t(origin(3 * t))] >= 0 || slot[size_t(origin(3 * t + 1))] >= 0 ||
+                              slot[size_t(origin(3 * t + 2))] >= 0;
     for (const int t : affected) {
-        if (slot[size_t(origin(3 * t))] < 0 && slot[size_t(origin(3 * t + 1))] < 0 && slot[size_t(origin(3 * t + 2))] < 0)
-            continue;
+        if (!reshaped[size_t(t)]) continue;
         touch(t);
-        flips_.insert(flips_.end(), {3 * t, 3 * t + 1, 3 * t + 2});
+        for (int h = 3 * t; h < 3 * t + 3; ++h) {
+            const int o = twin(h);
+            if (o >= 0 && (h < o || !reshaped[size_t(triangleOf(o))])) flips_.push_back(h);
+        }
     }
     restoreDelaunay();
     return kept;

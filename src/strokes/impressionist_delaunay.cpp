@@ -307,14 +307,17 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         // The triangles to test: all of a fresh mesh; of a kept one, those that changed since the last
         // frame's refinement left none too large (up to its maxRounds), in triangle order. Each test on
         // its own, over the cores, each task's points joined in task order: the same list as one pass.
-        std::vector<int> candidates = mesh.takeChanged();
-        touched = candidates;
+        touched = mesh.takeChanged();
+        std::vector<int> candidates;
         if (fresh) {
             candidates.resize(size_t(mesh.triangleCount()));
             std::iota(candidates.begin(), candidates.end(), 0);
         } else {
-            std::erase_if(candidates, [&](int t) { return !mesh.alive(t); });
-            std::sort(candidates.begin(), candidates.end());
+            std::vector<char> changed(size_t(mesh.triangleCount()), 0);
+            for (const int t : touched) changed[size_t(t)] = 1;
+            candidates.reserve(touched.size());
+            for (int t = 0; t < mesh.triangleCount(); ++t)
+                if (changed[size_t(t)] && mesh.alive(t)) candidates.push_back(t);
         }
         const int count = int(candidates.size());
         const size_t tasks = size_t((count + kTrianglesPerTask - 1) / kTrianglesPerTask);
