@@ -325,8 +325,10 @@ TEST(ImpressionistCoherence, RemovalCostIsTheRetriangulatedCavity) {
         for (int x = 0; x < 20; ++x)
             if (rng.uniform(0.f, 1.f) < 0.8f)
                 pts.push_back({(float(x) + 0.5f) * 2.f + rng.uniform(-0.7f, 0.7f), (float(y) + 0.5f) * 2.f + rng.uniform(-0.7f, 0.7f)});
-    // No refinement: a huge area bound (guards only at the corners) and a huge radius bound.
+    // No refinement: a huge area bound (guards only at the corners) and a huge radius bound. The mesh on
+    // its finest lattice, so that its tests see the points where the reference below does.
     RefineRules rules;
+    rules.latticePerPx = DelaunayMesh::kLatticePerPx;
     rules.maxArea = 1e6f;
     rules.maxRadius = 1e3f;
     rules.redundantFraction = 0.5f;
@@ -571,12 +573,12 @@ TEST(ImpressionistDelaunay, InsertionOrderIsTheSortedKeysWithTiesByIndex) {
 
 namespace {
 
-// A refinement's lists as positions, so that two refinements that number their added points differently
-// compare: the edges as sorted position pairs (each as often as listed), the added points sorted, and the
-// removable points' positions.
+// A refinement's edges and removable flags by position, so that two meshes that list their triangles in
+// another order compare: the edges as sorted position pairs (each as often as listed), and the removable
+// points' positions.
 struct RefinementByPlace {
     std::multiset<std::pair<std::pair<float, float>, std::pair<float, float>>> edges;
-    std::multiset<std::pair<float, float>> added, removable;
+    std::multiset<std::pair<float, float>> removable;
 };
 
 RefinementByPlace byPlace(const std::vector<glm::vec2>& points, const DelaunayRefinement& r) {
@@ -586,7 +588,6 @@ RefinementByPlace byPlace(const std::vector<glm::vec2>& points, const DelaunayRe
     };
     RefinementByPlace out;
     for (const auto& [a, b] : r.edges) out.edges.insert(std::minmax(at(a), at(b)));
-    for (const glm::vec2 p : r.added) out.added.insert({p.x, p.y});
     for (size_t i = 0; i < r.removable.size(); ++i)
         if (r.removable[i]) out.removable.insert(at(int(i)));
     return out;
@@ -605,8 +606,20 @@ TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
     rules.redundantFraction = 0.85f;
     std::mt19937 rng(2011);
     std::uniform_real_distribution<float> ux(0.f, float(w)), uy(0.f, float(h));
+    // No two points on one lattice site: which of them has the vertex is the one thing a kept mesh
+    // (the one that had it) and a fresh one (the first inserted) may decide differently.
+    std::set<std::pair<long, long>> sites;
+    const auto freeSite = [&](glm::vec2 p) {
+        return sites.insert({std::lround(p.x * rules.latticePerPx), std::lround(p.y * rules.latticePerPx)}).second;
+    };
+    // Random points, and on the right the stroke grid (2 px apart, every quad cocircular), which stays
+    // put but for the pans.
     std::vector<glm::vec2> points;
-    for (int i = 0; i < 1800; ++i) points.emplace_back(ux(rng), uy(rng));
+    for (float y = 1.f; y < float(h); y += 2.f)
+        for (float x = float(w) / 2.f + 1.f; x < float(w); x += 2.f)
+            if (freeSite({x, y})) points.emplace_back(x, y);
+    while (points.size() < 2400)
+        if (const glm::vec2 p(ux(rng) / 2.f, uy(rng)); freeSite(p)) points.push_back(p);
     std::vector<int> vertices;
     StrokeMesh kept(w, h);
     std::normal_distribution<float> jitter(0.f, 0.2f), fold(0.f, 4.f);
@@ -618,19 +631,20 @@ TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
         ASSERT_EQ(fresh.removable.size(), ours.removable.size());
         const RefinementByPlace a = byPlace(points, ours), b = byPlace(points, fresh);
         EXPECT_TRUE(a.edges == b.edges) << "frame " << frame;
-        EXPECT_TRUE(a.added == b.added) << "frame " << frame << ": " << a.added.size() << " against " << b.added.size();
+        EXPECT_TRUE(ours.added == fresh.added) << "frame " << frame << ": " << ours.added.size() << " against " << fresh.added.size();
         EXPECT_TRUE(a.removable == b.removable) << "frame " << frame;
         compared += ours.edges.size();
         // The next frame's points: these and the added ones, less some deleted, moved; each keeps its vertex.
         std::vector<glm::vec2> next;
         std::vector<int> nextVertices;
+        sites.clear();
         for (size_t i = 0; i < ours.vertex.size(); ++i) {
             if (rng() % 50 == 0) continue;  // deleted
             glm::vec2 p = i < points.size() ? points[i] : ours.added[i - points.size()];
             if (frame % 3 == 1) p += glm::vec2(1.25f, 0.5f);  // a pan, which pushes some out
             else if (p.x < float(w) / 2.f) p += glm::vec2(jitter(rng), jitter(rng));
             if (frame >= 4 && rng() % 40 == 0) p += glm::vec2(fold(rng), fold(rng));  // past its neighbours
-            if (!(p.x >= 0.f && p.y >= 0.f && p.x < float(w) && p.y < float(h))) continue;
+            if (!(p.x >= 0.f && p.y >= 0.f && p.x < float(w) && p.y < float(h)) || !freeSite(p)) continue;
             next.push_back(p);
             nextVertices.push_back(rng() % 200 == 0 ? -1 : ours.vertex[i]);
         }

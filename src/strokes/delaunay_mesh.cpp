@@ -27,7 +27,18 @@ bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_
     const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
     const int64_t alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy, clift = cdx * cdx + cdy * cdy;
     const I det = I(alift) * (bdx * cdy - cdx * bdy) + I(blift) * (cdx * ady - adx * cdy) + I(clift) * (adx * bdy - bdx * ady);
-    return det > 0;
+    if (det != 0) return det > 0;
+    // Cocircular: decided as if each point's lift x² + y² were raised by eps^rank, its rank by (y, x)
+    // (simulation of simplicity, Edelsbrunner and Mücke 1990). The first point in that order decides:
+    // d raised lies outside the circle; a corner raised lifts the plane through the corners above d
+    // where d lies on that corner's side of the opposite edge. So the mesh of a point set is one
+    // triangulation, whatever order its points came in (the stroke grid is all cocircular quads); no
+    // three of four cocircular points are collinear, so the deciding orientation is never 0.
+    const auto before = [](int64_t py, int64_t px, int64_t qy, int64_t qx) { return py < qy || (py == qy && px < qx); };
+    if (before(dy, dx, ay, ax) && before(dy, dx, by, bx) && before(dy, dx, cy, cx)) return false;
+    if (before(ay, ax, by, bx) && before(ay, ax, cy, cx)) return orient(dx, dy, bx, by, cx, cy) > 0;
+    if (before(by, bx, cy, cx)) return orient(ax, ay, dx, dy, cx, cy) > 0;
+    return orient(ax, ay, bx, by, dx, dy) > 0;
 }
 
 // inCircle, decided in doubles where that is sure (after Shewchuk 1997, whose error bound for the
@@ -50,12 +61,16 @@ bool inCircleFiltered(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx
 
 }  // namespace
 
-DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices) {
+DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices, float latticePerPx) : lattice_(latticePerPx) {
     if (!(width > 0.f && height > 0.f && width <= kMaxSidePx && height <= kMaxSidePx))
         throw Error("delaunay: the rectangle must be between 0 and " + std::to_string(int(kMaxSidePx)) +
                     " px a side, not " + std::to_string(width) + " x " + std::to_string(height));
-    width_ = std::llround(double(width) * kLatticePerPx);
-    height_ = std::llround(double(height) * kLatticePerPx);
+    int exponent = 0;
+    if (!(latticePerPx >= 1.f && latticePerPx <= kLatticePerPx && std::frexp(latticePerPx, &exponent) == 0.5f))
+        throw Error("delaunay: the lattice must be a power of two from 1 to 65536 sites a pixel, not " +
+                    std::to_string(latticePerPx));
+    width_ = std::llround(double(width) * lattice_);
+    height_ = std::llround(double(height) * lattice_);
     const size_t v = vertices + kCorners;
     position_.reserve(v);
     site_.reserve(v);
@@ -126,10 +141,10 @@ std::vector<int> DelaunayMesh::takeChanged() {
 }
 
 std::optional<DelaunayMesh::Site> DelaunayMesh::siteOf(glm::vec2 p) const {
-    // A float times 2^16 is exact in a double, and so is its sum with 0.5 as far out as the rectangle
-    // reaches, so truncating that sum rounds as std::llround does; the site x rounds to lies in
-    // [0, width_] exactly when x lies in (-0.5, width_ + 0.5).
-    const double x = double(p.x) * kLatticePerPx, y = double(p.y) * kLatticePerPx;
+    // A float times a power of two up to 2^16 is exact in a double, and so is its sum with 0.5 as far
+    // out as the rectangle reaches, so truncating that sum rounds as std::llround does; the site x
+    // rounds to lies in [0, width_] exactly when x lies in (-0.5, width_ + 0.5).
+    const double x = double(p.x) * lattice_, y = double(p.y) * lattice_;
     if (!(x > -0.5 && y > -0.5 && x < double(width_) + 0.5 && y < double(height_) + 0.5)) return std::nullopt;
     return Site{int32_t(x + 0.5), int32_t(y + 0.5)};
 }

@@ -8,11 +8,13 @@
 // triangulates inside three far "outer" vertices instead of the frame. This mesh starts from the
 // frame's two triangles, so every triangle is a real one and the frame's sides are its boundary.
 //
-// Robust by construction: positions are snapped to a 1/65536 px lattice (finer than a float's step
-// beyond 128 px, so most positions are taken exactly) and the orientation and in-circle tests are
+// Robust by construction: positions are snapped to a lattice (by default 1/65536 px, finer than a float's
+// step beyond 128 px, so most positions are taken exactly) and the orientation and in-circle tests are
 // exact integer arithmetic (64 and 128 bits), so near-collinear or cocircular points (the initial
 // 2-px grid is all cocircular quads) can never make the walk or the flips disagree with themselves.
-// Two points on one lattice site are one vertex.
+// Cocircular points are decided by a symbolic perturbation, so a set of points has one triangulation,
+// whatever order its points came in and however they moved there. Two points on one lattice site are
+// one vertex.
 //
 // Kept from frame to frame (the impressionist strokes ride the flow): vertices move all at once, with
 // Lawson's flips restoring the Delaunay property around the moves, and are taken out again, the hole
@@ -33,13 +35,14 @@ namespace impasto {
 
 class DelaunayMesh {
 public:
-    // The rectangle [0, width] x [0, height], as two triangles over its corners, which are vertices
-    // 0 (0, 0), 1 (width, 0), 2 (width, height) and 3 (0, height). Room is reserved for `vertices`.
-    DelaunayMesh(float width, float height, size_t vertices = 0);
-
     static constexpr int kCorners = 4;
-    static constexpr float kLatticePerPx = 65536.f;
-    static constexpr float kMaxSidePx = 16384.f;  // sites below 2^30: the in-circle test fits 128 bits
+    static constexpr float kLatticePerPx = 65536.f;  // the finest lattice (a power of two, as any must be)
+    static constexpr float kMaxSidePx = 16384.f;     // sites below 2^30: the in-circle test fits 128 bits
+
+    // The rectangle [0, width] x [0, height], as two triangles over its corners, which are vertices
+    // 0 (0, 0), 1 (width, 0), 2 (width, height) and 3 (0, height), on a lattice of latticePerPx sites a
+    // pixel. Room is reserved for `vertices`.
+    DelaunayMesh(float width, float height, size_t vertices = 0, float latticePerPx = kLatticePerPx);
 
     struct Insertion {
         int vertex;    // the new vertex, or the one already on p's lattice site
@@ -62,8 +65,13 @@ public:
     int triangleCount() const { return triangles_; }
     bool hasVertex(int vertex) const { return site_[size_t(vertex)].x >= 0; }
     bool alive(int triangle) const { return half_[3 * size_t(triangle)].origin >= 0; }
-    // The position a vertex was inserted with, or moved to (not its lattice site).
+    // The position a vertex was inserted with, or moved to; and its lattice site, in pixels, where the
+    // mesh has it.
     glm::vec2 position(int vertex) const { return position_[size_t(vertex)]; }
+    glm::vec2 site(int vertex) const {
+        const Site s = site_[size_t(vertex)];
+        return {float(double(s.x) / lattice_), float(double(s.y) / lattice_)};
+    }
 
     // Half-edges: triangle t has 3t, 3t+1, 3t+2, positively oriented ((b - a) x (c - a) > 0: counter-
     // clockwise with y up, clockwise on screen); half-edge h runs from origin(h) to origin(next(h)).
@@ -106,6 +114,7 @@ private:
     int leavingEdge(int vertex) const;             // a half-edge from the vertex, by a walk
     void freeTriangle(int t);
 
+    double lattice_;                         // sites a pixel
     int64_t width_, height_;                 // in lattice units
     std::vector<glm::vec2> position_;        // per vertex
     std::vector<Site> site_;                 // per vertex

@@ -201,12 +201,13 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
             result.edges.emplace_back(owner[size_t(ins.vertex)], i);
         }
     };
-    const bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_;
+    const bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_ || rules.latticePerPx != lattice_;
     if (fresh) {
         // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
         mesh_.emplace(float(width), float(height),
-                      size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8);
+                      size_t(n) + size_t(n) / 10 + size_t(2.f * float(width + height) / guardStep) + 8, rules.latticePerPx);
         guardStep_ = guardStep;
+        lattice_ = rules.latticePerPx;
         owner.assign(DelaunayMesh::kCorners, -1);
         owner.reserve(size_t(n) + size_t(n) / 10);
         // §3.C: the corners make the triangulation cover the whole frame even when the flow pulled the
@@ -281,12 +282,12 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         // result however a mesh happens to number its corners.
         int a = mesh.origin(3 * t), b = mesh.origin(3 * t + 1), c = mesh.origin(3 * t + 2);
         const auto lower = [&](int u, int v) {
-            const glm::vec2 pu = mesh.position(u), pv = mesh.position(v);
+            const glm::vec2 pu = mesh.site(u), pv = mesh.site(v);
             return pu.y < pv.y || (pu.y == pv.y && pu.x < pv.x);
         };
         if (lower(b, a) && !lower(c, b)) std::tie(a, b, c) = std::tuple(b, c, a);
         else if (lower(c, a) && lower(c, b)) std::tie(a, b, c) = std::tuple(c, a, b);
-        const glm::vec2 pa = mesh.position(a), pb = mesh.position(b), pc = mesh.position(c);
+        const glm::vec2 pa = mesh.site(a), pb = mesh.site(b), pc = mesh.site(c);
         const float area = triangleArea(pa, pb, pc);
         bool large;
         if (maxRadius <= 0.f || !isStroke(a) || !isStroke(b) || !isStroke(c)) {
@@ -330,6 +331,12 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
     }
     for (int round = 0; round < rules.maxRounds && !steiner.empty(); ++round) {
         ++result.rounds;
+        // In Morton order (ties by position): the walks stay short, and of two Steiner points on one
+        // lattice site the same one goes in however the mesh numbers its triangles.
+        std::sort(steiner.begin(), steiner.end(), [](glm::vec2 a, glm::vec2 b) {
+            const uint32_t ka = mortonKey(a), kb = mortonKey(b);
+            return ka != kb ? ka < kb : a.y != b.y ? a.y < b.y : a.x < b.x;
+        });
         for (const glm::vec2& p : steiner) {
             const DelaunayMesh::Insertion ins = mesh.insert(p);
             if (ins.existed) continue;
@@ -426,14 +433,14 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
             const auto removableStar = [&](int v) {
                 const int e0 = outEdge[size_t(v)];
                 if (e0 < 0) return false;
-                const glm::vec2 org = mesh.position(v);
+                const glm::vec2 org = mesh.site(v);
                 ring.clear();
                 ringIsStroke.clear();
                 // Around v, neighbour by neighbour; a vertex on the frame's sides has an open star.
                 int e = e0;
                 do {
                     const int w = mesh.origin(DelaunayMesh::next(e));
-                    ring.push_back(mesh.position(w));
+                    ring.push_back(mesh.site(w));
                     ringIsStroke.push_back(isStroke(w));
                     e = mesh.twin(DelaunayMesh::prev(e));
                     if (e < 0) return false;

@@ -45,6 +45,11 @@ struct RefineRules {
     // its square).
     float redundantFraction = 0.f;
     int maxRounds = 64;
+    // The mesh's lattice (DelaunayMesh), in sites a pixel; every test above reads the vertices' sites. A
+    // sixteenth of a pixel is far below the gaps and distances the rules bound, and a still camera's
+    // shared-motion estimate, which moves every centre by a few thousandths of a pixel a frame, then
+    // leaves most vertices on their sites, where a kept mesh (StrokeMesh) has nothing to redo.
+    float latticePerPx = 16.f;
 };
 
 // §3.C ("subdivided so that there are no triangles with an area larger than maximum supplied area"):
@@ -52,7 +57,8 @@ struct RefineRules {
 // triangle too large by `rules`; Delaunay insertion re-triangulates only around the new vertex, so the next
 // round checks only triangles touching the round's new vertices. Points must lie in [0, width] x [0, height].
 // Points go into the DelaunayMesh in Morton order: its point location walks from the last triangle, so
-// spatially sorted input costs a few steps a point. Points on one 1/65536 px lattice site share a vertex.
+// spatially sorted input costs a few steps a point. Points on one lattice site (RefineRules::latticePerPx) share
+// a vertex.
 // `beside`, when given, is called once with the result whose added points and edges are final, on one
 // thread while the others work out `removable` (which it must not read): work that needs the edges but
 // not the flags overlaps them.
@@ -69,7 +75,7 @@ public:
     StrokeMesh(int width, int height);
     // refineMesh of this frame's points, where vertices[i] is the vertex the last refine gave points[i]
     // (DelaunayRefinement::vertex) or -1. The strokes' vertices no point names are taken out. With no
-    // vertices, or other rules' guard spacing, the mesh is made afresh.
+    // vertices, or other rules' guard spacing or lattice, the mesh is made afresh.
     DelaunayRefinement refine(const std::vector<glm::vec2>& points, const std::vector<int>& vertices,
                               const RefineRules& rules,
                               const std::function<void(const DelaunayRefinement&)>& beside = {});
@@ -77,7 +83,7 @@ public:
 private:
     int width_, height_;
     std::optional<DelaunayMesh> mesh_;
-    float guardStep_ = 0.f;
+    float guardStep_ = 0.f, lattice_ = 0.f;  // the rules' guard spacing and lattice the mesh was made for
     int firstStroke_ = 0;     // vertices below it are the corners and guards
     std::vector<int> owner_;  // per vertex: its point this frame (n + k for added[k]), -1 for none
     std::vector<char> removable_;  // per stroke vertex: its removable flag, kept while its star is
