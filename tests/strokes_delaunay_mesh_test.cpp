@@ -343,7 +343,13 @@ TEST(DelaunayMesh, MovesEndInTheTriangulationOfTheNewPlaces) {
             moves.emplace_back(vertex[i], p);
         }
         mesh.takeChanged();
-        const std::vector<int> kept = mesh.move(moves);
+        if (round == 4) {
+            // More held back than allowed: nothing moves.
+            const std::set<Tri> before = trianglesOf(mesh);
+            EXPECT_FALSE(mesh.move(moves, 10).has_value());
+            EXPECT_EQ(trianglesOf(mesh), before);
+        }
+        const std::vector<int> kept = mesh.move(moves).value();
         const std::vector<int> changed = mesh.takeChanged();
         EXPECT_FALSE(changed.empty());
         refused += kept.size();

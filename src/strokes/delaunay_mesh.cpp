@@ -262,6 +262,20 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
     return {v, false};
 }
 
+void DelaunayMesh::flip(int h) {
+    HalfEdge* const e = half_.data();
+    const int g = e[h].twin, hp = prev(h), gp = prev(g);
+    const int c = e[hp].origin, d = e[gp].origin, tgp = e[gp].twin, thp = e[hp].twin;
+    e[h] = {d, tgp};
+    e[g] = {c, thp};
+    if (tgp >= 0) e[tgp].twin = h;
+    if (thp >= 0) e[thp].twin = g;
+    e[hp].twin = gp;
+    e[gp].twin = hp;
+    touch(triangleOf(h));
+    touch(triangleOf(g));
+}
+
 void DelaunayMesh::legalize(int vertex) {
     // Lawson's flips around the new vertex p0, from the edges facing it in flips_, last first: an edge
     // is flipped when the vertex across it falls inside its triangle's circumcircle, and then the two
@@ -280,16 +294,7 @@ void DelaunayMesh::legalize(int vertex) {
             const int bl = prev(b), p1 = e[bl].origin;
             const Site sr = site[e[a].origin], sl = site[e[b].origin], s1 = site[p1];
             if (!inCircle(s0.x, s0.y, sr.x, sr.y, sl.x, sl.y, s1.x, s1.y)) break;
-            // They become (p1, pl, p0) and (p0, pr, p1).
-            const int ar = prev(a), hbl = e[bl].twin, har = e[ar].twin;
-            e[a] = {p1, hbl};
-            e[b] = {vertex, har};
-            if (hbl >= 0) e[hbl].twin = a;
-            if (har >= 0) e[har].twin = b;
-            e[ar].twin = bl;
-            e[bl].twin = ar;
-            touch(triangleOf(a));
-            touch(triangleOf(b));
+            flip(a);  // they become (p1, pl, p0) and (p0, pr, p1)
             flips_.push_back(a);
             a = next(b);
         }
@@ -311,15 +316,7 @@ void DelaunayMesh::restoreDelaunay() {
         const int hn = next(h), hp = prev(h), gn = next(g), gp = prev(g);
         const Site sa = site[e[h].origin], sb = site[e[hn].origin], sc = site[e[hp].origin], sd = site[e[gp].origin];
         if (!inCircleFiltered(sa.x, sa.y, sb.x, sb.y, sc.x, sc.y, sd.x, sd.y)) continue;
-        const int c = e[hp].origin, d = e[gp].origin, tgp = e[gp].twin, thp = e[hp].twin;
-        e[h] = {d, tgp};
-        e[g] = {c, thp};
-        if (tgp >= 0) e[tgp].twin = h;
-        if (thp >= 0) e[thp].twin = g;
-        e[hp].twin = gp;
-        e[gp].twin = hp;
-        touch(triangleOf(h));
-        touch(triangleOf(g));
+        flip(h);
         flips_.insert(flips_.end(), {h, hn, g, gn});
     }
 }
@@ -410,8 +407,9 @@ void DelaunayMesh::remove(int vertex, int leaving) {
     restoreDelaunay();
 }
 
-std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>& moves) {
+std::optional<std::vector<int>> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>& moves, size_t mostHeld) {
     std::vector<int> kept;
+    std::vector<int> sameSite;  // entries of moves that keep their vertex's site
     std::vector<int> slot(size_t(vertexCount()), -1);  // per vertex: its entry in moves while it moves
     std::vector<Site> to(moves.size());
     const auto onSide = [&](Site s) { return s.x == 0 || s.y == 0 || s.x == width_ || s.y == height_; };
@@ -424,7 +422,7 @@ std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>
             throw Error("delaunay: point (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies outside the frame");
         const Site now = site_[size_t(v)];
         if (s->x == now.x && s->y == now.y) {
-            position_[size_t(v)] = p;
+            sameSite.push_back(int(i));
             continue;
         }
         // A vertex on a side holds the mesh's boundary straight.
@@ -474,6 +472,8 @@ std::vector<int> DelaunayMesh::move(const std::vector<std::pair<int, glm::vec2>>
             work.insert(work.end(), around.begin() + start[size_t(v)], around.begin() + start[size_t(v) + 1]);
         }
     }
+    if (kept.size() > mostHeld) return std::nullopt;
+    for (const int i : sameSite) position_[size_t(moves[size_t(i)].first)] = moves[size_t(i)].second;
     for (size_t i = 0; i < moves.size(); ++i) {
         const int v = moves[i].first;
         if (slot[size_t(v)] != int(i)) continue;

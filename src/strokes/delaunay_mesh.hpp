@@ -22,6 +22,7 @@
 // out and inserts it where it went. A slot freed by a removal is taken by the next triangle or vertex.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <new>
@@ -57,8 +58,10 @@ public:
     // Moves moves[i].first to moves[i].second (inside the rectangle; throws otherwise), all at once,
     // and flips edges until the mesh is Delaunay again. A vertex on the rectangle's sides does not
     // move, nor does one whose triangles would fold over or flatten with the others' moves: those are
-    // returned, where they were. Every triangle with a moved corner is listed by takeChanged.
-    std::vector<int> move(const std::vector<std::pair<int, glm::vec2>>& moves);
+    // returned, where they were. More of them than mostHeld, and nothing moves: none is returned.
+    // Every triangle with a moved corner is listed by takeChanged.
+    std::optional<std::vector<int>> move(const std::vector<std::pair<int, glm::vec2>>& moves,
+                                         size_t mostHeld = SIZE_MAX);
 
     // Vertex and triangle numbers are below these; a removal leaves free slots among them.
     int vertexCount() const { return int(position_.size()); }
@@ -109,6 +112,9 @@ private:
     [[gnu::noinline]] void grow();                 // room for twice the triangles (rare: kept off the fast path)
     void touch(int t);                             // lists t in changed_ once per epoch
     void link(int a, int b);
+    // h runs a -> b in (a, b, c), its twin b -> a in (b, a, d): they become (d, b, c) and (c, a, d),
+    // h running d -> b and its twin c -> a.
+    void flip(int h);
     void legalize(int vertex);                     // the edges in flips_, around the new vertex
     void restoreDelaunay();                        // any edges in flips_, in any triangulation
     int leavingEdge(int vertex) const;             // a half-edge from the vertex, by a walk

@@ -201,7 +201,52 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
             result.edges.emplace_back(owner[size_t(ins.vertex)], i);
         }
     };
-    const bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_ || rules.latticePerPx != lattice_;
+    bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_ || rules.latticePerPx != lattice_;
+    if (!fresh) {
+        // The last frame's mesh: the strokes' vertices no point names go, the others move to their
+        // points, and the points with none, or whose move the mesh refused, go in.
+        DelaunayMesh& mesh = *mesh_;
+        std::fill(owner.begin() + firstStroke_, owner.end(), -1);
+        std::vector<int> pending;
+        for (int i = 0; i < n; ++i) {
+            const int v = vertices[size_t(i)];
+            if (v >= firstStroke_ && v < mesh.vertexCount() && mesh.hasVertex(v) && owner[size_t(v)] < 0)
+                owner[size_t(v)] = i;
+            else
+                pending.push_back(i);
+        }
+        std::vector<int> leaving(owner.size(), -1);
+        for (int t = 0; t < mesh.triangleCount(); ++t)
+            if (mesh.alive(t))
+                for (int k = 0; k < 3; ++k) leaving[size_t(mesh.origin(3 * t + k))] = 3 * t + k;
+        for (int v = firstStroke_; v < mesh.vertexCount(); ++v)
+            if (mesh.hasVertex(v) && owner[size_t(v)] < 0) mesh.remove(v, leaving[size_t(v)]);
+        std::vector<std::pair<int, glm::vec2>> moves;
+        for (int v = firstStroke_; v < int(owner.size()); ++v) {
+            const int i = owner[size_t(v)];
+            if (i >= 0 && mesh.position(v) != points[size_t(i)]) moves.emplace_back(v, points[size_t(i)]);
+        }
+        // Motion past what the mesh can follow (a fast camera: a vertex held back folds its moving
+        // neighbours over it in turn) holds back many; past an eighth of the moves, it is made afresh.
+        const std::optional<std::vector<int>> held = mesh.move(moves, moves.size() / 8);
+        if (held) {
+            for (const int v : *held) {
+                pending.push_back(owner[size_t(v)]);
+                owner[size_t(v)] = -1;
+                mesh.remove(v);
+            }
+            for (int v = firstStroke_; v < int(owner.size()); ++v)
+                if (owner[size_t(v)] >= 0) result.vertex[size_t(owner[size_t(v)])] = v;
+            // In Morton order, as the walks like them.
+            std::sort(pending.begin(), pending.end(), [&](int a, int b) {
+                const uint32_t ka = mortonKey(points[size_t(a)]), kb = mortonKey(points[size_t(b)]);
+                return ka != kb ? ka < kb : a < b;
+            });
+            for (const int i : pending) insertPoint(i);
+        } else {
+            fresh = true;
+        }
+    }
     if (fresh) {
         // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
         mesh_.emplace(float(width), float(height),
@@ -233,43 +278,6 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         // at 200k strokes); the sparse rounds first make a scaffold a few strokes apart, and the mesh
         // costs 0.85 G. Full BRIO (rounds doubling) saves no more and loses the memory locality of few rounds.
         for (const int i : insertionOrder(points)) insertPoint(i);
-    } else {
-        // The last frame's mesh: the strokes' vertices no point names go, the others move to their
-        // points, and the points with none, or whose move the mesh refused, go in.
-        DelaunayMesh& mesh = *mesh_;
-        std::fill(owner.begin() + firstStroke_, owner.end(), -1);
-        std::vector<int> pending;
-        for (int i = 0; i < n; ++i) {
-            const int v = vertices[size_t(i)];
-            if (v >= firstStroke_ && v < mesh.vertexCount() && mesh.hasVertex(v) && owner[size_t(v)] < 0)
-                owner[size_t(v)] = i;
-            else
-                pending.push_back(i);
-        }
-        std::vector<int> leaving(owner.size(), -1);
-        for (int t = 0; t < mesh.triangleCount(); ++t)
-            if (mesh.alive(t))
-                for (int k = 0; k < 3; ++k) leaving[size_t(mesh.origin(3 * t + k))] = 3 * t + k;
-        for (int v = firstStroke_; v < mesh.vertexCount(); ++v)
-            if (mesh.hasVertex(v) && owner[size_t(v)] < 0) mesh.remove(v, leaving[size_t(v)]);
-        std::vector<std::pair<int, glm::vec2>> moves;
-        for (int v = firstStroke_; v < int(owner.size()); ++v) {
-            const int i = owner[size_t(v)];
-            if (i >= 0 && mesh.position(v) != points[size_t(i)]) moves.emplace_back(v, points[size_t(i)]);
-        }
-        for (const int v : mesh.move(moves)) {
-            pending.push_back(owner[size_t(v)]);
-            owner[size_t(v)] = -1;
-            mesh.remove(v);
-        }
-        for (int v = firstStroke_; v < int(owner.size()); ++v)
-            if (owner[size_t(v)] >= 0) result.vertex[size_t(owner[size_t(v)])] = v;
-        // In Morton order, as the walks like them.
-        std::sort(pending.begin(), pending.end(), [&](int a, int b) {
-            const uint32_t ka = mortonKey(points[size_t(a)]), kb = mortonKey(points[size_t(b)]);
-            return ka != kb ? ka < kb : a < b;
-        });
-        for (const int i : pending) insertPoint(i);
     }
     DelaunayMesh& mesh = *mesh_;
 
