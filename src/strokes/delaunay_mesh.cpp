@@ -17,17 +17,9 @@ int64_t orient(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
 }
 
-// True when d lies strictly inside the circle through the positively oriented a b c. Exact: coordinates
-// differ by at most 2^30, so the lifted terms and the cofactors fit 64 bits (at most 2^61) and each of
-// the three products, taken 64 x 64 -> 128 bits, is at most 2^122. (A floating-point filter in front
-// would decide most of the impressionist mesh's tests, all but the stroke grid's cocircular quads, which
-// are exactly 0, yet it costs more than the three products it spares: bench/README.md.)
-bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx, int64_t dy) {
-    using I = __int128;
-    const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
-    const int64_t alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy, clift = cdx * cdx + cdy * cdy;
-    const I det = I(alift) * (bdx * cdy - cdx * bdy) + I(blift) * (cdx * ady - adx * cdy) + I(clift) * (adx * bdy - bdx * ady);
-    if (det != 0) return det > 0;
+// inCircle's answer for cocircular points, kept out of line: the exact test inlines into the flips.
+[[gnu::noinline]] bool cocircularInside(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx,
+                                        int64_t dy) {
     // Cocircular: decided as if each point's lift x² + y² were raised by eps^rank, its rank by (y, x)
     // (simulation of simplicity, Edelsbrunner and Mücke 1990). The first point in that order decides:
     // d raised lies outside the circle; a corner raised lifts the plane through the corners above d
@@ -39,6 +31,21 @@ bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_
     if (before(ay, ax, by, bx) && before(ay, ax, cy, cx)) return orient(dx, dy, bx, by, cx, cy) > 0;
     if (before(by, bx, cy, cx)) return orient(ax, ay, dx, dy, cx, cy) > 0;
     return orient(ax, ay, bx, by, dx, dy) > 0;
+}
+
+// True when d lies strictly inside the circle through the positively oriented a b c. Exact: coordinates
+// differ by at most 2^30, so the lifted terms and the cofactors fit 64 bits (at most 2^61) and each of
+// the three products, taken 64 x 64 -> 128 bits, is at most 2^122. (A floating-point filter in front
+// would decide most of the impressionist mesh's tests, all but the stroke grid's cocircular quads, which
+// are exactly 0, yet it costs more than the three products it spares: bench/README.md.)
+[[gnu::always_inline]] inline bool inCircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx, int64_t cy, int64_t dx,
+                                             int64_t dy) {
+    using I = __int128;
+    const int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
+    const int64_t alift = adx * adx + ady * ady, blift = bdx * bdx + bdy * bdy, clift = cdx * cdx + cdy * cdy;
+    const I det = I(alift) * (bdx * cdy - cdx * bdy) + I(blift) * (cdx * ady - adx * cdy) + I(clift) * (adx * bdy - bdx * ady);
+    if (det != 0) return det > 0;
+    return cocircularInside(ax, ay, bx, by, cx, cy, dx, dy);
 }
 
 // inCircle, decided in doubles where that is sure (after Shewchuk 1997, whose error bound for the
@@ -61,7 +68,8 @@ bool inCircleFiltered(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t cx
 
 }  // namespace
 
-DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices, float latticePerPx) : lattice_(latticePerPx) {
+DelaunayMesh::DelaunayMesh(float width, float height, size_t vertices, float latticePerPx)
+    : lattice_(latticePerPx), pxPerSite_(1.0 / double(latticePerPx)) {
     if (!(width > 0.f && height > 0.f && width <= kMaxSidePx && height <= kMaxSidePx))
         throw Error("delaunay: the rectangle must be between 0 and " + std::to_string(int(kMaxSidePx)) +
                     " px a side, not " + std::to_string(width) + " x " + std::to_string(height));
@@ -262,7 +270,7 @@ DelaunayMesh::Insertion DelaunayMesh::insert(glm::vec2 p) {
     return {v, false};
 }
 
-void DelaunayMesh::flip(int h) {
+[[gnu::always_inline]] inline void DelaunayMesh::flip(int h) {
     HalfEdge* const e = half_.data();
     const int g = e[h].twin, hp = prev(h), gp = prev(g);
     const int c = e[hp].origin, d = e[gp].origin, tgp = e[gp].twin, thp = e[hp].twin;

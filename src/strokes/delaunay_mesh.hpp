@@ -73,7 +73,7 @@ public:
     glm::vec2 position(int vertex) const { return position_[size_t(vertex)]; }
     glm::vec2 site(int vertex) const {
         const Site s = site_[size_t(vertex)];
-        return {float(double(s.x) / lattice_), float(double(s.y) / lattice_)};
+        return {float(double(s.x) * pxPerSite_), float(double(s.y) * pxPerSite_)};
     }
 
     // Half-edges: triangle t has 3t, 3t+1, 3t+2, positively oriented ((b - a) x (c - a) > 0: counter-
@@ -114,13 +114,13 @@ private:
     void link(int a, int b);
     // h runs a -> b in (a, b, c), its twin b -> a in (b, a, d): they become (d, b, c) and (c, a, d),
     // h running d -> b and its twin c -> a.
-    void flip(int h);
+    inline void flip(int h);
     void legalize(int vertex);                     // the edges in flips_, around the new vertex
     void restoreDelaunay();                        // any edges in flips_, in any triangulation
     int leavingEdge(int vertex) const;             // a half-edge from the vertex, by a walk
     void freeTriangle(int t);
 
-    double lattice_;                         // sites a pixel
+    double lattice_, pxPerSite_;             // sites a pixel, and its inverse (exact: a power of two)
     int64_t width_, height_;                 // in lattice units
     std::vector<glm::vec2> position_;        // per vertex
     std::vector<Site> site_;                 // per vertex

@@ -203,6 +203,24 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
     };
     bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_ || rules.latticePerPx != lattice_;
     if (!fresh) {
+        // The kept mesh pays where most centres move little (a still or slow camera: flips mend the few
+        // edges that change). Past half a pixel a frame for the median centre, moving the mesh costs more
+        // than making it afresh: centres slide past the guards along the sides, and a vertex held back
+        // folds its moving neighbours over it in turn (bench/README.md has the figures).
+        std::vector<float> step;
+        step.reserve(size_t(n));
+        for (int i = 0; i < n; ++i) {
+            const int v = vertices[size_t(i)];
+            if (v >= firstStroke_ && v < mesh_->vertexCount() && mesh_->hasVertex(v)) {
+                const glm::vec2 d = points[size_t(i)] - mesh_->position(v);
+                step.push_back(glm::dot(d, d));
+            }
+        }
+        const auto middle = step.begin() + std::ptrdiff_t(step.size() / 2);
+        std::nth_element(step.begin(), middle, step.end());
+        fresh = step.empty() || *middle > kMostMedianStepPx * kMostMedianStepPx;
+    }
+    if (!fresh) {
         // The last frame's mesh: the strokes' vertices no point names go, the others move to their
         // points, and the points with none, or whose move the mesh refused, go in.
         DelaunayMesh& mesh = *mesh_;
@@ -226,7 +244,7 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
             const int i = owner[size_t(v)];
             if (i >= 0 && mesh.position(v) != points[size_t(i)]) moves.emplace_back(v, points[size_t(i)]);
         }
-        // Motion past what the mesh can follow (a fast camera: a vertex held back folds its moving
+        // Motion the mesh cannot follow all the same (folds: a vertex held back folds its moving
         // neighbours over it in turn) holds back many; past an eighth of the moves, it is made afresh.
         const std::optional<std::vector<int>> held = mesh.move(moves, moves.size() / 8);
         if (held) {
@@ -289,13 +307,15 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         // From its lowest corner (by y, then x): the float arithmetic below then gives a triangle the same
         // result however a mesh happens to number its corners.
         int a = mesh.origin(3 * t), b = mesh.origin(3 * t + 1), c = mesh.origin(3 * t + 2);
-        const auto lower = [&](int u, int v) {
-            const glm::vec2 pu = mesh.site(u), pv = mesh.site(v);
-            return pu.y < pv.y || (pu.y == pv.y && pu.x < pv.x);
-        };
-        if (lower(b, a) && !lower(c, b)) std::tie(a, b, c) = std::tuple(b, c, a);
-        else if (lower(c, a) && lower(c, b)) std::tie(a, b, c) = std::tuple(c, a, b);
-        const glm::vec2 pa = mesh.site(a), pb = mesh.site(b), pc = mesh.site(c);
+        glm::vec2 pa = mesh.site(a), pb = mesh.site(b), pc = mesh.site(c);
+        const auto lower = [](glm::vec2 u, glm::vec2 v) { return u.y < v.y || (u.y == v.y && u.x < v.x); };
+        if (lower(pb, pa) && !lower(pc, pb)) {
+            std::tie(a, b, c) = std::tuple(b, c, a);
+            std::tie(pa, pb, pc) = std::tuple(pb, pc, pa);
+        } else if (lower(pc, pa) && lower(pc, pb)) {
+            std::tie(a, b, c) = std::tuple(c, a, b);
+            std::tie(pa, pb, pc) = std::tuple(pc, pa, pb);
+        }
         const float area = triangleArea(pa, pb, pc);
         bool large;
         if (maxRadius <= 0.f || !isStroke(a) || !isStroke(b) || !isStroke(c)) {

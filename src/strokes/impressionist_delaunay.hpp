@@ -72,10 +72,13 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
 // cocircular points' triangulations: the split test starts from the triangles that changed.
 class StrokeMesh {
 public:
+    // Past this step of the median centre since the last frame, the mesh is made afresh (refine()).
+    static constexpr float kMostMedianStepPx = 0.5f;
+
     StrokeMesh(int width, int height);
     // refineMesh of this frame's points, where vertices[i] is the vertex the last refine gave points[i]
     // (DelaunayRefinement::vertex) or -1. The strokes' vertices no point names are taken out. With no
-    // vertices, or other rules' guard spacing or lattice, the mesh is made afresh.
+    // vertices, other rules' guard spacing or lattice, or most points moved far, the mesh is made afresh.
     DelaunayRefinement refine(const std::vector<glm::vec2>& points, const std::vector<int>& vertices,
                               const RefineRules& rules,
                               const std::function<void(const DelaunayRefinement&)>& beside = {});
