@@ -68,8 +68,9 @@ DelaunayRefinement refineMesh(const std::vector<glm::vec2>& points, int width, i
 // refineMesh's mesh kept from one frame to the next. The strokes ride the flow, so most of a frame's
 // triangulation is the last one's: moving its vertices (Lawson's flips where an edge stops being
 // Delaunay), taking out the strokes that went and putting in the points that came cost a fraction of
-// triangulating anew. The result is refineMesh's, up to the order of its lists and the choice among
-// cocircular points' triangulations: the split test starts from the triangles that changed.
+// triangulating anew; the split test starts from the triangles that changed. The result is refineMesh's
+// of the same points but for the order of the edge list and, of two points on one lattice site, which
+// one has the vertex (the one that had it, where refineMesh takes the first inserted).
 class StrokeMesh {
 public:
     // Past this step of the median centre since the last frame, the mesh is made afresh (refine()).
