@@ -48,7 +48,6 @@ std::vector<cv::Mat> paintAll(gpu::Context& ctx, const std::vector<cv::Mat>& fra
     return out;
 }
 
-
 double percentile(std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0 : v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];

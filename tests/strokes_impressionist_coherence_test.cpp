@@ -597,7 +597,8 @@ RefinementByPlace byPlace(const std::vector<glm::vec2>& points, const DelaunayRe
 
 // The mesh kept from frame to frame gives what a fresh triangulation of the same points gives, frame after
 // frame: the strokes' centres drift, pan, fold past each other and leave the frame, some are deleted, the
-// added points join them, and a new stroke now and then has no vertex yet.
+// added points join them, and a new stroke now and then has no vertex yet. A pan too fast to follow
+// makes the mesh afresh; every other frame moves the last one's.
 TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
     const int w = 96, h = 72;
     RefineRules rules;
@@ -622,11 +623,13 @@ TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
         if (const glm::vec2 p(ux(rng) / 2.f, uy(rng)); freeSite(p)) points.push_back(p);
     std::vector<int> vertices;
     StrokeMesh kept(w, h);
-    std::normal_distribution<float> jitter(0.f, 0.2f), fold(0.f, 4.f);
+    std::normal_distribution<float> jitter(0.f, 0.05f), fold(0.f, 4.f);
     size_t compared = 0;
-    for (int frame = 0; frame < 8; ++frame) {
+    for (int frame = 0; frame < 9; ++frame) {
         const DelaunayRefinement fresh = refineMesh(points, w, h, rules);
         const DelaunayRefinement ours = kept.refine(points, vertices, rules);
+        // Made afresh on the first frame and after the fast pan only.
+        EXPECT_EQ(ours.keptMesh, frame != 0 && frame != 7) << "frame " << frame;
         ASSERT_EQ(ours.vertex.size(), points.size() + ours.added.size());
         ASSERT_EQ(fresh.removable.size(), ours.removable.size());
         const RefinementByPlace a = byPlace(points, ours), b = byPlace(points, fresh);
@@ -641,7 +644,8 @@ TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
         for (size_t i = 0; i < ours.vertex.size(); ++i) {
             if (rng() % 50 == 0) continue;  // deleted
             glm::vec2 p = i < points.size() ? points[i] : ours.added[i - points.size()];
-            if (frame % 3 == 1) p += glm::vec2(1.25f, 0.5f);  // a pan, which pushes some out
+            if (frame == 6) p += glm::vec2(2.f, 1.f);  // a pan too fast to follow
+            else if (frame % 3 == 1) p += glm::vec2(0.375f, 0.1875f);  // a slow pan, which pushes some out
             else if (p.x < float(w) / 2.f) p += glm::vec2(jitter(rng), jitter(rng));
             if (frame >= 4 && rng() % 40 == 0) p += glm::vec2(fold(rng), fold(rng));  // past its neighbours
             if (!(p.x >= 0.f && p.y >= 0.f && p.x < float(w) && p.y < float(h)) || !freeSite(p)) continue;
@@ -651,6 +655,6 @@ TEST(ImpressionistCoherence, TheKeptMeshRefinesAsAFreshOne) {
         points = std::move(next);
         vertices = std::move(nextVertices);
     }
-    EXPECT_GT(compared, 8u * 9000u);
+    EXPECT_GT(compared, 9u * 9000u);
     EXPECT_THROW(kept.refine(points, std::vector<int>(3, -1), rules), Error);  // vertices for other points
 }

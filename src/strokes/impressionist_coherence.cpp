@@ -167,7 +167,6 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         }
         rep = std::move(replaced);
     };
-    if (!mesh_) mesh_.emplace(width_, height_);
     const DelaunayRefinement mesh = mesh_->refine(centres, vertices, rules, orderAndClose);
     stats.refineRounds = mesh.rounds;
     const size_t m = mesh.added.size();

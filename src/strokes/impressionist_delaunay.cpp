@@ -202,6 +202,8 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         }
     };
     bool fresh = !mesh_ || vertices.empty() || guardStep != guardStep_ || rules.latticePerPx != lattice_;
+    // A vertex the last refine gave a point, still in the mesh (a caller's stale number is not).
+    const auto stroke = [&](int v) { return v >= firstStroke_ && v < mesh_->vertexCount() && mesh_->hasVertex(v); };
     if (!fresh) {
         // The kept mesh pays where most centres move little (a still or slow camera: flips mend the few
         // edges that change). Past half a pixel a frame for the median centre, moving the mesh costs more
@@ -211,7 +213,7 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         step.reserve(size_t(n));
         for (int i = 0; i < n; ++i) {
             const int v = vertices[size_t(i)];
-            if (v >= firstStroke_ && v < mesh_->vertexCount() && mesh_->hasVertex(v)) {
+            if (stroke(v)) {
                 const glm::vec2 d = points[size_t(i)] - mesh_->position(v);
                 step.push_back(glm::dot(d, d));
             }
@@ -228,7 +230,7 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         std::vector<int> pending;
         for (int i = 0; i < n; ++i) {
             const int v = vertices[size_t(i)];
-            if (v >= firstStroke_ && v < mesh.vertexCount() && mesh.hasVertex(v) && owner[size_t(v)] < 0)
+            if (stroke(v) && owner[size_t(v)] < 0)
                 owner[size_t(v)] = i;
             else
                 pending.push_back(i);
@@ -265,6 +267,7 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
             fresh = true;
         }
     }
+    result.keptMesh = !fresh;
     if (fresh) {
         // Vertices: the points, the guards, and room for a refinement that adds a tenth as many again.
         mesh_.emplace(float(width), float(height),

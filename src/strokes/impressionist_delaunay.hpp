@@ -22,6 +22,7 @@ struct DelaunayRefinement {
     // points at one position give a zero-length edge between them.
     std::vector<std::pair<int, int>> edges;
     int rounds = 0;  // refinement rounds that added something
+    bool keptMesh = false;  // StrokeMesh::refine moved the last frame's mesh (else it made one afresh)
     // Per point (indexed as in edges), when RefineRules::redundantFraction > 0: 1 where removing that
     // point alone would leave every re-triangulated triangle in its place within redundantFraction of
     // the bound that applies to it (RefineRules), so the point is not needed for coverage. 0 for points
