@@ -127,6 +127,9 @@ impasto_room(gpu CORE SOURCES ${SHADER_OUT}/shader_registry.cpp ${SHADER_HEADERS
              ROOMS base LIBS impasto_public_leaf Vulkan::Vulkan opencv_core)
 target_include_directories(impasto_gpu PRIVATE ${SHADER_OUT})
 impasto_room(field CORE ROOMS gpu base LIBS opencv_imgproc)
+# The host field's row loops take square roots and divide where a choice keeps only some results:
+# without errno, and with no trap to keep, they vectorise.
+set_source_files_properties(src/field/host_tensor_field.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 impasto_room(track CORE ROOMS base LIBS ${CORE_OPENCV})
 # The flows' loops take square roots; without errno to set they vectorise (nothing reads errno).
 target_compile_options(impasto_track PRIVATE -fno-math-errno)

@@ -63,9 +63,9 @@ TEST(CliBench, WritesTheTableJsonAndAChartPerSize) {
         EXPECT_GT(run["raw_draw_ms"].get<double>(), 0.0);
         EXPECT_GT(run["painting_vs_raw"].get<double>(), 0.0);
         // The GPU stages: per frame the sum of its timestamped passes: the painting and the tensor field
-        // (both made of passes alone) and the readback copies. A CPU driver's impressionist fields are
-        // made by the host (HostTensorField): no field pass runs, and the stage is the host's time.
-        const bool hostFields = type == "cpu" && run["style"] == "impressionist";
+        // (both made of passes alone) and the readback copies. A CPU driver's fields are made by the
+        // host (HostTensorField): no field pass runs, and the stage is the host's time.
+        const bool hostFields = type == "cpu";
         std::vector<double> gpuPerFrame;
         for (const auto& frame : run["frames"]) {
             double sum = 0;

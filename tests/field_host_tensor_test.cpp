@@ -51,8 +51,12 @@ FieldParams orientParams() {
 // Both sides over the same frames, frame after frame (the verdicts carried by each side).
 class BothSides {
 public:
-    BothSides(gpu::Context& ctx, uint32_t w, uint32_t h, const FieldParams& params, FieldOutputs outputs)
-        : ctx_(ctx), input_(ctx, w, h, 1), gpu_(ctx, input_.buffer(), w, h, params, {}, outputs), host_(w, h, params, outputs) {}
+    BothSides(gpu::Context& ctx, uint32_t w, uint32_t h, const FieldParams& params, FieldOutputs outputs,
+              const std::vector<uint32_t>& layerCellPx = {})
+        : ctx_(ctx),
+          input_(ctx, w, h, 1),
+          gpu_(ctx, input_.buffer(), w, h, params, layerCellPx, outputs),
+          host_(w, h, params, outputs, layerCellPx) {}
 
     void run(const cv::Mat& rgb) {
         gpu::GpuTimer timer(ctx_, 32);
@@ -152,12 +156,44 @@ TEST_P(HostFieldOnPhoto, OrientationPyramidMatchesTheGpuFrameAfterFrame) {
     expectSamePyramid(sides.gpu().pyramid(), sides.host().pyramid());
 }
 
+// Every layer's regions: the same sides, their mean P within 1e-5 (the sums' order differs), so the
+// same class but where a mean sits that close to a threshold.
+void expectSameDetail(const std::vector<DetailMap>& gpu, const std::vector<DetailMap>& host, const FieldParams& params) {
+    ASSERT_EQ(gpu.size(), host.size());
+    for (size_t k = 0; k < gpu.size(); ++k) {
+        const DetailMap& g = gpu[k];
+        const DetailMap& h = host[k];
+        ASSERT_EQ(g.width, h.width);
+        ASSERT_EQ(g.height, h.height);
+        EXPECT_EQ(g.cellPx, h.cellPx);
+        size_t classes[3] = {0, 0, 0};
+        for (size_t i = 0; i < g.cls.size(); ++i) {
+            const float mean = g.meanMagnitude[i];
+            EXPECT_NEAR(mean, h.meanMagnitude[i], 1e-5f) << "layer " << k << " region " << i;
+            const bool atThreshold = std::abs(mean - params.detailMiddle) <= 1e-5f || std::abs(mean - params.detailHigh) <= 1e-5f;
+            if (!atThreshold) {
+                EXPECT_EQ(g.cls[i], h.cls[i]) << "layer " << k << " region " << i << ", mean " << mean;
+            }
+            ++classes[size_t(h.cls[i])];
+        }
+        // A photo has regions of every class.
+        for (size_t c : classes) EXPECT_GT(c, 0u) << "layer " << k;
+    }
+}
+
 TEST_P(HostFieldOnPhoto, CurlyDefaultsMatchTheGpu) {
-    // No blur (the Sobel pass reads the frame) and 4 px regions summed by the Sobel pass itself.
-    const cv::Mat rgb = testing::loadPhoto(GetParam());
-    BothSides sides(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), FieldParams{}, FieldOutputs::Pyramid);
-    sides.run(rgb);
-    expectSamePyramid(sides.gpu().pyramid(), sides.host().pyramid());
+    // No blur (the Sobel pass reads the frame) and 4 px regions summed by the Sobel pass itself; the
+    // default layers' detail maps (odd and even cells), and a frame whose sides no cell divides.
+    for (const cv::Size size : {cv::Size(), cv::Size(337, 251)}) {
+        cv::Mat rgb = testing::loadPhoto(GetParam());
+        if (!size.empty()) cv::resize(rgb, rgb, size, 0, 0, cv::INTER_AREA);
+        SCOPED_TRACE(std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
+        const FieldParams params;
+        BothSides sides(ctx(), uint32_t(rgb.cols), uint32_t(rgb.rows), params, FieldOutputs::Pyramid, {14, 12, 6, 7});
+        sides.run(rgb);
+        expectSamePyramid(sides.gpu().pyramid(), sides.host().pyramid());
+        expectSameDetail(sides.gpu().detailMaps(), sides.host().detailMaps(), params);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, HostFieldOnPhoto, ::testing::Values("fruits.jpg", "baboon.jpg", "building.jpg"));

@@ -94,17 +94,56 @@ TEST_F(GpuTest, FixedTessellationDrawsFourQuadsPerSegment) {
 
 TEST_F(GpuTest, CanvasColourIsUsedAndTimingsAreReported) {
     cv::Mat rgb = testing::loadPhoto("home.jpg", {320, 240});
-    FrameResult r = paint(ctx(), rgb, defaultParams());
-    for (Stage stage : {Stage::TensorField, Stage::Tracking, Stage::Warping, Stage::Tracing, Stage::Painting,
-                        Stage::Readback})
-        EXPECT_TRUE(r.stagesMs.count(stage)) << stageName(stage);
-    EXPECT_GT(r.stagesMs[Stage::TensorField], 0.0);
-    EXPECT_GT(r.stagesMs[Stage::Painting], 0.0);
-    EXPECT_GT(r.totalMs, 0.0);
-    for (const char* pass : {"sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push", "painting"})
-        EXPECT_TRUE(r.passesMs.count(pass)) << pass;
-    // No blur before the gradient: the Sobel pass reads the frame's luminance itself.
-    EXPECT_FALSE(r.passesMs.count("luminance"));
+    // The tensor field's passes on the GPU, and made by the host (a CPU driver's default).
+    for (ComputeSide side : {ComputeSide::Gpu, ComputeSide::Cpu}) {
+        SCOPED_TRACE(side == ComputeSide::Gpu ? "field on the GPU" : "field on the host");
+        PaintParams p = defaultParams();
+        p.curly.fieldOn = side;
+        FrameResult r = paint(ctx(), rgb, p);
+        for (Stage stage : {Stage::TensorField, Stage::Tracking, Stage::Warping, Stage::Tracing, Stage::Painting,
+                            Stage::Readback})
+            EXPECT_TRUE(r.stagesMs.count(stage)) << stageName(stage);
+        EXPECT_GT(r.stagesMs[Stage::TensorField], 0.0);
+        EXPECT_GT(r.stagesMs[Stage::Painting], 0.0);
+        EXPECT_GT(r.totalMs, 0.0);
+        EXPECT_TRUE(r.passesMs.count("painting"));
+        for (const char* pass : {"sobel_tensor", "region_sum", "pyramid_pull", "pyramid_push"})
+            EXPECT_EQ(r.passesMs.count(pass), side == ComputeSide::Gpu ? 1u : 0u) << pass;
+        // No blur before the gradient: the Sobel pass reads the frame's luminance itself.
+        EXPECT_FALSE(r.passesMs.count("luminance"));
+    }
+}
+
+// The host's field is the GPU's to float rounding (tests/field_host_tensor_test.cpp): the same strokes
+// but where a region's mean edge strength or a tensor sits on a threshold, so a few strokes end or
+// bend elsewhere. Stills and a clip whose strokes are carried from frame to frame, where such a
+// difference could grow.
+TEST_F(GpuTest, TheFieldOnEitherSidePaintsAlike) {
+    const auto paintings = [&](const std::vector<cv::Mat>& frames, ComputeSide side) {
+        PaintParams p = defaultParams();
+        p.curly.fieldOn = side;
+        FramePainter painter(ctx(), uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
+        std::vector<cv::Mat> out;
+        for (const cv::Mat& f : frames) out.push_back(rgbOf(painter.paint(f)));
+        return out;
+    };
+    const auto compare = [&](const std::vector<cv::Mat>& frames, const char* what) {
+        const std::vector<cv::Mat> gpu = paintings(frames, ComputeSide::Gpu), host = paintings(frames, ComputeSide::Cpu);
+        for (size_t i = 0; i < frames.size(); ++i) {
+            cv::Mat diff, grey;
+            cv::absdiff(gpu[i], host[i], diff);
+            cv::cvtColor(diff, grey, cv::COLOR_RGB2GRAY);
+            const double share = double(cv::countNonZero(grey)) / double(grey.total());
+            const double mad = meanAbsoluteDifference(gpu[i], host[i]);
+            std::printf("%s frame %zu: %.3f%% of pixels differ, mean absolute difference %.4f\n", what, i,
+                        100.0 * share, mad);
+            EXPECT_LT(share, 0.01) << what << " frame " << i;
+            EXPECT_LT(mad, 0.05) << what << " frame " << i;
+        }
+    };
+    for (const char* photo : {"fruits.jpg", "baboon.jpg", "building.jpg"})
+        compare({testing::loadPhoto(photo, {640, 480})}, photo);
+    compare(testing::readClip(testing::photoPath("vtest.avi"), 6, {480, 360}), "vtest.avi");
 }
 
 // Live colours (a host engine's pipelined mode samples stroke colours on the GPU from the frame) give

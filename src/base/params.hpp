@@ -83,6 +83,10 @@ std::vector<LayerParams> defaultCurlyLayers();
 
 struct CurlyParams {
     FieldParams field;
+    // Where the tensor field is computed: the GPU's compute passes or their host twin, which gives the
+    // same field to float rounding (src/field/host_tensor_field.hpp). A CPU driver's compute shaders
+    // run slower on the cores than the host's code, and beside the tracking they take its cores.
+    ComputeSide fieldOn = ComputeSide::Auto;
     std::vector<LayerParams> layers = defaultCurlyLayers();
     // Where the tracer's reference images (each layer's blurred frame) are made; the same levels either
     // side where both sides of the frame are even (src/frame/gpu_reference_images.hpp). A frame with

@@ -211,6 +211,8 @@ const std::vector<ParamDesc>& curlyTable() {
     using S = CurlyParams;
     static const std::vector<ParamDesc> table{
         GROUP(field, fieldTable(), "tensor field construction (Chen 2011 §3.1)"),
+        PARAM(fieldOn, nullptr, "where the tensor field is computed (the same field to float rounding either way); "
+                                "auto: on a GPU device's GPU, else on the host"),
         LIST(layers, "layer", layerTable(), "painting layers, coarse to fine (Chen 2011 §3.3)"),
         PARAM(anchorJitter, "in [0, 1]", "anchors move up to this fraction of a cell from the grid centre"),
         PARAM(tessellation, nullptr,

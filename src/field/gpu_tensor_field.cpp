@@ -283,29 +283,10 @@ cv::Mat GpuTensorField::magnitude(uint32_t slot) const {
 std::vector<DetailMap> GpuTensorField::detailMaps(uint32_t slot) const {
     if (!readPyramid_) throw Error("internal error: the tensor field was made without pyramid readback");
     std::vector<DetailMap> maps;
+    // Each region's sum is a vec4 of which z sums P.
     const float* data = readbacks_.at(slot).layers.as<float>();
-    for (const LayerRegions& l : layers_) {
-        DetailMap m;
-        m.width = int(l.regionsX);
-        m.height = int(l.regionsY);
-        m.cellPx = float(l.cellPx);
-        m.cls.resize(size_t(m.width) * m.height);
-        m.meanMagnitude.resize(m.cls.size());
-        for (int y = 0; y < m.height; ++y) {
-            for (int x = 0; x < m.width; ++x) {
-                size_t i = size_t(y) * m.width + x;
-                // Partial regions at the borders average over the pixels they really have.
-                uint32_t w = std::min(l.cellPx, width_ - uint32_t(x) * l.cellPx);
-                uint32_t h = std::min(l.cellPx, height_ - uint32_t(y) * l.cellPx);
-                float mean = data[4 * (l.offset + i) + 2] / float(w * h);
-                m.meanMagnitude[i] = mean;
-                m.cls[i] = mean >= params_.detailHigh     ? DetailClass::High
-                           : mean >= params_.detailMiddle ? DetailClass::Middle
-                                                          : DetailClass::Textureless;
-            }
-        }
-        maps.push_back(std::move(m));
-    }
+    for (const LayerRegions& l : layers_)
+        maps.push_back(detailMapFromSums(data + 4 * size_t(l.offset) + 2, 4, width_, height_, l.cellPx, params_));
     return maps;
 }
 

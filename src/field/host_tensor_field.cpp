@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -82,6 +83,61 @@ void pushAt(glm::vec4* child, int cw, int x, int y, const glm::vec4* parent, int
     e = glm::vec4(glm::mix(a, b, t.y), 1.f, kFromPush);
 }
 
+// sobel_tensor.comp's gradient (gx, gy) and magnitude P of a row, from the rows above and below it
+// (the nearest pixel past a side); the inner pixels in a loop that vectorises.
+[[gnu::target_clones("avx2", "default")]] void sobelRow(const float* __restrict above, const float* __restrict here,
+                                                        const float* __restrict below, int w, float* __restrict gx,
+                                                        float* __restrict gy, float* __restrict P) {
+    const auto at = [&](int x, int l, int r) {
+        gx[x] = 2.f * (here[r] - here[l]) + (below[r] - below[l]) + (above[r] - above[l]);
+        gy[x] = (below[l] + 2.f * below[x] + below[r]) - (above[l] + 2.f * above[x] + above[r]);
+        P[x] = std::sqrt(gx[x] * gx[x] + gy[x] * gy[x]);
+    };
+    at(0, 0, std::min(1, w - 1));
+    for (int x = 1; x < w - 1; ++x) {
+        const float sx = 2.f * (here[x + 1] - here[x - 1]) + (below[x + 1] - below[x - 1]) + (above[x + 1] - above[x - 1]);
+        const float sy =
+            (below[x - 1] + 2.f * below[x] + below[x + 1]) - (above[x - 1] + 2.f * above[x] + above[x + 1]);
+        gx[x] = sx;
+        gy[x] = sy;
+        P[x] = std::sqrt(sx * sx + sy * sy);
+    }
+    if (w > 1) at(w - 1, w - 2, w - 1);
+}
+
+// The tensor (gx^2 - gy^2, 2 gx gy) / P of each strong pixel (strong: 1, else 0), else 0. Divided
+// under no condition, by 1 where the pixel is not strong, so that the loop vectorises.
+[[gnu::target_clones("avx2", "default")]] void tensorRow(const float* __restrict gx, const float* __restrict gy,
+                                                         const float* __restrict P, const float* __restrict strong,
+                                                         int w, float* __restrict a, float* __restrict b) {
+    for (int x = 0; x < w; ++x) {
+        const bool keep = strong[x] != 0.f;
+        const float d = keep ? P[x] : 1.f;
+        const float qa = (gx[x] * gx[x] - gy[x] * gy[x]) / d, qb = 2.f * gx[x] * gy[x] / d;
+        a[x] = keep ? qa : 0.f;
+        b[x] = keep ? qb : 0.f;
+    }
+}
+
+[[gnu::target_clones("avx2", "default")]] void addRow(const float* __restrict row, int w, float* __restrict sums) {
+    for (int x = 0; x < w; ++x) sums[x] += row[x];
+}
+
+// fn(y) for every row of a level, over OpenCV's threads where the level is large enough to pay for
+// them; each row writes only its own entries.
+template <class Fn>
+void forRows(int rows, int columns, const Fn& fn) {
+    constexpr int kEntriesPerTask = 4096;
+    if (rows * columns < 2 * kEntriesPerTask) {
+        for (int y = 0; y < rows; ++y) fn(y);
+        return;
+    }
+    const int perTask = std::max(1, kEntriesPerTask / std::max(1, columns));
+    cv::parallel_for_(cv::Range(0, (rows + perTask - 1) / perTask), [&](const cv::Range& range) {
+        for (int y = range.start * perTask; y < std::min(rows, range.end * perTask); ++y) fn(y);
+    });
+}
+
 }  // namespace
 
 cv::Mat fieldLuminance(const cv::Mat& rgb8) {
@@ -138,7 +194,8 @@ TensorPyramid pyramidFromEntries(const float* entries, const std::vector<Pyramid
     return out;
 }
 
-HostTensorField::HostTensorField(uint32_t width, uint32_t height, const FieldParams& params, FieldOutputs outputs)
+HostTensorField::HostTensorField(uint32_t width, uint32_t height, const FieldParams& params, FieldOutputs outputs,
+                                 std::vector<uint32_t> layerCellPx)
     : width_(width),
       height_(height),
       params_(params),
@@ -146,6 +203,11 @@ HostTensorField::HostTensorField(uint32_t width, uint32_t height, const FieldPar
       readPyramid_(outputs != FieldOutputs::Magnitude),
       readMagnitude_(outputs != FieldOutputs::Pyramid) {
     if (readPyramid_) {
+        for (uint32_t cell : layerCellPx) {
+            cells_.push_back(std::max(1u, cell));
+            layerSums_.emplace_back(size_t((width + cells_.back() - 1) / cells_.back()) *
+                                    ((height + cells_.back() - 1) / cells_.back()));
+        }
         const size_t entries = levels_.back().offset + 1;
         sums_.resize(size_t(levels_[0].width) * levels_[0].height);
         raw_.resize(entries);
@@ -159,7 +221,8 @@ void HostTensorField::compute(const cv::Mat& luminance) {
         throw Error("internal error: the host tensor field expects its size's CV_32F luminance");
     const cv::Mat intensity = blurLuminance(luminance, params_.blurSigma);
     const int w = int(width_), h = int(height_);
-    if (readMagnitude_) magnitude_.create(h, w, CV_32F);
+    const bool keepMagnitude = readMagnitude_ || !cells_.empty();
+    if (keepMagnitude) magnitude_.create(h, w, CV_32F);
     if (forgetVerdicts_) std::fill(verdict_.begin(), verdict_.end(), uint8_t(0));
     forgetVerdicts_ = false;
 
@@ -172,38 +235,65 @@ void HostTensorField::compute(const cv::Mat& luminance) {
     const float threshold = params_.edgeThreshold, band = params_.edgeHysteresis;
     std::fill(sums_.begin(), sums_.end(), glm::vec4(0.f));
     cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+        std::vector<float> rows(6 * size_t(w));
+        float *gx = rows.data(), *gy = gx + w, *P = gy + w, *a = P + w, *b = a + w, *strong = b + w;
         for (int y = range.start * side; y < std::min(h, range.end * side); ++y) {
-            const float* above = intensity.ptr<float>(std::max(0, y - 1));
-            const float* here = intensity.ptr<float>(y);
-            const float* below = intensity.ptr<float>(std::min(h - 1, y + 1));
-            float* mag = readMagnitude_ ? magnitude_.ptr<float>(y) : nullptr;
-            glm::vec4* sums = readPyramid_ ? sums_.data() + size_t(y / side) * size_t(regionsX) : nullptr;
-            for (int x = 0; x < w; ++x) {
-                const int l = std::max(0, x - 1), r = std::min(w - 1, x + 1);
-                const float gx = 2.f * (here[r] - here[l]) + (below[r] - below[l]) + (above[r] - above[l]);
-                const float gy = (below[l] + 2.f * below[x] + below[r]) - (above[l] + 2.f * above[x] + above[r]);
-                const float P = std::sqrt(gx * gx + gy * gy);
-                if (mag) mag[x] = P;
-                if (!sums) continue;
-                float t = threshold;
-                const size_t i = size_t(y) * size_t(w) + size_t(x);
-                if (hysteresis && verdict_[i] != 0) t *= verdict_[i] == 2 ? 1.f - band : 1.f + band;
-                const bool strong = P > t;
-                if (hysteresis) verdict_[i] = strong ? 2 : 1;
-                const glm::vec4 tensor = strong ? glm::vec4((gx * gx - gy * gy) / P, 2.f * gx * gy / P, P, 1.f)
-                                                : glm::vec4(0.f, 0.f, P, 0.f);
-                sums[x / side] += tensor;
+            float* mag = keepMagnitude ? magnitude_.ptr<float>(y) : P;
+            sobelRow(intensity.ptr<float>(std::max(0, y - 1)), intensity.ptr<float>(y),
+                     intensity.ptr<float>(std::min(h - 1, y + 1)), w, gx, gy, mag);
+            if (!readPyramid_) continue;
+            if (hysteresis) {
+                uint8_t* verdict = verdict_.data() + size_t(y) * size_t(w);
+                for (int x = 0; x < w; ++x) {
+                    float t = threshold;
+                    if (verdict[x] != 0) t *= verdict[x] == 2 ? 1.f - band : 1.f + band;
+                    strong[x] = mag[x] > t ? 1.f : 0.f;
+                    verdict[x] = mag[x] > t ? 2 : 1;
+                }
+            } else {
+                for (int x = 0; x < w; ++x) strong[x] = mag[x] > threshold ? 1.f : 0.f;
+            }
+            tensorRow(gx, gy, mag, strong, w, a, b);
+            // Each region's pixels summed one after another, row by row.
+            glm::vec4* sums = sums_.data() + size_t(y / side) * size_t(regionsX);
+            for (int rx = 0, x = 0; rx < regionsX; ++rx) {
+                glm::vec4 sum = sums[rx];
+                for (const int end = std::min(w, x + side); x < end; ++x) sum += glm::vec4(a[x], b[x], mag[x], strong[x]);
+                sums[rx] = sum;
             }
         }
     });
     if (!readPyramid_) return;
 
+    // region_sum.comp's layer sums of P: a task per region row of a layer, whose columns are summed
+    // down its rows first, then across each region.
+    std::vector<std::pair<size_t, int>> regionRows;
+    for (size_t k = 0; k < cells_.size(); ++k)
+        for (int ry = 0; ry * int(cells_[k]) < h; ++ry) regionRows.push_back({k, ry});
+    cv::parallel_for_(cv::Range(0, int(regionRows.size())), [&](const cv::Range& range) {
+        std::vector<float> columns(static_cast<size_t>(w));
+        for (int r = range.start; r < range.end; ++r) {
+            const auto [k, ry] = regionRows[size_t(r)];
+            const int cell = int(cells_[k]), regions = (w + cell - 1) / cell;
+            std::fill(columns.begin(), columns.end(), 0.f);
+            for (int y = ry * cell; y < std::min(h, (ry + 1) * cell); ++y) addRow(magnitude_.ptr<float>(y), w, columns.data());
+            float* sums = layerSums_[k].data() + size_t(ry) * size_t(regions);
+            for (int rx = 0, x = 0; rx < regions; ++rx) {
+                float sum = 0.f;
+                for (const int end = std::min(w, x + cell); x < end; ++x) sum += columns[size_t(x)];
+                sums[rx] = sum;
+            }
+        }
+    });
+
     // pyramid_base.comp: each region's normalised tensor sum, where it has edge pixels.
-    for (size_t i = 0; i < sums_.size(); ++i) {
-        const glm::vec4 s = sums_[i];
-        const glm::vec2 t = normalizedTensor(glm::vec2(s));
-        raw_[i] = s.w > 0.f && glm::dot(t, t) > 0.f ? glm::vec4(t, 1.f, kFromEdges) : glm::vec4(0.f);
-    }
+    forRows(int(levels_[0].height), int(levels_[0].width), [&](int y) {
+        for (size_t i = size_t(y) * levels_[0].width; i < size_t(y + 1) * levels_[0].width; ++i) {
+            const glm::vec4 s = sums_[i];
+            const glm::vec2 t = normalizedTensor(glm::vec2(s));
+            raw_[i] = s.w > 0.f && glm::dot(t, t) > 0.f ? glm::vec4(t, 1.f, kFromEdges) : glm::vec4(0.f);
+        }
+    });
     // Fill and pull level by level up to 1x1, then push from the top down (pyramid_fill, _pull, _top, _push).
     const std::array<float, 9> weights = fillWeights(params_.fillSigma);
     for (size_t k = 0; k < levels_.size(); ++k) {
@@ -211,27 +301,38 @@ void HostTensorField::compute(const cv::Mat& luminance) {
         const int lw = int(l.width), lh = int(l.height);
         const glm::vec4* raw = raw_.data() + l.offset;
         glm::vec4* filled = filled_.data() + l.offset;
-        for (int y = 0; y < lh; ++y)
+        forRows(lh, lw, [&](int y) {
             for (int x = 0; x < lw; ++x) filled[y * lw + x] = fillAt(raw, lw, lh, x, y, weights);
+        });
         if (k + 1 == levels_.size()) break;
         const PyramidLevelLayout& up = levels_[k + 1];
         glm::vec4* parent = raw_.data() + up.offset;
-        for (int y = 0; y < int(up.height); ++y)
+        forRows(int(up.height), int(up.width), [&](int y) {
             for (int x = 0; x < int(up.width); ++x) parent[y * int(up.width) + x] = pullAt(filled, lw, lh, x, y);
+        });
     }
     for (size_t k = levels_.size() - 1; k-- > 0;) {
         const PyramidLevelLayout& l = levels_[k];
         const PyramidLevelLayout& up = levels_[k + 1];
         glm::vec4* child = filled_.data() + l.offset;
         const glm::vec4* parent = filled_.data() + up.offset;
-        for (int y = 0; y < int(l.height); ++y)
+        forRows(int(l.height), int(l.width), [&](int y) {
             for (int x = 0; x < int(l.width); ++x) pushAt(child, int(l.width), x, y, parent, int(up.width), int(up.height));
+        });
     }
 }
 
 TensorPyramid HostTensorField::pyramid() const {
     if (!readPyramid_) throw Error("internal error: the tensor field was made without its pyramid");
     return pyramidFromEntries(&filled_[0].x, levels_, width_, height_, params_.regionPx);
+}
+
+std::vector<DetailMap> HostTensorField::detailMaps() const {
+    if (!readPyramid_) throw Error("internal error: the tensor field was made without its pyramid");
+    std::vector<DetailMap> maps;
+    for (size_t k = 0; k < cells_.size(); ++k)
+        maps.push_back(detailMapFromSums(layerSums_[k].data(), 1, width_, height_, cells_[k], params_));
+    return maps;
 }
 
 }  // namespace impasto

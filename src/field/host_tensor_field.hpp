@@ -1,8 +1,8 @@
 // The tensor field of GpuTensorField computed by the CPU itself: the same passes (luminance, blur,
 // Sobel tensor with its threshold and hysteresis, region sums, pyramid base, fill, pull, push) in the
 // same order and arithmetic, for a CPU Vulkan driver, whose compute shaders run on the same cores
-// slower than this compiled code. Its pyramid and magnitude equal the GPU's to float rounding
-// (tests/field_host_tensor_test.cpp). Without the layers' detail maps (the impressionist style's fields).
+// slower than this compiled code. Its pyramid, magnitude and the layers' detail maps equal the GPU's
+// to float rounding (tests/field_host_tensor_test.cpp).
 #pragma once
 
 #include <array>
@@ -36,7 +36,9 @@ TensorPyramid pyramidFromEntries(const float* entries, const std::vector<Pyramid
 
 class HostTensorField {
 public:
-    HostTensorField(uint32_t width, uint32_t height, const FieldParams& params, FieldOutputs outputs);
+    // layerCellPx: region side of every painting layer, for the detail maps (none: no maps).
+    HostTensorField(uint32_t width, uint32_t height, const FieldParams& params, FieldOutputs outputs,
+                    std::vector<uint32_t> layerCellPx = {});
 
     // The field of a frame from its fieldLuminance; the outputs are read until the next call.
     void compute(const cv::Mat& luminance);
@@ -44,6 +46,7 @@ public:
     void forgetVerdicts() { forgetVerdicts_ = true; }
 
     TensorPyramid pyramid() const;
+    std::vector<DetailMap> detailMaps() const;
     const cv::Mat& magnitude() const { return magnitude_; }
 
 private:
@@ -54,7 +57,9 @@ private:
     bool forgetVerdicts_ = true;
     std::vector<uint8_t> verdict_;          // per pixel: 0 none yet, 1 weak, 2 strong (sobel_tensor.comp)
     std::vector<glm::vec4> sums_, raw_, filled_;  // region sums; the pyramid pulled and filled
-    cv::Mat magnitude_;
+    std::vector<uint32_t> cells_;                  // each layer's region side
+    std::vector<std::vector<float>> layerSums_;    // each layer's regions' sums of P
+    cv::Mat magnitude_;                            // P per pixel, read or summed for the layers
 };
 
 }  // namespace impasto

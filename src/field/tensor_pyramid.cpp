@@ -54,4 +54,27 @@ float DetailMap::magnitudeAt(glm::vec2 px) const {
     return (r0[x0] * (1 - tx) + r0[x1] * tx) * (1 - ty) + (r1[x0] * (1 - tx) + r1[x1] * tx) * ty;
 }
 
+DetailMap detailMapFromSums(const float* sums, size_t stride, uint32_t width, uint32_t height, uint32_t cellPx,
+                            const FieldParams& params) {
+    DetailMap m;
+    m.width = int((width + cellPx - 1) / cellPx);
+    m.height = int((height + cellPx - 1) / cellPx);
+    m.cellPx = float(cellPx);
+    m.cls.resize(size_t(m.width) * size_t(m.height));
+    m.meanMagnitude.resize(m.cls.size());
+    for (int y = 0; y < m.height; ++y) {
+        const uint32_t h = std::min(cellPx, height - uint32_t(y) * cellPx);
+        for (int x = 0; x < m.width; ++x) {
+            const size_t i = size_t(y) * size_t(m.width) + size_t(x);
+            const uint32_t w = std::min(cellPx, width - uint32_t(x) * cellPx);
+            const float mean = sums[i * stride] / float(w * h);
+            m.meanMagnitude[i] = mean;
+            m.cls[i] = mean >= params.detailHigh     ? DetailClass::High
+                       : mean >= params.detailMiddle ? DetailClass::Middle
+                                                     : DetailClass::Textureless;
+        }
+    }
+    return m;
+}
+
 }  // namespace impasto

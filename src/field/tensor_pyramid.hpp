@@ -62,4 +62,10 @@ struct DetailMap {
     float magnitudeAt(glm::vec2 px) const;
 };
 
+// One layer's detail map from its regions' sums of P, row by row, `stride` floats apart: regions of
+// cellPx over a width x height frame, those at the right and bottom sides averaged over the pixels
+// they have, and classed by FieldParams::detailMiddle and detailHigh.
+DetailMap detailMapFromSums(const float* sums, size_t stride, uint32_t width, uint32_t height, uint32_t cellPx,
+                            const FieldParams& params);
+
 }  // namespace impasto

@@ -1,6 +1,8 @@
 #include "frame/curly_stages.hpp"
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -44,12 +46,16 @@ const char* toString(FrameEvent e) {
 
 CurlyStages::CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots)
     : params_(params),
-      field_(ctx, input.buffer(), input.width(), input.height(), params.curly.field, layerCells(params.curly),
-             FieldOutputs::Pyramid, slots),
       tracker_(params.tracker, cornerSource(ctx, params)),
       strokes_(params.curly, params.coherence, params.seed),
       cpuDevice_(ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU),
       referencesRecorded_(std::max(1u, slots), false) {
+    if (onGpu(ctx, params.curly.fieldOn))
+        gpuField_.emplace(ctx, input.buffer(), input.width(), input.height(), params.curly.field,
+                          layerCells(params.curly), FieldOutputs::Pyramid, slots);
+    else
+        hostField_.emplace(input.width(), input.height(), params.curly.field, FieldOutputs::Pyramid,
+                           layerCells(params.curly));
     if (onGpu(ctx, params.curly.referencesOn))
         gpuReferences_.emplace(ctx, input.buffer(), input.width(), input.height(), referenceSigmas(params.curly), slots);
     if (tracker_.cornerSource() == CornerSource::Given)
@@ -71,7 +77,7 @@ void CurlyStages::reset() {
 }
 
 void CurlyStages::recordAnalysis(VkCommandBuffer cmd, gpu::GpuTimer& timer, uint32_t slot) {
-    field_.record(cmd, timer, slot);
+    if (gpuField_) gpuField_->record(cmd, timer, slot);
     const bool gpu = referenceMaker() == ReferenceMaker::Gpu;
     if (gpu) gpuReferences_->record(cmd, timer, slot);
     referencesRecorded_.at(slot) = gpu;
@@ -86,23 +92,37 @@ void CurlyStages::takeCorners(uint32_t slot, FrameResult& result) {
     result.stagesMs[Stage::Tracking] += msSince(t0);
 }
 
-void trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8, const cv::Mat& colours,
-                bool prepareReferences, bool coherent, int minMatches, FeatureMatches& matches, cv::Mat& histogram) {
+FrameClock::time_point trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8,
+                                  const cv::Mat& colours, bool prepareReferences, bool coherent, int minMatches,
+                                  FeatureMatches& matches, cv::Mat& histogram, const std::function<void()>& beside) {
     matches = {};
     histogram.release();
-    forEachTask(3, 2, [&](size_t task) {
-        if (task == 1) {
+    // The tasks in the order they start; on one thread `beside` goes last, so the others' end is theirs.
+    enum Task { Track, Beside, References, Histogram };
+    const bool alone = workerCount(4, 1) == 1;
+    const std::array<Task, 4> order = alone ? std::array{Track, References, Histogram, Beside}
+                                            : std::array{Track, Beside, References, Histogram};
+    std::array<FrameClock::time_point, 4> ends;
+    forEachTask(4, 2, [&](size_t i) {
+        const Task task = order[i];
+        if (task == Beside) {
+            if (beside) beside();
+        } else if (task == References) {
             if (prepareReferences) strokes.prepareReferences(colours.empty() ? rgb8 : colours);
         } else if (!coherent) {
-            return;
-        } else if (task == 2) {
+        } else if (task == Histogram) {
             histogram = SceneCutDetector::histogram(rgb8);
         } else {
             cv::Mat grey;
             cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
             matches = tracker.track(grey, minMatches);
         }
+        ends[i] = FrameClock::now();
     });
+    FrameClock::time_point done = FrameClock::time_point::min();
+    for (size_t i = 0; i < order.size(); ++i)
+        if (order[i] != Beside) done = std::max(done, ends[i]);
+    return done;
 }
 
 void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
@@ -111,10 +131,21 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
                        {Stage::Tracing, 0},     {Stage::Painting, 0}, {Stage::Readback, 0}};
     auto t0 = FrameClock::now();
     const bool coherent = params_.coherence.enabled;
-    trackFrame(tracker_, strokes_, rgb8, colours_, referenceMaker() == ReferenceMaker::BesideTracking, coherent,
-               params_.coherence.minMatches, matches_, histogram_);
+    // The host's field is timed on its own, and the tracking until all that runs beside it but the
+    // field is done.
+    double fieldMs = 0;
+    const auto hostField = [&] {
+        const auto f0 = FrameClock::now();
+        hostField_->compute(fieldLuminance(rgb8));
+        fieldMs = msSince(f0);
+    };
+    const auto tracked =
+        trackFrame(tracker_, strokes_, rgb8, colours_, referenceMaker() == ReferenceMaker::BesideTracking, coherent,
+                   params_.coherence.minMatches, matches_, histogram_,
+                   hostField_ ? std::function<void()>(hostField) : std::function<void()>());
     result.matches = int(matches_.current.size());
-    result.stagesMs[Stage::Tracking] += msSince(t0);
+    result.stagesMs[Stage::TensorField] += fieldMs;
+    result.stagesMs[Stage::Tracking] += std::chrono::duration<double, std::milli>(tracked - t0).count();
 
     // From scratch, or carried over (Chen 2011 §3.2-3.4): known before the tensor field is, so the
     // anchors move while the GPU still works on it.
@@ -147,8 +178,8 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
 const QuadBatch& CurlyStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     takeCorners(slot, result);
     auto t0 = FrameClock::now();
-    result.field = field_.pyramid(slot);
-    result.detail = field_.detailMaps(slot);
+    result.field = gpuField_ ? gpuField_->pyramid(slot) : hostField_->pyramid();
+    result.detail = gpuField_ ? gpuField_->detailMaps(slot) : hostField_->detailMaps();
     if (referencesRecorded_.at(slot)) strokes_.useReferences(gpuReferences_->references(slot), rgb8);
     result.stagesMs[Stage::Readback] += msSince(t0);
 

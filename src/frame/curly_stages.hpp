@@ -1,15 +1,19 @@
-// Frames through the curly pipeline (Chen 2011 §3): tensor field on the GPU, feature tracking,
-// anchor warping and stroke tracing on the CPU; and what carries over from one frame to the next.
+// Frames through the curly pipeline (Chen 2011 §3): tensor field on the GPU (on a CPU driver, the
+// host), feature tracking, anchor warping and stroke tracing on the CPU; and what carries over from
+// one frame to the next.
 // Created once per frame size; a still is a video of one frame.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
 
 #include "field/gpu_tensor_field.hpp"
+#include "field/host_tensor_field.hpp"
+#include "frame/gpu_frame.hpp"
 #include "frame/gpu_harris.hpp"
 #include "frame/gpu_reference_images.hpp"
 #include "frame/paint_stages.hpp"
@@ -19,10 +23,13 @@
 namespace impasto {
 
 // The tracking of a frame (CV_8UC3 RGB) and what runs beside it on the pool's other thread: the feature
-// matches with the frame before (with coherence on), the scene-cut histogram (likewise), and with
-// prepareReferences the tracer's reference images of `colours` (the frame itself where empty).
-void trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8, const cv::Mat& colours,
-                bool prepareReferences, bool coherent, int minMatches, FeatureMatches& matches, cv::Mat& histogram);
+// matches with the frame before (with coherence on), the scene-cut histogram (likewise), with
+// prepareReferences the tracer's reference images of `colours` (the frame itself where empty), and
+// `beside` where given (the host's tensor field), the first of them to start. Returns when all are
+// done, and says when all but `beside` were.
+FrameClock::time_point trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strokes, const cv::Mat& rgb8,
+                                  const cv::Mat& colours, bool prepareReferences, bool coherent, int minMatches,
+                                  FeatureMatches& matches, cv::Mat& histogram, const std::function<void()>& beside = {});
 
 class CurlyStages : public PaintStages {
 public:
@@ -48,7 +55,9 @@ private:
     void takeCorners(uint32_t slot, FrameResult& result);
 
     PaintParams params_;
-    GpuTensorField field_;
+    // The tensor field, on one side (CurlyParams::fieldOn).
+    std::optional<GpuTensorField> gpuField_;
+    std::optional<HostTensorField> hostField_;
     FeatureTracker tracker_;
     // The Harris pass, where the tracker takes its corners from the GPU (TrackerParams::harrisOn).
     std::optional<GpuHarris> harris_;
