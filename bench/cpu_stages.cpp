@@ -4,8 +4,11 @@
 // machine wall time is too noisy to judge a change by, and lavapipe does not run under valgrind.
 // Only frames 1.. are measured (frame 0 paints from scratch); callgrind counts from the first of
 // them on (CALLGRIND_START_INSTRUMENTATION; run it with --instr-atstart=no).
-//   impasto_cpu_stages FRAMES.rgb WIDTH HEIGHT [FRAMES] [--gpu-references] [--gpu-harris]
-// (bench/cpu_stages.sh makes FRAMES.rgb). Each flag models a GPU device that makes one more piece:
+//   impasto_cpu_stages FRAMES.rgb WIDTH HEIGHT [FRAMES] [--gpu-references] [--gpu-harris] [--host-field]
+// (bench/cpu_stages.sh makes FRAMES.rgb). --host-field models a CPU driver, whose host makes the
+// tensor field (HostTensorField) beside the tracking, as CurlyStages does there: timed on its own
+// ("tensor_field"), its pyramid and detail maps read into the frame timed as "readback", and the
+// strokes traced on it. Each other flag models a GPU device that makes one more piece:
 // --gpu-references the tracer's reference images (frame/gpu_reference_images.hpp): they are made
 // untimed, as RGBA like the GPU's readback, and only their copy out of it and the hand-over are timed
 // ("readback"); --gpu-harris the tracker's Harris response (frame/gpu_harris.hpp, the same bits): made
@@ -24,6 +27,7 @@
 #include "base/params.hpp"
 #include "cpu_bench.hpp"
 #include "edge/environment.hpp"
+#include "field/host_tensor_field.hpp"
 #include "frame/curly_stages.hpp"
 #include "paint/stroke_quads.hpp"
 #include "strokes/anchor_warp.hpp"
@@ -48,7 +52,7 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
     keepFreedBlocksInHeap();  // as the impasto command does, so that the stage times compare
     // The flags, wherever they are, out of the positional arguments.
-    bool gpuReferences = false, gpuHarris = false;
+    bool gpuReferences = false, gpuHarris = false, hostFields = false;
     int positional = 1;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -56,8 +60,11 @@ int main(int argc, char** argv) {
             gpuReferences = true;
         } else if (a == "--gpu-harris") {
             gpuHarris = true;
+        } else if (a == "--host-field") {
+            hostFields = true;
         } else if (a.rfind("--", 0) == 0) {
-            std::fprintf(stderr, "impasto_cpu_stages: unknown option %s (--gpu-references, --gpu-harris)\n", argv[i]);
+            std::fprintf(stderr, "impasto_cpu_stages: unknown option %s (--gpu-references, --gpu-harris, --host-field)\n",
+                         argv[i]);
             return 2;
         } else {
             argv[positional++] = argv[i];
@@ -68,9 +75,15 @@ int main(int argc, char** argv) {
     const PaintParams params = defaultParams();
     std::vector<int> cells;
     for (const LayerParams& l : params.curly.layers) cells.push_back(int(std::max(1.f, std::round(l.cellPx))));
-    std::fprintf(stderr, "making the tensor fields of %zu frames on the CPU...\n", frames.size());
     std::vector<reference::ReferenceField> fields;
-    for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
+    std::optional<HostTensorField> hostField;
+    if (hostFields) {
+        hostField.emplace(uint32_t(frames[0].cols), uint32_t(frames[0].rows), params.curly.field,
+                          FieldOutputs::Pyramid, std::vector<uint32_t>(cells.begin(), cells.end()));
+    } else {
+        std::fprintf(stderr, "making the tensor fields of %zu frames on the CPU...\n", frames.size());
+        for (const cv::Mat& rgb : frames) fields.push_back(reference::computeTensorField(rgb, params.curly.field, cells));
+    }
     // What the GPU's readback would hold: makeReferences' images (the same levels) as RGBA.
     std::vector<std::vector<cv::Mat>> readbacks(gpuReferences ? frames.size() : 0);
     const std::vector<float> sigmas = referenceSigmas(params.curly);
@@ -103,17 +116,31 @@ int main(int argc, char** argv) {
     std::map<std::string, std::vector<double>> ms;
     for (size_t i = 0; i < frames.size(); ++i) {
         if (i == 1) CALLGRIND_START_INSTRUMENTATION;
-        const CurlyFrame frame{frames[i], fields[i].pyramid, fields[i].detail, int(i)};
         auto t = Clock::now();
         FeatureMatches matches;
         cv::Mat histogram;
-        trackFrame(tracker, strokes, frames[i], cv::Mat(), !gpuReferences, true, params.coherence.minMatches, matches,
-                   histogram);
-        double tracking = msSince(t);
+        double fieldMs = 0;
+        const auto computeField = [&] {
+            const auto f0 = Clock::now();
+            hostField->compute(fieldLuminance(frames[i]));
+            fieldMs = msSince(f0);
+        };
+        const auto tracked = trackFrame(tracker, strokes, frames[i], cv::Mat(), !gpuReferences && !hostFields, true,
+                                        params.coherence.minMatches, matches, histogram,
+                                        hostFields ? std::function<void()>(computeField) : std::function<void()>());
+        double tracking = std::chrono::duration<double, std::milli>(tracked - t).count();
         t = Clock::now();
         if (gpuReferences)
             strokes.useReferences(copyReferences(readbacks[i], frames[i].cols, frames[i].rows, handedOver), frames[i]);
+        TensorPyramid pyramid;
+        std::vector<DetailMap> detail;
+        if (hostFields) {
+            pyramid = hostField->pyramid();
+            detail = hostField->detailMaps();
+        }
         const double readback = msSince(t);
+        const CurlyFrame frame{frames[i], hostFields ? pyramid : fields[i].pyramid,
+                               hostFields ? detail : fields[i].detail, int(i)};
         t = Clock::now();
         if (i > 0) strokes.moveInto(warpAnchors(strokes.trackedPoints(), matches));
         const double warping = msSince(t);
@@ -135,11 +162,13 @@ int main(int argc, char** argv) {
         ms["tracking"].push_back(tracking);
         ms["warping"].push_back(warping);
         ms["tracing"].push_back(tracing);
-        if (gpuReferences) ms["readback"].push_back(readback);
+        if (gpuReferences || hostFields) ms["readback"].push_back(readback);
+        if (hostFields) ms["tensor_field"].push_back(fieldMs);
         ms["cpu_stages"].push_back(tracking + warping + tracing + readback);
         std::printf("frame %zu: %zu strokes, %zu quads, %zu matches | tracking %.1f warping %.1f tracing %.1f "
-                    "readback %.1f ms\n",
-                    i, drawn.size(), batch.quads.size(), matches.current.size(), tracking, warping, tracing, readback);
+                    "readback %.1f tensor_field %.1f ms\n",
+                    i, drawn.size(), batch.quads.size(), matches.current.size(), tracking, warping, tracing, readback,
+                    fieldMs);
     }
     CALLGRIND_STOP_INSTRUMENTATION;
     std::printf("median ms over %zu frames:", ms["tracking"].size());
