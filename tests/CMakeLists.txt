@@ -151,6 +151,11 @@ set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300)
 
 # --- the plugins, from an install, in the programs that load them (ffmpeg, gst-launch-1.0) ---
 if(TARGET frei0r)
+  # A frei0r host of its own, whose times the test chooses.
+  add_executable(impasto_frei0r_host support/frei0r_host.cpp)
+  target_include_directories(impasto_frei0r_host SYSTEM PRIVATE ${FREI0R_INCLUDE_DIR})
+  target_link_libraries(impasto_frei0r_host PRIVATE ${CMAKE_DL_LIBS})
+  target_compile_options(impasto_frei0r_host PRIVATE ${IMPASTO_WARNINGS})
   add_test(NAME plugins.frei0r COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/frei0r_test.sh ${CMAKE_BINARY_DIR}
                                        ${CMAKE_COMMAND})
   set_tests_properties(plugins.frei0r PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "frei0r: all checks passed")

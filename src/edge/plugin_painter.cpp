@@ -69,6 +69,7 @@ std::string PluginPainter::deviceDescription() const { return ctx_.deviceName() 
 
 bool PluginPainter::followsLastFrame(double seconds) {
     if (restart_) return false;
+    if (seconds == lastSeconds_) return true;
     const double step = seconds - lastSeconds_;
     if (!(step > 0.0)) return false;
     if (stepSeconds_ > 0.0 && step > 3.0 * stepSeconds_) return false;

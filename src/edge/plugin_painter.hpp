@@ -49,8 +49,10 @@ public:
 
     // Paints the RGBA8 frame `in` (rows of `inStride` bytes) shown at `seconds` into `out`, alpha kept.
     // A time that does not follow the last one (earlier, or more than three frame steps later) starts
-    // a new painting, the one a fresh start at this frame makes. On failure the frame passes through, false is returned and lastError() says why
-    // (also on stderr, once per distinct reason).
+    // a new painting, the one a fresh start at this frame makes. The same time again follows it: a host
+    // that has no times gives every frame one (Debian 12's ffmpeg 5.1.9 passes its frei0r filters the
+    // time of a frame without any), and its frames come in order. On failure the frame passes through,
+    // false is returned and lastError() says why (also on stderr, once per distinct reason).
     bool paint(const uint8_t* in, size_t inStride, double seconds, uint8_t* out, size_t outStride);
     const std::string& lastError() const { return lastError_; }
     uint64_t paintedFrames() const { return painted_; }
