@@ -145,11 +145,24 @@ done
 
 echo "== the film: the input's frame count, rate and sound"
 probe() { ffprobe -v error -select_streams "$2" -count_frames -show_entries "stream=$3" -of csv=p=0 "$1"; }
+# same_film A B: the same frames, and pictures within what the encoder varies by. The joins are
+# byte-identical (`impasto join` to PNG gives the same files every time), but libx264 through OpenCV's
+# writer on Debian 12 (libavcodec 5.1.9) does not always give the same stream twice from the same
+# frames: two runs' frames differ by 37-46 dB PSNR, where a wrong chunk is ~23 dB.
+same_film() {
+    [ "$(probe "$1" v:0 nb_read_frames)" = "$(probe "$2" v:0 nb_read_frames)" ] || return 1
+    [ "$(probe "$1" a:0 nb_read_frames)" = "$(probe "$2" a:0 nb_read_frames)" ] || return 1
+    local p
+    p=$(ffmpeg -hide_banner -nostats -i "$1" -i "$2" -lavfi "[0:v][1:v]psnr" -f null - 2>&1 |
+        sed -n 's/.*PSNR.* min:\([a-z0-9.]*\).*/\1/p')
+    echo "PSNR between $1 and $2, the least of any frame: $p dB"
+    [ "$p" = inf ] || awk -v p="$p" 'BEGIN { exit !(p >= 32) }'
+}
 [ "$(probe "$tmp/slurm.mp4" v:0 nb_read_frames)" = 32 ] || fail "$(probe "$tmp/slurm.mp4" v:0 nb_read_frames) frames, expected 32"
 [ "$(probe "$tmp/slurm.mp4" v:0 r_frame_rate)" = 30/1 ] || fail "frame rate $(probe "$tmp/slurm.mp4" v:0 r_frame_rate), expected 30/1"
 [ "$(probe "$tmp/slurm.mp4" a:0 codec_type)" = audio ] || fail "the sound is lost"
 
-echo "== --scheduler local: the same plan, the same bytes"
+echo "== --scheduler local: the same plan, the same chunks to the byte, the same film"
 "$impasto" farm "$tmp/clip.mp4" "$tmp/local.mp4" --chunks 4 --scheduler local --work "$work/local" 2>"$tmp/local.err" ||
     { cat "$tmp/local.err"; fail "farm --scheduler local"; }
 no_validation "$tmp/local.err" "$work/local/logs/"*
@@ -162,14 +175,14 @@ PY
 for k in 0 1 2 3; do
     diff -r "$work/slurm/chunk_00$k" "$work/local/chunk_00$k" >/dev/null || fail "chunk $k differs between Slurm and local"
 done
-cmp "$tmp/slurm.mp4" "$tmp/local.mp4" || fail "the films differ between Slurm and local"
+same_film "$tmp/slurm.mp4" "$tmp/local.mp4" || fail "the films differ between Slurm and local"
 
 echo "== the same command again submits only the join"
 "$impasto" farm "$tmp/clip.mp4" "$tmp/slurm.mp4" --chunks 4 --scheduler slurm --wait --work "$work/slurm" \
     >"$tmp/again.out" 2>"$tmp/again.err" || { cat "$tmp/again.err"; fail "the rerun failed"; }
 grep -q "^paint job" "$tmp/again.out" && fail "the rerun painted again: $(cat "$tmp/again.out")"
 grep -q "4 of the chunks are painted already" "$tmp/again.err" || { cat "$tmp/again.err"; fail "the rerun did not say so"; }
-cmp "$tmp/slurm.mp4" "$tmp/local.mp4" || fail "the rejoined film differs"
+same_film "$tmp/slurm.mp4" "$tmp/local.mp4" || fail "the rejoined film differs"
 
 echo "== a chunk that fails fails the farm, and the rerun paints only it"
 broken="$impasto farm $tmp/in_%05d.png $tmp/frames_%05d.png --chunks 4 --scheduler slurm --wait --work $work/frames"
