@@ -141,9 +141,13 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     // the tracker always holds the frame before; a cut starts it afresh.
     if (cut_) tracker_.reset();
     FeatureMatches matches;
-    if (coherent) matches = tracker_.track(grey_);
+    // The dense flow and the tracked features do not need each other: side by side, the flow first.
+    const auto measure = [&](size_t task) {
+        if (task == 0 && carry_) flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
+        if (task == 1 && coherent) matches = tracker_.track(grey_);
+    };
+    forEachTask(2, 2, measure);
     if (carry_) {
-        flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
         sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
         keepMeasurableFlow(flow_, previousGrey_, previousNoise_, sharedMotion_,
                            params_.impressionist.flowTextureToNoise, flowTexture_);

@@ -70,29 +70,32 @@ void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, double sigma, const
     cv::boxFilter(b.yy, b.yy, -1, window);
     cv::boxFilter(b.xy, b.xy, -1, window);
     const float needed = float(textureToNoise * 12.0 * sigma * sigma);
-    for (int y = 0; y < flow.rows; ++y) {
-        const float* xx = b.xx.ptr<float>(y);
-        const float* yy = b.yy.ptr<float>(y);
-        const float* xy = b.xy.ptr<float>(y);
-        cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
-        for (int x = 0; x < flow.cols; ++x) {
-            // The eigenvalues are mean -+ root; compared without the root where they can be.
-            const float half = 0.5f * (xx[x] - yy[x]), mean = 0.5f * (xx[x] + yy[x]);
-            const float root2 = half * half + xy[x] * xy[x], above = mean - needed;
-            if (above >= 0.f && above * above >= root2) continue;  // the smaller counts: all of it is measured
-            const glm::vec2 step = mapPoint(shared, glm::vec2(float(x), float(y))) - glm::vec2(float(x), float(y));
-            const cv::Vec2f common{step.x, step.y};
-            if (above < 0.f && above * above > root2) {  // neither counts: a flat area
-                f[x] = common;
-                continue;
+    // Each pixel on its own: rows over OpenCV's threads.
+    cv::parallel_for_(cv::Range(0, flow.rows), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            const float* xx = b.xx.ptr<float>(y);
+            const float* yy = b.yy.ptr<float>(y);
+            const float* xy = b.xy.ptr<float>(y);
+            cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+            for (int x = 0; x < flow.cols; ++x) {
+                // The eigenvalues are mean -+ root; compared without the root where they can be.
+                const float half = 0.5f * (xx[x] - yy[x]), mean = 0.5f * (xx[x] + yy[x]);
+                const float root2 = half * half + xy[x] * xy[x], above = mean - needed;
+                if (above >= 0.f && above * above >= root2) continue;  // the smaller counts: all of it is measured
+                const glm::vec2 step = mapPoint(shared, glm::vec2(float(x), float(y))) - glm::vec2(float(x), float(y));
+                const cv::Vec2f common{step.x, step.y};
+                if (above < 0.f && above * above > root2) {  // neither counts: a flat area
+                    f[x] = common;
+                    continue;
+                }
+                // An edge: only the flow across it (along the gradient, the major eigenvector) is measured.
+                const float larger = mean + std::sqrt(root2);
+                cv::Vec2f across = half >= 0.f ? cv::Vec2f(larger - yy[x], xy[x]) : cv::Vec2f(xy[x], larger - xx[x]);
+                across *= 1.f / std::max(1e-20f, std::sqrt(across.dot(across)));
+                f[x] = common + across * (f[x] - common).dot(across);
             }
-            // An edge: only the flow across it (along the gradient, the major eigenvector) is measured.
-            const float larger = mean + std::sqrt(root2);
-            cv::Vec2f across = half >= 0.f ? cv::Vec2f(larger - yy[x], xy[x]) : cv::Vec2f(xy[x], larger - xx[x]);
-            across *= 1.f / std::max(1e-20f, std::sqrt(across.dot(across)));
-            f[x] = common + across * (f[x] - common).dot(across);
         }
-    }
+    });
 }
 
 }  // namespace impasto
