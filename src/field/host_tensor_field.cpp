@@ -123,6 +123,10 @@ void pushAt(glm::vec4* child, int cw, int x, int y, const glm::vec4* parent, int
     for (int x = 0; x < w; ++x) sums[x] += row[x];
 }
 
+// Stripes for a cv::parallel_for_ over `items` whose body takes scratch rows: a few a thread, not
+// OpenCV's default of one an item, which would allocate the scratch once an item.
+double stripesFor(int items) { return double(std::clamp(4 * cv::getNumThreads(), 1, std::max(1, items))); }
+
 // fn(y) for every row of a level, over OpenCV's threads where the level is large enough to pay for
 // them; each row writes only its own entries.
 template <class Fn>
@@ -235,7 +239,7 @@ void HostTensorField::compute(const cv::Mat& luminance) {
     const float threshold = params_.edgeThreshold, band = params_.edgeHysteresis;
     std::fill(sums_.begin(), sums_.end(), glm::vec4(0.f));
     cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
-        std::vector<float> rows(6 * size_t(w));
+        std::vector<float> rows(6 * size_t(w));  // per stripe
         float *gx = rows.data(), *gy = gx + w, *P = gy + w, *a = P + w, *b = a + w, *strong = b + w;
         for (int y = range.start * side; y < std::min(h, range.end * side); ++y) {
             float* mag = keepMagnitude ? magnitude_.ptr<float>(y) : P;
@@ -262,7 +266,7 @@ void HostTensorField::compute(const cv::Mat& luminance) {
                 sums[rx] = sum;
             }
         }
-    });
+    }, stripesFor(bands));
     if (!readPyramid_) return;
 
     // region_sum.comp's layer sums of P: a task per region row of a layer, whose columns are summed
@@ -271,7 +275,7 @@ void HostTensorField::compute(const cv::Mat& luminance) {
     for (size_t k = 0; k < cells_.size(); ++k)
         for (int ry = 0; ry * int(cells_[k]) < h; ++ry) regionRows.push_back({k, ry});
     cv::parallel_for_(cv::Range(0, int(regionRows.size())), [&](const cv::Range& range) {
-        std::vector<float> columns(static_cast<size_t>(w));
+        std::vector<float> columns(static_cast<size_t>(w));  // per stripe
         for (int r = range.start; r < range.end; ++r) {
             const auto [k, ry] = regionRows[size_t(r)];
             const int cell = int(cells_[k]), regions = (w + cell - 1) / cell;
@@ -284,7 +288,7 @@ void HostTensorField::compute(const cv::Mat& luminance) {
                 sums[rx] = sum;
             }
         }
-    });
+    }, stripesFor(int(regionRows.size())));
 
     // pyramid_base.comp: each region's normalised tensor sum, where it has edge pixels.
     forRows(int(levels_[0].height), int(levels_[0].width), [&](int y) {
