@@ -124,7 +124,12 @@ TEST_F(GpuTest, TheFieldOnEitherSidePaintsAlike) {
         p.curly.fieldOn = side;
         FramePainter painter(ctx(), uint32_t(frames[0].cols), uint32_t(frames[0].rows), p);
         std::vector<cv::Mat> out;
-        for (const cv::Mat& f : frames) out.push_back(rgbOf(painter.paint(f)));
+        for (const cv::Mat& f : frames) {
+            const FrameResult r = painter.paint(f);
+            // Each side made the field: the GPU's passes ran, or none did.
+            EXPECT_EQ(r.passesMs.count("sobel_tensor"), side == ComputeSide::Gpu ? 1u : 0u);
+            out.push_back(rgbOf(r));
+        }
         return out;
     };
     const auto compare = [&](const std::vector<cv::Mat>& frames, const char* what) {
