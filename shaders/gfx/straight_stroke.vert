@@ -16,6 +16,12 @@ layout(std430, binding = 0) readonly buffer Quads { Quad quads[]; };
 layout(location = 0) out vec4 outLocal;
 layout(location = 1) flat out vec4 outColour;
 
+// Two signed 16-bit values in 1/64 px, the low half first, in a float's bits (impasto::setTrim).
+vec2 unpackTrim(float packed) {
+    int bits = floatBitsToInt(packed);
+    return vec2(bitfieldExtract(bits, 0, 16), bitfieldExtract(bits, 16, 16)) / 64.0;
+}
+
 void main() {
     const int quad = quadIndex();
     const uint corner = quadCorner();
@@ -31,8 +37,18 @@ void main() {
     float margin = q.brush == kAntialiased ? 0.5 : 0.0;
     float reach = radius + extend + margin, side = radius + margin;
     // Corners (quad_corner.glsl): 0 = (end 1, left), 1 = (end 1, right), 2 = (end 2, left), 3 = (end 2, right).
-    float s = (corner >> 1) == 0 ? -reach : len + reach;
-    float o = (corner & 1) == 0 ? -side : side;
+    float alongLo = -reach, alongHi = len + reach, acrossLo = -side, acrossHi = side;
+    if (floatBitsToUint(q.arc.y) != 0u || floatBitsToUint(q.arc.z) != 0u) {
+        // Trimmed to the part later opaque paint leaves visible (impasto::QuadTrim): the varyings below
+        // are the same functions of the position, so each pixel left in the quad gets what it would.
+        vec4 trim = vec4(unpackTrim(q.arc.y), unpackTrim(q.arc.z));
+        alongLo = max(alongLo, trim.x);
+        alongHi = min(alongHi, trim.y);
+        acrossLo = max(acrossLo, trim.z);
+        acrossHi = min(acrossHi, trim.w);
+    }
+    float s = (corner >> 1) == 0 ? alongLo : alongHi;
+    float o = (corner & 1) == 0 ? acrossLo : acrossHi;
     vec2 pos = a + t * s + n * o;
     gl_Position = vec4(pos / pc.viewport * 2.0 - 1.0, 0.0, 1.0);
     if (q.brush == kAntialiased) {

@@ -317,8 +317,9 @@ const std::vector<ParamDesc>& impressionistTable() {
         PARAM(followWeight, "in (0, 1]", "weight of a new sample in those running values (~ the last 1 / this frames)"),
         PARAM(fadeFrames, ">= 0", "new strokes fade in and deleted ones fade out over this many frames (0 = pop)"),
         PARAM(hiddenStrokesOn, nullptr,
-              "strokes later opaque ones cover entirely: cpu = left out of the draw, gpu = drawn and painted over "
-              "(the same pixels either way); auto: gpu on a GPU device, else cpu"),
+              "strokes later opaque ones cover, entirely or in part: cpu = left out of the draw, the others drawn "
+              "over the part of their quads that shows; gpu = every quad drawn whole and painted over (the same "
+              "painting but for the rounding of the interpolated values); auto: gpu on a GPU device, else cpu"),
     };
     return table;
 }

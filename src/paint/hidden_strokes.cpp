@@ -1,6 +1,7 @@
 #include "paint/hidden_strokes.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -14,6 +15,10 @@ namespace impasto {
 namespace {
 
 constexpr float kSpare = 1.f / 32.f;
+// How far a trimmed quad reaches past the pixel centres it must hold: more than a rasterizer's snapping
+// of its corners (to 1/16 px at least, Vulkan's fewest subpixel bits) and the float rounding of the
+// shader's corner positions.
+constexpr float kTrimSpare = 1.f / 8.f;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // The rows a strip of the canvas holds at least (one task's), and those whose spans are found together,
 // eight to a vector.
@@ -47,7 +52,7 @@ Line lineOf(const QuadInstance& q, uint32_t height, HiddenStrokes::Rows& rows) {
     const bool antialiased = q.brush == kAntialiasedBrush;
     const float outer = (antialiased ? radius + 0.5f : radius * std::sqrt(2.f)) + kSpare;
     const float inner = radius - 0.5f - kSpare;
-    Line l{a.x, a.y, b.x, b.y, 0.f, -kInf, kInf, 0.f, {}, {}, false};
+    Line l{a.x, a.y, b.x, b.y, 0.f, -kInf, kInf, 0.f, u.x, u.y, extend, {}, {}, false};
     l.opaque = antialiased && (q.colour >> 24) == 255u && inner > 0.f;
     const float reach = len + 2.f * outer + 2.f;  // |x - a.x| over the capsule, with a pixel to spare
     const auto radiusOf = [&](float r, float grow) {
@@ -118,17 +123,30 @@ Line lineOf(const QuadInstance& q, uint32_t height, HiddenStrokes::Rows& rows) {
     }
 }
 
-// Whether the columns [first, last] of a row of bits are all set; set them.
-bool allSet(const uint64_t* row, int32_t first, int32_t last) {
+// The first and the last clear bit among the columns [first, last] of a row of bits (-1: none).
+int32_t firstClear(const uint64_t* row, int32_t first, int32_t last) {
     const int32_t w0 = first >> 6, w1 = last >> 6;
-    const uint64_t head = ~0ull << (first & 63), tail = ~0ull >> (63 - (last & 63));
-    if (w0 == w1) return (row[w0] & head & tail) == (head & tail);
-    if ((row[w0] & head) != head || (row[w1] & tail) != tail) return false;
-    for (int32_t w = w0 + 1; w < w1; ++w)
-        if (row[w] != ~0ull) return false;
-    return true;
+    for (int32_t w = w0; w <= w1; ++w) {
+        uint64_t clear = ~row[w];
+        if (w == w0) clear &= ~0ull << (first & 63);
+        if (w == w1) clear &= ~0ull >> (63 - (last & 63));
+        if (clear) return w * 64 + std::countr_zero(clear);
+    }
+    return -1;
 }
 
+int32_t lastClear(const uint64_t* row, int32_t first, int32_t last) {
+    const int32_t w0 = first >> 6, w1 = last >> 6;
+    for (int32_t w = w1; w >= w0; --w) {
+        uint64_t clear = ~row[w];
+        if (w == w0) clear &= ~0ull << (first & 63);
+        if (w == w1) clear &= ~0ull >> (63 - (last & 63));
+        if (clear) return w * 64 + 63 - std::countl_zero(clear);
+    }
+    return -1;
+}
+
+// Sets the columns [first, last] of a row of bits.
 void setAll(uint64_t* row, int32_t first, int32_t last) {
     const int32_t w0 = first >> 6, w1 = last >> 6;
     const uint64_t head = ~0ull << (first & 63), tail = ~0ull >> (63 - (last & 63));
@@ -163,31 +181,47 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     });
     opaque_.assign(size_t(height_) * words_, 0);
     // A strip of rows' pixels see only the strokes that reach them, so each strip decides on its own,
-    // last stroke first: a stroke shows in it if it reaches a pixel no later opaque paint covers, and
+    // last stroke first: a stroke shows in it where it reaches a pixel no later opaque paint covers, and
     // then its own opaque middle covers its pixels there. (Where it is hidden in a strip, its middle
-    // there is covered already.) A stroke shows if it shows in any strip. Each strip reads the strokes
-    // in one pass, from their rows alone where they miss it.
+    // there is covered already.) A stroke shows if it shows in any strip, over the ranges its pixels
+    // there span. Each strip reads the strokes in one pass, from their rows alone where they miss it.
     const size_t threads = workerCount(height_, kStripRows);
     const size_t strips = std::clamp<size_t>(height_ / kStripRows, 1, 2 * threads);
     shown_.resize(strips);
     forEachTask(strips, threads, [&](size_t strip) {
         const int32_t top = int32_t(height_ * strip / strips), bottom = int32_t(height_ * (strip + 1) / strips) - 1;
-        std::vector<uint32_t>& shown = shown_[strip];
+        std::vector<Shown>& shown = shown_[strip];
         shown.clear();
         alignas(32) int32_t first[kBlockRows], last[kBlockRows];
         for (size_t i = n; i-- > 0;) {
             if (rows_[i].last < top || rows_[i].first > bottom) continue;
             const Line& l = lines_[i];
             const int32_t from = std::max(rows_[i].first, top), to = std::min(rows_[i].last, bottom);
-            bool shows = false;
-            for (int32_t y0 = from; y0 <= to && !shows; y0 += kBlockRows) {
+            // Along and across the line are linear along a row, so a row's first and last clear
+            // columns in the stroke's span bound its pixels there that show.
+            QuadTrim seen{kInf, -kInf, kInf, -kInf};
+            for (int32_t y0 = from; y0 <= to; y0 += kBlockRows) {
                 const int32_t rows = std::min(to - y0 + 1, kBlockRows);
                 rowColumns(l, l.outer, y0, rows, int32_t(width_), first, last);
-                for (int32_t k = 0; k < rows && !shows; ++k)
-                    shows = first[k] <= last[k] && !allSet(&opaque_[size_t(y0 + k) * words_], first[k], last[k]);
+                for (int32_t k = 0; k < rows; ++k) {
+                    if (first[k] > last[k]) continue;
+                    const uint64_t* row = &opaque_[size_t(y0 + k) * words_];
+                    const int32_t lo = firstClear(row, first[k], last[k]);
+                    if (lo < 0) continue;
+                    const int32_t hi = lastClear(row, lo, last[k]);
+                    const float dy = float(y0 + k) + 0.5f - l.ay;
+                    for (const int32_t x : {lo, hi}) {
+                        const float dx = float(x) + 0.5f - l.ax;
+                        const float along = l.ux * dx + l.uy * dy - l.extend, across = l.ux * dy - l.uy * dx;
+                        seen.alongLo = std::min(seen.alongLo, along);
+                        seen.alongHi = std::max(seen.alongHi, along);
+                        seen.acrossLo = std::min(seen.acrossLo, across);
+                        seen.acrossHi = std::max(seen.acrossHi, across);
+                    }
+                }
             }
-            if (!shows) continue;
-            shown.push_back(uint32_t(i));
+            if (!(seen.alongLo <= seen.alongHi)) continue;
+            shown.push_back({uint32_t(i), seen});
             if (!l.opaque) continue;
             for (int32_t y0 = from; y0 <= to; y0 += kBlockRows) {
                 const int32_t rows = std::min(to - y0 + 1, kBlockRows);
@@ -198,8 +232,16 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
         }
     });
     keep_.assign(n, 0);
-    for (const std::vector<uint32_t>& shown : shown_)
-        for (uint32_t i : shown) keep_[i] = 1;
+    seen_.resize(n);
+    for (const std::vector<Shown>& shown : shown_)
+        for (const Shown& each : shown) {
+            const QuadTrim& seen = each.seen;
+            QuadTrim& t = seen_[each.stroke];
+            if (!keep_[each.stroke]) t = seen;
+            keep_[each.stroke] = 1;
+            t = {std::min(t.alongLo, seen.alongLo), std::max(t.alongHi, seen.alongHi),
+                 std::min(t.acrossLo, seen.acrossLo), std::max(t.acrossHi, seen.acrossHi)};
+        }
 
     visible.kind = all.kind;
     visible.wide = all.wide;
@@ -209,6 +251,9 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     for (size_t i = 0; i < n; ++i) {
         if (!keep_[i]) continue;
         visible.quads.push_back(all.quads[i]);
+        const QuadTrim& t = seen_[i];
+        setTrim(visible.quads.back(), {t.alongLo - kTrimSpare, t.alongHi + kTrimSpare, t.acrossLo - kTrimSpare,
+                                       t.acrossHi + kTrimSpare});
         if (all.wide) visible.wideColours.push_back(all.wideColours[i]);
     }
     visible.layerStart = {0, uint32_t(visible.quads.size())};

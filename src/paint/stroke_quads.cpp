@@ -1,6 +1,7 @@
 #include "paint/stroke_quads.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -52,6 +53,43 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
 uint32_t packColour(glm::vec3 c, float opacity) {
     auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
     return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
+}
+
+namespace {
+
+constexpr float kTrimUnit = 64.f;  // 1/64 px
+constexpr float kTrimReach = 511.f;
+
+uint32_t packTrim(float lo, float hi) {
+    const auto half = [](float v) { return uint32_t(uint16_t(int16_t(v))); };
+    return half(std::floor(lo * kTrimUnit)) | half(std::ceil(hi * kTrimUnit)) << 16;
+}
+
+void unpackTrim(float packed, float& lo, float& hi) {
+    const uint32_t bits = std::bit_cast<uint32_t>(packed);
+    lo = float(int16_t(uint16_t(bits & 0xFFFFu))) / kTrimUnit;
+    hi = float(int16_t(uint16_t(bits >> 16))) / kTrimUnit;
+}
+
+}  // namespace
+
+bool setTrim(QuadInstance& q, const QuadTrim& t) {
+    const auto within = [](float lo, float hi) { return lo >= -kTrimReach && hi <= kTrimReach && lo < hi; };
+    if (!within(t.alongLo, t.alongHi) || !within(t.acrossLo, t.acrossHi)) {
+        q.arc.y = q.arc.z = 0.f;
+        return false;
+    }
+    q.arc.y = std::bit_cast<float>(packTrim(t.alongLo, t.alongHi));
+    q.arc.z = std::bit_cast<float>(packTrim(t.acrossLo, t.acrossHi));
+    return true;
+}
+
+std::optional<QuadTrim> trimOf(const QuadInstance& q) {
+    if (std::bit_cast<uint32_t>(q.arc.y) == 0 && std::bit_cast<uint32_t>(q.arc.z) == 0) return std::nullopt;
+    QuadTrim t;
+    unpackTrim(q.arc.y, t.alongLo, t.alongHi);
+    unpackTrim(q.arc.z, t.acrossLo, t.acrossHi);
+    return t;
 }
 
 uint32_t packColourPoint(glm::vec2 p) {

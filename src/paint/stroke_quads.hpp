@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -53,6 +54,20 @@ QuadBatch buildQuads(const std::vector<Stroke>& strokes, int layers, const Curly
 // or empty entry is sampled here.
 void buildQuads(const std::vector<Stroke>& strokes, int layers, const CurlyParams& params, QuadBatch& out,
                 const std::vector<const std::vector<CurveSample>*>* centreLines = nullptr);
+
+// A straight stroke's quad cut down to part of its rectangle (HiddenStrokes, where later opaque paint
+// hides the rest): the range along its line, from its first end as straight_stroke.vert measures it,
+// and across it, to the left of its direction positive. The quad carries them in arc.y (along) and
+// arc.z (across), whose straight strokes have no other use, each as two signed 16-bit values in 1/64 px,
+// the lower bound in the low half; both 0 (as the builders leave them) is the whole quad.
+struct QuadTrim {
+    float alongLo, alongHi, acrossLo, acrossHi;
+};
+// Sets q's trim, rounded outward to the 1/64 px; leaves q whole, and returns false, where a bound lies
+// beyond the +-511 px the 16 bits hold or the range is empty.
+bool setTrim(QuadInstance& q, const QuadTrim& trim);
+// q's trim, or none for a whole quad.
+std::optional<QuadTrim> trimOf(const QuadInstance& q);
 
 // RGBA8 as the shaders unpack it (unpackUnorm4x8): colour in [0, 1], opacity as alpha.
 uint32_t packColour(glm::vec3 colour, float opacity);
