@@ -198,7 +198,9 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
             const Line& l = lines_[i];
             const int32_t from = std::max(rows_[i].first, top), to = std::min(rows_[i].last, bottom);
             // Along and across the line are linear along a row, so a row's first and last clear
-            // columns in the stroke's span bound its pixels there that show.
+            // columns in the stroke's span bound its pixels there that show: which of the two bounds
+            // which range follows from the line's direction.
+            const bool alongGrows = l.ux >= 0.f, acrossGrows = l.uy <= 0.f;
             QuadTrim seen{kInf, -kInf, kInf, -kInf};
             for (int32_t y0 = from; y0 <= to; y0 += kBlockRows) {
                 const int32_t rows = std::min(to - y0 + 1, kBlockRows);
@@ -206,18 +208,24 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
                 for (int32_t k = 0; k < rows; ++k) {
                     if (first[k] > last[k]) continue;
                     const uint64_t* row = &opaque_[size_t(y0 + k) * words_];
-                    const int32_t lo = firstClear(row, first[k], last[k]);
-                    if (lo < 0) continue;
-                    const int32_t hi = lastClear(row, lo, last[k]);
-                    const float dy = float(y0 + k) + 0.5f - l.ay;
-                    for (const int32_t x : {lo, hi}) {
-                        const float dx = float(x) + 0.5f - l.ax;
-                        const float along = l.ux * dx + l.uy * dy - l.extend, across = l.ux * dy - l.uy * dx;
-                        seen.alongLo = std::min(seen.alongLo, along);
-                        seen.alongHi = std::max(seen.alongHi, along);
-                        seen.acrossLo = std::min(seen.acrossLo, across);
-                        seen.acrossHi = std::max(seen.acrossHi, across);
+                    int32_t lo, hi;
+                    if (const int32_t w = first[k] >> 6; w == last[k] >> 6) {  // most spans lie in one word
+                        const uint64_t clear = ~row[w] & (~0ull << (first[k] & 63)) & (~0ull >> (63 - (last[k] & 63)));
+                        if (!clear) continue;
+                        lo = w * 64 + std::countr_zero(clear);
+                        hi = w * 64 + 63 - std::countl_zero(clear);
+                    } else {
+                        lo = firstClear(row, first[k], last[k]);
+                        if (lo < 0) continue;
+                        hi = lastClear(row, lo, last[k]);
                     }
+                    const float dy = float(y0 + k) + 0.5f - l.ay;
+                    const float dLo = float(lo) + 0.5f - l.ax, dHi = float(hi) + 0.5f - l.ax;
+                    const float alongY = l.uy * dy - l.extend, acrossY = l.ux * dy;
+                    seen.alongLo = std::min(seen.alongLo, l.ux * (alongGrows ? dLo : dHi) + alongY);
+                    seen.alongHi = std::max(seen.alongHi, l.ux * (alongGrows ? dHi : dLo) + alongY);
+                    seen.acrossLo = std::min(seen.acrossLo, acrossY - l.uy * (acrossGrows ? dLo : dHi));
+                    seen.acrossHi = std::max(seen.acrossHi, acrossY - l.uy * (acrossGrows ? dHi : dLo));
                 }
             }
             if (!(seen.alongLo <= seen.alongHi)) continue;
