@@ -1,6 +1,8 @@
 // The time-lapse's frames drawn incrementally (FramePainter::growPrefix: each frame's new quads onto the
 // last frame's canvas) against the same prefixes drawn from a cleared canvas (paintPrefix), in both
-// styles, on the wide canvas and with colour brushes: the same bytes, and the last frame the still.
+// styles, on the wide canvas and with colour brushes: the same bytes, and the last frame the still (an
+// impressionist still on a CPU driver, drawn from the quads hidden_strokes trims, but for the rounding
+// of their interpolated values).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "base/params.hpp"
+#include "frame/compute_side.hpp"
 #include "frame/frame_painter.hpp"
 #include "io/brush_files.hpp"
 #include "support/gpu_test.hpp"
@@ -47,7 +50,16 @@ void expectGrowingEqualsFromScratch(gpu::Context& ctx, const cv::Mat& frame, con
         largest = std::max(largest, d);
         EXPECT_EQ(d, 0.0) << what << ": the prefix of " << prefixes[i] << " of " << n << " quads";
     }
-    EXPECT_EQ(largestDifference(grown.back(), still), 0.0) << what << ": the last frame is not the still";
+    // Every prefix draws every quad whole; the still leaves out or trims what later opaque paint hides.
+    if (p.style == Style::Impressionist && !onGpu(ctx, p.impressionist.hiddenStrokesOn)) {
+        EXPECT_LE(largestDifference(grown.back(), still), 2.0) << what << ": the last frame is not the still";
+        cv::Mat differ;
+        cv::absdiff(grown.back(), still, differ);
+        differ = differ.reshape(1) * (differ.depth() == CV_8U ? 1.0 : 255.0) > 0.5;
+        EXPECT_LT(cv::countNonZero(differ), int(differ.total() / 200)) << what << ": the last frame is not the still";
+    } else {
+        EXPECT_EQ(largestDifference(grown.back(), still), 0.0) << what << ": the last frame is not the still";
+    }
     // A time-lapse that shows nothing happening would pass the above: the prefixes must differ.
     EXPECT_GT(largestDifference(grown[0], grown[3]), 0.0) << what;
     EXPECT_GT(largestDifference(grown[3], still), 0.0) << what;
