@@ -242,11 +242,13 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     keep_.assign(n, 0);
     seen_.resize(n);
     for (const std::vector<Shown>& shown : shown_)
-        for (const Shown& each : shown) {
-            const QuadTrim& seen = each.seen;
-            QuadTrim& t = seen_[each.stroke];
-            if (!keep_[each.stroke]) t = seen;
-            keep_[each.stroke] = 1;
+        for (const auto& [i, seen] : shown) {
+            QuadTrim& t = seen_[i];
+            if (!keep_[i]) {
+                keep_[i] = 1;
+                t = seen;
+                continue;
+            }
             t = {std::min(t.alongLo, seen.alongLo), std::max(t.alongHi, seen.alongHi),
                  std::min(t.acrossLo, seen.acrossLo), std::max(t.acrossHi, seen.acrossHi)};
         }

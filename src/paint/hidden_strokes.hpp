@@ -63,7 +63,7 @@ private:
     };
     std::vector<std::vector<Shown>> shown_;  // per strip of rows, the strokes seen in it, last drawn first
     std::vector<QuadTrim> seen_;             // per stroke, over every strip
-    std::vector<uint64_t> opaque_;              // per canvas row, a bit per pixel covered by opaque paint
+    std::vector<uint64_t> opaque_;           // per canvas row, a bit per pixel covered by opaque paint
     std::vector<uint8_t> keep_;
 };
 
