@@ -314,7 +314,7 @@ PaintParams impressionistOn(ComputeSide side) {
 
 // Paints the frames both ways; expects the same painting and, at the paper's density, many strokes left
 // out and many fewer fragments shaded. The trimmed quads' varyings are the whole quads' at every pixel
-// but for the interpolation's rounding, which moves an alpha by about 1e-6 and so a blended value across
+// but for the interpolation's rounding, which moves an alpha by about 1e-5 and so a blended value across
 // a rounding boundary now and then: at most 2 levels (of 255) at under 0.5% of the values; a pixel left
 // out that shows would be off by the difference between two strokes' colours. A batch of textured
 // strokes alone has nothing opaque to hide them under (`fewer` false).
