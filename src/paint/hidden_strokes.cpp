@@ -185,8 +185,12 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     // then its own opaque middle covers its pixels there. (Where it is hidden in a strip, its middle
     // there is covered already.) A stroke shows if it shows in any strip, over the ranges its pixels
     // there span. Each strip reads the strokes in one pass, from their rows alone where they miss it.
+    // One strip a thread: a strip reads the lines of the strokes that reach it, scattered through the
+    // drawing order, and the more strips, the sparser (and the less the prefetcher helps) each one's
+    // reads of memory that at the paper's density outgrows the caches; the strokes across a strip's
+    // edges are read twice, too.
     const size_t threads = workerCount(height_, kStripRows);
-    const size_t strips = std::clamp<size_t>(height_ / kStripRows, 1, 2 * threads);
+    const size_t strips = threads;
     shown_.resize(strips);
     forEachTask(strips, threads, [&](size_t strip) {
         const int32_t top = int32_t(height_ * strip / strips), bottom = int32_t(height_ * (strip + 1) / strips) - 1;
