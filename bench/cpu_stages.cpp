@@ -122,15 +122,10 @@ int main(int argc, char** argv) {
         FeatureMatches matches;
         cv::Mat histogram;
         double fieldMs = 0;
-        const auto computeField = [&] {
-            const auto f0 = Clock::now();
-            hostField->compute(fieldLuminance(frames[i]));
-            fieldMs = msSince(f0);
-        };
         const auto tracked = trackFrame(tracker, strokes, frames[i], cv::Mat(), !gpuReferences && !hostFields, true,
                                         params.coherence.minMatches, matches, histogram,
-                                        hostFields ? std::function<void()>(computeField) : std::function<void()>());
-        double tracking = std::chrono::duration<double, std::milli>(tracked - t).count();
+                                        hostFields ? hostFieldTask(*hostField, frames[i], fieldMs) : std::function<void()>());
+        double tracking = msBetween(t, tracked);
         t = Clock::now();
         if (gpuReferences)
             strokes.useReferences(copyReferences(readbacks[i], frames[i].cols, frames[i].rows, handedOver), frames[i]);

@@ -88,20 +88,16 @@ void pushAt(glm::vec4* child, int cw, int x, int y, const glm::vec4* parent, int
 [[gnu::target_clones("avx2", "default")]] void sobelRow(const float* __restrict above, const float* __restrict here,
                                                         const float* __restrict below, int w, float* __restrict gx,
                                                         float* __restrict gy, float* __restrict P) {
-    const auto at = [&](int x, int l, int r) {
-        gx[x] = 2.f * (here[r] - here[l]) + (below[r] - below[l]) + (above[r] - above[l]);
-        gy[x] = (below[l] + 2.f * below[x] + below[r]) - (above[l] + 2.f * above[x] + above[r]);
-        P[x] = std::sqrt(gx[x] * gx[x] + gy[x] * gy[x]);
-    };
-    at(0, 0, std::min(1, w - 1));
-    for (int x = 1; x < w - 1; ++x) {
-        const float sx = 2.f * (here[x + 1] - here[x - 1]) + (below[x + 1] - below[x - 1]) + (above[x + 1] - above[x - 1]);
-        const float sy =
-            (below[x - 1] + 2.f * below[x] + below[x + 1]) - (above[x - 1] + 2.f * above[x] + above[x + 1]);
+    // Pixel x between its neighbours l and r.
+    const auto at = [=](int x, int l, int r) {
+        const float sx = 2.f * (here[r] - here[l]) + (below[r] - below[l]) + (above[r] - above[l]);
+        const float sy = (below[l] + 2.f * below[x] + below[r]) - (above[l] + 2.f * above[x] + above[r]);
         gx[x] = sx;
         gy[x] = sy;
         P[x] = std::sqrt(sx * sx + sy * sy);
-    }
+    };
+    at(0, 0, std::min(1, w - 1));
+    for (int x = 1; x < w - 1; ++x) at(x, x - 1, x + 1);
     if (w > 1) at(w - 1, w - 2, w - 1);
 }
 
@@ -211,6 +207,7 @@ HostTensorField::HostTensorField(uint32_t width, uint32_t height, const FieldPar
             cells_.push_back(std::max(1u, cell));
             layerSums_.emplace_back(size_t((width + cells_.back() - 1) / cells_.back()) *
                                     ((height + cells_.back() - 1) / cells_.back()));
+            for (uint32_t ry = 0; ry * cells_.back() < height; ++ry) regionRows_.push_back({cells_.size() - 1, int(ry)});
         }
         const size_t entries = levels_.back().offset + 1;
         sums_.resize(size_t(levels_[0].width) * levels_[0].height);
@@ -271,13 +268,10 @@ void HostTensorField::compute(const cv::Mat& luminance) {
 
     // region_sum.comp's layer sums of P: a task per region row of a layer, whose columns are summed
     // down its rows first, then across each region.
-    std::vector<std::pair<size_t, int>> regionRows;
-    for (size_t k = 0; k < cells_.size(); ++k)
-        for (int ry = 0; ry * int(cells_[k]) < h; ++ry) regionRows.push_back({k, ry});
-    cv::parallel_for_(cv::Range(0, int(regionRows.size())), [&](const cv::Range& range) {
+    cv::parallel_for_(cv::Range(0, int(regionRows_.size())), [&](const cv::Range& range) {
         std::vector<float> columns(static_cast<size_t>(w));  // per stripe
         for (int r = range.start; r < range.end; ++r) {
-            const auto [k, ry] = regionRows[size_t(r)];
+            const auto [k, ry] = regionRows_[size_t(r)];
             const int cell = int(cells_[k]), regions = (w + cell - 1) / cell;
             std::fill(columns.begin(), columns.end(), 0.f);
             for (int y = ry * cell; y < std::min(h, (ry + 1) * cell); ++y) addRow(magnitude_.ptr<float>(y), w, columns.data());
@@ -288,7 +282,7 @@ void HostTensorField::compute(const cv::Mat& luminance) {
                 sums[rx] = sum;
             }
         }
-    }, stripesFor(int(regionRows.size())));
+    }, stripesFor(int(regionRows_.size())));
 
     // pyramid_base.comp: each region's normalised tensor sum, where it has edge pixels.
     forRows(int(levels_[0].height), int(levels_[0].width), [&](int y) {

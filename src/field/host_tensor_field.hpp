@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <utility>
 #include <cstdint>
 #include <vector>
 
@@ -59,6 +60,7 @@ private:
     std::vector<glm::vec4> sums_, raw_, filled_;  // region sums; the pyramid pulled and filled
     std::vector<uint32_t> cells_;                  // each layer's region side
     std::vector<std::vector<float>> layerSums_;    // each layer's regions' sums of P
+    std::vector<std::pair<size_t, int>> regionRows_;  // (layer, region row): the sums' tasks
     cv::Mat magnitude_;                            // P per pixel, read or summed for the layers
 };
 

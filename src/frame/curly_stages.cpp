@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -104,18 +103,23 @@ FrameClock::time_point trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strok
                                             : std::array{Track, Beside, References, Histogram};
     std::array<FrameClock::time_point, 4> ends;
     forEachTask(4, 2, [&](size_t i) {
-        const Task task = order[i];
-        if (task == Beside) {
+        switch (order[i]) {
+        case Track:
+            if (coherent) {
+                cv::Mat grey;
+                cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
+                matches = tracker.track(grey, minMatches);
+            }
+            break;
+        case Beside:
             if (beside) beside();
-        } else if (task == References) {
+            break;
+        case References:
             if (prepareReferences) strokes.prepareReferences(colours.empty() ? rgb8 : colours);
-        } else if (!coherent) {
-        } else if (task == Histogram) {
-            histogram = SceneCutDetector::histogram(rgb8);
-        } else {
-            cv::Mat grey;
-            cv::cvtColor(rgb8, grey, cv::COLOR_RGB2GRAY);
-            matches = tracker.track(grey, minMatches);
+            break;
+        case Histogram:
+            if (coherent) histogram = SceneCutDetector::histogram(rgb8);
+            break;
         }
         ends[i] = FrameClock::now();
     });
@@ -123,6 +127,14 @@ FrameClock::time_point trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strok
     for (size_t i = 0; i < order.size(); ++i)
         if (order[i] != Beside) done = std::max(done, ends[i]);
     return done;
+}
+
+std::function<void()> hostFieldTask(HostTensorField& field, const cv::Mat& rgb8, double& ms) {
+    return [&field, &rgb8, &ms] {
+        const auto t0 = FrameClock::now();
+        field.compute(fieldLuminance(rgb8));
+        ms = msSince(t0);
+    };
 }
 
 void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
@@ -134,18 +146,13 @@ void CurlyStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     // The host's field is timed on its own, and the tracking until all that runs beside it but the
     // field is done.
     double fieldMs = 0;
-    const auto hostField = [&] {
-        const auto f0 = FrameClock::now();
-        hostField_->compute(fieldLuminance(rgb8));
-        fieldMs = msSince(f0);
-    };
     const auto tracked =
         trackFrame(tracker_, strokes_, rgb8, colours_, referenceMaker() == ReferenceMaker::BesideTracking, coherent,
                    params_.coherence.minMatches, matches_, histogram_,
-                   hostField_ ? std::function<void()>(hostField) : std::function<void()>());
+                   hostField_ ? hostFieldTask(*hostField_, rgb8, fieldMs) : std::function<void()>());
     result.matches = int(matches_.current.size());
     result.stagesMs[Stage::TensorField] += fieldMs;
-    result.stagesMs[Stage::Tracking] += std::chrono::duration<double, std::milli>(tracked - t0).count();
+    result.stagesMs[Stage::Tracking] += msBetween(t0, tracked);
 
     // From scratch, or carried over (Chen 2011 §3.2-3.4): known before the tensor field is, so the
     // anchors move while the GPU still works on it.

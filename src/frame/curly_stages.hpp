@@ -31,6 +31,9 @@ FrameClock::time_point trackFrame(FeatureTracker& tracker, CurlyStrokeSet& strok
                                   const cv::Mat& colours, bool prepareReferences, bool coherent, int minMatches,
                                   FeatureMatches& matches, cv::Mat& histogram, const std::function<void()>& beside = {});
 
+// The host's tensor field of `rgb8` as trackFrame's `beside` task, its time into `ms`.
+std::function<void()> hostFieldTask(HostTensorField& field, const cv::Mat& rgb8, double& ms);
+
 class CurlyStages : public PaintStages {
 public:
     CurlyStages(const gpu::Context& ctx, const FrameInput& input, const PaintParams& params, uint32_t slots);

@@ -16,9 +16,11 @@ namespace impasto {
 
 using FrameClock = std::chrono::steady_clock;
 
-inline double msSince(FrameClock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(FrameClock::now() - t0).count();
+inline double msBetween(FrameClock::time_point from, FrameClock::time_point to) {
+    return std::chrono::duration<double, std::milli>(to - from).count();
 }
+
+inline double msSince(FrameClock::time_point t0) { return msBetween(t0, FrameClock::now()); }
 
 // Adds the timer's passes of the last submission to result.passesMs, and to the stages: the stroke
 // pass to Stage::Painting, the copies to the host to Stage::Readback, every other pass to
