@@ -7,6 +7,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -545,6 +546,100 @@ TEST(ImpressionistCoherence, OneThreadAndTwoGiveTheSameStrokes) {
             ASSERT_EQ(a.centre.x, b.centre.x) << "frame " << f << ", stroke " << i;
             ASSERT_EQ(a.centre.y, b.centre.y) << "frame " << f << ", stroke " << i;
         }
+    }
+}
+
+// advance() shades the strokes that stay while the mesh works, and the new ones after it: the same
+// strokes, shaded the same, and the same strokes taken out (as the last frame painted them) as the mesh's
+// steps followed by shade(), on one thread and on several. The flow converges on the left (closeness
+// deletions, so some shaded strokes go), diverges on the right (new strokes) and jitters everywhere;
+// each frame is another texture, so every stroke's shading changes.
+TEST(ImpressionistCoherence, ShadedBesideTheMeshAsAfterIt) {
+    const int w = 480, h = 360, frames = 3;
+    const ImpressionistParams params;
+    const auto fields = [](const ImpressionistStroke& s) {
+        return std::tuple(s.id, s.centre, s.angle, s.end1, s.end2, s.colour, s.sampledColour, s.heading, s.reach1,
+                          s.reach2, s.length, s.radius);
+    };
+    struct Run {
+        std::vector<std::vector<ImpressionistStroke>> strokes;
+        std::vector<std::vector<RemovedStroke>> removed;
+        size_t added = 0, deleted = 0, movedOut = 0;
+    };
+    // beside: advance(); else moveAddDelete() and then shade().
+    const auto run = [&](size_t threads, bool beside) {
+        WorkerPool pool(threads);
+        UsePool use(pool);
+        ImpressionistStrokeSet set(params, 6);
+        cv::RNG rng(6);
+        cv::Mat frame(h, w, CV_8UC3), flow(h, w, CV_32FC2);
+        rng.fill(frame, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(255));
+        set.restart(frame);
+        Run r;
+        for (int f = 0; f < frames; ++f) {
+            rng.fill(frame, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(255));
+            cv::GaussianBlur(frame, frame, cv::Size(0, 0), 2.0);
+            rng.fill(flow, cv::RNG::UNIFORM, cv::Scalar(-0.4, -0.4), cv::Scalar(0.4, 0.4));
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    const float zoom = x < w / 2 ? -0.08f : 0.05f, cx = x < w / 2 ? w / 4.f : 3.f * w / 4.f;
+                    cv::Vec2f& d = flow.at<cv::Vec2f>(y, x);
+                    d[0] += zoom * (float(x) + 0.5f - cx);
+                    d[1] += zoom * (float(y) + 0.5f - h / 2.f);
+                }
+            std::vector<RemovedStroke> removed;
+            ImpressionistUpdateStats st;
+            if (beside) {
+                st = set.advance(flow, ImpressionistStrokeSet::kNoMotion, [&] { return set.prepareShading(frame); },
+                                 &removed);
+            } else {
+                st = set.moveAddDelete(flow, ImpressionistStrokeSet::kNoMotion, &removed);
+                set.shade(set.prepareShading(frame));
+            }
+            r.added += st.added;
+            r.deleted += st.deleted;
+            r.movedOut += st.movedOut;
+            r.strokes.push_back(set.strokes());
+            r.removed.push_back(std::move(removed));
+        }
+        return r;
+    };
+    const Run after = run(1, false);
+    EXPECT_GT(after.added, 1000u);
+    EXPECT_GT(after.deleted, 1000u);
+    EXPECT_GT(after.movedOut, 100u);
+    for (const size_t threads : {1, 2, 3}) {
+        const Run beside = run(threads, true);
+        EXPECT_EQ(beside.added, after.added) << threads << " threads";
+        EXPECT_EQ(beside.deleted, after.deleted) << threads << " threads";
+        for (int f = 0; f < frames; ++f) {
+            const auto &a = after.strokes[size_t(f)], &b = beside.strokes[size_t(f)];
+            ASSERT_EQ(a.size(), b.size()) << threads << " threads, frame " << f;
+            for (size_t i = 0; i < a.size(); ++i)
+                ASSERT_TRUE(fields(a[i]) == fields(b[i])) << threads << " threads, frame " << f << ", stroke " << i;
+            const auto &ra = after.removed[size_t(f)], &rb = beside.removed[size_t(f)];
+            ASSERT_EQ(ra.size(), rb.size()) << threads << " threads, frame " << f;
+            for (size_t i = 0; i < ra.size(); ++i) {
+                ASSERT_TRUE(fields(ra[i].stroke) == fields(rb[i].stroke))
+                    << threads << " threads, frame " << f << ", taken out " << i << ": not as last painted";
+                ASSERT_EQ(ra[i].after, rb[i].after);
+            }
+        }
+    }
+}
+
+// What makes the shading throws: advance() passes it on, on one thread and on two, and waits for no
+// shading that will not come.
+TEST(ImpressionistCoherence, AShadingThatThrowsReachesTheCaller) {
+    const int w = 160, h = 120;
+    for (const size_t threads : {1, 2}) {
+        WorkerPool pool(threads);
+        UsePool use(pool);
+        ImpressionistStrokeSet set(ImpressionistParams{}, 7);
+        set.restart(texturedFrame(w, h));
+        EXPECT_THROW(set.advance(constantFlow(w, h, 0.5f, 0.f), ImpressionistStrokeSet::kNoMotion,
+                                 []() -> ImpressionistShading { throw Error("no fields"); }),
+                     Error);
     }
 }
 

@@ -142,11 +142,13 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (cut_) tracker_.reset();
     FeatureMatches matches;
     // The dense flow and the tracked features do not need each other: side by side, the flow first.
+    // The host's fields (a CPU driver's) need the frame alone: beside them too.
     const auto measure = [&](size_t task) {
         if (task == 0 && carry_) flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
         if (task == 1 && coherent) matches = tracker_.track(grey_);
+        if (task == 2) makeHostFields(rgb8, result);
     };
-    forEachTask(2, 2, measure);
+    forEachTask(3, 3, measure);
     if (carry_) {
         sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
         keepMeasurableFlow(flow_, previousGrey_, previousNoise_, sharedMotion_,
@@ -155,81 +157,84 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     result.stagesMs[Stage::Flow] += msSince(t0);
 }
 
+void ImpressionistStages::makeHostFields(const cv::Mat& rgb8, FrameResult& result) {
+    if (!hostClip_) return;
+    const auto t0 = FrameClock::now();
+    const ImpressionistParams& ip = params_.impressionist;
+    const cv::Mat luminance = ip.clip || gpuOrientation() ? fieldLuminance(rgb8) : cv::Mat();
+    if (ip.clip) hostClip_->compute(luminance);
+    if (gpuOrientation()) {
+        hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
+        hostOrient_->compute(luminance);
+    }
+    result.stagesMs.at(Stage::TensorField) += msSince(t0);
+}
+
 const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     const ImpressionistParams& ip = params_.impressionist;
-    ImpressionistShading shading;
-    TensorPyramid orientation;
-    const auto makeFields = [&] {
+    // What the strokes are shaded from: the fields (the host's, made beside the flow, or read back from
+    // the GPU's passes), the colours, and without the pull-push the thin-plate directions. It runs beside
+    // the triangulation, so each part adds to its own stage's time through at(), which reads the map
+    // without writing it.
+    const auto makeShading = [&] {
+        ImpressionistShading shading;
         auto t0 = FrameClock::now();
         if (hostClip_) {
-            const cv::Mat luminance = ip.clip || gpuOrientation() ? fieldLuminance(rgb8) : cv::Mat();
-            if (ip.clip) {
-                hostClip_->compute(luminance);
-                shading.magnitude = hostClip_->magnitude();
-            }
-            if (gpuOrientation()) {
-                hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
-                hostOrient_->compute(luminance);
-                orientation = hostOrient_->pyramid();
-            }
-            result.stagesMs.at(Stage::TensorField) += msSince(t0);
+            if (ip.clip) shading.magnitude = hostClip_->magnitude();
+            if (gpuOrientation()) shading.field = hostOrient_->pyramid();
         } else {
             if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
-            if (gpuOrientation()) orientation = orientField_->pyramid(slot);
+            if (gpuOrientation()) shading.field = orientField_->pyramid(slot);
             result.stagesMs.at(Stage::Readback) += msSince(t0);
         }
-    };
-
-    // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation; or a fresh grid.
-    ImpressionistUpdateStats stats;
-    const int thisFrame = frameIndex_;
-    const int fadeFrames = params_.impressionist.fadeFrames;
-    const auto moveStrokes = [&] {
-        auto t0 = FrameClock::now();
-        if (carry_) {
-            result.event = FrameEvent::Tracked;
-            const uint32_t firstNew = strokes_.nextId();
-            stats = strokes_.moveAddDelete(flow_, sharedMotion_, fadeFrames > 0 ? &removed_ : nullptr);
-            if (fadeFrames > 0) {
-                births_.push_back({firstNew, thisFrame});
-                // Strokes born longer ago than the fade are whole.
-                while (!births_.empty() && thisFrame - births_.front().frame >= fadeFrames) births_.erase(births_.begin());
-            }
+        if (colours_.empty()) {
+            shading.colourSource = rgb8;  // sampled as floats where the strokes are (colourStrokes)
         } else {
-            result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
-            strokes_.place(rgb8.cols, rgb8.rows);
-            // A new painting is whole at once, as the curly style's first frame.
-            births_.clear();
-            ghosts_.clear();
+            shading.colourSource = colours_;
+            shading.colourCeiling = std::numeric_limits<float>::max();
         }
-        result.stagesMs.at(Stage::Triangulation) += msSince(t0);
-    };
-    // The strokes move without the fields (the flow moves them), so on a CPU driver, whose host makes
-    // the fields, the two share the cores: the triangulation is mostly one thread's work. Each adds to
-    // its own stage's time, through at(), which reads the map without writing it.
-    forEachTask(2, 2, [&](size_t task) { task == 0 ? moveStrokes() : makeFields(); });
-
-    auto t0 = FrameClock::now();
-    if (colours_.empty()) {
-        shading.colourSource = rgb8;  // sampled as floats where the strokes are (colourStrokes)
-    } else {
-        shading.colourSource = colours_;
-        shading.colourCeiling = std::numeric_limits<float>::max();
-    }
-    result.stagesMs[Stage::Colour] += msSince(t0);
-
-    t0 = FrameClock::now();
-    if (!ip.constantAngle) {
-        if (gpuOrientation()) {
-            shading.field = std::move(orientation);
-        } else {
+        t0 = FrameClock::now();
+        if (!ip.constantAngle && !gpuOrientation())
             shading.directions = impasto::orientationField(impressionistIntensity(rgb8), ip, GradientFill::ThinPlate,
                                                            {}, noiseSigma_);
+        result.stagesMs.at(Stage::Orientation) += msSince(t0);
+        return shading;
+    };
+
+    // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation, and shaded; or a
+    // fresh grid. The strokes move without the fields (the flow moves them) and the triangulation is
+    // mostly one thread's work, so the fields, and then the shading of the strokes that stay, run beside it.
+    ImpressionistUpdateStats stats;
+    const int thisFrame = frameIndex_;
+    const int fadeFrames = ip.fadeFrames;
+    if (carry_) {
+        result.event = FrameEvent::Tracked;
+        const uint32_t firstNew = strokes_.nextId();
+        stats = strokes_.advance(flow_, sharedMotion_, makeShading, fadeFrames > 0 ? &removed_ : nullptr);
+        result.stagesMs[Stage::Triangulation] += stats.triangulateMs;
+        if (fadeFrames > 0) {
+            births_.push_back({firstNew, thisFrame});
+            // Strokes born longer ago than the fade are whole.
+            while (!births_.empty() && thisFrame - births_.front().frame >= fadeFrames) births_.erase(births_.begin());
+            updateGhosts();
         }
+    } else {
+        result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
+        ImpressionistShading shading;
+        forEachTask(2, 2, [&](size_t task) {
+            if (task == 1) {
+                shading = makeShading();
+                return;
+            }
+            const auto t0 = FrameClock::now();
+            strokes_.place(rgb8.cols, rgb8.rows);
+            result.stagesMs.at(Stage::Triangulation) += msSince(t0);
+        });
+        // A new painting is whole at once, as the curly style's first frame.
+        births_.clear();
+        ghosts_.clear();
+        strokes_.shade(shading, &stats);
     }
-    result.stagesMs[Stage::Orientation] += msSince(t0);
-    strokes_.shade(shading, &stats);
-    if (carry_ && fadeFrames > 0) updateGhosts();
     result.stagesMs[Stage::Orientation] += stats.orientationMs;
     result.stagesMs[Stage::Clipping] += stats.clippingMs;
     result.stagesMs[Stage::Colour] += stats.colourMs;
@@ -239,7 +244,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     ++frameIndex_;
 
     // 3. One quad per stroke, in the display order (§3.A: a random order, new strokes spread in it).
-    t0 = FrameClock::now();
+    const auto t0 = FrameClock::now();
     QuadBatch& batch = batch_;
     batch.kind = QuadKind::StraightStroke;
     batch.wide = !colours_.empty();

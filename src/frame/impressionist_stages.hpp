@@ -35,6 +35,8 @@ public:
 
 private:
     bool gpuOrientation() const;
+    // The edges and the orientation field on the host (a CPU driver's), read by finishCpu.
+    void makeHostFields(const cv::Mat& rgb8, FrameResult& result);
     void measureNoise(const cv::Mat& rgb8);
 
     uint32_t width_, height_;

@@ -81,7 +81,7 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
     s.end2 = s.centre - dir * s.reach2;
 }
 
-void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude, const ImpressionistParams& p,
+void clipStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& magnitude, const ImpressionistParams& p,
                  Following following) {
     if (p.clip && magnitude.type() != CV_32F) throw Error("clipStrokes: expected a CV_32F magnitude image");
     forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) { clipStroke(s, magnitude, p, following); });

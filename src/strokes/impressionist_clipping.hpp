@@ -4,7 +4,7 @@
 // and hands it to clipStrokes().
 #pragma once
 
-#include <vector>
+#include <span>
 
 #include <opencv2/core/mat.hpp>
 
@@ -34,7 +34,7 @@ cv::Mat clippingMagnitude(const cv::Mat& intensity, float sigma);
 // clipped reach within `follow` of it, so noise that moves the stopping step does not make ends flicker.
 void clipStroke(ImpressionistStroke& stroke, const cv::Mat& magnitude, const ImpressionistParams& params,
                 Following following = {});
-void clipStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& magnitude,
+void clipStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& magnitude,
                  const ImpressionistParams& params, Following following = {});
 
 }  // namespace impasto

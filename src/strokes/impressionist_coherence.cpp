@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <latch>
 #include <numeric>
 #include <utility>
 
@@ -70,13 +71,79 @@ ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& rgb8, co
     return stats;
 }
 
+struct ImpressionistStrokeSet::Moved {
+    std::vector<glm::vec2> centres;  // of the strokes still in the frame, in their order
+    std::vector<int> vertices;       // per centre, its vertex in the kept mesh; empty: the mesh is made afresh
+    std::vector<std::pair<size_t, ImpressionistStroke>> taken;  // with its place in the last order
+};
+
+struct ImpressionistStrokeSet::Plan {
+    DelaunayRefinement mesh;
+    std::vector<int> display;  // point index (as in mesh.edges) per drawing position
+    std::vector<int> rep;      // per point, the point that replaced it (itself: none)
+    std::vector<char> pruned;  // per point, 1: the mesh does not need it; empty: none was looked at
+};
+
 ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared,
                                                                std::vector<RemovedStroke>* removed) {
+    ImpressionistUpdateStats stats;
+    Moved moved = moveCentres(flow, shared, removed, stats);
+    Plan plan = planAddDelete(moved, stats);
+    reorder(plan, moved, removed, nullptr, stats);
+    return stats;
+}
+
+ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& flow, const cv::Matx23f& shared,
+                                                         const std::function<ImpressionistShading()>& makeShading,
+                                                         std::vector<RemovedStroke>* removed) {
+    ImpressionistUpdateStats stats;
+    Moved moved = moveCentres(flow, shared, removed, stats);
+    // Task 0 the mesh, task 1 makeShading, then the chunks of the strokes that stay, which wait for the
+    // shading. The threads claim the tasks in order, so a chunk waits only while makeShading runs on
+    // another thread, and one thread alone runs them one after the other.
+    const std::span<ImpressionistStroke> kept(strokes_);
+    constexpr size_t kChunk = 2048;
+    const size_t chunks = (kept.size() + kChunk - 1) / kChunk;
+    if (removed) unshaded_.resize(kept.size());
+    std::optional<ImpressionistShading> shading;
+    std::latch ready(1);
+    std::vector<ImpressionistUpdateStats> chunkStats(chunks);
+    Plan plan;
+    forEachTask(2 + chunks, 2 + chunks, [&](size_t task) {
+        if (task == 0) {
+            plan = planAddDelete(moved, stats);
+        } else if (task == 1) {
+            // Counted down however makeShading ends: when it throws, the chunks shade nothing and
+            // forEachTask rethrows.
+            const struct Ready {
+                std::latch& latch;
+                ~Ready() { latch.count_down(); }
+            } done{ready};
+            shading = makeShading();
+        } else {
+            ready.wait();
+            if (!shading) return;
+            const size_t from = (task - 2) * kChunk;
+            const std::span<ImpressionistStroke> chunk = kept.subspan(from, std::min(kChunk, kept.size() - from));
+            if (removed) std::copy(chunk.begin(), chunk.end(), unshaded_.begin() + std::ptrdiff_t(from));
+            shadeStrokes(*shading, chunk, &chunkStats[task - 2]);
+        }
+    });
+    for (const ImpressionistUpdateStats& c : chunkStats) {
+        stats.colourMs += c.colourMs;
+        stats.orientationMs += c.orientationMs;
+        stats.clippingMs += c.clippingMs;
+    }
+    reorder(plan, moved, removed, &*shading, stats);
+    return stats;
+}
+
+ImpressionistStrokeSet::Moved ImpressionistStrokeSet::moveCentres(const cv::Mat& flow, const cv::Matx23f& shared,
+                                                                  std::vector<RemovedStroke>* removed,
+                                                                  ImpressionistUpdateStats& stats) {
     if (flow.type() != CV_32FC2 || flow.cols != width_ || flow.rows != height_)
         throw Error("impressionist: the flow must be CV_32FC2 of the frame's size");
     const auto t0 = std::chrono::steady_clock::now();
-    ImpressionistUpdateStats stats;
-
     // §3.C: the flow is a displacement field for the centres, sampled bilinearly (subpixel). The motion
     // the frame shares is applied exactly; of the rest, steps shorter than flowNoisePx are the flow's
     // noise (params.hpp) and leave the centre where the shared motion put it.
@@ -88,26 +155,24 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
         for (size_t i = 0; i < strokes_.size(); ++i) last_[i] = {strokes_[i].centre, strokes_[i].id, false};
         lastIndex_.clear();
     }
-    std::vector<std::pair<size_t, ImpressionistStroke>> taken;  // with its place in the last order
+    Moved moved;
     // Each centre on its own, over the cores; then those still in the frame, in order, kept in place.
     forEachItem(strokes_, kStrokesPerTask, [&](ImpressionistStroke& s) {
         const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
-        const glm::vec2 moved = mapPoint(shared, s.centre);
-        const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - moved;
-        s.centre = glm::dot(local, local) >= noise2 ? moved + local : moved;
+        const glm::vec2 centre = mapPoint(shared, s.centre);
+        const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - centre;
+        s.centre = glm::dot(local, local) >= noise2 ? centre + local : centre;
     });
     std::vector<ImpressionistStroke>& old = strokes_;
-    std::vector<glm::vec2> centres;
-    std::vector<int> vertices;  // per centre, its vertex in the kept mesh
-    centres.reserve(old.size());
+    moved.centres.reserve(old.size());
     const bool meshed = vertex_.size() == old.size();  // else the mesh is made afresh
-    if (meshed) vertices.reserve(old.size());
+    if (meshed) moved.vertices.reserve(old.size());
     size_t kept = 0;
     for (size_t i = 0; i < old.size(); ++i) {
         ImpressionistStroke& s = old[i];
         if (s.centre.x >= 0.f && s.centre.y >= 0.f && s.centre.x < float(width_) && s.centre.y < float(height_)) {
-            centres.push_back(s.centre);
-            if (meshed) vertices.push_back(vertex_[i]);
+            moved.centres.push_back(s.centre);
+            if (meshed) moved.vertices.push_back(vertex_[i]);
             if (removed) lastIndex_.push_back(i);
             if (kept != i) old[kept] = std::move(s);
             ++kept;
@@ -115,19 +180,25 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
             ++stats.movedOut;
             if (removed) {
                 last_[i].gone = true;
-                taken.emplace_back(i, std::move(s));
+                moved.taken.emplace_back(i, std::move(s));
             }
         }
     }
     old.resize(kept);
+    stats.triangulateMs += msSince(t0);
+    return moved;
+}
 
+ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& moved, ImpressionistUpdateStats& stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<glm::vec2>& centres = moved.centres;
     RefineRules rules;
     rules.maxArea = params_.maxTriangleAreaPx2;
     rules.maxRadius = params_.coverRadiusPx;
     rules.redundantFraction = params_.redundantFraction;
-    const size_t n = old.size();
-    std::vector<int> display;  // point index (as in mesh.edges) per drawing position
-    std::vector<int> rep;
+    const size_t n = centres.size();
+    Plan plan;
+    std::vector<int>& display = plan.display;
     // Once the mesh's added points and edges are final, beside the removable flags (refineMesh): the
     // drawing order and the closeness test, which need the edges but not the flags.
     const auto orderAndClose = [&](const DelaunayRefinement& mesh) {
@@ -165,9 +236,11 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
             if (rank[size_t(a)] < rank[size_t(b)]) std::swap(a, b);  // a: in front, b: behind
             replaced[size_t(b)] = a;
         }
-        rep = std::move(replaced);
+        plan.rep = std::move(replaced);
     };
-    const DelaunayRefinement mesh = mesh_->refine(centres, vertices, rules, orderAndClose);
+    plan.mesh = mesh_->refine(centres, moved.vertices, rules, orderAndClose);
+    const DelaunayRefinement& mesh = plan.mesh;
+    const std::vector<int>& rep = plan.rep;
     stats.refineRounds = mesh.rounds;
     const size_t m = mesh.added.size();
 
@@ -181,8 +254,8 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
     // is never thinned. From the back of the display order forward, as the closeness test prefers; a
     // stroke next to one deleted this frame (by either test) waits for the next frame, its star having
     // changed.
-    std::vector<char> pruned;
     if (!mesh.removable.empty()) {
+        std::vector<char>& pruned = plan.pruned;
         pruned.assign(n + m, 0);
         // Blocked: deleted, or next to a deletion. Only removable strokes are ever looked at, so a prune
         // needs its removable neighbours alone: the arcs between removable strokes, sorted by the first.
@@ -220,47 +293,68 @@ ImpressionistUpdateStats ImpressionistStrokeSet::moveAddDelete(const cv::Mat& fl
                 blocked[size_t(k->second)] = 1;
         }
     }
+    stats.triangulateMs += msSince(t0);
+    return plan;
+}
 
+void ImpressionistStrokeSet::reorder(Plan& plan, Moved& moved, std::vector<RemovedStroke>* removed,
+                                     const ImpressionistShading* shading, ImpressionistUpdateStats& stats) {
+    auto t0 = std::chrono::steady_clock::now();
+    const size_t n = moved.centres.size();
+    const std::vector<int>& rep = plan.rep;
+    const auto goes = [&](int i) { return rep[size_t(i)] != i || (!plan.pruned.empty() && plan.pruned[size_t(i)]); };
+    // The new strokes that stay, in the drawing order, get their ids; deleted new strokes never existed
+    // for the caller: counted out of both.
+    std::vector<ImpressionistStroke> born;
+    for (int i : plan.display)
+        if (i >= int(n) && !goes(i)) born.push_back(makeStroke(nextId_++, plan.mesh.added[size_t(i) - n], params_, seed_));
+    stats.triangulateMs += msSince(t0);
+    if (shading) shadeStrokes(*shading, born, &stats);
+
+    t0 = std::chrono::steady_clock::now();
+    std::vector<ImpressionistStroke>& old = strokes_;
+    // What advance() shaded is taken out as it was last painted.
+    std::vector<ImpressionistStroke>& last = shading ? unshaded_ : old;
     std::vector<ImpressionistStroke> next;
-    next.reserve(n + m);
+    next.reserve(n + born.size());
     vertex_.clear();
-    for (int i : display) {
-        if (rep[size_t(i)] != i || (!pruned.empty() && pruned[size_t(i)])) {
+    size_t nextBorn = 0;
+    for (int i : plan.display) {
+        if (goes(i)) {
             ++stats.deleted;
             if (removed && i < int(n)) {
                 last_[lastIndex_[size_t(i)]].gone = true;
-                taken.emplace_back(lastIndex_[size_t(i)], std::move(old[size_t(i)]));
+                moved.taken.emplace_back(lastIndex_[size_t(i)], std::move(last[size_t(i)]));
             }
             continue;
         }
-        vertex_.push_back(mesh.vertex[size_t(i)]);
+        vertex_.push_back(plan.mesh.vertex[size_t(i)]);
         if (i < int(n)) {
             next.push_back(std::move(old[size_t(i)]));
         } else {
-            next.push_back(makeStroke(nextId_++, mesh.added[size_t(i) - n], params_, seed_));
+            next.push_back(std::move(born[nextBorn++]));
             ++stats.added;
         }
     }
-    // Deleted new strokes never existed for the caller: count them out of both.
     strokes_ = std::move(next);
     if (removed) {
         // In the last order, each after the nearest stroke before it that stays, from where it was.
+        std::vector<std::pair<size_t, ImpressionistStroke>>& taken = moved.taken;
         std::sort(taken.begin(), taken.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
         std::optional<uint32_t> after;
-        size_t next = 0;
+        size_t nextTaken = 0;
         for (const LastPlace& place : last_) {
             if (!place.gone) {
                 after = place.id;
                 continue;
             }
-            ImpressionistStroke& s = taken[next++].second;
+            ImpressionistStroke& s = taken[nextTaken++].second;
             s.centre = place.centre;
             removed->push_back({std::move(s), after});
         }
     }
     ++frame_;
-    stats.triangulateMs = msSince(t0);
-    return stats;
+    stats.triangulateMs += msSince(t0);
 }
 
 ImpressionistShading ImpressionistStrokeSet::prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats) const {
@@ -279,20 +373,25 @@ ImpressionistShading ImpressionistStrokeSet::prepareShading(const cv::Mat& rgb8,
 }
 
 void ImpressionistStrokeSet::shade(const ImpressionistShading& sh, ImpressionistUpdateStats* stats) {
+    shadeStrokes(sh, strokes_, stats);
+}
+
+void ImpressionistStrokeSet::shadeStrokes(const ImpressionistShading& sh, std::span<ImpressionistStroke> strokes,
+                                          ImpressionistUpdateStats* stats) const {
     // §3.C last paragraph: colour and orientation re-sampled for the new frame with the stored deltas;
     // colour, heading and clipped reach follow the samples through running values (params.hpp: *Follow*).
     auto t0 = std::chrono::steady_clock::now();
-    colourStrokes(strokes_, sh.colourSource, {params_.colourFollow, params_.followWeight}, sh.colourCeiling);
+    colourStrokes(strokes, sh.colourSource, {params_.colourFollow, params_.followWeight}, sh.colourCeiling);
     if (stats) stats->colourMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
     const Following heading{params_.angleFollowDeg * float(M_PI / 180.0), params_.followWeight};
     if (!params_.constantAngle && !sh.field.levels.empty())
-        orientStrokes(strokes_, sh.field, params_, heading);
+        orientStrokes(strokes, sh.field, params_, heading);
     else
-        orientStrokes(strokes_, sh.directions, params_, heading);
+        orientStrokes(strokes, sh.directions, params_, heading);
     if (stats) stats->orientationMs += msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    clipStrokes(strokes_, sh.magnitude, params_, {params_.clipFollowPx, params_.followWeight});
+    clipStrokes(strokes, sh.magnitude, params_, {params_.clipFollowPx, params_.followWeight});
     if (stats) stats->clippingMs += msSince(t0);
 }
 

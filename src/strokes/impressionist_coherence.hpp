@@ -7,7 +7,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -76,6 +78,14 @@ public:
     ImpressionistUpdateStats moveAddDelete(const cv::Mat& flow, const cv::Matx23f& shared = kNoMotion,
                                            std::vector<RemovedStroke>* removed = nullptr);
     void shade(const ImpressionistShading& shading, ImpressionistUpdateStats* stats = nullptr);
+    // moveAddDelete, then shade from what makeShading returns, with the same strokes as the two calls.
+    // The mesh work is mostly one thread's; makeShading (the frame's fields) runs beside it, then the
+    // strokes that stay are shaded in chunks on every thread that comes free, and the new ones last. Its
+    // colour, orientation and clipping times are summed over the threads they ran on; triangulateMs is
+    // the move's and the mesh's own.
+    ImpressionistUpdateStats advance(const cv::Mat& flow, const cv::Matx23f& shared,
+                                     const std::function<ImpressionistShading()>& makeShading,
+                                     std::vector<RemovedStroke>* removed = nullptr);
     ImpressionistShading prepareShading(const cv::Mat& rgb8, ImpressionistUpdateStats* stats = nullptr) const;
 
     // Drawing order: index 0 is drawn first (the back).
@@ -102,6 +112,20 @@ private:
     };
     std::vector<LastPlace> last_;
     std::vector<size_t> lastIndex_;
+    // The strokes that stay as the last frame shaded them, while advance() shades them before it knows
+    // which of them go: a deleted one is taken out as it was last painted.
+    std::vector<ImpressionistStroke> unshaded_;
+    // moveAddDelete's steps: the centres moved (and those pushed out taken out), what the mesh adds and
+    // deletes, and the new drawing order; `shading`, when given, shades the new strokes.
+    struct Moved;
+    struct Plan;
+    Moved moveCentres(const cv::Mat& flow, const cv::Matx23f& shared, std::vector<RemovedStroke>* removed,
+                      ImpressionistUpdateStats& stats);
+    Plan planAddDelete(const Moved& moved, ImpressionistUpdateStats& stats);
+    void reorder(Plan& plan, Moved& moved, std::vector<RemovedStroke>* removed, const ImpressionistShading* shading,
+                 ImpressionistUpdateStats& stats);
+    void shadeStrokes(const ImpressionistShading& shading, std::span<ImpressionistStroke> strokes,
+                      ImpressionistUpdateStats* stats) const;
     // The Delaunay mesh of the centres, kept from frame to frame, and per stroke its vertex there (-1:
     // none yet); place() starts it afresh.
     std::optional<StrokeMesh> mesh_;

@@ -39,7 +39,7 @@ glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source, floa
     return perturb(s, sampleAt(s, source), ceiling);
 }
 
-void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& source, Following following,
+void colourStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& source, Following following,
                    float ceiling) {
     if (source.type() != CV_32FC3 && source.type() != CV_8UC3)
         throw Error("colourStrokes: expected a CV_32FC3 or CV_8UC3 colour source");

@@ -1,7 +1,7 @@
 // Stroke colours (Litwinowicz 1997 §3.A "Stroke Generation", "Random Perturbations", step 5).
 #pragma once
 
-#include <vector>
+#include <span>
 
 #include <glm/vec3.hpp>
 #include <opencv2/core/mat.hpp>
@@ -22,7 +22,7 @@ glm::vec3 strokeColour(const ImpressionistStroke& stroke, const cv::Mat& colourS
 // read as floats at the four pixels each stroke samples: the same colours), its running colour following the video as `following` says
 // (impressionist_stroke.hpp; the change is measured per channel on 0..255). follow = 0 re-samples every
 // frame as the paper does.
-void colourStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& colourSource,
+void colourStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& colourSource,
                    Following following = {}, float ceiling = 255.f);
 
 }  // namespace impasto

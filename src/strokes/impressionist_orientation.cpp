@@ -317,7 +317,7 @@ namespace {
 
 // stroke.angle from the doubled-angle field sample(centre), through the running heading.
 template <class Sample>
-void orientFollowing(std::vector<ImpressionistStroke>& strokes, Following following,
+void orientFollowing(std::span<ImpressionistStroke> strokes, Following following,
                      const Sample& sample) {
     // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
     const float minCos = std::cos(2.f * following.follow);
@@ -332,7 +332,7 @@ void orientFollowing(std::vector<ImpressionistStroke>& strokes, Following follow
 
 }  // namespace
 
-void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions, const ImpressionistParams& p,
+void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& directions, const ImpressionistParams& p,
                    Following following) {
     if (p.constantAngle) {
         for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;
@@ -351,7 +351,7 @@ glm::vec2 doubledStrokeAt(const TensorPyramid& field, glm::vec2 px) {
     return r2 < 1e-20f ? glm::vec2(1.f, 0.f) : -t / std::sqrt(r2);
 }
 
-void orientStrokes(std::vector<ImpressionistStroke>& strokes, const TensorPyramid& field, const ImpressionistParams& p,
+void orientStrokes(std::span<ImpressionistStroke> strokes, const TensorPyramid& field, const ImpressionistParams& p,
                    Following following) {
     if (p.constantAngle) {
         for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;

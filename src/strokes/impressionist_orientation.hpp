@@ -10,7 +10,7 @@
 #pragma once
 
 #include <functional>
-#include <vector>
+#include <span>
 
 #include <glm/vec2.hpp>
 #include <opencv2/core/mat.hpp>
@@ -73,13 +73,13 @@ float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);
 // stroke.angle = field angle (or params.angleDeg when constantAngle, Color Plates 2-3) + dAngle.
 // `directions` may be empty when constantAngle. The field angle is the stroke's running heading, which
 // follows the sampled one as `following` says (follow in radians, the axial difference; 0 = the paper).
-void orientStrokes(std::vector<ImpressionistStroke>& strokes, const cv::Mat& directions,
+void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& directions,
                    const ImpressionistParams& params, Following following = {});
 
 // The same with the field sampled at each stroke's centre from the tensor pyramid's finest level (its
 // tensor interpolated bilinearly, then turned into the stroke's doubled angle), instead of from a
 // per-pixel direction image.
-void orientStrokes(std::vector<ImpressionistStroke>& strokes, const TensorPyramid& field,
+void orientStrokes(std::span<ImpressionistStroke> strokes, const TensorPyramid& field,
                    const ImpressionistParams& params, Following following = {});
 
 // The doubled-angle stroke direction (cos 2φ, sin 2φ) the pyramid gives at px: the tensor

@@ -161,10 +161,10 @@ void forEachTask(size_t count, size_t threads, Fn&& fn) {
         if (e) std::rethrow_exception(e);
 }
 
-// fn(item) for every item, in chunks of `chunk` that the threads take as they come free; fn must
-// touch nothing but its item (and read-only data).
-template <class T, class Fn>
-void forEachItem(std::vector<T>& items, size_t chunk, Fn&& fn) {
+// fn(item) for every item of a vector or span, in chunks of `chunk` that the threads take as they come
+// free; fn must touch nothing but its item (and read-only data).
+template <class Items, class Fn>
+void forEachItem(Items& items, size_t chunk, Fn&& fn) {
     const size_t chunks = (items.size() + chunk - 1) / chunk;
     forEachTask(chunks, workerCount(items.size(), chunk), [&](size_t c) {
         const size_t end = std::min(items.size(), (c + 1) * chunk);
