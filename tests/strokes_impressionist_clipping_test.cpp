@@ -24,7 +24,7 @@ ImpressionistStroke horizontalStroke(float cx, float length) {
     s.centre = {cx, 16.f};
     s.length = length;
     s.radius = 1.75f;
-    s.angle = 0.f;  // end1 towards +x
+    setAngle(s, 0.f);  // end1 towards +x
     return s;
 }
 
@@ -61,7 +61,7 @@ TEST(ImpressionistClipping, FlatImageGivesFullLengthIncludingTheFractionalStep) 
     cv::Mat flat(32, 64, CV_8UC3, cv::Scalar(90, 90, 90));
     const cv::Mat mag = clippingMagnitude(impressionistIntensity(flat), p.clipBlurSigma);
     ImpressionistStroke s = horizontalStroke(20.f, 7.f);
-    s.angle = 0.3f;
+    setAngle(s, 0.3f);
     clipStroke(s, mag, p);
     EXPECT_NEAR(glm::distance(s.end1, s.centre), 3.5f, 1e-4f);
     EXPECT_NEAR(glm::distance(s.end2, s.centre), 3.5f, 1e-4f);
@@ -87,7 +87,7 @@ TEST(ImpressionistClipping, ClipOffGivesTheUnclippedEnds) {
     ImpressionistParams p;
     p.clip = false;
     ImpressionistStroke s = horizontalStroke(29.f, 10.f);
-    s.angle = float(M_PI / 4);
+    setAngle(s, float(M_PI / 4));
     clipStroke(s, cv::Mat(), p);
     const glm::vec2 d{std::cos(s.angle), std::sin(s.angle)};
     EXPECT_NEAR(glm::distance(s.end1, s.centre + 5.f * d), 0.f, 1e-5f);
@@ -108,7 +108,7 @@ TEST(ImpressionistClipping, RunningReachBlendsAMovedStoppingStep) {
     ImpressionistStroke s;
     s.centre = {10.5f, 10.5f};
     s.length = 10.f;
-    s.angle = 0.f;
+    setAngle(s, 0.f);
     const Following following{5.f, 0.5f};
     clipStroke(s, ridgeAt(14), p, following);
     EXPECT_NEAR(s.end1.x - s.centre.x, 4.f, 1e-4f);

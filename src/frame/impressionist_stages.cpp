@@ -295,8 +295,10 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     chunkQuads_.resize(std::max(chunkQuads_.size(), chunks));
     chunkWide_.resize(std::max(chunkWide_.size(), chunks));
     forEachTask(chunks, workerCount(n, kChunk), [&](size_t c) {
-        std::vector<QuadInstance>& quads = chunkQuads_[c];
-        std::vector<glm::vec4>& wide = chunkWide_[c];
+        // Filled as the thread's own vectors, not in place: the threads would write the vectors' ends,
+        // side by side in one cache line, with every quad.
+        std::vector<QuadInstance> quads = std::move(chunkQuads_[c]);
+        std::vector<glm::vec4> wide = std::move(chunkWide_[c]);
         quads.clear();
         wide.clear();
         for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
@@ -309,6 +311,8 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
             ImpressionistStroke& p = (*published_)[i] = s;
             if (!births_.empty()) p.opacity = opacity;
         }
+        chunkQuads_[c] = std::move(quads);
+        chunkWide_[c] = std::move(wide);
     });
     for (size_t c = 0; c < chunks; ++c) {
         batch.quads.insert(batch.quads.end(), chunkQuads_[c].begin(), chunkQuads_[c].end());

@@ -194,7 +194,9 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     shown_.resize(strips);
     forEachTask(strips, threads, [&](size_t strip) {
         const int32_t top = int32_t(height_ * strip / strips), bottom = int32_t(height_ * (strip + 1) / strips) - 1;
-        std::vector<Shown>& shown = shown_[strip];
+        // The thread's own vector, not in place: the threads would write the vectors' ends, side by
+        // side in one cache line, with every stroke that shows.
+        std::vector<Shown> shown = std::move(shown_[strip]);
         shown.clear();
         alignas(32) int32_t first[kBlockRows], last[kBlockRows];
         for (size_t i = n; i-- > 0;) {
@@ -242,6 +244,7 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
                     if (first[k] <= last[k]) setAll(&opaque_[size_t(y0 + k) * words_], first[k], last[k]);
             }
         }
+        shown_[strip] = std::move(shown);
     });
     keep_.assign(n, 0);
     seen_.resize(n);

@@ -67,7 +67,7 @@ float follow(float running, float sample, Following f) {
 }  // namespace
 
 void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const ImpressionistParams& p, Following following) {
-    const glm::vec2 dir{std::cos(s.angle), std::sin(s.angle)};
+    const glm::vec2 dir = s.direction;
     const float half = 0.5f * s.length;
     if (!p.clip) {
         s.end1 = s.centre + dir * half;

@@ -270,8 +270,10 @@ ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& 
         forEachTask(chunks, workerCount(mesh.edges.size(), kEdgesPerTask), [&](size_t c) {
             const int* const replaced = rep.data();
             const char* const removable = mesh.removable.data();
-            std::vector<int>& block = nextToDeleted[c];
-            std::vector<std::pair<int, int>>& arc = chunkArcs[c];
+            // The thread's own vectors, not in place: the threads would write the vectors' ends, side
+            // by side in one cache line, with every entry.
+            std::vector<int> block;
+            std::vector<std::pair<int, int>> arc;
             const size_t end = std::min(mesh.edges.size(), (c + 1) * kEdgesPerTask);
             for (size_t k = c * kEdgesPerTask; k < end; ++k) {
                 const auto [a, b] = mesh.edges[k];
@@ -279,6 +281,8 @@ ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& 
                 if (replaced[b] != b) block.push_back(a);
                 if (removable[a] && removable[b]) arc.insert(arc.end(), {{a, b}, {b, a}});
             }
+            nextToDeleted[c] = std::move(block);
+            chunkArcs[c] = std::move(arc);
         });
         std::vector<std::pair<int, int>> arcs;
         for (size_t c = 0; c < chunks; ++c) {

@@ -326,7 +326,7 @@ void orientFollowing(std::span<ImpressionistStroke> strokes, Following following
         const float len = glm::length(s.heading);
         const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
         s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
-        s.angle = 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle;
+        setAngle(s, 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle);
     });
 }
 
@@ -335,7 +335,7 @@ void orientFollowing(std::span<ImpressionistStroke> strokes, Following following
 void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& directions, const ImpressionistParams& p,
                    Following following) {
     if (p.constantAngle) {
-        for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;
+        for (auto& s : strokes) setAngle(s, p.angleDeg * kDegToRad + s.dAngle);
         return;
     }
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
@@ -354,7 +354,7 @@ glm::vec2 doubledStrokeAt(const TensorPyramid& field, glm::vec2 px) {
 void orientStrokes(std::span<ImpressionistStroke> strokes, const TensorPyramid& field, const ImpressionistParams& p,
                    Following following) {
     if (p.constantAngle) {
-        for (auto& s : strokes) s.angle = p.angleDeg * kDegToRad + s.dAngle;
+        for (auto& s : strokes) setAngle(s, p.angleDeg * kDegToRad + s.dAngle);
         return;
     }
     if (field.levels.empty()) throw Error("orientStrokes: an empty tensor pyramid");

@@ -56,9 +56,8 @@ std::vector<ImpressionistStroke> initialStrokes(int width, int height, const Imp
 
 void drawnEnds(const ImpressionistStroke& s, const ImpressionistParams& p, glm::vec2& a, glm::vec2& b) {
     // end1 lies along +direction from the centre and end2 along -direction (see impressionist_clipping.hpp).
-    const glm::vec2 dir{std::cos(s.angle), std::sin(s.angle)};
-    a = s.end1 + dir * p.endExtendPx;
-    b = s.end2 - dir * p.endExtendPx;
+    a = s.end1 + s.direction * p.endExtendPx;
+    b = s.end2 - s.direction * p.endExtendPx;
 }
 
 }  // namespace impasto

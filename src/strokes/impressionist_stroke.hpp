@@ -2,6 +2,7 @@
 // for the stroke's life, and what is recomputed every frame.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +26,7 @@ struct ImpressionistStroke {
     float dAngle = 0.f;
     // Per frame.
     float angle = 0.f;       // orientation + dAngle
+    glm::vec2 direction{1.f, 0.f};  // (cos angle, sin angle), set with it (setAngle)
     glm::vec2 end1{0.f};     // clipped end along +(cos angle, sin angle); may equal the centre (a disc is drawn)
     glm::vec2 end2{0.f};     // clipped end along -(cos angle, sin angle)
     glm::vec3 colour{0.f};   // perturbed, clamped, in 0..1
@@ -55,6 +57,12 @@ std::vector<ImpressionistStroke> initialStrokes(int width, int height, const Imp
 // Shuffles v in place with the seeded StrokeRng (Fisher-Yates), the same on every platform.
 template <class T>
 void seededShuffle(std::vector<T>& v, uint64_t seed, uint64_t purpose);
+
+// The angle and its direction together, worked out once: the clipping and the drawn segment read the direction.
+inline void setAngle(ImpressionistStroke& s, float angle) {
+    s.angle = angle;
+    s.direction = {std::cos(angle), std::sin(angle)};
+}
 
 // The segment the renderer draws: the clipped ends pushed endExtendPx further along the stroke (§3.A:
 // drawing a little past the ends makes edges wander slightly, like a hand's).
