@@ -166,6 +166,7 @@ void ImpressionistStages::makeHostFields(const cv::Mat& rgb8, FrameResult& resul
     if (gpuOrientation()) {
         hostOrient_->setEdgeThreshold(nearZeroThreshold(ip, noiseSigma_) / 255.f);
         hostOrient_->compute(luminance);
+        hostPyramid_ = hostOrient_->pyramid();
     }
     result.stagesMs.at(Stage::TensorField) += msSince(t0);
 }
@@ -181,7 +182,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         auto t0 = FrameClock::now();
         if (hostClip_) {
             if (ip.clip) shading.magnitude = hostClip_->magnitude();
-            if (gpuOrientation()) shading.field = hostOrient_->pyramid();
+            if (gpuOrientation()) shading.field = std::move(hostPyramid_);
         } else {
             if (ip.clip) shading.magnitude = clipField_->magnitude(slot);
             if (gpuOrientation()) shading.field = orientField_->pyramid(slot);

@@ -46,6 +46,7 @@ private:
     // One side of each is made.
     std::optional<GpuTensorField> clipField_, orientField_;
     std::optional<HostTensorField> hostClip_, hostOrient_;
+    TensorPyramid hostPyramid_;  // hostOrient_'s, made beside the flow
     ImpressionistStrokeSet strokes_;
     FeatureTracker tracker_;  // measures the motion the frame shares (dominantMotion)
     FlowTextureBuffers flowTexture_;

@@ -41,9 +41,11 @@ cv::Mat clippingMagnitude(const cv::Mat& intensity, float sigma) {
 
 namespace {
 
-// One half of Appendix A: the distance from the centre to the clipped end along `dir`.
-float growHalf(glm::vec2 centre, glm::vec2 dir, float halfLength, const cv::Mat& magnitude, bool peaksOnly) {
-    float last = sampleBilinear<float>(magnitude, centre);
+// One half of Appendix A: the distance from the centre, whose magnitude is `atCentre`, to the clipped
+// end along `dir`.
+float growHalf(glm::vec2 centre, float atCentre, glm::vec2 dir, float halfLength, const cv::Mat& magnitude,
+               bool peaksOnly) {
+    float last = atCentre;
     float reached = 0.f;
     bool climbed = false;
     while (reached < halfLength) {
@@ -75,8 +77,9 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
         return;
     }
     // Ends never cross the centre: a stroke clipped to nothing is still drawn as a disc of its radius.
-    s.reach1 = follow(s.reach1, growHalf(s.centre, dir, half, magnitude, p.clipAtPeaksOnly), following);
-    s.reach2 = follow(s.reach2, growHalf(s.centre, -dir, half, magnitude, p.clipAtPeaksOnly), following);
+    const float atCentre = sampleBilinear<float>(magnitude, s.centre);
+    s.reach1 = follow(s.reach1, growHalf(s.centre, atCentre, dir, half, magnitude, p.clipAtPeaksOnly), following);
+    s.reach2 = follow(s.reach2, growHalf(s.centre, atCentre, -dir, half, magnitude, p.clipAtPeaksOnly), following);
     s.end1 = s.centre + dir * s.reach1;
     s.end2 = s.centre - dir * s.reach2;
 }
