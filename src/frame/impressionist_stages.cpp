@@ -203,8 +203,8 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     };
 
     // 2. Strokes (§3.C): moved by the flow, added and deleted on the triangulation, and shaded; or a
-    // fresh grid. The strokes move without the fields (the flow moves them) and the triangulation is
-    // mostly one thread's work, so the fields, and then the shading of the strokes that stay, run beside it.
+    // fresh grid. The triangulation needs no fields and is mostly one thread's work, so the shading of
+    // the strokes that stay runs beside it.
     ImpressionistUpdateStats stats;
     const int thisFrame = frameIndex_;
     const int fadeFrames = ip.fadeFrames;
@@ -221,20 +221,13 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
         }
     } else {
         result.event = fresh_ ? FrameEvent::First : cut_ ? FrameEvent::Cut : FrameEvent::Repainted;
-        ImpressionistShading shading;
-        forEachTask(2, 2, [&](size_t task) {
-            if (task == 1) {
-                shading = makeShading();
-                return;
-            }
-            const auto t0 = FrameClock::now();
-            strokes_.place(rgb8.cols, rgb8.rows);
-            result.stagesMs.at(Stage::Triangulation) += msSince(t0);
-        });
+        const auto t0 = FrameClock::now();
+        strokes_.place(rgb8.cols, rgb8.rows);
+        result.stagesMs[Stage::Triangulation] += msSince(t0);
         // A new painting is whole at once, as the curly style's first frame.
         births_.clear();
         ghosts_.clear();
-        strokes_.shade(shading, &stats);
+        strokes_.shade(makeShading(), &stats);
     }
     result.stagesMs[Stage::Orientation] += stats.orientationMs;
     result.stagesMs[Stage::Clipping] += stats.clippingMs;

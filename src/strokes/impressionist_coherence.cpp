@@ -102,7 +102,9 @@ ImpressionistUpdateStats ImpressionistStrokeSet::advance(const cv::Mat& flow, co
     // shading. The threads claim the tasks in order, so a chunk waits only while makeShading runs on
     // another thread, and one thread alone runs them one after the other.
     const std::span<ImpressionistStroke> kept(strokes_);
+    // Small enough for the last chunks to spread over the threads; each is shaded on its own thread.
     constexpr size_t kChunk = 2048;
+    static_assert(kChunk <= kStrokesPerTask);
     const size_t chunks = (kept.size() + kChunk - 1) / kChunk;
     if (removed) unshaded_.resize(kept.size());
     std::optional<ImpressionistShading> shading;
