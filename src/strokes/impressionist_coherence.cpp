@@ -191,7 +191,8 @@ ImpressionistStrokeSet::Moved ImpressionistStrokeSet::moveCentres(const cv::Mat&
     return moved;
 }
 
-ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& moved, ImpressionistUpdateStats& stats) {
+ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& moved,
+                                                                   ImpressionistUpdateStats& stats) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<glm::vec2>& centres = moved.centres;
     RefineRules rules;
@@ -313,7 +314,8 @@ void ImpressionistStrokeSet::reorder(Plan& plan, Moved& moved, std::vector<Remov
     // for the caller: counted out of both.
     std::vector<ImpressionistStroke> born;
     for (int i : plan.display)
-        if (i >= int(n) && !goes(i)) born.push_back(makeStroke(nextId_++, plan.mesh.added[size_t(i) - n], params_, seed_));
+        if (i >= int(n) && !goes(i))
+            born.push_back(makeStroke(nextId_++, plan.mesh.added[size_t(i) - n], params_, seed_));
     stats.triangulateMs += msSince(t0);
     if (shading) shadeStrokes(*shading, born, &stats);
 
