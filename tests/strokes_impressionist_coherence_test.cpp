@@ -60,6 +60,20 @@ int densestCell(const std::vector<ImpressionistStroke>& s, int w, int h) {
     return int(mx);
 }
 
+// Random steps of up to 0.4 px, on a zoom out about the left half's centre (closeness deletions) and a
+// zoom in about the right half's (new strokes); flow is CV_32FC2.
+void convergingAndDivergingFlow(cv::RNG& rng, cv::Mat& flow) {
+    const int w = flow.cols, h = flow.rows;
+    rng.fill(flow, cv::RNG::UNIFORM, cv::Scalar(-0.4, -0.4), cv::Scalar(0.4, 0.4));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float zoom = x < w / 2 ? -0.08f : 0.05f, cx = x < w / 2 ? w / 4.f : 3.f * w / 4.f;
+            cv::Vec2f& d = flow.at<cv::Vec2f>(y, x);
+            d[0] += zoom * (float(x) + 0.5f - cx);
+            d[1] += zoom * (float(y) + 0.5f - h / 2.f);
+        }
+}
+
 }  // namespace
 
 // Every 4x4 px cell holds at least one stroke centre: the area rule of §3.C leaves no holes.
@@ -517,14 +531,7 @@ TEST(ImpressionistCoherence, OneThreadAndTwoGiveTheSameStrokes) {
         cv::Mat flow(h, w, CV_32FC2);
         Run r;
         for (int f = 0; f < frames; ++f) {
-            rng.fill(flow, cv::RNG::UNIFORM, cv::Scalar(-0.4, -0.4), cv::Scalar(0.4, 0.4));
-            for (int y = 0; y < h; ++y)
-                for (int x = 0; x < w; ++x) {
-                    const float zoom = x < w / 2 ? -0.08f : 0.05f, cx = x < w / 2 ? w / 4.f : 3.f * w / 4.f;
-                    cv::Vec2f& d = flow.at<cv::Vec2f>(y, x);
-                    d[0] += zoom * (float(x) + 0.5f - cx);
-                    d[1] += zoom * (float(y) + 0.5f - h / 2.f);
-                }
+            convergingAndDivergingFlow(rng, flow);
             const ImpressionistUpdateStats st = set.moveAddDelete(flow);
             r.added += st.added;
             r.deleted += st.deleted;
@@ -579,14 +586,7 @@ TEST(ImpressionistCoherence, ShadedBesideTheMeshAsAfterIt) {
         for (int f = 0; f < frames; ++f) {
             rng.fill(frame, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(255));
             cv::GaussianBlur(frame, frame, cv::Size(0, 0), 2.0);
-            rng.fill(flow, cv::RNG::UNIFORM, cv::Scalar(-0.4, -0.4), cv::Scalar(0.4, 0.4));
-            for (int y = 0; y < h; ++y)
-                for (int x = 0; x < w; ++x) {
-                    const float zoom = x < w / 2 ? -0.08f : 0.05f, cx = x < w / 2 ? w / 4.f : 3.f * w / 4.f;
-                    cv::Vec2f& d = flow.at<cv::Vec2f>(y, x);
-                    d[0] += zoom * (float(x) + 0.5f - cx);
-                    d[1] += zoom * (float(y) + 0.5f - h / 2.f);
-                }
+            convergingAndDivergingFlow(rng, flow);
             std::vector<RemovedStroke> removed;
             ImpressionistUpdateStats st;
             if (beside) {

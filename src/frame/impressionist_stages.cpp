@@ -174,9 +174,9 @@ void ImpressionistStages::makeHostFields(const cv::Mat& rgb8, FrameResult& resul
 const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t slot, FrameResult& result) {
     const ImpressionistParams& ip = params_.impressionist;
     // What the strokes are shaded from: the fields (the host's, made beside the flow, or read back from
-    // the GPU's passes), the colours, and without the pull-push the thin-plate directions. It runs beside
-    // the triangulation, so each part adds to its own stage's time through at(), which reads the map
-    // without writing it.
+    // the GPU's passes), the colours, and without the pull-push the thin-plate directions. On a frame
+    // carried over it runs beside the triangulation, so each part adds to its own stage's time through
+    // at(), which reads the map without writing it.
     const auto makeShading = [&] {
         ImpressionistShading shading;
         auto t0 = FrameClock::now();
@@ -289,8 +289,7 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
     chunkQuads_.resize(std::max(chunkQuads_.size(), chunks));
     chunkWide_.resize(std::max(chunkWide_.size(), chunks));
     forEachTask(chunks, workerCount(n, kChunk), [&](size_t c) {
-        // Filled as the thread's own vectors, not in place: the threads would write the vectors' ends,
-        // side by side in one cache line, with every quad.
+        // Filled apart and stored once (forEachTask).
         std::vector<QuadInstance> quads = std::move(chunkQuads_[c]);
         std::vector<glm::vec4> wide = std::move(chunkWide_[c]);
         quads.clear();

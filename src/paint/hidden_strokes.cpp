@@ -194,8 +194,7 @@ size_t HiddenStrokes::drop(const QuadBatch& all, QuadBatch& visible) {
     shown_.resize(strips);
     forEachTask(strips, threads, [&](size_t strip) {
         const int32_t top = int32_t(height_ * strip / strips), bottom = int32_t(height_ * (strip + 1) / strips) - 1;
-        // The thread's own vector, not in place: the threads would write the vectors' ends, side by
-        // side in one cache line, with every stroke that shows.
+        // Filled apart and stored once (forEachTask).
         std::vector<Shown> shown = std::move(shown_[strip]);
         shown.clear();
         alignas(32) int32_t first[kBlockRows], last[kBlockRows];

@@ -166,7 +166,7 @@ std::vector<glm::vec2> warpAnchors(const std::vector<glm::vec2>& anchors, const 
     std::vector<uint8_t> moved(anchors.size(), 0);
     std::vector<int> chunkInMesh(anchorChunks(anchors.size()), 0);
     forEachAnchorChunk(anchors.size(), kAnchorsPerMeshThread, [&](size_t chunk, size_t begin, size_t end) {
-        int hint = -1, inMesh = 0;  // counted apart: the chunks' counts share a cache line
+        int hint = -1, inMesh = 0;  // counted apart and stored once (forEachTask)
         for (size_t i = begin; i < end; ++i)
             if (const auto q = mesh.warp(anchors[i], hint)) {
                 out[i] = *q;

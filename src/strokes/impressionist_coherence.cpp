@@ -273,8 +273,7 @@ ImpressionistStrokeSet::Plan ImpressionistStrokeSet::planAddDelete(const Moved& 
         forEachTask(chunks, workerCount(mesh.edges.size(), kEdgesPerTask), [&](size_t c) {
             const int* const replaced = rep.data();
             const char* const removable = mesh.removable.data();
-            // The thread's own vectors, not in place: the threads would write the vectors' ends, side
-            // by side in one cache line, with every entry.
+            // Filled apart and stored once (forEachTask).
             std::vector<int> block;
             std::vector<std::pair<int, int>> arc;
             const size_t end = std::min(mesh.edges.size(), (c + 1) * kEdgesPerTask);

@@ -355,8 +355,7 @@ DelaunayRefinement StrokeMesh::refine(const std::vector<glm::vec2>& points, cons
         const size_t tasks = size_t((count + kTrianglesPerTask - 1) / kTrianglesPerTask);
         std::vector<std::vector<glm::vec2>> found(tasks);
         forEachTask(tasks, workerCount(size_t(count), kTrianglesPerTask), [&](size_t task) {
-            // Into the thread's own vector: in place, the threads would write the vectors' ends side
-            // by side in one cache line.
+            // Filled apart and stored once (forEachTask).
             std::vector<glm::vec2> points;
             const int end = std::min(count, int(task + 1) * kTrianglesPerTask);
             for (int k = int(task) * kTrianglesPerTask; k < end; ++k) split(candidates[size_t(k)], points);

@@ -332,7 +332,7 @@ std::vector<glm::vec2> warpByNearestMatches(const std::vector<glm::vec2>& anchor
     std::vector<WarpStats> chunkStats(anchorChunks(anchors.size()));
     forEachAnchorChunk(anchors.size(), kAnchorsPerThread, [&](size_t chunk, size_t begin, size_t end) {
         AnchorWarper warper(m, grid, fast ? &*fast : nullptr, k, params);
-        WarpStats stats;  // counted apart: the chunks' counts share cache lines
+        WarpStats stats;  // counted apart and stored once (forEachTask)
         for (size_t i = begin; i < end; ++i) out[i] = warper.warp(anchors[i], stats);
         chunkStats[chunk] = stats;
     });

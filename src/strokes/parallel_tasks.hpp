@@ -109,9 +109,14 @@ inline size_t workerCount(size_t items, size_t minPerThread) {
 // the longest tasks first. The first exception thrown (lowest i) is rethrown here. Called from a
 // task itself, it runs everything on that thread.
 //
-// A helper may start late, behind another job on its worker (the impressionist move runs beside the
-// fields' job): one that starts when the tasks are all claimed does nothing, and this call waits only
-// for the helpers that claimed some, so it never stands idle behind an unrelated job.
+// A helper may start late, behind another job on its worker (the impressionist mesh's passes, while the
+// shading's chunks run beside the mesh): one that starts when the tasks are all claimed does nothing,
+// and this call waits only for the helpers that claimed some, so it never stands idle behind an
+// unrelated job.
+//
+// A task whose result has a slot beside the other tasks' (a vector or a count per task) fills a local
+// and stores it once: neighbouring slots share a cache line, which threads writing them with every
+// item (a vector's end with every push) would take from each other each time.
 template <class Fn>
 void forEachTask(size_t count, size_t threads, Fn&& fn) {
     WorkerPool* pool = WorkerPool::onWorker() ? nullptr : detail::currentPool();
