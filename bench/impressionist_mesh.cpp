@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
         const cv::Mat grey = flowGrey(frames[i]);
         cv::Mat flow = denseFlow(previous, grey, params.flow);
         const cv::Matx23f shared = dominantMotion(tracker.track(grey), grey.size(), all.coherence.minMatches).affine;
-        keepMeasurableFlow(flow, previous, previousNoise, shared, params.flowTextureToNoise, texture);
+        measureFlowTexture(previous, texture);
+        keepMeasurableFlow(flow, texture, previousNoise, shared, params.flowTextureToNoise);
         previousNoise = noiseSigma(grey, response);
         CALLGRIND_START_INSTRUMENTATION;
         const ImpressionistUpdateStats st = strokes.moveAddDelete(flow, shared);

@@ -142,17 +142,19 @@ void ImpressionistStages::beginCpu(const cv::Mat& rgb8, FrameResult& result) {
     if (cut_) tracker_.reset();
     FeatureMatches matches;
     // The dense flow and the tracked features do not need each other: side by side, the flow first.
-    // The host's fields (a CPU driver's) need the frame alone: beside them too.
+    // The host's fields (a CPU driver's) and the texture the flow starts from need one frame alone:
+    // beside them too, the texture last, for the thread the flow leaves free.
+    const double textureToNoise = params_.impressionist.flowTextureToNoise;
     const auto measure = [&](size_t task) {
         if (task == 0 && carry_) flow_ = denseFlow(previousGrey_, grey_, params_.impressionist.flow);
         if (task == 1 && coherent) matches = tracker_.track(grey_);
         if (task == 2) makeHostFields(rgb8, result);
+        if (task == 3 && carry_ && textureToNoise > 0.0) measureFlowTexture(previousGrey_, flowTexture_);
     };
-    forEachTask(3, 3, measure);
+    forEachTask(4, 4, measure);
     if (carry_) {
         sharedMotion_ = dominantMotion(matches, grey_.size(), params_.coherence.minMatches).affine;
-        keepMeasurableFlow(flow_, previousGrey_, previousNoise_, sharedMotion_,
-                           params_.impressionist.flowTextureToNoise, flowTexture_);
+        keepMeasurableFlow(flow_, flowTexture_, previousNoise_, sharedMotion_, textureToNoise);
     }
     result.stagesMs[Stage::Flow] += msSince(t0);
 }

@@ -55,20 +55,24 @@ double noiseSigma(const cv::Mat& grey8, cv::Mat& response) {
     return double(median) / (0.6745 * 6.0);
 }
 
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, double sigma, const cv::Matx23f& shared,
-                        double textureToNoise, FlowTextureBuffers& b) {
-    if (flow.type() != CV_32FC2 || grey8.type() != CV_8U || flow.size() != grey8.size())
-        throw Error("keepMeasurableFlow: expected a CV_32FC2 flow and a CV_8U frame of its size");
-    if (textureToNoise <= 0.0) return;
+void measureFlowTexture(const cv::Mat& grey8, FlowTextureBuffers& b) {
+    if (grey8.type() != CV_8U) throw Error("measureFlowTexture: expected a CV_8U frame");
     cv::Sobel(grey8, b.gx, CV_16S, 1, 0, 3);
     cv::Sobel(grey8, b.gy, CV_16S, 0, 1, 3);
     cv::multiply(b.gx, b.gx, b.xx, 1.0, CV_32F);
     cv::multiply(b.gy, b.gy, b.yy, 1.0, CV_32F);
     cv::multiply(b.gx, b.gy, b.xy, 1.0, CV_32F);
-    const cv::Size window(9, 9);  // about DIS's patch (8 px) and its overlap
+    const cv::Size window(9, 9);
     cv::boxFilter(b.xx, b.xx, -1, window);
     cv::boxFilter(b.yy, b.yy, -1, window);
     cv::boxFilter(b.xy, b.xy, -1, window);
+}
+
+void keepMeasurableFlow(cv::Mat& flow, const FlowTextureBuffers& b, double sigma, const cv::Matx23f& shared,
+                        double textureToNoise) {
+    if (textureToNoise <= 0.0) return;
+    if (flow.type() != CV_32FC2 || b.xx.type() != CV_32F || flow.size() != b.xx.size())
+        throw Error("keepMeasurableFlow: expected a CV_32FC2 flow and the texture of a frame of its size");
     const float needed = float(textureToNoise * 12.0 * sigma * sigma);
     // Each pixel on its own: rows over OpenCV's threads.
     cv::parallel_for_(cv::Range(0, flow.rows), [&](const cv::Range& rows) {

@@ -22,21 +22,25 @@ cv::Mat denseFlow(const cv::Mat& prevGrey, const cv::Mat& curGrey, FlowMethod me
 // `response` holds that response (CV_16S), kept by a caller that measures every frame.
 double noiseSigma(const cv::Mat& grey8, cv::Mat& response);
 
-// Keeps of the flow only what `grey8` (the frame it starts from) lets be measured, next to its own noise
-// (`noiseSigma`, as noiseSigma measures it);
-// the rest follows the shared motion (a 2x3 map of previous -> current points). The aperture problem
-// leaves a dense flow free there, and on a noisy flat area it follows the noise: steps of several pixels
-// that carry strokes off and open gaps. Over a 9x9 window of the structure tensor, an eigenvalue counts
-// when it is at least `textureToNoise` times what the noise alone gives (12 sigma^2 for Sobel
-// derivatives): both, the whole flow is kept; only the larger (an edge), its component across the edge;
-// neither (a flat area), none.
-// Its images, kept by a caller that does this every frame so they are not allocated (and faulted in)
-// again each time.
+// What a frame's texture lets a flow from it measure: the structure tensor of its Sobel derivatives over
+// a 9x9 window (about DIS's patch, 8 px, and its overlap). Its images are kept by a caller that measures
+// every frame, so they are not allocated (and faulted in) again each time. It needs the frame alone,
+// so it can be made beside the flow.
 struct FlowTextureBuffers {
     cv::Mat gx, gy;      // CV_16S Sobel derivatives
     cv::Mat xx, yy, xy;  // CV_32F structure tensor over the window
 };
-void keepMeasurableFlow(cv::Mat& flow, const cv::Mat& grey8, double noiseSigma, const cv::Matx23f& shared,
-                        double textureToNoise, FlowTextureBuffers& buffers);
+void measureFlowTexture(const cv::Mat& grey8, FlowTextureBuffers& texture);
+
+// Keeps of the flow only what the frame it starts from lets be measured (its `texture`, as
+// measureFlowTexture makes it), next to that frame's own noise (`noiseSigma`, as noiseSigma measures it);
+// the rest follows the shared motion (a 2x3 map of previous -> current points). The aperture problem
+// leaves a dense flow free there, and on a noisy flat area it follows the noise: steps of several pixels
+// that carry strokes off and open gaps. An eigenvalue of the windowed tensor counts when it is at least
+// `textureToNoise` times what the noise alone gives (12 sigma^2 for Sobel derivatives): both, the whole
+// flow is kept; only the larger (an edge), its component across the edge; neither (a flat area), none.
+// A `textureToNoise` of 0 keeps the whole flow (and needs no texture).
+void keepMeasurableFlow(cv::Mat& flow, const FlowTextureBuffers& texture, double noiseSigma,
+                        const cv::Matx23f& shared, double textureToNoise);
 
 }  // namespace impasto
