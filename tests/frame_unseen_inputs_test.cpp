@@ -210,10 +210,10 @@ TEST_P(WeakGradientNoisyStill, HeadingsHoldWhereTheGradientIsNoise) {
             FrameResult r = painter.paint(f);
             std::map<uint32_t, float> now;
             for (const ImpressionistStroke& s : *r.impressionist) {
-                now[s.id] = s.angle;
+                now[s.id] = strokeAngle(s);
                 const auto before = last.find(s.id);
                 if (before == last.end()) continue;
-                const double turn = std::fmod(std::abs(double(s.angle - before->second)), M_PI);
+                const double turn = std::fmod(std::abs(double(strokeAngle(s) - before->second)), M_PI);
                 sum += std::min(turn, M_PI - turn) * 180.0 / M_PI;
                 ++n;
             }

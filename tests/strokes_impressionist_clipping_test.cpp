@@ -89,7 +89,7 @@ TEST(ImpressionistClipping, ClipOffGivesTheUnclippedEnds) {
     ImpressionistStroke s = horizontalStroke(29.f, 10.f);
     setAngle(s, float(M_PI / 4));
     clipStroke(s, cv::Mat(), p);
-    const glm::vec2 d{std::cos(s.angle), std::sin(s.angle)};
+    const glm::vec2 d{std::cos(float(M_PI / 4)), std::sin(float(M_PI / 4))};
     EXPECT_NEAR(glm::distance(s.end1, s.centre + 5.f * d), 0.f, 1e-5f);
     EXPECT_NEAR(glm::distance(s.end2, s.centre - 5.f * d), 0.f, 1e-5f);
 }

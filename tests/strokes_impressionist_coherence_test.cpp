@@ -565,7 +565,7 @@ TEST(ImpressionistCoherence, ShadedBesideTheMeshAsAfterIt) {
     const int w = 480, h = 360, frames = 3;
     const ImpressionistParams params;
     const auto fields = [](const ImpressionistStroke& s) {
-        return std::tuple(s.id, s.centre, s.angle, s.end1, s.end2, s.colour, s.sampledColour, s.heading, s.reach1,
+        return std::tuple(s.id, s.centre, s.direction, s.end1, s.end2, s.colour, s.sampledColour, s.heading, s.reach1,
                           s.reach2, s.length, s.radius);
     };
     struct Run {

@@ -103,9 +103,9 @@ TEST(ImpressionistOrientation, ConstantAngleOption) {
     ImpressionistParams p;
     p.constantAngle = true;
     std::vector<ImpressionistStroke> s(1);
-    s[0].dAngle = 0.1f;
+    setAngleJitter(s[0], 0.1f);
     orientStrokes(s, cv::Mat(), p);
-    EXPECT_NEAR(s[0].angle, float(M_PI / 4) + 0.1f, 1e-6f);
+    EXPECT_NEAR(strokeAngle(s[0]), float(M_PI / 4) + 0.1f, 1e-6f);
 }
 
 TEST(ImpressionistOrientation, TimingsOnAPhotoAt640x480) {
@@ -145,14 +145,14 @@ TEST(ImpressionistOrientation, RunningHeadingBlendsSmallTurnsAndTakesLargeOnes) 
     const float deg = float(M_PI / 180.0);
     const Following following{30.f * deg, 0.5f};
     orientStrokes(strokes, field(0.f), p, following);
-    EXPECT_NEAR(strokes[0].angle, 0.f, 1e-5f);
+    EXPECT_NEAR(strokeAngle(strokes[0]), 0.f, 1e-5f);
     orientStrokes(strokes, field(10.f * deg), p, following);  // a small turn: about half of it
-    EXPECT_NEAR(strokes[0].angle / deg, 5.f, 0.1f);
+    EXPECT_NEAR(strokeAngle(strokes[0]) / deg, 5.f, 0.1f);
     orientStrokes(strokes, field(80.f * deg), p, following);  // a large one: all of it
-    EXPECT_NEAR(strokes[0].angle / deg, 80.f, 1e-3f);
+    EXPECT_NEAR(strokeAngle(strokes[0]) / deg, 80.f, 1e-3f);
     // Axial: a field turned by 180 degrees is the same stroke, no turn at all.
     orientStrokes(strokes, field(260.f * deg), p, following);
-    EXPECT_NEAR(std::remainder(strokes[0].angle / deg - 80.f, 180.f), 0.f, 1e-3f);
+    EXPECT_NEAR(std::remainder(strokeAngle(strokes[0]) / deg - 80.f, 180.f), 0.f, 1e-3f);
 }
 
 namespace {
@@ -198,7 +198,7 @@ TEST(ImpressionistOrientation, PyramidSampledAtTheCentresIsThePixelFieldSampledT
     std::vector<ImpressionistStroke> onCentres, between;
     for (int i = 0; i < 4000; ++i) {
         ImpressionistStroke s;
-        s.dAngle = rng.uniform(-0.2f, 0.2f);
+        setAngleJitter(s, rng.uniform(-0.2f, 0.2f));
         s.centre = {float(rng.uniform(0, rgb.cols)) + 0.5f, float(rng.uniform(0, rgb.rows)) + 0.5f};
         onCentres.push_back(s);
         s.centre = {rng.uniform(0.f, float(rgb.cols)), rng.uniform(0.f, float(rgb.rows))};
@@ -209,7 +209,7 @@ TEST(ImpressionistOrientation, PyramidSampledAtTheCentresIsThePixelFieldSampledT
         orientStrokes(fromImage, directions, p);
         orientStrokes(fromPyramid, pyramid, p);
         std::vector<float> diff;
-        for (size_t i = 0; i < fromImage.size(); ++i) diff.push_back(axialDiffDeg(fromImage[i].angle, fromPyramid[i].angle));
+        for (size_t i = 0; i < fromImage.size(); ++i) diff.push_back(axialDiffDeg(strokeAngle(fromImage[i]), strokeAngle(fromPyramid[i])));
         std::sort(diff.begin(), diff.end());
         const float median = diff[diff.size() / 2], p99 = diff[diff.size() * 99 / 100];
         if (strokes == &onCentres) {
@@ -232,10 +232,10 @@ TEST(ImpressionistOrientation, PyramidGivesTheStrokeAlongTheEdge) {
     strokes[0].centre = {40.3f, 50.7f};
     strokes[1].centre = {80.f, 60.f};
     strokes[2].centre = {101.9f, 33.2f};
-    strokes[2].dAngle = 0.1f;
+    setAngleJitter(strokes[2], 0.1f);
     orientStrokes(strokes, pyramid, p);
     const float deg = float(M_PI / 180.0);
-    EXPECT_LT(axialDiffDeg(strokes[0].angle, 30.f * deg), 2.f);
-    EXPECT_LT(axialDiffDeg(strokes[1].angle, 30.f * deg), 2.f);
-    EXPECT_LT(axialDiffDeg(strokes[2].angle, 30.f * deg + 0.1f), 2.f);
+    EXPECT_LT(axialDiffDeg(strokeAngle(strokes[0]), 30.f * deg), 2.f);
+    EXPECT_LT(axialDiffDeg(strokeAngle(strokes[1]), 30.f * deg), 2.f);
+    EXPECT_LT(axialDiffDeg(strokeAngle(strokes[2]), 30.f * deg + 0.1f), 2.f);
 }

@@ -120,7 +120,7 @@ cv::Mat drawImpressionistStrokes(const cv::Mat& rgb, const std::vector<Impressio
     cv::addWeighted(rgb, 0.3, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.7, 0.0, view);
     for (const ImpressionistStroke& s : strokes) {
         if (!picked(s.id, everyNth)) continue;
-        const glm::vec2 half = 0.5f * s.length * glm::vec2(std::cos(s.angle), std::sin(s.angle));
+        const glm::vec2 half = 0.5f * s.length * s.direction;
         const glm::vec2 a = clipped ? s.end2 : s.centre - half, b = clipped ? s.end1 : s.centre + half;
         const cv::Scalar colour(s.colour.r * 255.f, s.colour.g * 255.f, s.colour.b * 255.f);
         cv::line(view, subpixel(a), subpixel(b), colour, 2, cv::LINE_AA, kShift);
@@ -135,7 +135,7 @@ cv::Mat drawImpressionistHeadings(const cv::Mat& rgb, const std::vector<Impressi
     cv::addWeighted(rgb, 0.45, cv::Mat(rgb.size(), rgb.type(), cv::Scalar::all(255)), 0.55, 0.0, view);
     for (const ImpressionistStroke& s : strokes) {
         if (!picked(s.id, everyNth)) continue;
-        const float a = s.angle - s.dAngle;
+        const float a = strokeAngle(s) - s.dAngle;
         const glm::vec2 half = 3.f * glm::vec2(std::cos(a), std::sin(a));
         cv::line(view, subpixel(s.centre - half), subpixel(s.centre + half), cv::Scalar::all(20), 1, cv::LINE_AA, kShift);
     }

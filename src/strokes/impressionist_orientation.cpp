@@ -301,8 +301,11 @@ cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& p,
     return fillPullPush(gradient, nearZero, p.angleDeg);
 }
 
-float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px) {
-    // Bilinear in doubled-angle form: d and -d are the same stroke and must not cancel.
+namespace {
+
+// The direction field at px, bilinear in doubled-angle form (d and -d are the same stroke and must not
+// cancel): a doubled-angle vector, not normalised.
+glm::vec2 sampleDoubled(const cv::Mat& directions, glm::vec2 px) {
     const float fx = std::clamp(px.x - 0.5f, 0.f, float(directions.cols - 1));
     const float fy = std::clamp(px.y - 0.5f, 0.f, float(directions.rows - 1));
     const int x0 = int(fx), y0 = int(fy);
@@ -310,12 +313,22 @@ float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px) {
     const float ax = fx - float(x0), ay = fy - float(y0);
     const auto at = [&](int x, int y) { return doubledFromDirection(directions.at<cv::Vec2f>(y, x)); };
     const cv::Vec2f v = (at(x0, y0) * (1.f - ax) + at(x1, y0) * ax) * (1.f - ay) + (at(x0, y1) * (1.f - ax) + at(x1, y1) * ax) * ay;
-    return 0.5f * std::atan2(v[1], v[0]);
+    return {v[0], v[1]};
 }
 
-namespace {
+// The unit direction at half the angle of the doubled-angle vector h, in (-pi/2, pi/2] as
+// 0.5 atan2(h.y, h.x) has it, without an arctangent, a sine or a cosine: the bisector of h and +x,
+// r + h.x along x where h.x >= 0, else the same line from the side where r - h.x does not cancel
+// (with h.y's sign, as atan2 takes a signed zero). (1, 0) where h is 0.
+glm::vec2 halfAngleDirection(glm::vec2 h) {
+    const float r = glm::length(h);
+    if (!(r > 0.f)) return {1.f, 0.f};
+    const glm::vec2 v = h.x >= 0.f ? glm::vec2(r + h.x, h.y) : glm::vec2(std::abs(h.y), std::copysign(r - h.x, h.y));
+    return v / glm::length(v);
+}
 
-// stroke.angle from the doubled-angle field sample(centre), through the running heading.
+// The stroke's direction from the doubled-angle field sample(centre), through the running heading,
+// turned by the stroke's own perturbation.
 template <class Sample>
 void orientFollowing(std::span<ImpressionistStroke> strokes, Following following,
                      const Sample& sample) {
@@ -326,11 +339,17 @@ void orientFollowing(std::span<ImpressionistStroke> strokes, Following following
         const float len = glm::length(s.heading);
         const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
         s.heading = small ? s.heading + (sampled - s.heading) * following.weight : sampled;
-        setAngle(s, 0.5f * std::atan2(s.heading.y, s.heading.x) + s.dAngle);
+        const glm::vec2 d = halfAngleDirection(s.heading), t = s.dTurn;
+        s.direction = {d.x * t.x - d.y * t.y, d.y * t.x + d.x * t.y};
     });
 }
 
 }  // namespace
+
+float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px) {
+    const glm::vec2 v = sampleDoubled(directions, px);
+    return 0.5f * std::atan2(v.y, v.x);
+}
 
 void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& directions, const ImpressionistParams& p,
                    Following following) {
@@ -340,8 +359,9 @@ void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& direct
     }
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
     orientFollowing(strokes, following, [&](glm::vec2 c) {
-        const float a = sampleStrokeAngle(directions, c);
-        return glm::vec2{std::cos(2.f * a), std::sin(2.f * a)};
+        const glm::vec2 v = sampleDoubled(directions, c);
+        const float r2 = glm::dot(v, v);
+        return r2 > 0.f ? v / std::sqrt(r2) : glm::vec2(1.f, 0.f);
     });
 }
 

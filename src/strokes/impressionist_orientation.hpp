@@ -70,7 +70,7 @@ cv::Mat orientationField(const cv::Mat& intensity, const ImpressionistParams& pa
 // The stroke orientation at px (radians): the direction field sampled bilinearly in doubled-angle form.
 float sampleStrokeAngle(const cv::Mat& directions, glm::vec2 px);
 
-// stroke.angle (and its direction) = field angle (or params.angleDeg when constantAngle, Color Plates 2-3) + dAngle.
+// The stroke's direction at the field angle (or params.angleDeg when constantAngle, Color Plates 2-3) + dAngle.
 // `directions` may be empty when constantAngle. The field angle is the stroke's running heading, which
 // follows the sampled one as `following` says (follow in radians, the axial difference; 0 = the paper).
 void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& directions,

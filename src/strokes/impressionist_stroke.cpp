@@ -29,7 +29,7 @@ ImpressionistStroke makeStroke(uint32_t id, glm::vec2 centre, const Impressionis
     for (int c = 0; c < 3; ++c) s.dColour[c] = between(rng, -p.colourJitter, p.colourJitter);
     s.dIntensity = between(rng, p.intensityMin, p.intensityMax);
     const float jitter = p.angleJitterDeg * float(M_PI / 180.0);
-    s.dAngle = between(rng, -jitter, jitter);
+    setAngleJitter(s, between(rng, -jitter, jitter));
     s.end1 = s.end2 = centre;
     return s;
 }

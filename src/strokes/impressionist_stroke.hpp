@@ -24,11 +24,11 @@ struct ImpressionistStroke {
     glm::vec3 dColour{0.f};  // dr, dg, db on the 0..255 scale
     float dIntensity = 1.f;
     float dAngle = 0.f;
+    glm::vec2 dTurn{1.f, 0.f};  // (cos dAngle, sin dAngle), set with it (setAngleJitter)
     // Per frame.
-    float angle = 0.f;       // orientation + dAngle
-    glm::vec2 direction{1.f, 0.f};  // (cos angle, sin angle), set with it (setAngle)
-    glm::vec2 end1{0.f};     // clipped end along +(cos angle, sin angle); may equal the centre (a disc is drawn)
-    glm::vec2 end2{0.f};     // clipped end along -(cos angle, sin angle)
+    glm::vec2 direction{1.f, 0.f};  // (cos, sin) of the orientation + dAngle (strokeAngle)
+    glm::vec2 end1{0.f};     // clipped end along +direction; may equal the centre (a disc is drawn)
+    glm::vec2 end2{0.f};     // clipped end along -direction
     glm::vec3 colour{0.f};   // perturbed, clamped, in 0..1
     glm::vec3 sampledColour{-1.f};  // the running unperturbed colour (0..255); negative: never sampled
     glm::vec2 heading{0.f};         // the running field direction as (cos 2a, sin 2a); zero: never sampled
@@ -58,11 +58,17 @@ std::vector<ImpressionistStroke> initialStrokes(int width, int height, const Imp
 template <class T>
 void seededShuffle(std::vector<T>& v, uint64_t seed, uint64_t purpose);
 
-// The angle and its direction together, worked out once: the clipping and the drawn segment read the direction.
-inline void setAngle(ImpressionistStroke& s, float angle) {
-    s.angle = angle;
-    s.direction = {std::cos(angle), std::sin(angle)};
+// The stroke's perturbation of its angle and the turn it makes, worked out once for the stroke's life.
+inline void setAngleJitter(ImpressionistStroke& s, float dAngle) {
+    s.dAngle = dAngle;
+    s.dTurn = {std::cos(dAngle), std::sin(dAngle)};
 }
+
+// The direction at an angle (radians); the clipping and the drawn segment read it.
+inline void setAngle(ImpressionistStroke& s, float angle) { s.direction = {std::cos(angle), std::sin(angle)}; }
+
+// The angle of the stroke's direction, in (-pi, pi].
+inline float strokeAngle(const ImpressionistStroke& s) { return std::atan2(s.direction.y, s.direction.x); }
 
 // The segment the renderer draws: the clipped ends pushed endExtendPx further along the stroke (§3.A:
 // drawing a little past the ends makes edges wander slightly, like a hand's).
