@@ -43,15 +43,15 @@ namespace {
 
 // One half of Appendix A: the distance from the centre, whose magnitude is `atCentre`, to the clipped
 // end along `dir`.
-float growHalf(glm::vec2 centre, float atCentre, glm::vec2 dir, float halfLength, const cv::Mat& magnitude,
-               bool peaksOnly) {
+float growHalf(glm::vec2 centre, float atCentre, glm::vec2 dir, float halfLength,
+               const BilinearReader<float>& magnitude, bool peaksOnly) {
     float last = atCentre;
     float reached = 0.f;
     bool climbed = false;
     while (reached < halfLength) {
         // Unit steps; the last one may be shorter so the stroke reaches exactly half its length.
         const float next = std::min(reached + 1.f, halfLength);
-        const float sample = sampleBilinear<float>(magnitude, centre + dir * next);
+        const float sample = magnitude(centre + dir * next);
         if (sample < last && (!peaksOnly || climbed)) break;  // step f: an edge lies between
         if (sample > last) climbed = true;
         reached = next;
@@ -77,9 +77,10 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
         return;
     }
     // Ends never cross the centre: a stroke clipped to nothing is still drawn as a disc of its radius.
-    const float atCentre = sampleBilinear<float>(magnitude, s.centre);
-    s.reach1 = follow(s.reach1, growHalf(s.centre, atCentre, dir, half, magnitude, p.clipAtPeaksOnly), following);
-    s.reach2 = follow(s.reach2, growHalf(s.centre, atCentre, -dir, half, magnitude, p.clipAtPeaksOnly), following);
+    const BilinearReader<float> read(magnitude);
+    const float atCentre = read(s.centre);
+    s.reach1 = follow(s.reach1, growHalf(s.centre, atCentre, dir, half, read, p.clipAtPeaksOnly), following);
+    s.reach2 = follow(s.reach2, growHalf(s.centre, atCentre, -dir, half, read, p.clipAtPeaksOnly), following);
     s.end1 = s.centre + dir * s.reach1;
     s.end2 = s.centre - dir * s.reach2;
 }

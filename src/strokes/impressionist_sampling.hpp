@@ -18,19 +18,36 @@ constexpr size_t kStrokesPerTask = 8192;
 // Position px has its origin at the top-left corner of pixel (0,0), so pixel centres are at i + 0.5;
 // reads beyond the border repeat the border. `T` is the element type: float, cv::Vec2f, cv::Vec3f;
 // `R` what it is read as and weighted in (an 8-bit cv::Vec3b read as cv::Vec3f gives what the image
-// converted to float first would, without converting every pixel).
+// converted to float first would, without converting every pixel). The image's size and rows are looked
+// up once, for a caller that reads one image many times (a stroke's clipping walks it step by step).
+template <class T, class R = T>
+class BilinearReader {
+public:
+    explicit BilinearReader(const cv::Mat& image)
+        : data_(image.data), step_(image.step[0]), last_(image.cols - 1, image.rows - 1) {}
+
+    R operator()(glm::vec2 px) const {
+        const float fx = std::clamp(px.x - 0.5f, 0.f, float(last_.x));
+        const float fy = std::clamp(px.y - 0.5f, 0.f, float(last_.y));
+        const int x0 = int(fx), y0 = int(fy);
+        const int x1 = std::min(x0 + 1, last_.x), y1 = std::min(y0 + 1, last_.y);
+        const float ax = fx - float(x0), ay = fy - float(y0);
+        const T* r0 = reinterpret_cast<const T*>(data_ + step_ * size_t(y0));
+        const T* r1 = reinterpret_cast<const T*>(data_ + step_ * size_t(y1));
+        const R top = R(r0[x0]) * (1.f - ax) + R(r0[x1]) * ax;
+        const R bottom = R(r1[x0]) * (1.f - ax) + R(r1[x1]) * ax;
+        return top * (1.f - ay) + bottom * ay;
+    }
+
+private:
+    const uchar* data_;
+    size_t step_;
+    glm::ivec2 last_;  // the last column and row
+};
+
 template <class T, class R = T>
 R sampleBilinear(const cv::Mat& image, glm::vec2 px) {
-    const float fx = std::clamp(px.x - 0.5f, 0.f, float(image.cols - 1));
-    const float fy = std::clamp(px.y - 0.5f, 0.f, float(image.rows - 1));
-    const int x0 = int(fx), y0 = int(fy);
-    const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
-    const float ax = fx - float(x0), ay = fy - float(y0);
-    const T* r0 = image.ptr<T>(y0);
-    const T* r1 = image.ptr<T>(y1);
-    const R top = R(r0[x0]) * (1.f - ax) + R(r0[x1]) * ax;
-    const R bottom = R(r1[x0]) * (1.f - ax) + R(r1[x1]) * ax;
-    return top * (1.f - ay) + bottom * ay;
+    return BilinearReader<T, R>(image)(px);
 }
 
 }  // namespace impasto
