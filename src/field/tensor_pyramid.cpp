@@ -23,19 +23,34 @@ glm::vec2 TensorLevel::tensorAt(glm::vec2 px) const {
     return top * (1 - ty) + bottom * ty;
 }
 
-glm::vec2 strokeDirectionOf(glm::vec2 t) {
-    const float r2 = glm::dot(t, t);
+void TensorLevel::prefetch(glm::vec2 px) const {
+    const int x0 = std::clamp(floorToInt(px.x / regionPx - 0.5f), 0, width - 1);
+    const int y0 = std::clamp(floorToInt(px.y / regionPx - 0.5f), 0, height - 1);
+    const glm::vec2* r0 = tensor.data() + size_t(y0) * size_t(width) + size_t(x0);
+    __builtin_prefetch(r0);
+    __builtin_prefetch(y0 + 1 < height ? r0 + width : r0);
+}
+
+glm::vec2 halfAngleDirection(glm::vec2 v) {
+    const float r2 = glm::dot(v, v);
     if (r2 < 1e-20f) return {1.f, 0.f};
-    // The gradient direction (cos theta, sin theta), theta = atan2(b, a) / 2, without the arc tangent,
-    // sine and cosine (a tenth of the tracer's instructions): by the half-angle formulas it lies along
-    // (r + a, b), and for a < 0 along (b, r - a) (the same line, without r + a's cancellation), signed
-    // so that cos theta >= 0 as atan2's theta in (-90, 90] degrees has it.
+    // By the half-angle formulas the direction lies along (r + a, b), and for a < 0 along (b, r - a) (the
+    // same line, without r + a's cancellation), signed so that cos theta >= 0 as atan2's theta in
+    // (-90, 90] degrees has it (a signed zero b included). A tenth of the curly tracer's instructions
+    // went to the arc tangent, sine and cosine this saves.
     const float r = std::sqrt(r2);
-    const glm::vec2 half = t.x >= 0.f          ? glm::vec2(r + t.x, t.y)
-                           : std::signbit(t.y) ? glm::vec2(-t.y, t.x - r)
-                                               : glm::vec2(t.y, r - t.x);
-    const glm::vec2 g = glm::normalize(half);
-    return {-g.y, g.x};  // rotated by 90 degrees: along the edge
+    const glm::vec2 half = v.x >= 0.f          ? glm::vec2(r + v.x, v.y)
+                           : std::signbit(v.y) ? glm::vec2(-v.y, v.x - r)
+                                               : glm::vec2(v.y, r - v.x);
+    return glm::normalize(half);
+}
+
+glm::vec2 strokeDirectionOf(glm::vec2 t) {
+    // The gradient direction (cos theta, sin theta), theta = atan2(b, a) / 2, rotated by 90 degrees:
+    // along the edge.
+    if (glm::dot(t, t) < 1e-20f) return {1.f, 0.f};
+    const glm::vec2 g = halfAngleDirection(t);
+    return {-g.y, g.x};
 }
 
 glm::vec2 TensorPyramid::strokeDirection(int index, glm::vec2 px) const {

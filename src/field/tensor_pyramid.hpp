@@ -27,6 +27,9 @@ struct TensorLevel {
     glm::vec2 at(int x, int y) const { return tensor[size_t(y) * width + x]; }
     // Bilinear tensor at an image position (pixels, origin at the top-left corner of pixel 0,0).
     glm::vec2 tensorAt(glm::vec2 px) const;
+    // Starts the reads tensorAt(px) makes (the first region of each of its two rows), for a caller that
+    // reads at scattered places and knows where it reads next.
+    void prefetch(glm::vec2 px) const;
 };
 
 struct TensorPyramid {
@@ -42,6 +45,10 @@ struct TensorPyramid {
     // Unit vector along the edges (normal to the gradient) at px; the sign is arbitrary.
     glm::vec2 strokeDirection(int index, glm::vec2 px) const;
 };
+
+// The unit vector at half the angle of a doubled-angle vector v = r (cos 2θ, sin 2θ): θ in (-90, 90]
+// degrees as atan2(v.y, v.x) / 2 gives it, without the arc tangent, sine and cosine. (1, 0) where v is 0.
+glm::vec2 halfAngleDirection(glm::vec2 v);
 
 // Unit vector along the edges for a tensor (a, b): the major eigenvector is the gradient direction
 // θ = atan2(b, a) / 2; strokes run at θ + 90°. A zero tensor gives (1, 0).

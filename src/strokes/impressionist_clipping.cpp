@@ -66,9 +66,9 @@ float follow(float running, float sample, Following f) {
     return small ? running + (sample - running) * f.weight : sample;
 }
 
-}  // namespace
-
-void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const ImpressionistParams& p, Following following) {
+// Appendix A for one stroke, reading the magnitude through `read`.
+void clipWith(ImpressionistStroke& s, const BilinearReader<float>& read, const ImpressionistParams& p,
+              Following following) {
     const glm::vec2 dir = s.direction;
     const float half = 0.5f * s.length;
     if (!p.clip) {
@@ -77,7 +77,6 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
         return;
     }
     // Ends never cross the centre: a stroke clipped to nothing is still drawn as a disc of its radius.
-    const BilinearReader<float> read(magnitude);
     const float atCentre = read(s.centre);
     s.reach1 = follow(s.reach1, growHalf(s.centre, atCentre, dir, half, read, p.clipAtPeaksOnly), following);
     s.reach2 = follow(s.reach2, growHalf(s.centre, atCentre, -dir, half, read, p.clipAtPeaksOnly), following);
@@ -85,10 +84,22 @@ void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const Impressi
     s.end2 = s.centre - dir * s.reach2;
 }
 
+}  // namespace
+
+void clipStroke(ImpressionistStroke& s, const cv::Mat& magnitude, const ImpressionistParams& p, Following following) {
+    clipWith(s, BilinearReader<float>(magnitude), p, following);
+}
+
 void clipStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& magnitude, const ImpressionistParams& p,
                  Following following) {
     if (p.clip && magnitude.type() != CV_32F) throw Error("clipStrokes: expected a CV_32F magnitude image");
-    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) { clipStroke(s, magnitude, p, following); });
+    const BilinearReader<float> read(magnitude);
+    forEachItem(
+        strokes, kStrokesPerTask,
+        [&](const ImpressionistStroke& s) {
+            if (p.clip) read.prefetch(s.centre);
+        },
+        [&](ImpressionistStroke& s) { clipWith(s, read, p, following); });
 }
 
 }  // namespace impasto

@@ -159,8 +159,10 @@ ImpressionistStrokeSet::Moved ImpressionistStrokeSet::moveCentres(const cv::Mat&
     }
     Moved moved;
     // Each centre on its own, over the cores; then those still in the frame, in order, kept in place.
-    forEachItem(strokes_, kStrokesPerTask, [&](ImpressionistStroke& s) {
-        const cv::Vec2f d = sampleBilinear<cv::Vec2f>(flow, s.centre);
+    const BilinearReader<cv::Vec2f> flowAt(flow);
+    const auto ahead = [&](const ImpressionistStroke& s) { flowAt.prefetch(s.centre); };
+    forEachItem(strokes_, kStrokesPerTask, ahead, [&](ImpressionistStroke& s) {
+        const cv::Vec2f d = flowAt(s.centre);
         const glm::vec2 centre = mapPoint(shared, s.centre);
         const glm::vec2 local = s.centre + glm::vec2(d[0], d[1]) - centre;
         s.centre = glm::dot(local, local) >= noise2 ? centre + local : centre;

@@ -23,9 +23,13 @@ cv::Mat impressionistColourSource(const cv::Mat& rgb8) {
 
 namespace {
 
-glm::vec3 sampleAt(const ImpressionistStroke& s, const cv::Mat& source) {
-    const cv::Vec3f c = source.depth() == CV_8U ? sampleBilinear<cv::Vec3b, cv::Vec3f>(source, s.centre)
-                                                : sampleBilinear<cv::Vec3f>(source, s.centre);
+// An 8-bit source read as floats, as a float one would be (impressionist_sampling.hpp).
+template <class T>
+using ColourReader = BilinearReader<T, cv::Vec3f>;
+
+template <class T>
+glm::vec3 sampleAt(const ImpressionistStroke& s, const ColourReader<T>& source) {
+    const cv::Vec3f c = source(s.centre);
     return {c[0], c[1], c[2]};
 }
 
@@ -33,23 +37,36 @@ glm::vec3 perturb(const ImpressionistStroke& s, glm::vec3 sample, float ceiling)
     return glm::clamp((sample + s.dColour) * s.dIntensity, 0.f, ceiling) / 255.f;
 }
 
+template <class T>
+void colourWith(std::span<ImpressionistStroke> strokes, const ColourReader<T>& source, Following following,
+                float ceiling) {
+    forEachItem(
+        strokes, kStrokesPerTask, [&](const ImpressionistStroke& s) { source.prefetch(s.centre); },
+        [&](ImpressionistStroke& s) {
+            const glm::vec3 sample = sampleAt(s, source);
+            const glm::vec3 change = glm::abs(sample - s.sampledColour);
+            const bool small = s.sampledColour.x >= 0.f && std::max({change.x, change.y, change.z}) <= following.follow;
+            s.sampledColour = small ? s.sampledColour + (sample - s.sampledColour) * following.weight : sample;
+            s.colour = perturb(s, s.sampledColour, ceiling);
+        });
+}
+
 }  // namespace
 
 glm::vec3 strokeColour(const ImpressionistStroke& s, const cv::Mat& source, float ceiling) {
-    return perturb(s, sampleAt(s, source), ceiling);
+    const glm::vec3 sample = source.depth() == CV_8U ? sampleAt(s, ColourReader<cv::Vec3b>(source))
+                                                     : sampleAt(s, ColourReader<cv::Vec3f>(source));
+    return perturb(s, sample, ceiling);
 }
 
 void colourStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& source, Following following,
                    float ceiling) {
     if (source.type() != CV_32FC3 && source.type() != CV_8UC3)
         throw Error("colourStrokes: expected a CV_32FC3 or CV_8UC3 colour source");
-    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
-        const glm::vec3 sample = sampleAt(s, source);
-        const glm::vec3 change = glm::abs(sample - s.sampledColour);
-        const bool small = s.sampledColour.x >= 0.f && std::max({change.x, change.y, change.z}) <= following.follow;
-        s.sampledColour = small ? s.sampledColour + (sample - s.sampledColour) * following.weight : sample;
-        s.colour = perturb(s, s.sampledColour, ceiling);
-    });
+    if (source.depth() == CV_8U)
+        colourWith(strokes, ColourReader<cv::Vec3b>(source), following, ceiling);
+    else
+        colourWith(strokes, ColourReader<cv::Vec3f>(source), following, ceiling);
 }
 
 }  // namespace impasto

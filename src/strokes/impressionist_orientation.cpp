@@ -316,25 +316,16 @@ glm::vec2 sampleDoubled(const cv::Mat& directions, glm::vec2 px) {
     return {v[0], v[1]};
 }
 
-// The unit direction at half the angle of the doubled-angle vector h, in (-pi/2, pi/2] as
-// 0.5 atan2(h.y, h.x) has it, without an arctangent, a sine or a cosine: the bisector of h and +x,
-// r + h.x along x where h.x >= 0, else the same line from the side where r - h.x does not cancel
-// (with h.y's sign, as atan2 takes a signed zero). (1, 0) where h is 0.
-glm::vec2 halfAngleDirection(glm::vec2 h) {
-    const float r = glm::length(h);
-    if (!(r > 0.f)) return {1.f, 0.f};
-    const glm::vec2 v = h.x >= 0.f ? glm::vec2(r + h.x, h.y) : glm::vec2(std::abs(h.y), std::copysign(r - h.x, h.y));
-    return v / glm::length(v);
-}
-
-// The stroke's direction from the doubled-angle field sample(centre), through the running heading,
-// turned by the stroke's own perturbation.
-template <class Sample>
-void orientFollowing(std::span<ImpressionistStroke> strokes, Following following,
+// The stroke's direction from the doubled-angle field sample(centre), through the running heading (its
+// half angle, halfAngleDirection), turned by the stroke's own perturbation; prefetch(centre) starts the
+// reads of a sample to come.
+template <class Prefetch, class Sample>
+void orientFollowing(std::span<ImpressionistStroke> strokes, Following following, const Prefetch& prefetch,
                      const Sample& sample) {
     // Axial directions blend as doubled-angle vectors: a and a + pi are the same stroke.
     const float minCos = std::cos(2.f * following.follow);
-    forEachItem(strokes, kStrokesPerTask, [&](ImpressionistStroke& s) {
+    const auto ahead = [&](const ImpressionistStroke& s) { prefetch(s.centre); };
+    forEachItem(strokes, kStrokesPerTask, ahead, [&](ImpressionistStroke& s) {
         const glm::vec2 sampled = sample(s.centre);
         const float len = glm::length(s.heading);
         const bool small = len > 0.f && glm::dot(s.heading / len, sampled) >= minCos;
@@ -358,7 +349,9 @@ void orientStrokes(std::span<ImpressionistStroke> strokes, const cv::Mat& direct
         return;
     }
     if (directions.type() != CV_32FC2) throw Error("orientStrokes: expected a CV_32FC2 direction field");
-    orientFollowing(strokes, following, [&](glm::vec2 c) {
+    const BilinearReader<cv::Vec2f> texels(directions);
+    const auto prefetch = [&](glm::vec2 c) { texels.prefetch(c); };
+    orientFollowing(strokes, following, prefetch, [&](glm::vec2 c) {
         const glm::vec2 v = sampleDoubled(directions, c);
         const float r2 = glm::dot(v, v);
         return r2 > 0.f ? v / std::sqrt(r2) : glm::vec2(1.f, 0.f);
@@ -378,7 +371,9 @@ void orientStrokes(std::span<ImpressionistStroke> strokes, const TensorPyramid& 
         return;
     }
     if (field.levels.empty()) throw Error("orientStrokes: an empty tensor pyramid");
-    orientFollowing(strokes, following, [&](glm::vec2 c) { return doubledStrokeAt(field, c); });
+    const TensorLevel& finest = field.level(0);
+    orientFollowing(strokes, following, [&](glm::vec2 c) { finest.prefetch(c); },
+                    [&](glm::vec2 c) { return doubledStrokeAt(field, c); });
 }
 
 }  // namespace impasto

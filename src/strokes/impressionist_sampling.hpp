@@ -39,6 +39,17 @@ public:
         return top * (1.f - ay) + bottom * ay;
     }
 
+    // Starts the reads of the texels at px (the first of each row's two), for a caller that reads at
+    // scattered places and knows where it reads next (forEachItem's `ahead`). Always inlined: GCC finds
+    // a function of prefetches alone free of side effects and drops the calls whose result is unused.
+    [[gnu::always_inline]] void prefetch(glm::vec2 px) const {
+        const int x0 = int(std::clamp(px.x - 0.5f, 0.f, float(last_.x)));
+        const int y0 = int(std::clamp(px.y - 0.5f, 0.f, float(last_.y)));
+        const uchar* r0 = data_ + step_ * size_t(y0) + sizeof(T) * size_t(x0);
+        __builtin_prefetch(r0);
+        __builtin_prefetch(y0 < last_.y ? r0 + step_ : r0);
+    }
+
 private:
     const uchar* data_;
     size_t step_;

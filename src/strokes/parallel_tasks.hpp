@@ -166,15 +166,30 @@ void forEachTask(size_t count, size_t threads, Fn&& fn) {
         if (e) std::rethrow_exception(e);
 }
 
+// How many items ahead forEachItem's `ahead` looks.
+constexpr size_t kItemsAhead = 16;
+
 // fn(item) for every item of a vector or span, in chunks of `chunk` that the threads take as they come
-// free; fn must touch nothing but its item (and read-only data).
-template <class Items, class Fn>
-void forEachItem(Items& items, size_t chunk, Fn&& fn) {
+// free; fn must touch nothing but its item (and read-only data). ahead(item) is called for the item
+// kItemsAhead places on in the chunk before fn(item), for a pass whose items each read memory at a place
+// of their own (the strokes' texels, in their random drawing order): it can start those reads (prefetch),
+// so they are under way by the time fn needs them.
+template <class Items, class Ahead, class Fn>
+void forEachItem(Items& items, size_t chunk, Ahead&& ahead, Fn&& fn) {
     const size_t chunks = (items.size() + chunk - 1) / chunk;
     forEachTask(chunks, workerCount(items.size(), chunk), [&](size_t c) {
-        const size_t end = std::min(items.size(), (c + 1) * chunk);
-        for (size_t i = c * chunk; i < end; ++i) fn(items[i]);
+        const size_t begin = c * chunk, end = std::min(items.size(), (c + 1) * chunk);
+        for (size_t i = begin; i < std::min(end, begin + kItemsAhead); ++i) ahead(items[i]);
+        for (size_t i = begin; i < end; ++i) {
+            if (i + kItemsAhead < end) ahead(items[i + kItemsAhead]);
+            fn(items[i]);
+        }
     });
+}
+
+template <class Items, class Fn>
+void forEachItem(Items& items, size_t chunk, Fn&& fn) {
+    forEachItem(items, chunk, [](const auto&) {}, std::forward<Fn>(fn));
 }
 
 }  // namespace impasto
