@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/cpu_features.hpp"
 #include "base/float_to_int.hpp"
 
 namespace impasto {
@@ -36,12 +37,6 @@ uint64_t wordAt(const uint8_t* marks) {
     uint64_t w;
     std::memcpy(&w, marks, sizeof w);
     return w;
-}
-
-// The AVX2 marking where the CPU has it, decided once.
-bool hasAvx2() {
-    static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
-    return avx2;
 }
 
 }  // namespace

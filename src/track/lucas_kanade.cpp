@@ -11,6 +11,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/cpu_features.hpp"
 #include "base/error.hpp"
 
 namespace impasto {
@@ -162,12 +163,6 @@ template <class Src>
     sx = widenInto(sx, px);
     sy = widenInto(sy, py);
     return {sum64(sx), sum64(sy)};
-}
-
-// The AVX2 kernels where the CPU has them, decided once; both paths give the same bits.
-bool hasAvx2() {
-    static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
-    return avx2;
 }
 
 // The window of an int16 plane (a derivative) at `b`, `stride` columns a row.
