@@ -1,6 +1,7 @@
 #include "frame/impressionist_stages.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -273,11 +274,20 @@ const QuadBatch& ImpressionistStages::finishCpu(const cv::Mat& rgb8, uint32_t sl
                          packColourPoint(s.centre)});
         if (batch.wide) wide.push_back(glm::vec4(s.colour, 1.f));
     };
-    // The fading-out strokes go where they were in the order: after the live stroke before them.
+    // The fading-out strokes go where they were in the order: after the live stroke before them. Most
+    // strokes have none after them: a bit per id (modulo the filter's size, eight bits a ghost) says so
+    // without hashing the id.
     std::unordered_multimap<uint32_t, const Ghost*> ghostsAfter;
-    for (const Ghost& g : ghosts_) ghostsAfter.emplace(g.after, &g);
+    const uint32_t filterBits = std::bit_ceil(std::max<uint32_t>(64, uint32_t(8 * ghosts_.size())));
+    std::vector<uint64_t> maybeAfter(filterBits / 64);
+    for (const Ghost& g : ghosts_) {
+        ghostsAfter.emplace(g.after, &g);
+        const uint32_t bit = g.after & (filterBits - 1);
+        maybeAfter[bit >> 6] |= 1ull << (bit & 63);
+    }
     const auto drawGhostsAfter = [&](uint32_t id, std::vector<QuadInstance>& quads, std::vector<glm::vec4>& wide) {
-        if (ghostsAfter.empty()) return;
+        const uint32_t bit = id & (filterBits - 1);
+        if (!(maybeAfter[bit >> 6] >> (bit & 63) & 1)) return;
         const auto [from, to] = ghostsAfter.equal_range(id);
         for (auto it = from; it != to; ++it)
             draw(it->second->stroke, it->second->a, it->second->b, float(it->second->left) / float(fadeFrames + 1),

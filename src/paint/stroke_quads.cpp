@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "base/error.hpp"
+#include "base/float_to_int.hpp"
 #include "strokes/bspline.hpp"
 #include "strokes/curly_planner.hpp"
 
@@ -51,7 +52,7 @@ void appendStroke(const Stroke& s, const std::vector<CurveSample>& samples, std:
 }  // namespace
 
 uint32_t packColour(glm::vec3 c, float opacity) {
-    auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f)); };
+    auto byte = [](float v) { return roundToUint(std::clamp(v, 0.f, 1.f) * 255.f); };
     return byte(c.r) | byte(c.g) << 8 | byte(c.b) << 16 | byte(opacity) << 24;
 }
 
@@ -93,7 +94,7 @@ std::optional<QuadTrim> trimOf(const QuadInstance& q) {
 }
 
 uint32_t packColourPoint(glm::vec2 p) {
-    auto quarter = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.f, 16383.75f) * 4.f)); };
+    auto quarter = [](float v) { return roundToUint(std::clamp(v, 0.f, 16383.75f) * 4.f); };
     return quarter(p.x) | quarter(p.y) << 16;
 }
 
