@@ -62,6 +62,7 @@ impasto_test(strokes_planner_test)
 impasto_test(strokes_coverage_test)
 impasto_test(strokes_reshape_test)
 impasto_test(strokes_parallel_tasks_test)
+impasto_test(base_float_to_int_test)
 
 # --- GPU: plumbing, tensor field, stroke pass, the whole still painting ---
 impasto_test(gpu_context_test)

@@ -279,8 +279,6 @@ TEST_F(GpuTest, DiagonalEdgeGivesADiagonalField) {
 }  // namespace
 }  // namespace impasto
 
-// strokeDirectionOf takes the half angle by algebra: the direction, and its sign, that
-// atan2 / sin / cos give, on every side of the circle and at its seams (b = +-0, a < 0).
 TEST(PyramidLayout, HalvesToOneByOneAndRefusesAnEmptyFrame) {
     const std::vector<impasto::PyramidLevelLayout> levels = impasto::pyramidLayout(100, 30, 8);
     ASSERT_EQ(levels.size(), 5u);  // 13x4, 7x2, 4x1, 2x1, 1x1
@@ -294,10 +292,16 @@ TEST(PyramidLayout, HalvesToOneByOneAndRefusesAnEmptyFrame) {
     EXPECT_THROW(impasto::pyramidLayout(100, 30, 0), impasto::Error);
 }
 
+// halfAngleDirection and strokeDirectionOf take the half angle by algebra: the direction, and its sign,
+// that atan2 / sin / cos give, on every side of the circle and at its seams (b = +-0, a < 0).
 TEST(TensorDirection, HalfAngleWithoutTrigonometryAgreesWithAtan2) {
-    const auto byAngle = [](glm::vec2 t) {
+    const auto half = [](glm::vec2 t) {
         const float theta = 0.5f * std::atan2(t.y, t.x);
-        return glm::vec2(-std::sin(theta), std::cos(theta));
+        return glm::vec2(std::cos(theta), std::sin(theta));
+    };
+    const auto byAngle = [&](glm::vec2 t) {
+        const glm::vec2 h = half(t);
+        return glm::vec2(-h.y, h.x);
     };
     std::vector<glm::vec2> tensors{{1.f, 0.f},   {-1.f, 0.f},   {-1.f, -0.f},   {0.f, 1.f},    {0.f, -1.f},
                                    {-1.f, 1e-6f}, {-1.f, -1e-6f}, {1e-4f, 1e-7f}, {-3.f, 4.f},   {-3.f, -4.f},
@@ -307,14 +311,18 @@ TEST(TensorDirection, HalfAngleWithoutTrigonometryAgreesWithAtan2) {
         tensors.emplace_back(0.37f * std::cos(a), 0.37f * std::sin(a));
     }
     for (const glm::vec2 t : tensors) {
-        const glm::vec2 d = impasto::strokeDirectionOf(t);
+        const glm::vec2 d = impasto::strokeDirectionOf(t), h = impasto::halfAngleDirection(t);
         EXPECT_NEAR(glm::length(d), 1.f, 1e-6f);
+        EXPECT_NEAR(glm::length(h), 1.f, 1e-6f);
         if (glm::dot(t, t) < 1e-20f) {
             EXPECT_EQ(d, glm::vec2(1.f, 0.f));
+            EXPECT_EQ(h, glm::vec2(1.f, 0.f));
             continue;
         }
-        const glm::vec2 want = byAngle(t);
+        const glm::vec2 want = byAngle(t), wantHalf = half(t);
         EXPECT_NEAR(d.x, want.x, 2e-6f) << t.x << "," << t.y;
         EXPECT_NEAR(d.y, want.y, 2e-6f) << t.x << "," << t.y;
+        EXPECT_NEAR(h.x, wantHalf.x, 2e-6f) << t.x << "," << t.y;
+        EXPECT_NEAR(h.y, wantHalf.y, 2e-6f) << t.x << "," << t.y;
     }
 }

@@ -64,3 +64,27 @@ TEST(ParallelTasks, AHelperQueuedBehindAnotherJobIsNotWaitedFor) {
     });
     for (size_t i = 0; i < runs.size(); ++i) ASSERT_EQ(runs[i].load(), 1) << "task " << i;
 }
+
+// forEachItem's look-ahead: every item is looked at once, ahead of its own call and on the thread that
+// makes it (within its chunk), on one thread and on two, for chunks that end short of the look-ahead
+// and for one smaller than it.
+TEST(ParallelTasks, EveryItemLookedAtOnceBeforeItsCall) {
+    for (const size_t threads : {1, 2}) {
+        WorkerPool pool(threads);
+        UsePool use(pool);
+        for (const size_t count : {size_t(5), size_t(10000)}) {
+            std::vector<int> items(count);
+            std::vector<std::atomic<int>> looked(count), aheadOfCall(count);
+            forEachItem(
+                items, 4096, [&](const int& item) { ++looked[size_t(&item - items.data())]; },
+                [&](int& item) {
+                    const size_t i = size_t(&item - items.data());
+                    aheadOfCall[i] = looked[i].load();
+                });
+            for (size_t i = 0; i < count; ++i) {
+                ASSERT_EQ(looked[i].load(), 1) << threads << " threads, item " << i << " of " << count;
+                ASSERT_EQ(aheadOfCall[i].load(), 1) << threads << " threads, item " << i << " of " << count;
+            }
+        }
+    }
+}

@@ -36,8 +36,8 @@ glm::vec2 halfAngleDirection(glm::vec2 v) {
     if (r2 < 1e-20f) return {1.f, 0.f};
     // By the half-angle formulas the direction lies along (r + a, b), and for a < 0 along (b, r - a) (the
     // same line, without r + a's cancellation), signed so that cos theta >= 0 as atan2's theta in
-    // (-90, 90] degrees has it (a signed zero b included). A tenth of the curly tracer's instructions
-    // went to the arc tangent, sine and cosine this saves.
+    // (-90, 90] degrees has it (a signed zero b included). The arc tangent, sine and cosine it spares
+    // would be a tenth of the curly tracer's instructions.
     const float r = std::sqrt(r2);
     const glm::vec2 half = v.x >= 0.f          ? glm::vec2(r + v.x, v.y)
                            : std::signbit(v.y) ? glm::vec2(-v.y, v.x - r)
