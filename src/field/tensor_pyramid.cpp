@@ -5,15 +5,24 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/cpu_features.hpp"
 #include "base/float_to_int.hpp"
 
 namespace impasto {
 
+namespace {
+
+// The region coordinates of px (region centres sit at (i + 0.5) * regionPx).
+glm::vec2 regionAt(const TensorLevel& level, glm::vec2 px) {
+    return {px.x / level.regionPx - 0.5f, px.y / level.regionPx - 0.5f};
+}
+
+}  // namespace
+
 glm::vec2 TensorLevel::tensorAt(glm::vec2 px) const {
-    // Region centres sit at (i + 0.5) * regionPx.
-    float fx = px.x / regionPx - 0.5f, fy = px.y / regionPx - 0.5f;
-    const int xf = floorToInt(fx), yf = floorToInt(fy);
-    float tx = fx - float(xf), ty = fy - float(yf);
+    const glm::vec2 f = regionAt(*this, px);
+    const int xf = floorToInt(f.x), yf = floorToInt(f.y);
+    float tx = f.x - float(xf), ty = f.y - float(yf);
     int x0 = std::clamp(xf, 0, width - 1), x1 = std::clamp(xf + 1, 0, width - 1);
     int y0 = std::clamp(yf, 0, height - 1), y1 = std::clamp(yf + 1, 0, height - 1);
     const glm::vec2* r0 = tensor.data() + size_t(y0) * size_t(width);
@@ -24,11 +33,11 @@ glm::vec2 TensorLevel::tensorAt(glm::vec2 px) const {
 }
 
 void TensorLevel::prefetch(glm::vec2 px) const {
-    const int x0 = std::clamp(floorToInt(px.x / regionPx - 0.5f), 0, width - 1);
-    const int y0 = std::clamp(floorToInt(px.y / regionPx - 0.5f), 0, height - 1);
+    const glm::vec2 f = regionAt(*this, px);
+    const int x0 = std::clamp(floorToInt(f.x), 0, width - 1), y0 = std::clamp(floorToInt(f.y), 0, height - 1);
     const glm::vec2* r0 = tensor.data() + size_t(y0) * size_t(width) + size_t(x0);
-    __builtin_prefetch(r0);
-    __builtin_prefetch(y0 + 1 < height ? r0 + width : r0);
+    prefetchLine(r0);
+    prefetchLine(y0 + 1 < height ? r0 + width : r0);
 }
 
 glm::vec2 halfAngleDirection(glm::vec2 v) {

@@ -9,6 +9,8 @@
 #include <glm/vec2.hpp>
 #include <opencv2/core/mat.hpp>
 
+#include "base/cpu_features.hpp"
+
 namespace impasto {
 
 // The impressionist stages colour, orient and clip each stroke on its own, so the threads share the
@@ -27,11 +29,10 @@ public:
         : data_(image.data), step_(image.step[0]), last_(image.cols - 1, image.rows - 1) {}
 
     R operator()(glm::vec2 px) const {
-        const float fx = std::clamp(px.x - 0.5f, 0.f, float(last_.x));
-        const float fy = std::clamp(px.y - 0.5f, 0.f, float(last_.y));
-        const int x0 = int(fx), y0 = int(fy);
+        const glm::vec2 f = corner(px);
+        const int x0 = int(f.x), y0 = int(f.y);
         const int x1 = std::min(x0 + 1, last_.x), y1 = std::min(y0 + 1, last_.y);
-        const float ax = fx - float(x0), ay = fy - float(y0);
+        const float ax = f.x - float(x0), ay = f.y - float(y0);
         const T* r0 = reinterpret_cast<const T*>(data_ + step_ * size_t(y0));
         const T* r1 = reinterpret_cast<const T*>(data_ + step_ * size_t(y1));
         const R top = R(r0[x0]) * (1.f - ax) + R(r0[x1]) * ax;
@@ -40,17 +41,22 @@ public:
     }
 
     // Starts the reads of the texels at px (the first of each row's two), for a caller that reads at
-    // scattered places and knows where it reads next (forEachItem's `ahead`). Always inlined: GCC finds
-    // a function of prefetches alone free of side effects and drops the calls whose result is unused.
-    [[gnu::always_inline]] void prefetch(glm::vec2 px) const {
-        const int x0 = int(std::clamp(px.x - 0.5f, 0.f, float(last_.x)));
-        const int y0 = int(std::clamp(px.y - 0.5f, 0.f, float(last_.y)));
+    // scattered places and knows where it reads next (forEachItem's `ahead`).
+    void prefetch(glm::vec2 px) const {
+        const glm::vec2 f = corner(px);
+        const int x0 = int(f.x), y0 = int(f.y);
         const uchar* r0 = data_ + step_ * size_t(y0) + sizeof(T) * size_t(x0);
-        __builtin_prefetch(r0);
-        __builtin_prefetch(y0 < last_.y ? r0 + step_ : r0);
+        prefetchLine(r0);
+        prefetchLine(y0 < last_.y ? r0 + step_ : r0);
     }
 
 private:
+    // px as a position in texels, clamped to the image: its whole part the top-left texel, its fraction
+    // the weights.
+    glm::vec2 corner(glm::vec2 px) const {
+        return {std::clamp(px.x - 0.5f, 0.f, float(last_.x)), std::clamp(px.y - 0.5f, 0.f, float(last_.y))};
+    }
+
     const uchar* data_;
     size_t step_;
     glm::ivec2 last_;  // the last column and row
